@@ -1,0 +1,139 @@
+//! Small additions to `inari`: constructors, reverse (backward) operations, certified sin/cos.
+
+use inari::{const_interval, Interval};
+
+/// The interval `[0, 0]`.
+pub const ZERO: Interval = const_interval!(0.0, 0.0);
+
+/// `[lo, hi]`; panics only on a programming error (`lo > hi` or NaN).
+#[must_use]
+pub fn iv(lo: f64, hi: f64) -> Interval {
+    Interval::try_from((lo, hi)).expect("iv: lo <= hi and both not NaN")
+}
+
+/// The degenerate interval `[x, x]`.
+#[must_use]
+pub fn point(x: f64) -> Interval {
+    iv(x, x)
+}
+
+/// Reverse of `u ↦ u²`: the hull of `{u ∈ x : u² ∈ s}`.
+#[must_use]
+pub fn sqr_rev(s: Interval, x: Interval) -> Interval {
+    let s = s.intersection(const_interval!(0.0, f64::INFINITY));
+    if s.is_empty() || x.is_empty() {
+        return Interval::EMPTY;
+    }
+    let r = s.sqrt();
+    let pos = x.intersection(r);
+    let neg = x.intersection(-r);
+    pos.convex_hull(neg)
+}
+
+/// Reverse of `(a, b) ↦ a + b` for `a`: `a ∩ (c − b)`.
+#[must_use]
+pub fn add_rev(c: Interval, a: Interval, b: Interval) -> Interval {
+    a.intersection(c - b)
+}
+
+/// Certified enclosures of `(sin θ, cos θ)` for an angle given in degrees.
+///
+/// The angle is reduced exactly to `[-180, 180]`, converted with an enclosure of π, and the
+/// Taylor series (after an exact octant reduction) is summed with a rigorous remainder bound.
+#[must_use]
+pub fn sin_cos_deg(deg: f64) -> (Interval, Interval) {
+    assert!(deg.is_finite(), "sin_cos_deg: finite angle");
+    // `%` on f64 is exact; the shifts by 360 are exact (Sterbenz).
+    let mut r = deg % 360.0;
+    if r > 180.0 {
+        r -= 360.0;
+    } else if r < -180.0 {
+        r += 360.0;
+    }
+    // Octant reduction r = 90k + t, t ∈ [-45, 45]; each subtraction is exact (Sterbenz).
+    let k = (r / 90.0).round();
+    let t = r - 90.0 * k;
+    let (st, ct) = sin_cos_small_deg(t);
+    match k as i64 {
+        0 => (st, ct),
+        1 => (ct, -st),
+        -1 => (-ct, st),
+        _ => (-st, -ct),
+    }
+}
+
+/// Taylor enclosure for |t| ≤ 45 degrees.
+fn sin_cos_small_deg(t: f64) -> (Interval, Interval) {
+    if t == 0.0 {
+        return (point(0.0), point(1.0));
+    }
+    let x = point(t) * Interval::PI / point(180.0);
+    let x2 = x.sqr();
+    const N: u32 = 12;
+    // sin: t_0 = x, t_{k+1} = -t_k x² / ((2k+2)(2k+3)); cos: t_0 = 1, t_{k+1} = -t_k x² / ((2k+1)(2k+2)).
+    let mut s = x;
+    let mut c = point(1.0);
+    let mut ts = x;
+    let mut tc = point(1.0);
+    for k in 0..N {
+        let kk = f64::from(k);
+        ts = -(ts * x2) / point((2.0 * kk + 2.0) * (2.0 * kk + 3.0));
+        tc = -(tc * x2) / point((2.0 * kk + 1.0) * (2.0 * kk + 2.0));
+        if k + 1 < N {
+            s = s + ts;
+            c = c + tc;
+        }
+    }
+    // |x| < 1: the terms decrease, so each alternating remainder is bounded by its first term.
+    let rs = ts.abs().sup();
+    let rc = tc.abs().sup();
+    let unit = iv(-1.0, 1.0);
+    (
+        (s + iv(-rs, rs)).intersection(unit),
+        (c + iv(-rc, rc)).intersection(unit),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn sqr_rev_cases() {
+        assert_eq!(sqr_rev(iv(4.0, 9.0), iv(-10.0, 10.0)), iv(-3.0, 3.0));
+        assert_eq!(sqr_rev(iv(4.0, 9.0), iv(0.0, 10.0)), iv(2.0, 3.0));
+        assert!(sqr_rev(iv(-2.0, -1.0), iv(0.0, 10.0)).is_empty());
+        assert!(sqr_rev(iv(4.0, 9.0), iv(-1.0, 1.0)).is_empty());
+    }
+
+    #[test]
+    fn sin_cos_known_angles() {
+        let (s, c) = sin_cos_deg(90.0);
+        assert!(s.contains(1.0) && c.contains(0.0) && s.wid() < 1e-15 && c.wid() < 1e-15);
+        let (s, c) = sin_cos_deg(-30.0);
+        assert!(s.contains(-0.5) && c.contains(3f64.sqrt() / 2.0));
+        let (s, c) = sin_cos_deg(720.0);
+        assert!(s == point(0.0) && c == point(1.0));
+    }
+
+    proptest! {
+        #[test]
+        fn sin_cos_contain_f64(deg in -1000.0f64..1000.0) {
+            let (s, c) = sin_cos_deg(deg);
+            let x = deg.to_radians();
+            // libm is accurate to about 1 ulp: allow that slack around the f64 value.
+            prop_assert!(s.inf() <= x.sin() + 1e-15 && x.sin() - 1e-15 <= s.sup());
+            prop_assert!(c.inf() <= x.cos() + 1e-15 && x.cos() - 1e-15 <= c.sup());
+            prop_assert!(s.wid() < 1e-14 && c.wid() < 1e-14);
+        }
+
+        #[test]
+        fn sqr_rev_keeps_solutions(u in -50.0f64..50.0, a in -60.0f64..0.0, b in 0.0f64..60.0) {
+            let s = point(u).sqr();
+            let x = iv(a.min(u), b.max(u));
+            let r = sqr_rev(s, x);
+            prop_assert!(r.contains(u));
+        }
+    }
+}

@@ -1,0 +1,324 @@
+//! The paver: Alg. A (Table I of the paper) over a [`Separator`], generic over dimension.
+//!
+//! Work is taken in chunks of fixed size and each chunk is separated in parallel; results are
+//! merged in chunk order, so the output (boxes and their order) does not depend on the thread
+//! count. A box budget is checked between chunks and is deterministic too; a time budget is not.
+
+use crate::ibox::IntervalBox;
+use crate::interval::point;
+use crate::sep::Separator;
+use inari::Interval;
+use rayon::prelude::*;
+use smallvec::SmallVec;
+use std::collections::VecDeque;
+use std::time::{Duration, Instant};
+use thiserror::Error;
+
+/// Class of an output box (see the crate docs for the set convention).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Status {
+    /// `[b] ⊆ S`.
+    Inner,
+    /// `int([b]) ∩ S = ∅`.
+    Outer,
+    /// Undecided at width `≤ eps`.
+    Boundary,
+    /// Undecided, left when a budget ran out.
+    Pending,
+}
+
+impl Status {
+    /// Lower-case name used in files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Inner => "inner",
+            Status::Outer => "outer",
+            Status::Boundary => "boundary",
+            Status::Pending => "pending",
+        }
+    }
+}
+
+/// Order in which undecided boxes are processed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    /// First in, first out (the paper's list).
+    BreadthFirst,
+    /// Last in, first out: memory grows with depth, not with the front.
+    DepthFirst,
+}
+
+/// Options of [`pave`].
+#[derive(Clone, Debug)]
+pub struct PaveOptions {
+    /// Undecided boxes no wider than this are Boundary.
+    pub eps: f64,
+    /// Processing order.
+    pub order: Order,
+    /// Stop once this many boxes have been emitted or are waiting; the rest becomes Pending.
+    pub max_boxes: Option<u64>,
+    /// Stop after this wall time; the rest becomes Pending (not deterministic).
+    pub time_budget: Option<Duration>,
+    /// Worker threads; 0 means all cores.
+    pub threads: usize,
+}
+
+impl Default for PaveOptions {
+    fn default() -> Self {
+        Self {
+            eps: 1.0,
+            order: Order::BreadthFirst,
+            max_boxes: None,
+            time_budget: None,
+            threads: 0,
+        }
+    }
+}
+
+/// Boxes per chunk. Fixed, so the output does not depend on the thread count.
+const CHUNK: usize = 2048;
+/// Deepest bisection allowed: refuses eps that are absurdly small against the box.
+const MAX_DEPTH: f64 = 60.0;
+
+/// Errors of [`pave`].
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum PaveError {
+    /// `eps` is not a positive finite number.
+    #[error("eps must be a positive finite number, got {0}")]
+    Eps(f64),
+    /// The initial box is empty.
+    #[error("the initial box is empty")]
+    EmptyBox,
+    /// eps is so small against the box that bisection would go deeper than `2^-60`.
+    #[error("eps {eps} is too small for a box of width {width}: more than 60 bisections per edge")]
+    EpsTooSmall { eps: f64, width: f64 },
+    /// The thread pool could not be built.
+    #[error("cannot start {0} worker threads")]
+    Threads(usize),
+}
+
+/// Counts of output boxes by class.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Counts {
+    pub inner: u64,
+    pub outer: u64,
+    pub boundary: u64,
+    pub pending: u64,
+}
+
+impl Counts {
+    /// Total number of boxes.
+    #[must_use]
+    pub fn total(&self) -> u64 {
+        self.inner + self.outer + self.boundary + self.pending
+    }
+    fn add(&mut self, s: Status) {
+        match s {
+            Status::Inner => self.inner += 1,
+            Status::Outer => self.outer += 1,
+            Status::Boundary => self.boundary += 1,
+            Status::Pending => self.pending += 1,
+        }
+    }
+}
+
+/// Progress report passed to [`Sink::progress`].
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    /// Boxes separated so far.
+    pub processed: u64,
+    /// Boxes waiting.
+    pub waiting: u64,
+    /// Output so far.
+    pub counts: Counts,
+}
+
+/// Receives the output boxes, in a deterministic order.
+pub trait Sink {
+    /// One output box with its class and bisection depth.
+    fn push(&mut self, b: &IntervalBox, status: Status, depth: u32);
+    /// Called between chunks.
+    fn progress(&mut self, _p: &Progress) {}
+}
+
+/// Collects boxes in memory.
+#[derive(Default, Clone, Debug)]
+pub struct Collect {
+    pub boxes: Vec<(IntervalBox, Status, u32)>,
+}
+impl Sink for Collect {
+    fn push(&mut self, b: &IntervalBox, status: Status, depth: u32) {
+        self.boxes.push((*b, status, depth));
+    }
+}
+
+/// Discards boxes (counts and volumes are in the summary).
+#[derive(Default, Clone, Copy, Debug)]
+pub struct Discard;
+impl Sink for Discard {
+    fn push(&mut self, _b: &IntervalBox, _s: Status, _d: u32) {}
+}
+
+/// Summary of a run.
+#[derive(Clone, Debug)]
+pub struct PaveSummary {
+    pub counts: Counts,
+    /// Enclosure of the total volume of Inner boxes.
+    pub volume_inner: Interval,
+    /// Enclosure of the total volume of Boundary boxes.
+    pub volume_boundary: Interval,
+    /// Enclosure of the total volume of Pending boxes.
+    pub volume_pending: Interval,
+    /// Boxes separated.
+    pub processed: u64,
+    /// Largest work-list length seen.
+    pub peak_waiting: u64,
+    /// True when no box is Pending.
+    pub converged: bool,
+    pub elapsed: Duration,
+}
+
+impl PaveSummary {
+    /// Certified bracket of `vol(S ∩ x0)`: `[vol(inner), vol(inner ∪ boundary ∪ pending)]`.
+    #[must_use]
+    pub fn volume_bracket(&self) -> (f64, f64) {
+        (
+            self.volume_inner.inf(),
+            (self.volume_inner + self.volume_boundary + self.volume_pending).sup(),
+        )
+    }
+}
+
+type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
+
+struct Outcome {
+    pieces: Pieces,
+    children: Option<(IntervalBox, IntervalBox)>,
+}
+
+fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome {
+    let (xin, xout) = sep.separate(x);
+    let mut pieces = Pieces::new();
+    for p in x.difference(&xin) {
+        pieces.push((p, Status::Inner));
+    }
+    for p in x.difference(&xout) {
+        pieces.push((p, Status::Outer));
+    }
+    let rest = xin.intersection(&xout);
+    let mut children = None;
+    if !rest.is_empty() {
+        if rest.max_width() <= eps {
+            pieces.push((rest, Status::Boundary));
+        } else {
+            children = Some(rest.bisect());
+        }
+    }
+    Outcome { pieces, children }
+}
+
+/// Paves `x0` with `sep` (Alg. A): separates, bisects undecided boxes wider than `eps` along
+/// their largest edge, streams every output box to `sink`.
+pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
+    x0: &IntervalBox,
+    sep: &S,
+    opts: &PaveOptions,
+    sink: &mut K,
+) -> Result<PaveSummary, PaveError> {
+    if !(opts.eps.is_finite() && opts.eps > 0.0) {
+        return Err(PaveError::Eps(opts.eps));
+    }
+    if x0.is_empty() {
+        return Err(PaveError::EmptyBox);
+    }
+    let width = x0.max_width();
+    if (width / opts.eps).log2() > MAX_DEPTH {
+        return Err(PaveError::EpsTooSmall {
+            eps: opts.eps,
+            width,
+        });
+    }
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if opts.threads > 0 {
+        builder = builder.num_threads(opts.threads);
+    }
+    let pool = builder
+        .build()
+        .map_err(|_| PaveError::Threads(opts.threads))?;
+    let start = Instant::now();
+    let mut work: VecDeque<(IntervalBox, u32)> = VecDeque::new();
+    work.push_back((*x0, 0));
+    let mut counts = Counts::default();
+    let (mut vi, mut vb, mut vp) = (point(0.0), point(0.0), point(0.0));
+    let mut processed = 0u64;
+    let mut peak = 1u64;
+    let mut chunk: Vec<(IntervalBox, u32)> = Vec::with_capacity(CHUNK);
+    let mut emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
+        counts.add(s);
+        match s {
+            Status::Inner => vi = vi + b.volume(),
+            Status::Boundary => vb = vb + b.volume(),
+            Status::Pending => vp = vp + b.volume(),
+            Status::Outer => {}
+        }
+        sink.push(b, s, d);
+    };
+    let mut converged = true;
+    while !work.is_empty() {
+        let over_boxes = opts
+            .max_boxes
+            .is_some_and(|m| counts.total() + work.len() as u64 >= m);
+        let over_time = opts.time_budget.is_some_and(|t| start.elapsed() >= t);
+        if over_boxes || over_time {
+            converged = false;
+            for (b, d) in work.drain(..) {
+                emit(&b, Status::Pending, d, sink, &mut counts);
+            }
+            break;
+        }
+        chunk.clear();
+        let take = work.len().min(CHUNK);
+        match opts.order {
+            Order::BreadthFirst => chunk.extend(work.drain(..take)),
+            Order::DepthFirst => {
+                let at = work.len() - take;
+                chunk.extend(work.drain(at..));
+            }
+        }
+        let eps = opts.eps;
+        let outcomes: Vec<Outcome> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|(b, _)| process(sep, b, eps))
+                .collect()
+        });
+        processed += chunk.len() as u64;
+        for ((_, d), o) in chunk.iter().zip(outcomes) {
+            for (p, s) in &o.pieces {
+                emit(p, *s, *d, sink, &mut counts);
+            }
+            if let Some((a, b)) = o.children {
+                work.push_back((a, d + 1));
+                work.push_back((b, d + 1));
+            }
+        }
+        peak = peak.max(work.len() as u64);
+        sink.progress(&Progress {
+            processed,
+            waiting: work.len() as u64,
+            counts,
+        });
+    }
+    Ok(PaveSummary {
+        counts,
+        volume_inner: vi,
+        volume_boundary: vb,
+        volume_pending: vp,
+        processed,
+        peak_waiting: peak,
+        converged,
+        elapsed: start.elapsed(),
+    })
+}

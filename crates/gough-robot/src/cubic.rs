@@ -1,0 +1,337 @@
+//! det J at a fixed orientation as a cubic polynomial in the position, with certified range
+//! enclosures over boxes.
+//!
+//! Row i of J is `[l_i, u_i × l_i]` with `l_i = p + u_i − a_i`, `u_i = Q b_i`: every entry is
+//! affine in `p`. Splitting each row into its `p`-linear and constant parts, any term of the
+//! determinant that takes the linear part from four or more rows vanishes, because the vectors
+//! `[p, u_i × p]` lie in a 3-dimensional space. So det J has total degree ≤ 3 for every `Q`
+//! (orthonormal or not), and products of degree > 3 can be dropped while expanding: the
+//! interval coefficients kept enclose the exact ones.
+
+use crate::kin::{self, Scalar, M3};
+use crate::orientation::Orientation;
+use crate::robot::Robot;
+use gough_core::{point, Interval, IntervalBox};
+
+/// Range-enclosure method for det J over a box.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DetMethod {
+    /// The paper: the 6×6 determinant of the interval Jacobian, evaluated directly.
+    Paper,
+    /// Natural interval evaluation of the expanded cubic.
+    Natural,
+    /// Taylor (centred) form of the cubic at the box midpoint.
+    Centered,
+    /// Bernstein expansion of the cubic over the box (default; tightest).
+    Bernstein,
+}
+
+impl DetMethod {
+    /// Parses `paper | natural | centered | bernstein`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "paper" => Some(Self::Paper),
+            "natural" => Some(Self::Natural),
+            "centered" | "centred" => Some(Self::Centered),
+            "bernstein" => Some(Self::Bernstein),
+            _ => None,
+        }
+    }
+    /// Name used in files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::Natural => "natural",
+            Self::Centered => "centered",
+            Self::Bernstein => "bernstein",
+        }
+    }
+}
+
+type Poly = [Interval; 64];
+
+#[inline]
+const fn ix(i: usize, j: usize, k: usize) -> usize {
+    i * 16 + j * 4 + k
+}
+
+const ZERO: Interval = gough_core::interval::ZERO;
+
+fn zero_poly() -> Poly {
+    [ZERO; 64]
+}
+
+/// `p · (a0 + ax x + ay y + az z)`, dropping terms of total degree > 3.
+fn mul_affine(p: &Poly, a: &[Interval; 4]) -> Poly {
+    let mut r = zero_poly();
+    for i in 0..4 {
+        for j in 0..4 - i {
+            for k in 0..4 - i - j {
+                let c = p[ix(i, j, k)];
+                if c == ZERO {
+                    continue;
+                }
+                r[ix(i, j, k)] = r[ix(i, j, k)] + c * a[0];
+                if i + j + k < 3 {
+                    r[ix(i + 1, j, k)] = r[ix(i + 1, j, k)] + c * a[1];
+                    r[ix(i, j + 1, k)] = r[ix(i, j + 1, k)] + c * a[2];
+                    r[ix(i, j, k + 1)] = r[ix(i, j, k + 1)] + c * a[3];
+                }
+            }
+        }
+    }
+    r
+}
+
+/// Taylor shift `s` then scaling `w` of a univariate cubic: coefficients of `a(s + w t)`.
+#[inline]
+fn shift_scale(a: [Interval; 4], s: Interval, w: Interval) -> [Interval; 4] {
+    let three = point(3.0);
+    let b3 = a[3];
+    let b2 = a[2] + three * a[3] * s;
+    let b1 = a[1] + s * (point(2.0) * a[2] + three * a[3] * s);
+    let b0 = a[0] + s * (a[1] + s * (a[2] + s * a[3]));
+    let w2 = w.sqr();
+    [b0, b1 * w, b2 * w2, b3 * w2 * w]
+}
+
+/// Power → Bernstein coefficients for degree 3 on [0, 1].
+#[inline]
+fn to_bernstein(b: [Interval; 4]) -> [Interval; 4] {
+    let third = point(1.0) / point(3.0);
+    let b1 = b[1] * third;
+    let b2 = b[2] * third;
+    [
+        b[0],
+        b[0] + b1,
+        b[0] + point(2.0) * b1 + b2,
+        b[0] + b[1] + b[2] + b[3],
+    ]
+}
+
+/// Applies `f` to every fibre of the tensor along `axis`.
+fn along(p: &mut Poly, axis: usize, f: impl Fn([Interval; 4]) -> [Interval; 4]) {
+    let stride = [16, 4, 1][axis];
+    let others: [usize; 2] = match axis {
+        0 => [4, 1],
+        1 => [16, 1],
+        _ => [16, 4],
+    };
+    for u in 0..4 {
+        for v in 0..4 {
+            let base = u * others[0] + v * others[1];
+            let fib = [0, 1, 2, 3].map(|t| p[base + t * stride]);
+            if fib.iter().all(|c| *c == ZERO) {
+                continue;
+            }
+            let out = f(fib);
+            for t in 0..4 {
+                p[base + t * stride] = out[t];
+            }
+        }
+    }
+}
+
+/// det J as a cubic in (x, y, z) with interval coefficients, for one robot and orientation.
+#[derive(Clone, Debug)]
+pub struct DetCubic {
+    c: Poly,
+}
+
+impl DetCubic {
+    /// Expands det J rigorously (interval arithmetic, degree > 3 terms dropped as exact zeros).
+    #[must_use]
+    pub fn new(robot: &Robot, orientation: &Orientation) -> Self {
+        let q = &orientation.q;
+        let u = kin::platform_points(robot, q);
+        let one = point(1.0);
+        let rows: [[[Interval; 4]; 6]; 6] = std::array::from_fn(|i| {
+            let a = robot.legs[i].base.map(point);
+            let ui = u[i];
+            let w = [ui[0] - a[0], ui[1] - a[1], ui[2] - a[2]];
+            [
+                [w[0], one, ZERO, ZERO],
+                [w[1], ZERO, one, ZERO],
+                [w[2], ZERO, ZERO, one],
+                [ui[1] * w[2] - ui[2] * w[1], ZERO, -ui[2], ui[1]],
+                [ui[2] * w[0] - ui[0] * w[2], ui[2], ZERO, -ui[0]],
+                [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], ZERO],
+            ]
+        });
+        // Determinant by expansion over column subsets.
+        let mut d: Vec<Option<Poly>> = vec![None; 64];
+        let mut unit = zero_poly();
+        unit[0] = one;
+        d[0] = Some(unit);
+        for (r, row) in rows.iter().enumerate() {
+            for mask in 0usize..64 {
+                if mask.count_ones() as usize != r {
+                    continue;
+                }
+                let Some(cur) = d[mask] else { continue };
+                for (j, a) in row.iter().enumerate() {
+                    if mask & (1 << j) != 0 {
+                        continue;
+                    }
+                    let t = mul_affine(&cur, a);
+                    let neg = (mask >> (j + 1)).count_ones() % 2 == 1;
+                    let slot = d[mask | (1 << j)].get_or_insert_with(zero_poly);
+                    for (s, v) in slot.iter_mut().zip(t.iter()) {
+                        *s = if neg { *s - *v } else { *s + *v };
+                    }
+                }
+            }
+        }
+        Self {
+            c: d[63].expect("full mask reached"),
+        }
+    }
+
+    /// Coefficient of `x^i y^j z^k` (`i + j + k ≤ 3`).
+    #[must_use]
+    pub fn coeff(&self, i: usize, j: usize, k: usize) -> Interval {
+        self.c[ix(i, j, k)]
+    }
+
+    /// Evaluation at a point with a generic scalar (midpoint coefficients for `f64`).
+    pub fn eval<S: Scalar>(&self, p: [S; 3], coef: impl Fn(Interval) -> S) -> S {
+        let mut acc = S::cst(0.0);
+        for i in (0..4).rev() {
+            let mut ai = S::cst(0.0);
+            for j in (0..4 - i).rev() {
+                let mut aj = S::cst(0.0);
+                for k in (0..4 - i - j).rev() {
+                    aj = aj * p[2] + coef(self.c[ix(i, j, k)]);
+                }
+                ai = ai * p[1] + aj;
+            }
+            acc = acc * p[0] + ai;
+        }
+        acc
+    }
+
+    /// Rigorous enclosure of det J at a point.
+    #[must_use]
+    pub fn eval_point(&self, p: [f64; 3]) -> Interval {
+        self.eval(p.map(point), |c| c)
+    }
+
+    /// f64 estimate at a point (heuristics only).
+    #[must_use]
+    pub fn eval_f64(&self, p: [f64; 3]) -> f64 {
+        self.eval(p, |c| c.mid())
+    }
+
+    /// f64 gradient estimate (heuristics only).
+    #[must_use]
+    pub fn grad_f64(&self, p: [f64; 3]) -> [f64; 3] {
+        let mut g = [0.0; 3];
+        for i in 0..4 {
+            for j in 0..4 - i {
+                for k in 0..4 - i - j {
+                    let c = self.c[ix(i, j, k)].mid();
+                    let pw = |v: f64, e: usize| if e == 0 { 1.0 } else { v.powi(e as i32) };
+                    if i > 0 {
+                        g[0] += c * i as f64 * pw(p[0], i - 1) * pw(p[1], j) * pw(p[2], k);
+                    }
+                    if j > 0 {
+                        g[1] += c * j as f64 * pw(p[0], i) * pw(p[1], j - 1) * pw(p[2], k);
+                    }
+                    if k > 0 {
+                        g[2] += c * k as f64 * pw(p[0], i) * pw(p[1], j) * pw(p[2], k - 1);
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    /// Natural interval evaluation of the expanded cubic over a box.
+    #[must_use]
+    pub fn enclose_natural(&self, b: &IntervalBox) -> Interval {
+        let (x, y, z) = (b.get(0), b.get(1), b.get(2));
+        let pw = |v: Interval, e: usize| match e {
+            0 => point(1.0),
+            1 => v,
+            2 => v.sqr(),
+            _ => v.sqr() * v,
+        };
+        let mut acc = ZERO;
+        for i in 0..4 {
+            for j in 0..4 - i {
+                for k in 0..4 - i - j {
+                    let c = self.c[ix(i, j, k)];
+                    if c != ZERO {
+                        acc = acc + c * pw(x, i) * pw(y, j) * pw(z, k);
+                    }
+                }
+            }
+        }
+        acc
+    }
+
+    /// Centred (Taylor) form at the box midpoint.
+    #[must_use]
+    pub fn enclose_centered(&self, b: &IntervalBox) -> Interval {
+        let mut p = self.c;
+        let mut rad = [0.0; 3];
+        for axis in 0..3 {
+            let e = b.get(axis);
+            let m = point(e.mid());
+            rad[axis] = (point(e.sup()) - m).sup().max((m - point(e.inf())).sup());
+            along(&mut p, axis, |a| shift_scale(a, m, point(1.0)));
+        }
+        let pow_sym = |r: f64, e: usize| -> Interval {
+            let re = (0..e).fold(point(1.0), |acc, _| acc * point(r)).sup();
+            match e {
+                0 => point(1.0),
+                e if e % 2 == 0 => gough_core::iv(0.0, re),
+                _ => gough_core::iv(-re, re),
+            }
+        };
+        let mut acc = p[0];
+        for i in 0..4 {
+            for j in 0..4 - i {
+                for k in 0..4 - i - j {
+                    if i + j + k == 0 {
+                        continue;
+                    }
+                    let c = p[ix(i, j, k)];
+                    acc = acc + c * (pow_sym(rad[0], i) * pow_sym(rad[1], j) * pow_sym(rad[2], k));
+                }
+            }
+        }
+        acc
+    }
+
+    /// Bernstein coefficients of det J over the box (their hull encloses the range; the eight
+    /// corner coefficients enclose the values at the box corners).
+    #[must_use]
+    pub fn bernstein(&self, b: &IntervalBox) -> [Interval; 64] {
+        let mut p = self.c;
+        for axis in 0..3 {
+            let e = b.get(axis);
+            let lo = point(e.inf());
+            let w = point(e.sup()) - lo;
+            along(&mut p, axis, |a| to_bernstein(shift_scale(a, lo, w)));
+        }
+        p
+    }
+
+    /// Hull of the Bernstein coefficients.
+    #[must_use]
+    pub fn enclose_bernstein(&self, b: &IntervalBox) -> Interval {
+        let c = self.bernstein(b);
+        let lo = c.iter().map(|v| v.inf()).fold(f64::INFINITY, f64::min);
+        let hi = c.iter().map(|v| v.sup()).fold(f64::NEG_INFINITY, f64::max);
+        gough_core::iv(lo, hi)
+    }
+}
+
+/// The paper's plain evaluation: det of the interval Jacobian over the box.
+#[must_use]
+pub fn enclose_paper(robot: &Robot, q: &M3<Interval>, b: &IntervalBox) -> Interval {
+    let j = kin::jacobian(robot, q, [b.get(0), b.get(1), b.get(2)]);
+    kin::det6(&j)
+}

@@ -1,0 +1,280 @@
+//! Certified predicates: the constant-orientation workspace and the sign of det J.
+
+use crate::cubic::{enclose_paper, DetCubic, DetMethod};
+use crate::kin::{self, M3};
+use crate::orientation::Orientation;
+use crate::robot::Robot;
+use gough_core::{
+    iv, point, Contractor, CtcSqDist, Interval, IntervalBox, SepFromCtc, SepFromTest, SepInter,
+    Separator, Test, Verdict,
+};
+use thiserror::Error;
+
+/// How the workspace is classified.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorkspaceMethod {
+    /// The paper: interval leg lengths (Eq. 3) compared with the strokes; bisection only.
+    Plain,
+    /// Forward–backward contractors on the squared leg lengths, as a separator (default).
+    Contract,
+}
+
+impl WorkspaceMethod {
+    /// Parses `plain | contract`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "plain" | "paper" => Some(Self::Plain),
+            "contract" => Some(Self::Contract),
+            _ => None,
+        }
+    }
+    /// Name used in files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Plain => "plain",
+            Self::Contract => "contract",
+        }
+    }
+}
+
+/// The constant-orientation workspace `W = { p : ρ_min,i ≤ |p − c_i| ≤ ρ_max,i }`, an
+/// intersection of six spherical shells with centres `c_i = a_i − Q b_i`.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    pub robot: Robot,
+    pub q: M3<Interval>,
+    /// Enclosures of the shell centres `c_i`.
+    pub centers: [[Interval; 3]; 6],
+    /// `[ρ_min², ρ_max²]` per leg.
+    pub ranges: [Interval; 6],
+}
+
+impl Workspace {
+    #[must_use]
+    pub fn new(robot: &Robot, orientation: &Orientation) -> Self {
+        let u = kin::platform_points(robot, &orientation.q);
+        let centers = std::array::from_fn(|i| {
+            let a = robot.legs[i].base;
+            [0, 1, 2].map(|k| point(a[k]) - u[i][k])
+        });
+        let ranges = std::array::from_fn(|i| {
+            let [lo, hi] = robot.legs[i].stroke;
+            point(lo).sqr().convex_hull(point(hi).sqr())
+        });
+        Self {
+            robot: robot.clone(),
+            q: orientation.q,
+            centers,
+            ranges,
+        }
+    }
+
+    /// Outer contractor of shell `i` (or of its complement).
+    #[must_use]
+    pub fn shell_ctc(&self, i: usize, complement: bool) -> CtcSqDist {
+        let r = self.ranges[i];
+        let ranges = if complement {
+            vec![iv(0.0, r.inf()), iv(r.sup(), f64::INFINITY)]
+        } else {
+            vec![r]
+        };
+        CtcSqDist {
+            dims: vec![0, 1, 2],
+            center: self.centers[i].to_vec(),
+            ranges,
+        }
+    }
+
+    /// Separator of W for the given method.
+    #[must_use]
+    pub fn separator(&self, method: WorkspaceMethod) -> Box<dyn Separator + '_> {
+        match method {
+            WorkspaceMethod::Plain => Box::new(SepFromTest(self)),
+            WorkspaceMethod::Contract => Box::new(SepInter(
+                (0..6)
+                    .map(|i| SepFromCtc {
+                        ctc_in: self.shell_ctc(i, true),
+                        ctc_out: self.shell_ctc(i, false),
+                    })
+                    .collect(),
+            )),
+        }
+    }
+
+    /// Is the point in W, decided with interval arithmetic (`None`: too close to call)?
+    #[must_use]
+    pub fn contains_point(&self, p: [f64; 3]) -> Option<bool> {
+        let b = IntervalBox::from_bounds(&p.map(|v| (v, v))).ok()?;
+        match self.test(&b) {
+            Verdict::Inner => Some(true),
+            Verdict::Outer => Some(false),
+            Verdict::Boundary => None,
+        }
+    }
+
+    /// f64 squared distances to the shell centres (heuristics).
+    #[must_use]
+    pub fn centers_mid(&self) -> [[f64; 3]; 6] {
+        self.centers.map(|c| c.map(|v| v.mid()))
+    }
+}
+
+impl Test for Workspace {
+    /// Paper's module 𝔐 on Eq. (3): all `ρ_i²` inside their ranges → Inner; one outside → Outer.
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        let p = [x.get(0), x.get(1), x.get(2)];
+        let rho2 = kin::leg_lengths_sq(&self.robot, &self.q, p);
+        let mut inner = true;
+        for (r, range) in rho2.iter().zip(self.ranges.iter()) {
+            if r.disjoint(*range) {
+                return Verdict::Outer;
+            }
+            if !r.subset(*range) {
+                inner = false;
+            }
+        }
+        if inner {
+            Verdict::Inner
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+/// Sign test of det J: Inner when `det J > 0` on the box, Outer when `det J < 0`.
+/// Boundary boxes therefore cover the singular set `det J = 0`.
+#[derive(Clone, Debug)]
+pub struct Singularity {
+    pub robot: Robot,
+    pub q: M3<Interval>,
+    pub cubic: DetCubic,
+    pub method: DetMethod,
+}
+
+impl Singularity {
+    #[must_use]
+    pub fn new(robot: &Robot, orientation: &Orientation, method: DetMethod) -> Self {
+        Self {
+            robot: robot.clone(),
+            q: orientation.q,
+            cubic: DetCubic::new(robot, orientation),
+            method,
+        }
+    }
+
+    /// Enclosure of det J over the box with the chosen method.
+    #[must_use]
+    pub fn enclose(&self, x: &IntervalBox) -> Interval {
+        match self.method {
+            DetMethod::Paper => enclose_paper(&self.robot, &self.q, x),
+            DetMethod::Natural => self.cubic.enclose_natural(x),
+            DetMethod::Centered => self.cubic.enclose_centered(x),
+            DetMethod::Bernstein => self.cubic.enclose_bernstein(x),
+        }
+    }
+}
+
+impl Test for Singularity {
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        let e = self.enclose(x);
+        if e.inf() > 0.0 {
+            Verdict::Inner
+        } else if e.sup() < 0.0 {
+            Verdict::Outer
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+/// Errors about regions.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum RegionError {
+    #[error("region must look like x0:x1,y0:y1,z0:z1, got {0:?}")]
+    Syntax(String),
+    #[error("region edge {axis} is inverted or empty: {lo} : {hi}")]
+    Inverted { axis: char, lo: f64, hi: f64 },
+    #[error("region values must be finite")]
+    NonFinite,
+    #[error("the upper workspace component is empty for this robot and orientation")]
+    EmptyWorkspace,
+}
+
+/// Parses `x0:x1,y0:y1,z0:z1` (mm).
+pub fn parse_region(s: &str) -> Result<IntervalBox, RegionError> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(RegionError::Syntax(s.into()));
+    }
+    let mut b = Vec::new();
+    for (k, p) in parts.iter().enumerate() {
+        let (lo, hi) = p
+            .split_once(':')
+            .ok_or_else(|| RegionError::Syntax(s.into()))?;
+        let lo: f64 = lo
+            .trim()
+            .parse()
+            .map_err(|_| RegionError::Syntax(s.into()))?;
+        let hi: f64 = hi
+            .trim()
+            .parse()
+            .map_err(|_| RegionError::Syntax(s.into()))?;
+        if !(lo.is_finite() && hi.is_finite()) {
+            return Err(RegionError::NonFinite);
+        }
+        if !(lo < hi) {
+            return Err(RegionError::Inverted {
+                axis: ['x', 'y', 'z'][k],
+                lo,
+                hi,
+            });
+        }
+        b.push((lo, hi));
+    }
+    IntervalBox::from_bounds(&b).map_err(|_| RegionError::Syntax(s.into()))
+}
+
+/// A box that provably contains the upper workspace component `W ∩ { z ≥ max_i c_i,z }` (every
+/// leg pointing upwards): the bounding box of the six outer balls, cut at `max_i c_i,z`,
+/// contracted by the shell contractors and rounded outward to 1 µm.
+pub fn default_region(ws: &Workspace) -> Result<IntervalBox, RegionError> {
+    let mut b = [(f64::NEG_INFINITY, f64::INFINITY); 3];
+    for (i, c) in ws.centers.iter().enumerate() {
+        let rmax = point(ws.robot.legs[i].stroke[1]);
+        for k in 0..3 {
+            b[k].0 = b[k].0.max((c[k] - rmax).inf());
+            b[k].1 = b[k].1.min((c[k] + rmax).sup());
+        }
+    }
+    let zmin = ws
+        .centers
+        .iter()
+        .map(|c| c[2].inf())
+        .fold(f64::NEG_INFINITY, f64::max);
+    b[2].0 = b[2].0.max(zmin);
+    if b.iter().any(|(lo, hi)| !(lo < hi)) {
+        return Err(RegionError::EmptyWorkspace);
+    }
+    let mut x = IntervalBox::from_bounds(&b).map_err(|_| RegionError::EmptyWorkspace)?;
+    for _ in 0..8 {
+        for i in 0..6 {
+            ws.shell_ctc(i, false).contract(&mut x);
+        }
+        if x.is_empty() {
+            return Err(RegionError::EmptyWorkspace);
+        }
+    }
+    let r: Vec<(f64, f64)> = x
+        .edges()
+        .iter()
+        .map(|e| {
+            (
+                ((e.inf() * 1000.0).floor() - 1.0) / 1000.0,
+                ((e.sup() * 1000.0).ceil() + 1.0) / 1000.0,
+            )
+        })
+        .collect();
+    IntervalBox::from_bounds(&r).map_err(|_| RegionError::EmptyWorkspace)
+}
