@@ -143,7 +143,7 @@ class DetPoly:
             rows, vals = [], []
             for (i, j, k) in MONO:
                 u = (i * scale, j * scale, k * scale)
-                p = [o[0] + u[0], o[1] + u[1], o[2] + u[2]]
+                p = [mp.mpf(o[q]) + mp.mpf(u[q]) for q in range(3)]
                 vals.append(det_mp(robot, euler, p, dps))
                 rows.append([mp.mpf(u[0]) ** a * mp.mpf(u[1]) ** b * mp.mpf(u[2]) ** c for (a, b, c) in MONO])
             A = mp.matrix(rows)

@@ -1,0 +1,1 @@
+//! 2D slice plots and 3D exports of pavings.
