@@ -1,1 +1,72 @@
-fn main() {}
+//! `gough`: certified workspace, singularity and MSFS analysis of Gough–Stewart robots.
+
+mod common;
+mod output;
+mod paving;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Exit codes (documented in the README).
+pub mod exit {
+    /// Finished; every box decided or at eps.
+    pub const OK: u8 = 0;
+    /// Runtime failure (I/O, …).
+    pub const FAILURE: u8 = 1;
+    /// Bad input: usage, robot file, orientation, region, eps.
+    pub const BAD_INPUT: u8 = 2;
+    /// Finished on a budget: some boxes are Pending (results still certified).
+    pub const INCOMPLETE: u8 = 3;
+}
+
+#[derive(Parser)]
+#[command(
+    name = "gough",
+    version,
+    about = "Certified interval analysis of Gough–Stewart (6-UPS) robots: workspace, singularity loci, maximal singularity-free sphere"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Pave the constant-orientation workspace (Alg. A on the leg strokes).
+    Workspace(paving::PaveArgs),
+    /// Pave the singularity locus det J = 0 (Alg. A on the sign of det J).
+    Singularity(paving::PaveArgs),
+    /// Robot description files.
+    Robot {
+        #[command(subcommand)]
+        cmd: RobotCmd,
+    },
+}
+
+#[derive(Subcommand)]
+enum RobotCmd {
+    /// Validate a robot file and print a summary.
+    Check {
+        /// Robot description (TOML).
+        file: std::path::PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let r: Result<u8> = match cli.cmd {
+        Cmd::Workspace(a) => paving::run(a, paving::Kind::Workspace),
+        Cmd::Singularity(a) => paving::run(a, paving::Kind::Singularity),
+        Cmd::Robot {
+            cmd: RobotCmd::Check { file },
+        } => common::robot_check(&file),
+    };
+    match r {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(common::exit_code_for(&e))
+        }
+    }
+}

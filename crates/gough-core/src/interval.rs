@@ -17,6 +17,37 @@ pub fn point(x: f64) -> Interval {
     iv(x, x)
 }
 
+/// `a · c` for a finite f64 `c`, rounded outward by one ulp on each side (cheaper than the
+/// general interval product; round-to-nearest is within half an ulp of the exact product).
+#[inline]
+#[must_use]
+pub fn mul_f64(a: Interval, c: f64) -> Interval {
+    if a.is_empty() {
+        return a;
+    }
+    let (x, y) = (a.inf() * c, a.sup() * c);
+    let (lo, hi) = if c >= 0.0 { (x, y) } else { (y, x) };
+    if lo.is_nan() || hi.is_nan() {
+        return a * point(c);
+    }
+    Interval::try_from((lo.next_down(), hi.next_up())).unwrap_or_else(|_| a * point(c))
+}
+
+/// `a / c` for a finite non-zero f64 `c`, rounded outward by one ulp on each side.
+#[inline]
+#[must_use]
+pub fn div_f64(a: Interval, c: f64) -> Interval {
+    if a.is_empty() {
+        return a;
+    }
+    let (x, y) = (a.inf() / c, a.sup() / c);
+    let (lo, hi) = if c > 0.0 { (x, y) } else { (y, x) };
+    if lo.is_nan() || hi.is_nan() {
+        return a / point(c);
+    }
+    Interval::try_from((lo.next_down(), hi.next_up())).unwrap_or_else(|_| a / point(c))
+}
+
 /// Reverse of `u ↦ u²`: the hull of `{u ∈ x : u² ∈ s}`.
 #[must_use]
 pub fn sqr_rev(s: Interval, x: Interval) -> Interval {
@@ -119,9 +150,20 @@ mod tests {
 
     proptest! {
         #[test]
+        fn scalar_products_enclose(lo in -1e6f64..1e6, w in 0.0f64..1e6, c in -1e3f64..1e3) {
+            let a = iv(lo, lo + w);
+            let m = mul_f64(a, c);
+            prop_assert!((a * point(c)).subset(m));
+            if c != 0.0 {
+                prop_assert!((a / point(c)).subset(div_f64(a, c)));
+            }
+        }
+
+        #[test]
         fn sin_cos_contain_f64(deg in -1000.0f64..1000.0) {
             let (s, c) = sin_cos_deg(deg);
-            let x = deg.to_radians();
+            // Reduce first so the f64 reference itself is accurate.
+            let x = (deg % 360.0).to_radians();
             // libm is accurate to about 1 ulp: allow that slack around the f64 value.
             prop_assert!(s.inf() <= x.sin() + 1e-15 && x.sin() - 1e-15 <= s.sup());
             prop_assert!(c.inf() <= x.cos() + 1e-15 && x.cos() - 1e-15 <= c.sup());

@@ -10,6 +10,7 @@
 //! - [`Status::Boundary`]: undecided with width `≤ eps`, may meet both S and its complement;
 //! - [`Status::Pending`]: undecided because a budget stopped the run.
 
+mod fast;
 pub mod ibox;
 pub mod interval;
 pub mod paver;
@@ -23,6 +24,6 @@ pub use paver::{
     Status,
 };
 pub use sep::{
-    Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, Separator, Test, TestInter,
-    Verdict,
+    Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell, Separator, Test,
+    TestInter, Verdict,
 };

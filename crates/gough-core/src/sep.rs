@@ -6,6 +6,7 @@
 //! - a [`Separator`] returns `([x_in], [x_out])` with `[x] \ [x_in] ⊆ S` and
 //!   `([x] \ [x_out]) ∩ S = ∅` (IBEX/Codac convention).
 
+use crate::fast::Fi;
 use crate::ibox::IntervalBox;
 use crate::interval::{add_rev, sqr_rev};
 use inari::Interval;
@@ -114,6 +115,10 @@ impl<S: Separator> Separator for SepInter<S> {
         let mut xout = *x;
         for s in &self.0 {
             let (i, o) = s.separate(x);
+            if o.is_empty() {
+                // x ∩ Sᵢ = ∅, so x ∩ S = ∅.
+                return (*x, o);
+            }
             xin = xin.hull(&i);
             xout = xout.intersection(&o);
         }
@@ -163,8 +168,11 @@ pub struct CtcSqDist {
     pub ranges: Vec<Interval>,
 }
 
-impl CtcSqDist {
-    fn contract_one(&self, x: &mut IntervalBox, y: Interval) {
+impl Contractor for CtcSqDist {
+    fn contract(&self, x: &mut IntervalBox) {
+        if x.is_empty() {
+            return;
+        }
         let n = self.dims.len();
         let mut u = [Interval::EMPTY; crate::MAX_DIM];
         let mut s = [Interval::EMPTY; crate::MAX_DIM];
@@ -174,42 +182,105 @@ impl CtcSqDist {
             s[k] = u[k].sqr();
             total = total + s[k];
         }
-        let total = total.intersection(y);
-        if total.is_empty() {
-            *x = IntervalBox::empty(x.dim());
-            return;
-        }
-        for k in 0..n {
-            let mut others = crate::point(0.0);
-            for (j, sj) in s.iter().enumerate().take(n) {
-                if j != k {
-                    others = others + *sj;
-                }
-            }
-            let sk = add_rev(total, s[k], others);
-            let uk = sqr_rev(sk, u[k]);
-            let e = x.get(self.dims[k]).intersection(uk + self.center[k]);
-            if e.is_empty() {
-                *x = IntervalBox::empty(x.dim());
-                return;
-            }
-            x.edges_mut()[self.dims[k]] = e;
-        }
-    }
-}
-
-impl Contractor for CtcSqDist {
-    fn contract(&self, x: &mut IntervalBox) {
-        if x.is_empty() {
+        // Forward pass decides most boxes: wholly inside one range, or outside all.
+        if self.ranges.iter().any(|y| total.subset(*y)) {
             return;
         }
         let mut acc = IntervalBox::empty(x.dim());
         for &y in &self.ranges {
+            let t = total.intersection(y);
+            if t.is_empty() {
+                continue;
+            }
+            // Backward pass: s_k ∈ t − Σ_{j≠k} s_j, u_k ∈ sqr⁻¹(s_k), x_k ∈ u_k + c_k.
             let mut b = *x;
-            self.contract_one(&mut b, y);
-            acc = acc.hull(&b);
+            for k in 0..n {
+                let mut others = crate::point(0.0);
+                for (j, sj) in s.iter().enumerate().take(n) {
+                    if j != k {
+                        others = others + *sj;
+                    }
+                }
+                let uk = sqr_rev(add_rev(t, s[k], others), u[k]);
+                let e = b.get(self.dims[k]).intersection(uk + self.center[k]);
+                b.edges_mut()[self.dims[k]] = e;
+                if e.is_empty() {
+                    break;
+                }
+            }
+            if !b.is_empty() {
+                acc = acc.hull(&b);
+            }
         }
         *x = acc;
+    }
+}
+
+/// Separator for the shell `{ x : Σ_k (x_{d_k} − c_k)² ∈ [r₀², r₁²] }` in three coordinates:
+/// one forward pass, then backward passes for the shell (x_out) and its complement (x_in).
+#[derive(Clone, Debug)]
+pub struct SepShell {
+    /// Coordinates of the box used.
+    pub dims: [usize; 3],
+    /// Centre enclosure.
+    pub center: [Interval; 3],
+    /// `[r₀², r₁²]`.
+    pub range: Interval,
+}
+
+impl SepShell {
+    fn backward(&self, x: &IntervalBox, u: &[Fi; 3], s: &[Fi; 3], t: Fi) -> IntervalBox {
+        let mut b = *x;
+        for k in 0..3 {
+            let others = s[(k + 1) % 3].add(s[(k + 2) % 3]);
+            let sk = t.sub(others).meet(s[k]);
+            let uk = sk.sqr_rev(u[k]);
+            let ck = Fi::from(self.center[k]);
+            let e = Fi::from(b.get(self.dims[k])).meet(uk.add(ck));
+            b.edges_mut()[self.dims[k]] = e.to();
+            if e.is_empty() {
+                return IntervalBox::empty(x.dim());
+            }
+        }
+        b
+    }
+}
+
+impl Separator for SepShell {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let empty = IntervalBox::empty(x.dim());
+        if x.is_empty() {
+            return (empty, empty);
+        }
+        let mut u = [Fi::EMPTY; 3];
+        let mut s = [Fi::EMPTY; 3];
+        for k in 0..3 {
+            u[k] = Fi::from(x.get(self.dims[k])).sub(Fi::from(self.center[k]));
+            s[k] = u[k].sqr();
+        }
+        let total = s[0].add(s[1]).add(s[2]);
+        let y = Fi::from(self.range);
+        if total.subset(y) {
+            return (empty, *x);
+        }
+        let t_out = total.meet(y);
+        if t_out.is_empty() {
+            return (*x, empty);
+        }
+        let xout = self.backward(x, &u, &s, t_out);
+        let below = total.meet(Fi { lo: 0.0, hi: y.lo });
+        let above = total.meet(Fi {
+            lo: y.hi,
+            hi: f64::INFINITY,
+        });
+        let mut xin = empty;
+        if !below.is_empty() {
+            xin = xin.hull(&self.backward(x, &u, &s, below));
+        }
+        if !above.is_empty() {
+            xin = xin.hull(&self.backward(x, &u, &s, above));
+        }
+        (xin, xout)
     }
 }
 

@@ -11,6 +11,7 @@
 use crate::kin::{self, Scalar, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
+use gough_core::interval::{div_f64, mul_f64};
 use gough_core::{point, Interval, IntervalBox};
 
 /// Range-enclosure method for det J over a box.
@@ -86,26 +87,28 @@ fn mul_affine(p: &Poly, a: &[Interval; 4]) -> Poly {
 
 /// Taylor shift `s` then scaling `w` of a univariate cubic: coefficients of `a(s + w t)`.
 #[inline]
-fn shift_scale(a: [Interval; 4], s: Interval, w: Interval) -> [Interval; 4] {
-    let three = point(3.0);
+fn shift_scale(a: [Interval; 4], s: f64, w: f64) -> [Interval; 4] {
     let b3 = a[3];
-    let b2 = a[2] + three * a[3] * s;
-    let b1 = a[1] + s * (point(2.0) * a[2] + three * a[3] * s);
-    let b0 = a[0] + s * (a[1] + s * (a[2] + s * a[3]));
-    let w2 = w.sqr();
-    [b0, b1 * w, b2 * w2, b3 * w2 * w]
+    let b2 = a[2] + mul_f64(mul_f64(a[3], 3.0), s);
+    let b1 = a[1] + mul_f64(mul_f64(a[2], 2.0) + mul_f64(mul_f64(a[3], 3.0), s), s);
+    let b0 = a[0] + mul_f64(a[1] + mul_f64(a[2] + mul_f64(a[3], s), s), s);
+    [
+        b0,
+        mul_f64(b1, w),
+        mul_f64(mul_f64(b2, w), w),
+        mul_f64(mul_f64(mul_f64(b3, w), w), w),
+    ]
 }
 
 /// Power → Bernstein coefficients for degree 3 on [0, 1].
 #[inline]
 fn to_bernstein(b: [Interval; 4]) -> [Interval; 4] {
-    let third = point(1.0) / point(3.0);
-    let b1 = b[1] * third;
-    let b2 = b[2] * third;
+    let b1 = div_f64(b[1], 3.0);
+    let b2 = div_f64(b[2], 3.0);
     [
         b[0],
         b[0] + b1,
-        b[0] + point(2.0) * b1 + b2,
+        b[0] + mul_f64(b1, 2.0) + b2,
         b[0] + b[1] + b[2] + b[3],
     ]
 }
@@ -133,10 +136,59 @@ fn along(p: &mut Poly, axis: usize, f: impl Fn([Interval; 4]) -> [Interval; 4]) 
     }
 }
 
+/// f64 counterparts for the fast Bernstein bound (see [`DetCubic::bernstein_range`]).
+#[inline]
+fn shift_scale_f64(a: [f64; 4], s: f64, w: f64) -> [f64; 4] {
+    let b2 = a[2] + (a[3] * 3.0) * s;
+    let b1 = a[1] + s * (a[2] * 2.0 + (a[3] * 3.0) * s);
+    let b0 = a[0] + s * (a[1] + s * (a[2] + s * a[3]));
+    [b0, b1 * w, (b2 * w) * w, ((a[3] * w) * w) * w]
+}
+
+#[inline]
+fn to_bernstein_f64(b: [f64; 4]) -> [f64; 4] {
+    let b1 = b[1] / 3.0;
+    let b2 = b[2] / 3.0;
+    [
+        b[0],
+        b[0] + b1,
+        b[0] + b1 * 2.0 + b2,
+        b[0] + b[1] + b[2] + b[3],
+    ]
+}
+
+fn bernstein_f64(c: &[f64; 64], lo: [f64; 3], w: [f64; 3]) -> [f64; 64] {
+    let mut p = *c;
+    for axis in 0..3 {
+        let stride = [16, 4, 1][axis];
+        let others: [usize; 2] = [[4, 1], [16, 1], [16, 4]][axis];
+        for u in 0..4 {
+            for v in 0..4 {
+                let base = u * others[0] + v * others[1];
+                let fib = [0, 1, 2, 3].map(|t| p[base + t * stride]);
+                if fib == [0.0; 4] {
+                    continue;
+                }
+                let out = to_bernstein_f64(shift_scale_f64(fib, lo[axis], w[axis]));
+                for t in 0..4 {
+                    p[base + t * stride] = out[t];
+                }
+            }
+        }
+    }
+    p
+}
+
+/// Longest chain of roundings in [`bernstein_f64`] is 27 (9 per axis); 40 leaves slack.
+const GAMMA: f64 = 40.0 * f64::EPSILON / 2.0 / (1.0 - 40.0 * f64::EPSILON / 2.0);
+
 /// det J as a cubic in (x, y, z) with interval coefficients, for one robot and orientation.
 #[derive(Clone, Debug)]
 pub struct DetCubic {
     c: Poly,
+    mid: [f64; 64],
+    absmid: [f64; 64],
+    rad: [f64; 64],
 }
 
 impl DetCubic {
@@ -183,8 +235,24 @@ impl DetCubic {
                 }
             }
         }
+        Self::from_coeffs(d[63].expect("full mask reached"))
+    }
+
+    fn from_coeffs(c: Poly) -> Self {
+        let mid = c.map(|v| v.mid());
+        let absmid = mid.map(f64::abs);
+        // Radius rounded up: the larger distance from mid to a bound, with intervals.
+        let rad = std::array::from_fn(|i| {
+            let m = point(mid[i]);
+            (point(c[i].sup()) - m)
+                .sup()
+                .max((m - point(c[i].inf())).sup())
+        });
         Self {
-            c: d[63].expect("full mask reached"),
+            c,
+            mid,
+            absmid,
+            rad,
         }
     }
 
@@ -280,7 +348,7 @@ impl DetCubic {
             let e = b.get(axis);
             let m = point(e.mid());
             rad[axis] = (point(e.sup()) - m).sup().max((m - point(e.inf())).sup());
-            along(&mut p, axis, |a| shift_scale(a, m, point(1.0)));
+            along(&mut p, axis, |a| shift_scale(a, m.inf(), 1.0));
         }
         let pow_sym = |r: f64, e: usize| -> Interval {
             let re = (0..e).fold(point(1.0), |acc, _| acc * point(r)).sup();
@@ -305,27 +373,67 @@ impl DetCubic {
         acc
     }
 
-    /// Bernstein coefficients of det J over the box (their hull encloses the range; the eight
-    /// corner coefficients enclose the values at the box corners).
+    /// Bernstein coefficients of det J over a box `⊇ b` (each edge `[lo, lo + w]` with
+    /// `w ≥ hi − lo` the width rounded up); their hull encloses the range over `b`.
     #[must_use]
     pub fn bernstein(&self, b: &IntervalBox) -> [Interval; 64] {
         let mut p = self.c;
         for axis in 0..3 {
             let e = b.get(axis);
-            let lo = point(e.inf());
-            let w = point(e.sup()) - lo;
-            along(&mut p, axis, |a| to_bernstein(shift_scale(a, lo, w)));
+            let w = (point(e.sup()) - point(e.inf())).sup();
+            along(&mut p, axis, |a| to_bernstein(shift_scale(a, e.inf(), w)));
         }
         p
     }
 
-    /// Hull of the Bernstein coefficients.
+    /// Range enclosure from the Bernstein coefficients over the box, computed in f64 with a
+    /// rigorous a-priori error bound: the algorithm only adds, multiplies and divides by 3, so
+    /// each computed coefficient is within `γ₄₀ · A(|mid|)` of the exact one for the midpoint
+    /// coefficients, and the coefficient radii move it by at most `A(rad)`, where `A(·)` runs the
+    /// same algorithm on absolute values (Higham, *Accuracy and Stability*, §3.1). Falls back to
+    /// interval arithmetic on overflow.
     #[must_use]
-    pub fn enclose_bernstein(&self, b: &IntervalBox) -> Interval {
+    pub fn bernstein_range(&self, b: &IntervalBox) -> Interval {
+        let mut lo = [0.0; 3];
+        let mut w = [0.0; 3];
+        let mut alo = [0.0; 3];
+        for k in 0..3 {
+            let e = b.get(k);
+            lo[k] = e.inf();
+            alo[k] = lo[k].abs();
+            w[k] = (point(e.sup()) - point(e.inf())).sup();
+        }
+        let v = bernstein_f64(&self.mid, lo, w);
+        let a1 = bernstein_f64(&self.absmid, alo, w);
+        let a2 = bernstein_f64(&self.rad, alo, w);
+        let (mut mn, mut mx) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..64 {
+            // Round the error bound up generously: (γ a1 + a2)/(1 − γ) + tiny, times 1 + 4u.
+            let err = ((GAMMA * a1[i] + a2[i]) * (1.0 + 4.0 * GAMMA) + 1e-300) * (1.0 + 1e-15);
+            let l = (v[i] - err).next_down();
+            let h = (v[i] + err).next_up();
+            mn = mn.min(l);
+            mx = mx.max(h);
+        }
+        if !(mn.is_finite() && mx.is_finite()) {
+            return self.enclose_bernstein_interval(b);
+        }
+        gough_core::iv(mn, mx)
+    }
+
+    /// Same enclosure as [`Self::bernstein_range`], fully in interval arithmetic (slower).
+    #[must_use]
+    pub fn enclose_bernstein_interval(&self, b: &IntervalBox) -> Interval {
         let c = self.bernstein(b);
         let lo = c.iter().map(|v| v.inf()).fold(f64::INFINITY, f64::min);
         let hi = c.iter().map(|v| v.sup()).fold(f64::NEG_INFINITY, f64::max);
         gough_core::iv(lo, hi)
+    }
+
+    /// Hull of the Bernstein coefficients (fast rigorous f64 evaluation).
+    #[must_use]
+    pub fn enclose_bernstein(&self, b: &IntervalBox) -> Interval {
+        self.bernstein_range(b)
     }
 }
 

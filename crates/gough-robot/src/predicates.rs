@@ -5,7 +5,7 @@ use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
-    iv, point, Contractor, CtcSqDist, Interval, IntervalBox, SepFromCtc, SepFromTest, SepInter,
+    iv, point, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter, SepShell,
     Separator, Test, Verdict,
 };
 use thiserror::Error;
@@ -93,9 +93,10 @@ impl Workspace {
             WorkspaceMethod::Plain => Box::new(SepFromTest(self)),
             WorkspaceMethod::Contract => Box::new(SepInter(
                 (0..6)
-                    .map(|i| SepFromCtc {
-                        ctc_in: self.shell_ctc(i, true),
-                        ctc_out: self.shell_ctc(i, false),
+                    .map(|i| SepShell {
+                        dims: [0, 1, 2],
+                        center: self.centers[i],
+                        range: self.ranges[i],
                     })
                     .collect(),
             )),

@@ -1,0 +1,154 @@
+//! Options shared by the commands: robot, orientation, region, progress.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use gough_core::IntervalBox;
+use gough_robot::{default_region, parse_region, Orientation, Robot, Workspace};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Marks an error as bad user input (exit code 2).
+#[derive(Debug)]
+pub struct BadInput(pub String);
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for BadInput {}
+
+pub fn bad(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(BadInput(msg.into()))
+}
+
+pub fn exit_code_for(e: &anyhow::Error) -> u8 {
+    if e.chain().any(|c| {
+        c.is::<BadInput>()
+            || c.is::<gough_robot::RobotError>()
+            || c.is::<gough_robot::OrientationError>()
+            || c.is::<gough_robot::RegionError>()
+            || c.is::<gough_core::PaveError>()
+    }) {
+        crate::exit::BAD_INPUT
+    } else {
+        crate::exit::FAILURE
+    }
+}
+
+/// Robot, orientation and region options.
+#[derive(Args, Clone, Debug)]
+pub struct ModelArgs {
+    /// Robot description file (TOML); default: the embedded Table IV robot.
+    #[arg(long, value_name = "FILE")]
+    pub robot: Option<PathBuf>,
+    /// Orientation as a row-major rotation matrix r11,r12,r13,r21,r22,r23,r31,r32,r33.
+    #[arg(long, value_name = "R11,..,R33", allow_hyphen_values = true, conflicts_with_all = ["quaternion", "euler"])]
+    pub rotation_matrix: Option<String>,
+    /// Orientation as a quaternion w,x,y,z (normalised here).
+    #[arg(
+        long,
+        value_name = "W,X,Y,Z",
+        allow_hyphen_values = true,
+        conflicts_with = "euler"
+    )]
+    pub quaternion: Option<String>,
+    /// Orientation as Euler angles phi,theta,psi in degrees: Q = Rz(psi)·Ry(theta)·Rx(phi).
+    #[arg(long, value_name = "PHI,THETA,PSI", allow_hyphen_values = true)]
+    pub euler: Option<String>,
+    /// Euler convention name (only `zyx`, the one above).
+    #[arg(long, default_value = "zyx", value_name = "NAME")]
+    pub euler_convention: String,
+    /// Region x0:x1,y0:y1,z0:z1 in mm; default: a box proved to contain the upper workspace
+    /// component (z ≥ every shell centre), from the stroke spheres.
+    #[arg(long, value_name = "X0:X1,Y0:Y1,Z0:Z1", allow_hyphen_values = true)]
+    pub region: Option<String>,
+}
+
+/// A loaded model.
+pub struct Model {
+    pub robot: Robot,
+    pub orientation: Orientation,
+    pub workspace: Workspace,
+    pub region: IntervalBox,
+    pub region_is_default: bool,
+}
+
+impl ModelArgs {
+    pub fn load(&self) -> Result<Model> {
+        let robot = match &self.robot {
+            Some(p) => Robot::from_file(p)?,
+            None => Robot::table4(),
+        };
+        let orientation = if let Some(m) = &self.rotation_matrix {
+            Orientation::parse_matrix(m).context("--rotation-matrix")?
+        } else if let Some(q) = &self.quaternion {
+            Orientation::parse_quaternion(q).context("--quaternion")?
+        } else if let Some(e) = &self.euler {
+            Orientation::parse_euler(e, &self.euler_convention).context("--euler")?
+        } else {
+            if self.euler_convention != "zyx" {
+                Orientation::parse_euler("0,0,0", &self.euler_convention)?;
+            }
+            Orientation::identity()
+        };
+        let workspace = Workspace::new(&robot, &orientation);
+        let (region, region_is_default) = match &self.region {
+            Some(r) => (parse_region(r).context("--region")?, false),
+            None => (default_region(&workspace).context("default region")?, true),
+        };
+        Ok(Model {
+            robot,
+            orientation,
+            workspace,
+            region,
+            region_is_default,
+        })
+    }
+}
+
+/// A progress bar on stderr, hidden when stderr is not a terminal or with `quiet`.
+pub fn progress_bar(quiet: bool, msg: &str) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new_spinner();
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}").expect("template"),
+    );
+    pb.set_message(msg.to_string());
+    pb.enable_steady_tick(std::time::Duration::from_millis(120));
+    pb
+}
+
+pub fn robot_check(path: &Path) -> Result<u8> {
+    let robot = Robot::from_file(path)?;
+    let o = Orientation::identity();
+    let ws = Workspace::new(&robot, &o);
+    println!("robot {:?}: 6 legs, valid", robot.name);
+    println!(
+        "{:>4} {:>28} {:>28} {:>18}",
+        "leg", "base a_i [mm]", "platform b_i [mm]", "stroke [mm]"
+    );
+    for (i, l) in robot.legs.iter().enumerate() {
+        println!(
+            "{:>4} {:>28} {:>28} {:>18}",
+            i + 1,
+            format!("({}, {}, {})", l.base[0], l.base[1], l.base[2]),
+            format!("({}, {}, {})", l.platform[0], l.platform[1], l.platform[2]),
+            format!("[{}, {}]", l.stroke[0], l.stroke[1])
+        );
+    }
+    println!(
+        "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
+        robot.max_ball_bound()
+    );
+    match default_region(&ws) {
+        Ok(r) => println!(
+            "default region at identity: {}",
+            crate::output::region_text(&r)
+        ),
+        Err(e) => println!("default region at identity: {e}"),
+    }
+    Ok(crate::exit::OK)
+}

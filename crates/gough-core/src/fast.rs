@@ -1,0 +1,151 @@
+//! A minimal interval type for hot loops: f64 bounds in round-to-nearest, each result widened
+//! by one ulp on both sides. Round-to-nearest is within half an ulp of the exact value, so the
+//! widened result encloses it (IEEE 754 `+ − × √` are correctly rounded).
+
+use crate::Interval;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Fi {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+#[inline]
+fn dn(x: f64) -> f64 {
+    x.next_down()
+}
+#[inline]
+fn up(x: f64) -> f64 {
+    x.next_up()
+}
+
+impl Fi {
+    pub const EMPTY: Fi = Fi {
+        lo: f64::INFINITY,
+        hi: f64::NEG_INFINITY,
+    };
+
+    #[inline]
+    pub fn from(i: Interval) -> Fi {
+        if i.is_empty() {
+            Fi::EMPTY
+        } else {
+            Fi {
+                lo: i.inf(),
+                hi: i.sup(),
+            }
+        }
+    }
+    #[inline]
+    pub fn to(self) -> Interval {
+        if self.is_empty() {
+            Interval::EMPTY
+        } else {
+            Interval::try_from((self.lo, self.hi)).unwrap_or(Interval::EMPTY)
+        }
+    }
+    #[inline]
+    pub fn is_empty(self) -> bool {
+        !(self.lo <= self.hi)
+    }
+    #[inline]
+    pub fn add(self, o: Fi) -> Fi {
+        Fi {
+            lo: dn(self.lo + o.lo),
+            hi: up(self.hi + o.hi),
+        }
+    }
+    #[inline]
+    pub fn sub(self, o: Fi) -> Fi {
+        Fi {
+            lo: dn(self.lo - o.hi),
+            hi: up(self.hi - o.lo),
+        }
+    }
+    /// `{u² : u ∈ self}`.
+    #[inline]
+    pub fn sqr(self) -> Fi {
+        if self.lo >= 0.0 {
+            Fi {
+                lo: dn(self.lo * self.lo).max(0.0),
+                hi: up(self.hi * self.hi),
+            }
+        } else if self.hi <= 0.0 {
+            Fi {
+                lo: dn(self.hi * self.hi).max(0.0),
+                hi: up(self.lo * self.lo),
+            }
+        } else {
+            let m = self.lo.abs().max(self.hi);
+            Fi {
+                lo: 0.0,
+                hi: up(m * m),
+            }
+        }
+    }
+    #[inline]
+    pub fn meet(self, o: Fi) -> Fi {
+        Fi {
+            lo: self.lo.max(o.lo),
+            hi: self.hi.min(o.hi),
+        }
+    }
+    #[inline]
+    pub fn join(self, o: Fi) -> Fi {
+        if self.is_empty() {
+            o
+        } else if o.is_empty() {
+            self
+        } else {
+            Fi {
+                lo: self.lo.min(o.lo),
+                hi: self.hi.max(o.hi),
+            }
+        }
+    }
+    #[inline]
+    pub fn subset(self, o: Fi) -> bool {
+        o.lo <= self.lo && self.hi <= o.hi
+    }
+    /// Hull of `{u ∈ x : u² ∈ self}`.
+    #[inline]
+    pub fn sqr_rev(self, x: Fi) -> Fi {
+        let s = self.meet(Fi {
+            lo: 0.0,
+            hi: f64::INFINITY,
+        });
+        if s.is_empty() || x.is_empty() {
+            return Fi::EMPTY;
+        }
+        let r = Fi {
+            lo: dn(s.lo.sqrt()).max(0.0),
+            hi: up(s.hi.sqrt()),
+        };
+        let pos = x.meet(r);
+        let neg = x.meet(Fi {
+            lo: -r.hi,
+            hi: -r.lo,
+        });
+        pos.join(neg)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interval::{iv, sqr_rev};
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Every fast operation encloses the exact inari result.
+        #[test]
+        fn fast_ops_enclose_inari(a in -1e3f64..1e3, wa in 0.0f64..1e3, b in -1e3f64..1e3, wb in 0.0f64..1e3) {
+            let (x, y) = (iv(a, a + wa), iv(b, b + wb));
+            let (fx, fy) = (Fi::from(x), Fi::from(y));
+            prop_assert!((x + y).subset(fx.add(fy).to()));
+            prop_assert!((x - y).subset(fx.sub(fy).to()));
+            prop_assert!(x.sqr().subset(fx.sqr().to()));
+            prop_assert!(sqr_rev(y.abs(), x).subset(Fi::from(y.abs()).sqr_rev(fx).to()));
+        }
+    }
+}
