@@ -29,6 +29,7 @@ pub fn exit_code_for(e: &anyhow::Error) -> u8 {
             || c.is::<gough_robot::OrientationError>()
             || c.is::<gough_robot::RegionError>()
             || c.is::<gough_core::PaveError>()
+            || c.is::<gough_robot::msfs::MsfsError>()
     }) {
         crate::exit::BAD_INPUT
     } else {

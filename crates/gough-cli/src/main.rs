@@ -1,6 +1,7 @@
 //! `gough`: certified workspace, singularity and MSFS analysis of Gough–Stewart robots.
 
 mod common;
+mod msfs;
 mod output;
 mod paving;
 
@@ -37,6 +38,8 @@ enum Cmd {
     Workspace(paving::PaveArgs),
     /// Pave the singularity locus det J = 0 (Alg. A on the sign of det J).
     Singularity(paving::PaveArgs),
+    /// Maximal singularity-free sphere: certified bracket (default) or the paper's Alg. B/C.
+    Msfs(msfs::MsfsArgs),
     /// Robot description files.
     Robot {
         #[command(subcommand)]
@@ -58,6 +61,7 @@ fn main() -> ExitCode {
     let r: Result<u8> = match cli.cmd {
         Cmd::Workspace(a) => paving::run(a, paving::Kind::Workspace),
         Cmd::Singularity(a) => paving::run(a, paving::Kind::Singularity),
+        Cmd::Msfs(a) => msfs::run(a),
         Cmd::Robot {
             cmd: RobotCmd::Check { file },
         } => common::robot_check(&file),

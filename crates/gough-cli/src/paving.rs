@@ -76,7 +76,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     }
     let time_budget = match a.time_limit {
         Some(t) if !(t.is_finite() && t > 0.0) => return Err(bad("--time-limit must be positive")),
-        Some(t) => Some(Duration::from_secs_f64(t)),
+        Some(t) => Some(Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX)),
         None => None,
     };
     let (sep, method_name): (Box<dyn Separator + '_>, &str) = match kind {

@@ -10,6 +10,7 @@
 //! - [`Status::Boundary`]: undecided with width `≤ eps`, may meet both S and its complement;
 //! - [`Status::Pending`]: undecided because a budget stopped the run.
 
+pub mod ball;
 mod fast;
 pub mod ibox;
 pub mod interval;

@@ -256,6 +256,29 @@ impl DetCubic {
         }
     }
 
+    /// The partial derivative along `axis` (a quadratic, same representation).
+    #[must_use]
+    pub fn derivative(&self, axis: usize) -> Self {
+        let mut d = zero_poly();
+        for i in 0..4 {
+            for j in 0..4 - i {
+                for k in 0..4 - i - j {
+                    let e = [i, j, k][axis];
+                    if e == 0 {
+                        continue;
+                    }
+                    let to = match axis {
+                        0 => ix(i - 1, j, k),
+                        1 => ix(i, j - 1, k),
+                        _ => ix(i, j, k - 1),
+                    };
+                    d[to] = mul_f64(self.c[ix(i, j, k)], e as f64);
+                }
+            }
+        }
+        Self::from_coeffs(d)
+    }
+
     /// Coefficient of `x^i y^j z^k` (`i + j + k ≤ 3`).
     #[must_use]
     pub fn coeff(&self, i: usize, j: usize, k: usize) -> Interval {

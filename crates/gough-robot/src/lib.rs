@@ -3,6 +3,7 @@
 
 pub mod cubic;
 pub mod kin;
+pub mod msfs;
 pub mod orientation;
 pub mod predicates;
 pub mod robot;

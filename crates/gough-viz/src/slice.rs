@@ -1,0 +1,450 @@
+//! 2D slices of pavings, as SVG strings and PNG files.
+//!
+//! A slice is the plane `axis = value`. Every box that meets the plane (closed boxes:
+//! `lo <= value <= hi`) is drawn as a rectangle in the two other coordinates, in this
+//! order: outer (light grey, only with [`SliceSpec::draw_outer`]), inner (green),
+//! boundary (orange), pending (purple), then the `Boundary` boxes of the singular
+//! paving (red). Balls are drawn as their cross-section circles (grey), points within
+//! the tolerance of the plane as black dots. Rectangles are snapped to pixels and are
+//! at least one pixel wide, so thin boxes stay visible.
+//!
+//! The axes cover the hull of all drawn boxes of both pavings (in every slice, so
+//! slices of one paving share their axes), of the circles and of the dots, with a
+//! roughly equal scale on both axes.
+
+use crate::error::VizError;
+use crate::font::{self, FAMILY};
+use crate::geom::{bounds3, check_points, Ball};
+use gough_core::{IntervalBox, Status};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+/// A coordinate axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// `x`.
+    X,
+    /// `y`.
+    Y,
+    /// `z`.
+    Z,
+}
+
+impl Axis {
+    /// Index of the coordinate (0, 1, 2).
+    #[must_use]
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
+
+    /// Lower-case name (`"x"`, `"y"`, `"z"`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        ["x", "y", "z"][self.index()]
+    }
+
+    /// The two other axes, in increasing order: horizontal then vertical axis of a slice.
+    #[must_use]
+    pub fn others(self) -> (Axis, Axis) {
+        match self {
+            Axis::X => (Axis::Y, Axis::Z),
+            Axis::Y => (Axis::X, Axis::Z),
+            Axis::Z => (Axis::X, Axis::Y),
+        }
+    }
+}
+
+/// The plane `axis = value` (mm).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// Normal axis.
+    pub axis: Axis,
+    /// Coordinate of the plane along `axis`.
+    pub value: f64,
+}
+
+/// What to draw in one slice.
+#[derive(Clone, Debug)]
+pub struct SliceSpec<'a> {
+    /// Title above the plot (none if empty).
+    pub title: String,
+    /// The slicing plane.
+    pub plane: Plane,
+    /// Workspace paving: `(box, class, depth)`.
+    pub workspace: &'a [(IntervalBox, Status, u32)],
+    /// Singularity paving; only its `Boundary` boxes are drawn.
+    pub singular: &'a [(IntervalBox, Status, u32)],
+    /// Balls (e.g. the MSFS), drawn as cross-section circles.
+    pub balls: &'a [Ball],
+    /// Points (e.g. touching points), drawn when near the plane.
+    pub points: &'a [[f64; 3]],
+    /// Largest distance to the plane of a drawn point; `None`: 1 % of the larger plot side.
+    pub point_tol: Option<f64>,
+    /// Also draw outer boxes.
+    pub draw_outer: bool,
+    /// Image width in pixels, `200..=16384`.
+    pub width: u32,
+    /// Image height in pixels, `200..=16384`.
+    pub height: u32,
+}
+
+impl<'a> SliceSpec<'a> {
+    /// A 900 × 800 slice of `workspace` with nothing else drawn and no outer boxes.
+    #[must_use]
+    pub fn new(
+        title: impl Into<String>,
+        plane: Plane,
+        workspace: &'a [(IntervalBox, Status, u32)],
+    ) -> Self {
+        Self {
+            title: title.into(),
+            plane,
+            workspace,
+            singular: &[],
+            balls: &[],
+            points: &[],
+            point_tol: None,
+            draw_outer: false,
+            width: 900,
+            height: 800,
+        }
+    }
+}
+
+/// Renders the slice as an SVG document.
+pub fn slice_svg(spec: &SliceSpec) -> Result<String, VizError> {
+    let scene = Scene::build(spec)?;
+    let mut out = String::new();
+    {
+        let root = SVGBackend::with_string(&mut out, (spec.width, spec.height)).into_drawing_area();
+        render(&root, &scene, &spec.title)?;
+        root.present().map_err(plot)?;
+    }
+    Ok(out)
+}
+
+/// Renders the slice as an RGB PNG file of `width × height` pixels.
+pub fn slice_png(spec: &SliceSpec, path: &Path) -> Result<(), VizError> {
+    let scene = Scene::build(spec)?;
+    let (w, h) = (spec.width, spec.height);
+    let mut buf = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        render(&root, &scene, &spec.title)?;
+        root.present().map_err(plot)?;
+    }
+    let file = File::create(path).map_err(|e| VizError::write(path, e))?;
+    let mut enc = png::Encoder::new(BufWriter::new(file), w, h);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let png_err = |e: png::EncodingError| match e {
+        png::EncodingError::IoError(e) => VizError::write(path, e),
+        e => VizError::Plot(e.to_string()),
+    };
+    let mut writer = enc.write_header().map_err(png_err)?;
+    writer.write_image_data(&buf).map_err(png_err)?;
+    writer.finish().map_err(png_err)
+}
+
+const INNER: RGBColor = RGBColor(46, 160, 67);
+const BOUNDARY: RGBColor = RGBColor(255, 165, 0);
+const OUTER: RGBColor = RGBColor(211, 211, 211);
+const PENDING: RGBColor = RGBColor(128, 0, 128);
+const SINGULAR: RGBColor = RGBColor(214, 39, 40);
+const BALL: RGBColor = RGBColor(96, 96, 96);
+
+const MARGIN: u32 = 15;
+const X_LABELS: u32 = 45;
+const Y_LABELS: u32 = 75;
+const CAPTION: u32 = 22;
+
+/// Boxes of one colour, as `[u_lo, u_hi, v_lo, v_hi]`.
+struct Layer {
+    label: &'static str,
+    color: RGBColor,
+    rects: Vec<[f64; 4]>,
+    in_legend: bool,
+}
+
+/// Everything to draw, in plot coordinates.
+struct Scene {
+    u: Axis,
+    v: Axis,
+    range: [f64; 4],
+    layers: Vec<Layer>,
+    circles: Vec<Vec<(f64, f64)>>,
+    dots: Vec<(f64, f64)>,
+    has_balls: bool,
+    has_points: bool,
+}
+
+/// Running hull `[u_lo, u_hi, v_lo, v_hi]`.
+struct Hull([f64; 4]);
+
+impl Hull {
+    fn add(&mut self, r: [f64; 4]) {
+        self.0[0] = self.0[0].min(r[0]);
+        self.0[1] = self.0[1].max(r[1]);
+        self.0[2] = self.0[2].min(r[2]);
+        self.0[3] = self.0[3].max(r[3]);
+    }
+
+    fn is_empty(&self) -> bool {
+        !(self.0[0] <= self.0[1] && self.0[2] <= self.0[3])
+    }
+}
+
+impl Scene {
+    fn build(spec: &SliceSpec) -> Result<Self, VizError> {
+        for (name, n) in [("width", spec.width), ("height", spec.height)] {
+            if !(200..=16384).contains(&n) {
+                return Err(VizError::Input(format!(
+                    "image {name} {n} is not in 200..=16384"
+                )));
+            }
+        }
+        let value = spec.plane.value;
+        if !value.is_finite() {
+            return Err(VizError::Input(format!(
+                "plane value {value} is not finite"
+            )));
+        }
+        if let Some(t) = spec.point_tol {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(VizError::Input(format!(
+                    "point tolerance {t} is not finite and >= 0"
+                )));
+            }
+        }
+        spec.balls.iter().try_for_each(Ball::check)?;
+        check_points(spec.points)?;
+
+        let a = spec.plane.axis.index();
+        let (u, v) = spec.plane.axis.others();
+        let (iu, iv) = (u.index(), v.index());
+        let mut hull = Hull([
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ]);
+
+        let mut layers = vec![
+            layer("outer", OUTER, spec.draw_outer),
+            layer("inner", INNER, true),
+            layer("boundary", BOUNDARY, true),
+            layer("pending", PENDING, false),
+            layer("singular", SINGULAR, false),
+        ];
+        for (k, (b, s, _)) in spec.workspace.iter().enumerate() {
+            let bd = bounds3(b, k)?;
+            let l = match s {
+                Status::Outer if !spec.draw_outer => continue,
+                Status::Outer => 0,
+                Status::Inner => 1,
+                Status::Boundary => 2,
+                Status::Pending => {
+                    layers[3].in_legend = true;
+                    3
+                }
+            };
+            let r = [bd[iu].0, bd[iu].1, bd[iv].0, bd[iv].1];
+            hull.add(r);
+            if bd[a].0 <= value && value <= bd[a].1 {
+                layers[l].rects.push(r);
+            }
+        }
+        for (k, (b, s, _)) in spec.singular.iter().enumerate() {
+            let bd = bounds3(b, k)?;
+            if *s != Status::Boundary {
+                continue;
+            }
+            layers[4].in_legend = true;
+            let r = [bd[iu].0, bd[iu].1, bd[iv].0, bd[iv].1];
+            hull.add(r);
+            if bd[a].0 <= value && value <= bd[a].1 {
+                layers[4].rects.push(r);
+            }
+        }
+
+        let mut circles = Vec::new();
+        for ball in spec.balls {
+            let d = value - ball.center[a];
+            if d.abs() > ball.radius {
+                continue;
+            }
+            let rho = (ball.radius * ball.radius - d * d).max(0.0).sqrt();
+            let (cu, cv) = (ball.center[iu], ball.center[iv]);
+            hull.add([cu - rho, cu + rho, cv - rho, cv + rho]);
+            circles.push(
+                (0..=180)
+                    .map(|k| {
+                        let t = std::f64::consts::TAU * f64::from(k) / 180.0;
+                        (cu + rho * t.cos(), cv + rho * t.sin())
+                    })
+                    .collect(),
+            );
+        }
+
+        let tol = spec.point_tol.unwrap_or_else(|| {
+            if hull.is_empty() {
+                0.0
+            } else {
+                0.01 * (hull.0[1] - hull.0[0]).max(hull.0[3] - hull.0[2])
+            }
+        });
+        let dots: Vec<(f64, f64)> = spec
+            .points
+            .iter()
+            .filter(|p| (p[a] - value).abs() <= tol)
+            .map(|p| (p[iu], p[iv]))
+            .collect();
+        for &(pu, pv) in &dots {
+            hull.add([pu, pu, pv, pv]);
+        }
+
+        Ok(Self {
+            u,
+            v,
+            range: fit_range(&hull, spec.width, spec.height, !spec.title.is_empty()),
+            layers,
+            circles,
+            dots,
+            has_balls: !spec.balls.is_empty(),
+            has_points: !spec.points.is_empty(),
+        })
+    }
+}
+
+fn layer(label: &'static str, color: RGBColor, in_legend: bool) -> Layer {
+    Layer {
+        label,
+        color,
+        rects: Vec::new(),
+        in_legend,
+    }
+}
+
+/// Pads the hull by 4 % of its larger side and widens one side so both axes get about the same scale.
+fn fit_range(hull: &Hull, width: u32, height: u32, title: bool) -> [f64; 4] {
+    let [mut u0, mut u1, mut v0, mut v1] = if hull.is_empty() {
+        [-1.0, 1.0, -1.0, 1.0]
+    } else {
+        hull.0
+    };
+    let mut span = (u1 - u0).max(v1 - v0);
+    if span <= 0.0 {
+        span = 1.0f64.max(1e-6 * (u0.abs() + v0.abs()));
+    }
+    let pad = 0.04 * span;
+    (u0, u1, v0, v1) = (u0 - pad, u1 + pad, v0 - pad, v1 + pad);
+    let pw = f64::from(width.saturating_sub(2 * MARGIN + Y_LABELS).max(1));
+    let caption = if title { CAPTION + 12 } else { 0 };
+    let ph = f64::from(
+        height
+            .saturating_sub(2 * MARGIN + X_LABELS + caption)
+            .max(1),
+    );
+    let scale = ((u1 - u0) / pw).max((v1 - v0) / ph);
+    let (du, dv) = (
+        0.5 * (scale * pw - (u1 - u0)),
+        0.5 * (scale * ph - (v1 - v0)),
+    );
+    [u0 - du, u1 + du, v0 - dv, v1 + dv]
+}
+
+fn plot<E: std::fmt::Display>(e: E) -> VizError {
+    VizError::Plot(e.to_string())
+}
+
+fn render<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    scene: &Scene,
+    title: &str,
+) -> Result<(), VizError> {
+    font::ensure()?;
+    root.fill(&WHITE).map_err(plot)?;
+    let [u0, u1, v0, v1] = scene.range;
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .margin(MARGIN)
+        .x_label_area_size(X_LABELS)
+        .y_label_area_size(Y_LABELS);
+    if !title.is_empty() {
+        builder.caption(title, (FAMILY, CAPTION));
+    }
+    let mut chart = builder.build_cartesian_2d(u0..u1, v0..v1).map_err(plot)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(format!("{} [mm]", scene.u.name()))
+        .y_desc(format!("{} [mm]", scene.v.name()))
+        .label_style((FAMILY, 13))
+        .axis_desc_style((FAMILY, 15))
+        .draw()
+        .map_err(plot)?;
+
+    for l in &scene.layers {
+        let style = l.color.filled();
+        for r in &l.rects {
+            let (x0, y0) = chart.backend_coord(&(r[0], r[3]));
+            let (x1, y1) = chart.backend_coord(&(r[1], r[2]));
+            let (x1, y1) = (x1.max(x0 + 1), y1.max(y0 + 1));
+            root.draw(&Rectangle::new([(x0, y0), (x1, y1)], style))
+                .map_err(plot)?;
+        }
+        if l.in_legend {
+            let c = l.color;
+            chart
+                .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
+                .map_err(plot)?
+                .label(l.label)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
+        }
+    }
+
+    let ball_style = BALL.stroke_width(2);
+    let series = chart
+        .draw_series(
+            scene
+                .circles
+                .iter()
+                .map(|c| PathElement::new(c.clone(), ball_style)),
+        )
+        .map_err(plot)?;
+    if scene.has_balls {
+        series
+            .label("MSFS")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], ball_style));
+    }
+    let series = chart
+        .draw_series(
+            scene
+                .dots
+                .iter()
+                .map(|&p| Circle::new(p, 3, BLACK.filled())),
+        )
+        .map_err(plot)?;
+    if scene.has_points {
+        series
+            .label("touching points")
+            .legend(|(x, y)| Circle::new((x + 6, y), 3, BLACK.filled()));
+    }
+
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FAMILY, 13))
+        .draw()
+        .map_err(plot)?;
+    Ok(())
+}
