@@ -123,7 +123,28 @@ def det_mp(robot, euler, p, dps=50, a=None, b=None):
             for k in range(3):
                 M[i, k] = l[k]
                 M[i, 3 + k] = m[k]
-        return mp.det(M)
+        return _det_lu(M)
+
+
+def _det_lu(M):
+    """determinant by Gaussian elimination with partial pivoting (returns 0 for exactly singular input)"""
+    n = M.rows
+    A = [[M[i, j] for j in range(n)] for i in range(n)]
+    det = mp.mpf(1)
+    for k in range(n):
+        p = max(range(k, n), key=lambda i: abs(A[i][k]))
+        if A[p][k] == 0:
+            return mp.mpf(0)
+        if p != k:
+            A[k], A[p] = A[p], A[k]
+            det = -det
+        det *= A[k][k]
+        for i in range(k + 1, n):
+            f = A[i][k] / A[k][k]
+            if f != 0:
+                for j in range(k + 1, n):
+                    A[i][j] -= f * A[k][j]
+    return det
 
 
 # ----------------------------------------------------------------------------------- cubic polynomial det J(p)

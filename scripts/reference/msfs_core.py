@@ -17,7 +17,8 @@ import gs_common as g
 
 
 class Problem:
-    def __init__(self, robot, euler, region=None, ball_in_region=False, verbose=True):
+    def __init__(self, robot, euler, region=None, ball_in_region=False, verbose=True, ignore_singular=False):
+        self.ignore_singular = ignore_singular
         self.robot = robot
         self.euler = list(map(float, euler))
         self.Q = g.rot(euler)
@@ -132,9 +133,10 @@ class Problem:
         """upper estimate of dist(X, Z): distance to the nearest point of Z found"""
         if self.tree is None:
             return np.full(len(X), np.inf), np.full((len(X), 3), np.nan)
+        k = min(k, len(self.cloud))
         d, idx = self.tree.query(X, k=k)
-        d = np.atleast_2d(d)
-        idx = np.atleast_2d(idx)
+        d = d.reshape(len(X), k)
+        idx = idx.reshape(len(X), k)
         best = d[:, 0].copy()
         bq = self.cloud[idx[:, 0]].copy()
         # outside of the sampled box the estimate is useless -> it is still an upper bound, fine
@@ -159,7 +161,27 @@ class Problem:
             j = np.argmin(s)
             if s[j] < best:
                 best, bu = s[j], Uc[j]
-        return best, (np.asarray(c) + best * bu) if bu is not None else None
+        if bu is None or not np.isfinite(best):
+            return np.inf, None
+        # refine the direction locally (2-parameter Nelder-Mead in the tangent plane of the best ray)
+        e1 = np.cross(bu, [1.0, 0, 0] if abs(bu[0]) < 0.9 else [0, 1.0, 0])
+        e1 /= np.linalg.norm(e1)
+        e2 = np.cross(bu, e1)
+        cc = np.asarray(c, float)
+
+        def f(ab):
+            u = bu + ab[0] * e1 + ab[1] * e2
+            u = u / np.linalg.norm(u)
+            return g.smallest_pos_root_cubic(Pn.ray_coeffs(cc, u[None]) / self.sigma)[0]
+
+        from scipy.optimize import minimize as _min
+        res = _min(f, np.zeros(2), method="Nelder-Mead",
+                   options={"xatol": 1e-13, "fatol": 1e-13, "initial_simplex": [[0, 0], [1e-2, 0], [0, 1e-2]],
+                            "maxiter": 2000})
+        if res.fun < best:
+            u = bu + res.x[0] * e1 + res.x[1] * e2
+            bu, best = u / np.linalg.norm(u), float(res.fun)
+        return best, cc + best * bu
 
     # ------------------------------------------------------------------ r(c)
     def r_hat(self, X, newton=False):
@@ -180,7 +202,12 @@ class Problem:
         if len(M) == 0:
             raise RuntimeError("empty workspace in region")
         wbox = (np.maximum(M.min(0) - hvec, lo), np.minimum(M.max(0) + hvec, hi))
-        self.setup_singular(wbox, spacing=z_spacing)
+        if self.ignore_singular:
+            self.P = g.DetPoly(self.robot, self.euler, 0.5 * (wbox[0] + wbox[1]), scale=50.0)
+            self.sigma = float(np.linalg.norm(self.P.grad(0.5 * (wbox[0] + wbox[1]))[None][0])) or 1.0
+            self.cloud, self.tree = np.zeros((0, 3)), None
+        else:
+            self.setup_singular(wbox, spacing=z_spacing)
         LB, best_c = -np.inf, None
         level = 0
         while True:
@@ -188,6 +215,8 @@ class Problem:
             g1 = np.minimum(self.gws(M), self.greg(M))
             pre = g1 + delta >= max(LB, 0.0)
             M, g1 = M[pre], g1[pre]
+            if len(M) == 0:
+                raise RuntimeError("workspace empty in region (no centre with g_ws >= 0)")
             d, _ = self.dz_hat(M, newton=use_newton)
             rh = np.minimum(g1, d)
             ub = rh + delta
@@ -378,8 +407,8 @@ def distinct(points, sep):
 
 
 def solve_case(robot, euler, region=None, ball_in_region=False, n_seeds=6, verbose=True, h0=10.0,
-               z_spacing=1.5, n_rays=200000, delta_min=2e-3):
-    pb = Problem(robot, euler, region, ball_in_region, verbose)
+               z_spacing=1.5, n_rays=200000, delta_min=2e-3, ignore_singular=False):
+    pb = Problem(robot, euler, region, ball_in_region, verbose, ignore_singular)
     pb.log("case %s euler=%s region=%s bir=%s" % (robot.name, euler, np.round(pb.region, 4).tolist(), ball_in_region))
     M, ub, LB, best_c = pb.bnb(h0=h0, z_spacing=z_spacing, delta_min=delta_min)
     rh, _ = pb.r_hat(M, newton=True)
@@ -417,7 +446,13 @@ def solve_case(robot, euler, region=None, ball_in_region=False, n_seeds=6, verbo
         qq, ok = pb.newton_nearest(c[None], q_ray[None]) if np.isfinite(dz_ray) else (None, [False])
         dz_newton = float(np.linalg.norm(qq[0] - c)) if ok[0] else float(dz_ray)
         q_newton = qq[0] if ok[0] else q_ray
-    r_final = min(g_ws, g_reg, dz_newton)
+    r_final = min(g_ws, g_reg) if pb.ignore_singular else min(g_ws, g_reg, dz_newton)
+    # second check of dist(c, Z): sign of det J on two fine sphere shells around c
+    U = g.fib_sphere(400000)
+    shell = {}
+    for name, rad in (("inner", dz_newton * (1 - 1e-6)), ("outer", dz_newton * (1 + 1e-4))):
+        v = pb.P.eval(c[None] + rad * U)
+        shell[name] = {"radius": float(rad), "n_points": len(U), "det_sign_changes": bool(v.min() < 0 < v.max())}
     # touching points
     touch = []
     for (kind, idx) in active:
@@ -445,8 +480,10 @@ def solve_case(robot, euler, region=None, ball_in_region=False, n_seeds=6, verbo
         "active_centre_bounds": [("xyz"[k] + ("_lo" if s > 0 else "_hi")) for (k, s) in cb],
         "g_ws_at_center": g_ws, "dist_region_faces_at_center": (g_reg if np.isfinite(g_reg) else None),
         "dist_Z_at_center": {"newton": dz_newton, "rays": float(dz_ray), "n_rays": n_rays,
-                             "nearest_point": np.asarray(q_newton).tolist()},
-        "singularity_active": bool(dz_newton - r_final < 1e-7),
+                             "nearest_point": np.asarray(q_newton).tolist(),
+                             "sphere_shell_sign_check": shell},
+        "singularity_active": bool(dz_newton - r_final < 1e-7) and not pb.ignore_singular,
+        "singular_constraint_ignored": bool(pb.ignore_singular),
         "accuracy": {
             "kkt_residual": float(resid),
             "local_estimate_abs": float(max(resid, 1e-12) * 10),

@@ -34,6 +34,10 @@ pub struct MsfsArgs {
     /// Paper method: Alg. A stop width (mm).
     #[arg(long, default_value_t = 2.0)]
     pub eps: f64,
+    /// Paper method: det J enclosure used by its Alg. A (`paper` is the naive 6x6 interval
+    /// determinant, far slower and wider).
+    #[arg(long, default_value = "bernstein")]
+    pub det_method: String,
     /// Paper method: initial guess box x0:x1,y0:y1,z0:z1 (default: around the largest inner box).
     #[arg(long, allow_hyphen_values = true)]
     pub guess: Option<String>,
@@ -100,7 +104,13 @@ pub fn compute(a: &MsfsArgs) -> Result<(serde_json::Value, bool)> {
                 Some(g) => Some(parse_region(g).context("--guess")?),
                 None => None,
             };
-            let sing = Singularity::new(&m.robot, &m.orientation, DetMethod::Paper);
+            let meth = DetMethod::parse(&a.det_method).ok_or_else(|| {
+                bad(format!(
+                    "unknown --det-method {:?} (bernstein | centered | natural | paper)",
+                    a.det_method
+                ))
+            })?;
+            let sing = Singularity::new(&m.robot, &m.orientation, meth);
             let r = paper_msfs(&m.workspace, &sing, &m.region, a.eps, guess, a.threads)?;
             let doc = json!({
                 "method": "paper",

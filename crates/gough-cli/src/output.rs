@@ -11,11 +11,11 @@ pub fn region_text(r: &IntervalBox) -> String {
     let e = r.edges();
     format!(
         "x {}:{}, y {}:{}, z {}:{} mm",
-        e[0].inf(),
+        e[0].inf() + 0.0,
         e[0].sup(),
-        e[1].inf(),
+        e[1].inf() + 0.0,
         e[1].sup(),
-        e[2].inf(),
+        e[2].inf() + 0.0,
         e[2].sup()
     )
 }
@@ -24,7 +24,7 @@ pub fn region_json(r: &IntervalBox) -> Value {
     Value::Array(
         r.edges()
             .iter()
-            .map(|e| json!([e.inf(), e.sup()]))
+            .map(|e| json!([e.inf() + 0.0, e.sup()]))
             .collect(),
     )
 }
@@ -40,7 +40,7 @@ pub fn orientation_json(o: &Orientation) -> Value {
     json!({
         "label": o.label,
         "matrix": o.mid(),
-        "matrix_enclosure": o.q.map(|r| r.map(|e| [e.inf(), e.sup()])),
+        "matrix_enclosure": o.q.map(|r| r.map(|e| [e.inf() + 0.0, e.sup()])),
     })
 }
 
@@ -72,11 +72,11 @@ impl<W: Write> BoxWriter<W> {
                 "{},{},{},{},{},{},{},{}",
                 s.name(),
                 d,
-                e[0].inf(),
+                e[0].inf() + 0.0,
                 e[0].sup(),
-                e[1].inf(),
+                e[1].inf() + 0.0,
                 e[1].sup(),
-                e[2].inf(),
+                e[2].inf() + 0.0,
                 e[2].sup()
             ),
             Format::Json => {
@@ -87,11 +87,11 @@ impl<W: Write> BoxWriter<W> {
                     "{sep}\n{{\"class\":\"{}\",\"depth\":{},\"box\":[{},{},{},{},{},{}]}}",
                     s.name(),
                     d,
-                    e[0].inf(),
+                    e[0].inf() + 0.0,
                     e[0].sup(),
-                    e[1].inf(),
+                    e[1].inf() + 0.0,
                     e[1].sup(),
-                    e[2].inf(),
+                    e[2].inf() + 0.0,
                     e[2].sup()
                 )
             }

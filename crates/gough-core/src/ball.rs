@@ -153,8 +153,22 @@ pub struct GreedyBall {
 }
 
 fn lower_dist(b: &IntervalBox, boundary: &[IntervalBox]) -> f64 {
+    // f64 screening, then the rigorous lower bound on the few nearest boxes.
+    let gap = |q: &IntervalBox| -> f64 {
+        b.edges()
+            .iter()
+            .zip(q.edges())
+            .map(|(x, y)| {
+                let d = (y.inf() - x.sup()).max(x.inf() - y.sup()).max(0.0);
+                d * d
+            })
+            .sum()
+    };
+    let best = boundary.iter().map(gap).fold(f64::INFINITY, f64::min);
+    let cut = best * (1.0 + 1e-9) + 1e-300;
     boundary
         .iter()
+        .filter(|q| gap(q) <= cut)
         .map(|q| dist_range(b, q).inf())
         .fold(f64::INFINITY, f64::min)
 }
@@ -168,27 +182,42 @@ pub fn alg_b(boundary: &[IntervalBox], guess: &IntervalBox, eps: f64) -> (Vec<f6
     while bc.max_width() > eps {
         let (b1, b2) = bc.bisect();
         let (d1, d2) = (lower_dist(&b1, boundary), lower_dist(&b2, boundary));
-        if d1 > d2 {
-            bc = b1;
-            d = d1;
+        // On a tie (typically both 0 while the halves still touch the boundary) the paper's
+        // rule would always take the second half; compare the midpoints' distances instead.
+        let mid_dist = |b: &IntervalBox| {
+            let m: Vec<(f64, f64)> = b.midpoint().iter().map(|&v| (v, v)).collect();
+            lower_dist(&IntervalBox::from_bounds(&m).expect("finite"), boundary)
+        };
+        let first = if d1 != d2 {
+            d1 > d2
         } else {
-            bc = b2;
-            d = d2;
-        }
+            mid_dist(&b1) > mid_dist(&b2)
+        };
+        (bc, d) = if first { (b1, d1) } else { (b2, d2) };
     }
     (bc.midpoint().to_vec(), d)
 }
 
 /// Alg. C (Table III): re-run Alg. B on a guess box of the same size centred at the last
 /// centre while that centre lies within `eps` of the guess box's edges (at most `max_iter`).
+/// Guess boxes are clipped to `within` (the centre region).
 #[must_use]
 pub fn alg_c(
     boundary: &[IntervalBox],
     guess: &IntervalBox,
+    within: &IntervalBox,
     eps: f64,
     max_iter: usize,
 ) -> GreedyBall {
-    let mut g = *guess;
+    let clip = |g: IntervalBox| {
+        let c = g.intersection(within);
+        if c.is_empty() {
+            g
+        } else {
+            c
+        }
+    };
+    let mut g = clip(*guess);
     let mut guesses = vec![g];
     let (mut c, mut r) = alg_b(boundary, &g, eps);
     for _ in 0..max_iter {
@@ -202,7 +231,11 @@ pub fn alg_c(
         }
         let half: Vec<f64> = g.edges().iter().map(|e| e.wid() / 2.0).collect();
         let b: Vec<(f64, f64)> = c.iter().zip(&half).map(|(&v, &h)| (v - h, v + h)).collect();
-        g = IntervalBox::from_bounds(&b).expect("finite guess box");
+        let next = clip(IntervalBox::from_bounds(&b).expect("finite guess box"));
+        if next == g {
+            break;
+        }
+        g = next;
         guesses.push(g);
         let (c2, r2) = alg_b(boundary, &g, eps);
         c = c2;

@@ -184,9 +184,10 @@ impl PaveSummary {
     /// Certified bracket of `vol(S ∩ x0)`: `[vol(inner), vol(inner ∪ boundary ∪ pending)]`.
     #[must_use]
     pub fn volume_bracket(&self) -> (f64, f64) {
+        // `+ 0.0` turns a −0 lower bound into +0.
         (
-            self.volume_inner.inf(),
-            (self.volume_inner + self.volume_boundary + self.volume_pending).sup(),
+            self.volume_inner.inf() + 0.0,
+            (self.volume_inner + self.volume_boundary + self.volume_pending).sup() + 0.0,
         )
     }
 }

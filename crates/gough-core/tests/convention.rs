@@ -133,7 +133,7 @@ impl Test for ShellTest {
         let s = &self.0;
         let mut d2 = point(0.0);
         for (&k, &c) in s.dims.iter().zip(&s.center) {
-            d2 = d2 + (x.get(k) - point(c)).sqr();
+            d2 += (x.get(k) - point(c)).sqr();
         }
         let r = point(s.r0).sqr().convex_hull(point(s.r1).sqr());
         if d2.subset(r) {
@@ -210,7 +210,7 @@ fn check_bookkeeping(x0: &IntervalBox, s: &PaveSummary, c: &Collect, eps: f64) {
                 "boundary box {b} wider than eps {eps}"
             );
         }
-        total = total + b.volume();
+        total += b.volume();
     }
     // The output boxes tile x0 (they only share faces), so their volumes add up to vol(x0).
     let v0 = x0.volume().mid();
@@ -453,7 +453,7 @@ fn sep_shell_and_contractor_separator_agree_on_membership() {
         assert!(cov_a && cov_b, "{p:?} not covered");
         // A point strictly inside an Inner box of one paving cannot be strictly inside an
         // Outer box of the other.
-        assert!(!(in_a && out_b) && !(out_a && in_b), "{p:?}");
+        assert!(!(in_a && out_b || out_a && in_b), "{p:?}");
         if (in_a || out_a) && (in_b || out_b) {
             decided += 1;
         }
@@ -489,7 +489,7 @@ fn test_based_separator_obeys_the_convention() {
     // A test decides whole boxes: every output box is a node of the bisection tree, so its
     // depth determines its widths.
     for (b, _, d) in &c.boxes {
-        let w = 3.0 / f64::from(1u32 << ((d + 1) / 2));
+        let w = 3.0 / f64::from(1u32 << d.div_ceil(2));
         let h = 3.0 / f64::from(1u32 << (d / 2));
         assert_eq!((b.get(0).wid(), b.get(1).wid()), (w, h), "{b} at depth {d}");
     }

@@ -625,6 +625,27 @@ pub fn certified_msfs(
     })
 }
 
+/// Keeps Boundary boxes and the largest Inner box with its centre in the region.
+struct PaperSink {
+    boundary: Vec<IntervalBox>,
+    best_inner: Option<(IntervalBox, f64)>,
+    region: IntervalBox,
+}
+impl Sink for PaperSink {
+    fn push(&mut self, b: &IntervalBox, s: Status, _d: u32) {
+        match s {
+            Status::Boundary | Status::Pending => self.boundary.push(*b),
+            Status::Inner if self.region.contains_point(&b.midpoint()) => {
+                let v = b.volume().mid();
+                if self.best_inner.is_none_or(|(_, bv)| v > bv) {
+                    self.best_inner = Some((*b, v));
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
 /// Result of the paper's Alg. A + B + C.
 #[derive(Clone, Debug)]
 pub struct PaperMsfs {
@@ -664,32 +685,25 @@ pub fn paper_msfs(
         time_budget: None,
         threads,
     };
-    let mut wsink = gough_core::Collect::default();
+    let mut wsink = PaperSink {
+        boundary: Vec::new(),
+        best_inner: None,
+        region: *region,
+    };
     pave(&d, &SepFromTest(ws), &popts, &mut wsink).map_err(|e| MsfsError::Pave(e.to_string()))?;
     let mut ssink = CoverSink(Vec::new());
     pave(&d, &SepFromTest(sing), &popts, &mut ssink).map_err(|e| MsfsError::Pave(e.to_string()))?;
-    let mut boundary: Vec<IntervalBox> = wsink
-        .boxes
-        .iter()
-        .filter(|(_, s, _)| *s == Status::Boundary)
-        .map(|(b, _, _)| *b)
-        .collect();
+    let mut boundary = wsink.boundary;
     boundary.extend(ssink.0);
     let guess = match guess {
         Some(g) => g,
         None => {
-            let best = wsink
-                .boxes
-                .iter()
-                .filter(|(b, s, _)| *s == Status::Inner && region.contains_point(&b.midpoint()))
-                .max_by(|a, b| a.0.volume().mid().total_cmp(&b.0.volume().mid()))
-                .map(|(b, _, _)| c3(b))
-                .unwrap_or_else(|| c3(region));
+            let best = wsink.best_inner.map_or_else(|| c3(region), |(b, _)| c3(&b));
             let g: Vec<(f64, f64)> = best.iter().map(|&v| (v - bound, v + bound)).collect();
             IntervalBox::from_bounds(&g).map_err(|_| MsfsError::Region)?
         }
     };
-    let r = gough_core::ball::alg_c(&boundary, &guess, eps, 50);
+    let r = gough_core::ball::alg_c(&boundary, &guess, region, eps, 50);
     let center = [r.center[0], r.center[1], r.center[2]];
     Ok(PaperMsfs {
         center,

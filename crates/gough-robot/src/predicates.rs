@@ -225,6 +225,9 @@ pub fn parse_region(s: &str) -> Result<IntervalBox, RegionError> {
         if !(lo.is_finite() && hi.is_finite()) {
             return Err(RegionError::NonFinite);
         }
+        if !(hi - lo).is_finite() {
+            return Err(RegionError::NonFinite);
+        }
         if !(lo < hi) {
             return Err(RegionError::Inverted {
                 axis: ['x', 'y', 'z'][k],
@@ -234,6 +237,8 @@ pub fn parse_region(s: &str) -> Result<IntervalBox, RegionError> {
         }
         b.push((lo, hi));
     }
+    // `+ 0.0` normalises −0 so that files never show "-0".
+    let b: Vec<(f64, f64)> = b.into_iter().map(|(l, h)| (l + 0.0, h + 0.0)).collect();
     IntervalBox::from_bounds(&b).map_err(|_| RegionError::Syntax(s.into()))
 }
 

@@ -39,7 +39,7 @@ struct RobotFile {
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum RobotError {
-    #[error("cannot read robot file {path}: {source}")]
+    #[error("cannot read robot file {path}")]
     Io {
         path: String,
         source: std::io::Error,
