@@ -50,3 +50,7 @@ echo "== browser test: sample report"
 node "$here/browser.mjs" "$out/sample-report.html" "$shot"
 echo "== browser test: sample report without singularity, msfs and slices"
 node "$here/browser.mjs" "$out/sample-report-bare.html" "$out/screenshot-bare.png"
+echo "== browser test: a real report (gough report on the Table IV robot)"
+(cd "$root" && cargo build --release -p gough-cli)
+"$root/target/release/gough" report --eps 6 --quiet -o "$out/gough-report.html"
+node "$here/browser.mjs" "$out/gough-report.html" "$out/screenshot-gough.png"

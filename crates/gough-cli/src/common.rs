@@ -38,7 +38,7 @@ pub fn exit_code_for(e: &anyhow::Error) -> u8 {
 }
 
 /// Robot, orientation and region options.
-#[derive(Args, Clone, Debug)]
+#[derive(Args, Clone, Debug, Default)]
 pub struct ModelArgs {
     /// Robot description file (TOML); default: the embedded Table IV robot.
     #[arg(long, value_name = "FILE")]
@@ -60,6 +60,7 @@ pub struct ModelArgs {
     /// Euler convention name (only `zyx`, the one above).
     #[arg(long, default_value = "zyx", value_name = "NAME")]
     pub euler_convention: String,
+
     /// Region x0:x1,y0:y1,z0:z1 in mm; default: a box proved to contain the upper workspace
     /// component (z ≥ every shell centre), from the stroke spheres.
     #[arg(long, value_name = "X0:X1,Y0:Y1,Z0:Z1", allow_hyphen_values = true)]
@@ -86,9 +87,14 @@ impl ModelArgs {
         } else if let Some(q) = &self.quaternion {
             Orientation::parse_quaternion(q).context("--quaternion")?
         } else if let Some(e) = &self.euler {
-            Orientation::parse_euler(e, &self.euler_convention).context("--euler")?
+            let conv = if self.euler_convention.is_empty() {
+                "zyx"
+            } else {
+                &self.euler_convention
+            };
+            Orientation::parse_euler(e, conv).context("--euler")?
         } else {
-            if self.euler_convention != "zyx" {
+            if !self.euler_convention.is_empty() && self.euler_convention != "zyx" {
                 Orientation::parse_euler("0,0,0", &self.euler_convention)?;
             }
             Orientation::identity()

@@ -1,9 +1,11 @@
 //! `gough`: certified workspace, singularity and MSFS analysis of Gough–Stewart robots.
 
 mod common;
+mod figures;
 mod msfs;
 mod output;
 mod paving;
+mod views;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -40,6 +42,14 @@ enum Cmd {
     Singularity(paving::PaveArgs),
     /// Maximal singularity-free sphere: certified bracket (default) or the paper's Alg. B/C.
     Msfs(msfs::MsfsArgs),
+    /// 2D slices (SVG/PNG) of the workspace, singular boxes and MSFS.
+    Plot(views::PlotArgs),
+    /// 3D export (VTK or PLY) of the boundary covers and the MSFS ball.
+    Export(views::ExportArgs),
+    /// One offline HTML report with an interactive 3D view.
+    Report(views::ReportArgs),
+    /// Regenerate the paper's Figs. 3-6 analogues under docs/figures/.
+    Figures(figures::FiguresArgs),
     /// Robot description files.
     Robot {
         #[command(subcommand)]
@@ -62,6 +72,10 @@ fn main() -> ExitCode {
         Cmd::Workspace(a) => paving::run(a, paving::Kind::Workspace),
         Cmd::Singularity(a) => paving::run(a, paving::Kind::Singularity),
         Cmd::Msfs(a) => msfs::run(a),
+        Cmd::Plot(a) => views::plot(a),
+        Cmd::Export(a) => views::export(a),
+        Cmd::Report(a) => views::report(a),
+        Cmd::Figures(a) => figures::run(a),
         Cmd::Robot {
             cmd: RobotCmd::Check { file },
         } => common::robot_check(&file),

@@ -1,6 +1,6 @@
 //! `gough msfs`.
 
-use crate::common::{bad, progress_bar, ModelArgs};
+use crate::common::{bad, progress_bar, Model, ModelArgs};
 use crate::output;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
@@ -58,6 +58,29 @@ pub struct MsfsArgs {
 /// Runs the MSFS and returns the JSON document and whether it converged.
 pub fn compute(a: &MsfsArgs) -> Result<(serde_json::Value, bool)> {
     let m = a.model.load()?;
+    compute_on(&m, a)
+}
+
+/// Certified MSFS on a loaded model with default options but `tol` (for reports and figures).
+pub fn certified_on(m: &Model, tol: f64, threads: usize, quiet: bool) -> Result<serde_json::Value> {
+    let a = MsfsArgs {
+        model: ModelArgs::default(),
+        method: MsfsMethod::Certified,
+        tol,
+        ball_in_region: false,
+        eps: 2.0,
+        det_method: "bernstein".into(),
+        guess: None,
+        max_boxes: 2_000_000,
+        threads,
+        output: None,
+        quiet,
+    };
+    Ok(compute_on(m, &a)?.0)
+}
+
+/// Runs the MSFS on a loaded model.
+pub fn compute_on(m: &Model, a: &MsfsArgs) -> Result<(serde_json::Value, bool)> {
     let start = Instant::now();
     let pb = progress_bar(a.quiet, "msfs");
     let (doc, converged) = match a.method {

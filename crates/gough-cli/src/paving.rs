@@ -1,10 +1,12 @@
 //! `gough workspace` and `gough singularity`.
 
-use crate::common::{bad, progress_bar, ModelArgs};
+use crate::common::{bad, progress_bar, Model, ModelArgs};
 use crate::output::{self, BoxWriter, Format};
 use anyhow::{Context, Result};
 use clap::Args;
-use gough_core::{pave, Order, PaveOptions, SepFromTest, Separator};
+use gough_core::{
+    pave, IntervalBox, Order, PaveOptions, PaveSummary, SepFromTest, Separator, Sink, Status,
+};
 use gough_robot::{DetMethod, Singularity, WorkspaceMethod};
 use serde_json::json;
 use std::io::{BufWriter, Write};
@@ -62,6 +64,109 @@ pub struct PaveArgs {
     pub quiet: bool,
 }
 
+/// The separator for a paving and the name of its method.
+pub fn separator<'m>(
+    m: &'m Model,
+    kind: Kind,
+    method: Option<&str>,
+) -> Result<(Box<dyn Separator + 'm>, &'static str)> {
+    Ok(match kind {
+        Kind::Workspace => {
+            let meth = match method {
+                None => WorkspaceMethod::Contract,
+                Some(s) => WorkspaceMethod::parse(s).ok_or_else(|| {
+                    bad(format!(
+                        "unknown workspace --method {s:?} (contract | plain)"
+                    ))
+                })?,
+            };
+            (m.workspace.separator(meth), meth.name())
+        }
+        Kind::Singularity => {
+            let meth = match method {
+                None => DetMethod::Bernstein,
+                Some(s) => DetMethod::parse(s).ok_or_else(|| {
+                    bad(format!("unknown singularity --method {s:?} (bernstein | centered | natural | paper)"))
+                })?,
+            };
+            (
+                Box::new(SepFromTest(Singularity::new(
+                    &m.robot,
+                    &m.orientation,
+                    meth,
+                ))),
+                meth.name(),
+            )
+        }
+    })
+}
+
+/// Keeps every box but the Outer ones.
+#[derive(Default)]
+pub struct KeepDecided {
+    pub boxes: Vec<(IntervalBox, Status, u32)>,
+    pub progress: Option<indicatif::ProgressBar>,
+}
+impl Sink for KeepDecided {
+    fn push(&mut self, b: &IntervalBox, s: Status, d: u32) {
+        if s != Status::Outer {
+            self.boxes.push((*b, s, d));
+        }
+    }
+    fn progress(&mut self, p: &gough_core::Progress) {
+        if let Some(pb) = &self.progress {
+            pb.set_message(format!("{} boxes done, {} waiting", p.processed, p.waiting));
+        }
+    }
+}
+
+/// A paving kept in memory (without Outer boxes).
+pub struct Paved {
+    pub boxes: Vec<(IntervalBox, Status, u32)>,
+    pub summary: PaveSummary,
+    pub method: &'static str,
+    pub eps: f64,
+}
+
+/// Paves the model's region in memory.
+pub fn pave_collect(
+    m: &Model,
+    kind: Kind,
+    eps: f64,
+    method: Option<&str>,
+    threads: usize,
+    quiet: bool,
+) -> Result<Paved> {
+    let (sep, method) = separator(m, kind, method)?;
+    let opts = PaveOptions {
+        eps,
+        order: Order::BreadthFirst,
+        max_boxes: Some(10_000_000),
+        time_budget: None,
+        threads,
+    };
+    let pb = progress_bar(
+        quiet,
+        if kind == Kind::Workspace {
+            "workspace"
+        } else {
+            "singularity"
+        },
+    );
+    let mut sink = KeepDecided {
+        boxes: Vec::new(),
+        progress: Some(pb.clone()),
+    };
+    let summary = pave(&m.region, sep.as_ref(), &opts, &mut sink)?;
+    pb.finish_and_clear();
+    Ok(Paved {
+        boxes: sink.boxes,
+        summary,
+        method,
+        eps,
+    })
+}
+
 pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     let m = a.model.load()?;
     let name = match kind {
@@ -79,35 +184,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         Some(t) => Some(Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX)),
         None => None,
     };
-    let (sep, method_name): (Box<dyn Separator + '_>, &str) = match kind {
-        Kind::Workspace => {
-            let meth = match a.method.as_deref() {
-                None => WorkspaceMethod::Contract,
-                Some(s) => WorkspaceMethod::parse(s).ok_or_else(|| {
-                    bad(format!(
-                        "unknown workspace --method {s:?} (contract | plain)"
-                    ))
-                })?,
-            };
-            (m.workspace.separator(meth), meth.name())
-        }
-        Kind::Singularity => {
-            let meth = match a.method.as_deref() {
-                None => DetMethod::Bernstein,
-                Some(s) => DetMethod::parse(s).ok_or_else(|| {
-                    bad(format!("unknown singularity --method {s:?} (bernstein | centered | natural | paper)"))
-                })?,
-            };
-            (
-                Box::new(SepFromTest(Singularity::new(
-                    &m.robot,
-                    &m.orientation,
-                    meth,
-                ))),
-                meth.name(),
-            )
-        }
-    };
+    let (sep, method_name) = separator(&m, kind, a.method.as_deref())?;
     let opts = PaveOptions {
         eps: a.eps,
         order: match a.order {

@@ -1,0 +1,281 @@
+//! Benchmarks (not tests): `cargo bench -p gough-cli`.
+//!
+//! Each case runs in its own child process so that its peak memory (VmHWM) is its own.
+//! Prints a table and the ratios against the peers measured on the same kind of machine
+//! (see the README's benchmark section).
+
+use gough_core::{pave, Counts, Discard, IntervalBox, Order, PaveOptions, SepFromTest};
+use gough_robot::msfs::{certified_msfs, paper_msfs, MsfsOptions};
+use gough_robot::{
+    default_region, parse_region, DetCubic, DetMethod, Orientation, Robot, Singularity, Workspace,
+    WorkspaceMethod,
+};
+use std::process::Command;
+use std::time::Instant;
+
+const CASES: &[(&str, &str)] = &[
+    (
+        "ws-a-eps2",
+        "workspace contract, x,y in [-150,150], z in [400,560], eps 2",
+    ),
+    (
+        "ws-a-eps2-plain",
+        "workspace plain (paper's Alg. A), same box, eps 2",
+    ),
+    ("ws-a-eps1", "workspace contract, same box, eps 1 (bfs)"),
+    ("ws-a-eps1-dfs", "workspace contract, same box, eps 1 (dfs)"),
+    (
+        "ws-a-eps1-plain",
+        "workspace plain (paper's Alg. A), same box, eps 1",
+    ),
+    (
+        "ws-a-eps1-1thread",
+        "workspace contract, same box, eps 1, one thread",
+    ),
+    (
+        "ws-b-eps2",
+        "workspace contract, x,y in [-250,250], z in [400,600], eps 2",
+    ),
+    (
+        "ws-b-eps1",
+        "workspace contract, whole-workspace box, eps 1",
+    ),
+    (
+        "sing-eps2",
+        "singularity bernstein, x,y in [-150,150], z in [0,560], eps 2",
+    ),
+    (
+        "sing-eps2-centered",
+        "singularity centred form, same box, eps 2",
+    ),
+    (
+        "msfs-identity",
+        "certified MSFS, identity, default region, tol 1e-6",
+    ),
+    (
+        "msfs-10-5-0",
+        "certified MSFS, euler 10,5,0, default region, tol 1e-6",
+    ),
+    (
+        "msfs-30--40-30",
+        "certified MSFS, euler 30,-40,30 (singularity active), tol 1e-6",
+    ),
+    ("paper-identity", "paper's Alg. A+B+C, identity, eps 2"),
+    ("paper-10-5-0", "paper's Alg. A+B+C, euler 10,5,0, eps 2"),
+];
+
+fn peak_kb() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .map(String::from)
+        })
+        .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse().ok()))
+        .unwrap_or(0)
+}
+
+fn paving(
+    region: &str,
+    eps: f64,
+    order: Order,
+    threads: usize,
+    ws_method: Option<WorkspaceMethod>,
+    det: Option<DetMethod>,
+) -> (Counts, u64, f64, (f64, f64)) {
+    let robot = Robot::table4();
+    let o = Orientation::identity();
+    let region: IntervalBox = parse_region(region).expect("region");
+    let opts = PaveOptions {
+        eps,
+        order,
+        max_boxes: None,
+        time_budget: None,
+        threads,
+    };
+    let t = Instant::now();
+    let s = if let Some(m) = ws_method {
+        let ws = Workspace::new(&robot, &o);
+        let sep = ws.separator(m);
+        pave(&region, sep.as_ref(), &opts, &mut Discard).expect("pave")
+    } else {
+        let sing = Singularity::new(&robot, &o, det.expect("method"));
+        pave(&region, &SepFromTest(sing), &opts, &mut Discard).expect("pave")
+    };
+    (
+        s.counts,
+        s.processed,
+        t.elapsed().as_secs_f64(),
+        s.volume_bracket(),
+    )
+}
+
+fn msfs(euler: [f64; 3], paper: bool) -> (f64, f64, f64) {
+    let robot = Robot::table4();
+    let o = Orientation::from_euler_deg(euler[0], euler[1], euler[2]).expect("euler");
+    let ws = Workspace::new(&robot, &o);
+    let region = default_region(&ws).expect("region");
+    let t = Instant::now();
+    if paper {
+        let sing = Singularity::new(&robot, &o, DetMethod::Bernstein);
+        let r = paper_msfs(&ws, &sing, &region, 2.0, None, 0).expect("paper");
+        (r.radius, f64::NAN, t.elapsed().as_secs_f64())
+    } else {
+        let r = certified_msfs(
+            &ws,
+            DetCubic::new(&robot, &o),
+            &region,
+            &MsfsOptions::default(),
+        )
+        .expect("msfs");
+        (r.lo, r.hi, t.elapsed().as_secs_f64())
+    }
+}
+
+fn run_case(name: &str) -> String {
+    let a = "-150:150,-150:150,400:560";
+    let b = "-250:250,-250:250,400:600";
+    let s = "-150:150,-150:150,0:560";
+    let bfs = Order::BreadthFirst;
+    let c = WorkspaceMethod::Contract;
+    let p = WorkspaceMethod::Plain;
+    let pav = |r: (Counts, u64, f64, (f64, f64))| {
+        let (c, n, t, v) = r;
+        format!(
+            "\"inner\":{},\"outer\":{},\"boundary\":{},\"processed\":{},\"seconds\":{t},\"boxes_per_s\":{},\"volume\":[{},{}]",
+            c.inner, c.outer, c.boundary, n, n as f64 / t, v.0, v.1
+        )
+    };
+    let body = match name {
+        "ws-a-eps2" => pav(paving(a, 2.0, bfs, 0, Some(c), None)),
+        "ws-a-eps2-plain" => pav(paving(a, 2.0, bfs, 0, Some(p), None)),
+        "ws-a-eps1" => pav(paving(a, 1.0, bfs, 0, Some(c), None)),
+        "ws-a-eps1-dfs" => pav(paving(a, 1.0, Order::DepthFirst, 0, Some(c), None)),
+        "ws-a-eps1-plain" => pav(paving(a, 1.0, bfs, 0, Some(p), None)),
+        "ws-a-eps1-1thread" => pav(paving(a, 1.0, bfs, 1, Some(c), None)),
+        "ws-b-eps2" => pav(paving(b, 2.0, bfs, 0, Some(c), None)),
+        "ws-b-eps1" => pav(paving(b, 1.0, bfs, 0, Some(c), None)),
+        "sing-eps2" => pav(paving(s, 2.0, bfs, 0, None, Some(DetMethod::Bernstein))),
+        "sing-eps2-centered" => pav(paving(s, 2.0, bfs, 0, None, Some(DetMethod::Centered))),
+        m if m.starts_with("msfs-") || m.starts_with("paper-") => {
+            let euler = match m.split_once('-').map(|x| x.1) {
+                Some("identity") => [0.0, 0.0, 0.0],
+                Some("10-5-0") => [10.0, 5.0, 0.0],
+                _ => [30.0, -40.0, 30.0],
+            };
+            let (lo, hi, t) = msfs(euler, m.starts_with("paper-"));
+            format!(
+                "\"r_lo\":{lo},\"r_hi\":{},\"seconds\":{t}",
+                if hi.is_nan() {
+                    "null".into()
+                } else {
+                    hi.to_string()
+                }
+            )
+        }
+        _ => panic!("unknown case {name}"),
+    };
+    format!(
+        "{{\"case\":\"{name}\",{body},\"peak_mb\":{}}}",
+        peak_kb() as f64 / 1024.0
+    )
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--case") {
+        println!("{}", run_case(&args[i + 1]));
+        return;
+    }
+    let filter: Vec<&String> = args
+        .iter()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let exe = std::env::current_exe().expect("exe");
+    let mut rows = Vec::new();
+    println!(
+        "{:<20} {:>9} {:>12} {:>10} {:>9}  {}",
+        "case", "seconds", "boxes/s", "boundary", "peak MB", "what"
+    );
+    for (name, what) in CASES {
+        if !filter.is_empty() && !filter.iter().any(|f| name.contains(f.as_str())) {
+            continue;
+        }
+        let out = Command::new(&exe)
+            .args(["--case", name])
+            .output()
+            .expect("child");
+        let line = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        let v: serde_json::Value = serde_json::from_str(&line).unwrap_or_else(|_| {
+            panic!(
+                "case {name} failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            )
+        });
+        let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+        let extra = if v.get("r_lo").is_some() {
+            format!("r in [{:.9}, {}]", num("r_lo"), v["r_hi"])
+        } else {
+            String::new()
+        };
+        println!(
+            "{:<20} {:>9.3} {:>12.0} {:>10} {:>9.1}  {what} {extra}",
+            name,
+            num("seconds"),
+            num("boxes_per_s"),
+            v["boundary"].as_u64().map_or("-".into(), |b| b.to_string()),
+            num("peak_mb")
+        );
+        rows.push(v);
+    }
+    let get = |case: &str, k: &str| {
+        rows.iter()
+            .find(|r| r["case"] == case)
+            .and_then(|r| r[k].as_f64())
+    };
+    println!("\nRatios against the peers (Codac 2.1.2 and a Python Alg. A, measured on this kind of 2-core machine):");
+    let ratio = |label: &str, peer: f64, case: &str| {
+        if let Some(t) = get(case, "seconds") {
+            println!("  {label}: {:.0}x faster ({peer} s vs {t:.3} s)", peer / t);
+        }
+    };
+    ratio("Codac sivia, box A, eps 2 (37 s)", 37.0, "ws-a-eps2");
+    ratio("Codac separators, box A, eps 2 (78 s)", 78.0, "ws-a-eps2");
+    ratio("Codac sivia, box A, eps 1 (146 s)", 146.0, "ws-a-eps1");
+    ratio(
+        "Python Alg. A, box A, eps 1 (92 s)",
+        92.0,
+        "ws-a-eps1-plain",
+    );
+    if let Some(b) = get("ws-a-eps2", "boundary") {
+        println!(
+            "  boundary boxes, box A, eps 2: {b} vs Codac sivia 171061 ({:.2}x)",
+            b / 171061.0
+        );
+    }
+    if let Some(b) = get("ws-a-eps1", "boundary") {
+        println!(
+            "  boundary boxes, box A, eps 1: {b} vs Codac sivia 682258 ({:.2}x)",
+            b / 682258.0
+        );
+    }
+    for c in ["ws-a-eps1", "ws-a-eps1-dfs"] {
+        if let Some(m) = get(c, "peak_mb") {
+            println!("  peak memory {c}: {m:.1} MB (Codac sivia 1040 MB, target < 100 MB)");
+        }
+    }
+    if let Some(b) = get("sing-eps2", "boundary") {
+        println!("  singularity cover, eps 2: {b} boxes vs minimal 65536 ({:.2}x; Codac natural: 786432)", b / 65536.0);
+    }
+    if let (Some(t1), Some(t2)) = (
+        get("ws-a-eps1-1thread", "seconds"),
+        get("ws-a-eps1", "seconds"),
+    ) {
+        println!(
+            "  threads: eps 1 on all cores is {:.2}x the one-thread speed",
+            t1 / t2
+        );
+    }
+}

@@ -1,0 +1,111 @@
+//! `gough figures`: analogues of the paper's Figs. 3–6.
+
+use crate::common::ModelArgs;
+use crate::views::{Scene, ViewArgs};
+use anyhow::Result;
+use clap::Args;
+use gough_viz::{Axis, Plane};
+use std::path::PathBuf;
+
+#[derive(Args, Clone, Debug)]
+pub struct FiguresArgs {
+    /// Output directory.
+    #[arg(long, default_value = "docs/figures")]
+    pub out_dir: PathBuf,
+    /// Paving stop width (mm).
+    #[arg(long, default_value_t = 1.0)]
+    pub eps: f64,
+    /// Tilted orientation (Euler zyx, degrees) where det J = 0 crosses the workspace.
+    #[arg(long, default_value = "30,-40,30", allow_hyphen_values = true)]
+    pub euler: String,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// No progress bars.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+fn view(
+    a: &FiguresArgs,
+    euler: Option<&str>,
+    region: Option<&str>,
+    eps: f64,
+    msfs: bool,
+) -> ViewArgs {
+    ViewArgs {
+        model: ModelArgs {
+            euler: euler.map(String::from),
+            region: region.map(String::from),
+            euler_convention: "zyx".into(),
+            ..ModelArgs::default()
+        },
+        eps,
+        sing_eps: None,
+        no_singularity: false,
+        no_msfs: !msfs,
+        tol: 1e-6,
+        threads: a.threads,
+        quiet: a.quiet,
+    }
+}
+
+fn centre(s: &Scene) -> Option<([f64; 3], f64)> {
+    let m = s.msfs.as_ref()?;
+    let c = m["center"].as_array()?;
+    Some((
+        [c[0].as_f64()?, c[1].as_f64()?, c[2].as_f64()?],
+        m["radius"]["lo"].as_f64()?,
+    ))
+}
+
+pub fn run(a: FiguresArgs) -> Result<u8> {
+    std::fs::create_dir_all(&a.out_dir)?;
+    let mut written = Vec::new();
+    let mut out = |s: &Scene, name: &str, plane: Plane| -> Result<()> {
+        let png = a.out_dir.join(format!("{name}.png"));
+        s.slice(plane, None, Some(&png))?;
+        println!("wrote {}", png.display());
+        written.push(png);
+        Ok(())
+    };
+    let z = |value| Plane {
+        axis: Axis::Z,
+        value,
+    };
+    let x = |value| Plane {
+        axis: Axis::X,
+        value,
+    };
+    // Figs. 3, 5, 6 at identity: the paper's section z ∈ [510, 530] (centres restricted to it).
+    let sec = view(&a, None, Some("-150:150,-150:150,510:530"), a.eps, true).compute()?;
+    for v in [510.0, 520.0, 530.0] {
+        out(&sec, &format!("fig3-workspace-identity-z{v}"), z(v))?;
+    }
+    if let Some((c, r)) = centre(&sec) {
+        out(&sec, "fig5-msfs-identity-x-centre", x(c[0]))?;
+        for (k, v) in [("a", c[2] - r / 2.0), ("b", c[2]), ("c", c[2] + r / 2.0)] {
+            out(&sec, &format!("fig6-msfs-identity-section-{k}"), z(v))?;
+        }
+    }
+    // Fig. 4 at identity: det J = 0 is the plane z = 60.2, far below the section.
+    let tall = view(
+        &a,
+        None,
+        Some("-300:300,-300:300,0:600"),
+        (a.eps * 4.0).max(2.0),
+        false,
+    )
+    .compute()?;
+    out(&tall, "fig4-singularity-identity-x0", x(0.0))?;
+    // Tilted orientation: the singular surface crosses the workspace and touches the MSFS.
+    let tilt = view(&a, Some(&a.euler), None, a.eps * 2.0, true).compute()?;
+    if let Some((c, r)) = centre(&tilt) {
+        out(&tilt, "fig4-singularity-tilted-z-centre", z(c[2]))?;
+        out(&tilt, "fig5-msfs-tilted-x-centre", x(c[0]))?;
+        out(&tilt, "fig6-msfs-tilted-section-a", z(c[2] - r / 2.0))?;
+        out(&tilt, "fig6-msfs-tilted-section-c", z(c[2] + r / 2.0))?;
+    }
+    println!("{} figures in {}", written.len(), a.out_dir.display());
+    Ok(crate::exit::OK)
+}
