@@ -340,8 +340,25 @@ impl<'a> Problem<'a> {
         let mut best = f64::INFINITY;
         let mut ids = std::mem::take(&mut self.scratch);
         if self.witnesses.near(c, self.bound, &mut ids) {
+            // f64 screening of the farthest-point distances, then the rigorous bound for the
+            // few candidates near the smallest one.
+            let far2 = |w: &IntervalBox| -> f64 {
+                c.edges()
+                    .iter()
+                    .zip(w.edges())
+                    .map(|(x, y)| {
+                        let d = (y.sup() - x.inf()).max(x.sup() - y.inf());
+                        d * d
+                    })
+                    .sum()
+            };
+            let approx = ids.iter().map(|&i| far2(&self.witnesses.items[i])).fold(f64::INFINITY, f64::min);
+            let cut = approx * (1.0 + 1e-9) + 1e-300;
             for &i in &ids {
-                best = best.min(dist_range(c, &self.witnesses.items[i]).sup());
+                let w = &self.witnesses.items[i];
+                if far2(w) <= cut {
+                    best = best.min(dist_range(c, w).sup());
+                }
             }
         }
         self.scratch = ids;
@@ -468,7 +485,7 @@ impl<'a> Problem<'a> {
                 continue;
             }
             // (q − c) × ∇det J(q) ≠ 0 on b: b holds no closest zero.
-            let g = [0, 1, 2].map(|k| self.grad[k].enclose_centered(&b));
+            let g = [0, 1, 2].map(|k| self.grad[k].bernstein_range(&b));
             let v = [0, 1, 2].map(|k| b.get(k) - point(c[k]));
             let cross = [
                 v[1] * g[2] - v[2] * g[1],

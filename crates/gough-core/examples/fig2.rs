@@ -1,0 +1,537 @@
+//! A 2D analogue of the paper's Fig. 2, with the generic core engine only.
+//!
+//! Workspace: the ellipse E = { ((x − 0.5)/4)² + (y/2.5)² ≤ 1 }; singular curve: the hyperbola
+//! H = { x·y = 1 } (both branches); centre region R = [−4, 5] × [−3, 3]. The largest disc
+//! B(c, r) ⊆ E with B ∩ H = ∅ and c ∈ R is wanted.
+//!
+//! 1. Alg. A: paving of E and of H (boundary boxes at eps 0.02) with two `Test`s.
+//! 2. The paper's greedy Alg. C (re-centred Alg. B) from a guess box away from the optimum.
+//! 3. A certified branch-and-bound (`maximize`) with a `BallProblem` whose upper bounds come from
+//!    proved bad points (points proved outside E; boxes proved to hold a zero of x·y − 1) and
+//!    whose lower bounds are proofs that a disc lies in E and holds no zero of x·y − 1.
+//!
+//! Run: `cargo run --release -p gough-core --example fig2`.
+#![allow(dead_code)]
+
+use gough_core::ball::{alg_c, dist_range, maximize, BallProblem, GreedyBall, MaxBall};
+use gough_core::{
+    iv, pave, point, Interval, IntervalBox, Order, PaveOptions, PaveSummary, SepFromTest, Sink,
+    Status, Test, Verdict,
+};
+use std::time::Instant;
+
+/// Centre region R.
+pub const REGION: [(f64, f64); 2] = [(-4.0, 5.0), (-3.0, 3.0)];
+/// Largest disc that fits in E at all (the semi-minor axis).
+pub const RADIUS_BOUND: f64 = 2.5;
+/// Alg. A stop width.
+pub const PAVE_EPS: f64 = 0.02;
+/// Guess box of Alg. C, away from the optimum.
+pub const GUESS: [(f64, f64); 2] = [(1.5, 3.5), (-1.0, 1.0)];
+
+#[must_use]
+pub fn bx2(b: [(f64, f64); 2]) -> IntervalBox {
+    IntervalBox::from_bounds(&b).expect("finite box")
+}
+
+fn pt2(p: [f64; 2]) -> IntervalBox {
+    bx2([(p[0], p[0]), (p[1], p[1])])
+}
+
+/// `((x − 0.5)/4)² + (y/2.5)²` (each variable once: the natural extension is the exact range,
+/// up to outward rounding).
+#[must_use]
+pub fn ellipse_f(x: Interval, y: Interval) -> Interval {
+    ((x - point(0.5)) / point(4.0)).sqr() + (y / point(2.5)).sqr()
+}
+
+/// `x·y − 1`.
+#[must_use]
+pub fn hyperbola_g(x: Interval, y: Interval) -> Interval {
+    x * y - point(1.0)
+}
+
+/// f64 versions (sampling checks).
+#[must_use]
+pub fn ellipse_f64(p: [f64; 2]) -> f64 {
+    ((p[0] - 0.5) / 4.0).powi(2) + (p[1] / 2.5).powi(2)
+}
+
+#[must_use]
+pub fn hyperbola_f64(p: [f64; 2]) -> f64 {
+    p[0] * p[1] - 1.0
+}
+
+/// Inclusion test of E.
+pub struct EllipseTest;
+impl Test for EllipseTest {
+    fn test(&self, b: &IntervalBox) -> Verdict {
+        let f = ellipse_f(b.get(0), b.get(1));
+        if f.sup() <= 1.0 {
+            Verdict::Inner
+        } else if f.inf() > 1.0 {
+            Verdict::Outer
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+/// Sign test of x·y − 1 (Inner: > 0, Outer: < 0); boundary boxes cover H.
+pub struct HyperbolaTest;
+impl Test for HyperbolaTest {
+    fn test(&self, b: &IntervalBox) -> Verdict {
+        let g = hyperbola_g(b.get(0), b.get(1));
+        if g.inf() > 0.0 {
+            Verdict::Inner
+        } else if g.sup() < 0.0 {
+            Verdict::Outer
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+#[derive(Default)]
+struct BoundarySink(Vec<IntervalBox>);
+impl Sink for BoundarySink {
+    fn push(&mut self, b: &IntervalBox, s: Status, _d: u32) {
+        if matches!(s, Status::Boundary | Status::Pending) {
+            self.0.push(*b);
+        }
+    }
+}
+
+/// Result of Alg. A on both sets.
+pub struct Paving {
+    /// The paving domain: R grown by the radius bound.
+    pub domain: IntervalBox,
+    pub ellipse: PaveSummary,
+    pub ellipse_boundary: Vec<IntervalBox>,
+    pub hyperbola: PaveSummary,
+    pub hyperbola_boundary: Vec<IntervalBox>,
+}
+
+/// Alg. A on E and on x·y − 1 over R grown by the radius bound (balls centred in R lie there).
+#[must_use]
+pub fn pave_fig2(eps: f64) -> Paving {
+    let domain = bx2(REGION.map(|(a, b)| (a - RADIUS_BOUND, b + RADIUS_BOUND)));
+    let opts = PaveOptions {
+        eps,
+        order: Order::BreadthFirst,
+        max_boxes: None,
+        time_budget: None,
+        threads: 1,
+    };
+    let mut es = BoundarySink::default();
+    let ellipse = pave(&domain, &SepFromTest(EllipseTest), &opts, &mut es).expect("paving");
+    let mut hs = BoundarySink::default();
+    let hyperbola = pave(&domain, &SepFromTest(HyperbolaTest), &opts, &mut hs).expect("paving");
+    Paving {
+        domain,
+        ellipse,
+        ellipse_boundary: es.0,
+        hyperbola,
+        hyperbola_boundary: hs.0,
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// f64 nearest points (heuristics: they only choose where to look for proved bad points)
+// ---------------------------------------------------------------------------------------------
+
+fn ellipse_at(th: f64) -> [f64; 2] {
+    [0.5 + 4.0 * th.cos(), 2.5 * th.sin()]
+}
+
+/// Parameter of the point of ∂E nearest `c` (multi-start Newton).
+fn nearest_on_ellipse(c: [f64; 2]) -> f64 {
+    let phi = |th: f64| {
+        let p = ellipse_at(th);
+        (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)
+    };
+    let mut best = (0.0, f64::INFINITY);
+    for k in 0..64 {
+        let th = std::f64::consts::TAU * k as f64 / 64.0;
+        let v = phi(th);
+        if v < best.1 {
+            best = (th, v);
+        }
+    }
+    let mut th = best.0;
+    for _ in 0..40 {
+        let (s, co) = th.sin_cos();
+        let dx = 0.5 + 4.0 * co - c[0];
+        let dy = 2.5 * s - c[1];
+        let d1 = -4.0 * s * dx + 2.5 * co * dy;
+        let d2 = 16.0 * s * s - 4.0 * co * dx + 6.25 * co * co - 2.5 * s * dy;
+        let step = if d2 > 1e-12 { d1 / d2 } else { d1 * 0.05 };
+        let next = th - step.clamp(-0.1, 0.1);
+        if phi(next) <= phi(th) {
+            th = next;
+        } else {
+            break;
+        }
+        if step.abs() < 1e-16 {
+            break;
+        }
+    }
+    th
+}
+
+/// Abscissa `t` of the point (t, 1/t) nearest `c` on the branch of sign `sign`.
+fn nearest_on_hyperbola(c: [f64; 2], sign: f64) -> f64 {
+    let psi = |t: f64| (t - c[0]).powi(2) + (1.0 / t - c[1]).powi(2);
+    let mut best = (sign, f64::INFINITY);
+    for k in 0..=240 {
+        let t = sign * (-4.0 + 7.0 * k as f64 / 240.0).exp();
+        let v = psi(t);
+        if v < best.1 {
+            best = (t, v);
+        }
+    }
+    let mut t = best.0;
+    for _ in 0..60 {
+        let d1 = 2.0 * (t - c[0]) - 2.0 * (1.0 / t - c[1]) / (t * t);
+        let d2 = 2.0 + 4.0 * (1.0 / t - c[1]) / (t * t * t) + 2.0 / (t * t * t * t);
+        if !(d2 > 0.0) {
+            break;
+        }
+        let next = t - d1 / d2;
+        if next * sign <= 0.0 || !(psi(next) <= psi(t)) {
+            break;
+        }
+        let done = (next - t).abs() < 1e-16 * t.abs();
+        t = next;
+        if done {
+            break;
+        }
+    }
+    t
+}
+
+// ---------------------------------------------------------------------------------------------
+// Proved bad points
+// ---------------------------------------------------------------------------------------------
+
+/// The ellipse point of parameter `th`, pushed out from the centre (0.5, 0) until it is proved
+/// outside E.
+fn ellipse_witness(th: f64) -> Option<IntervalBox> {
+    let (s, c) = th.sin_cos();
+    let mut k = 1e-9;
+    while k < 1e-5 {
+        let p = [0.5 + 4.0 * c * (1.0 + k), 2.5 * s * (1.0 + k)];
+        if ellipse_f(point(p[0]), point(p[1])).inf() > 1.0 {
+            return Some(pt2(p));
+        }
+        k *= 4.0;
+    }
+    None
+}
+
+/// A small box around (t, 1/t) proved to hold a zero of x·y − 1: the segment between two
+/// points across H where x·y − 1 has opposite certified signs (intermediate values).
+fn hyperbola_witness(t: f64) -> Option<IntervalBox> {
+    let p = [t, 1.0 / t];
+    let n = {
+        let g = [p[1], p[0]];
+        let l = (g[0] * g[0] + g[1] * g[1]).sqrt();
+        [g[0] / l, g[1] / l]
+    };
+    let scale = 1.0 + p[0].abs().max(p[1].abs());
+    let mut d = 1e-12 * scale;
+    while d < 1e-4 * scale {
+        let a = [p[0] - d * n[0], p[1] - d * n[1]];
+        let b = [p[0] + d * n[0], p[1] + d * n[1]];
+        let ga = hyperbola_g(point(a[0]), point(a[1]));
+        let gb = hyperbola_g(point(b[0]), point(b[1]));
+        if (ga.sup() < 0.0 && gb.inf() > 0.0) || (ga.inf() > 0.0 && gb.sup() < 0.0) {
+            return Some(bx2([
+                (a[0].min(b[0]), a[0].max(b[0])),
+                (a[1].min(b[1]), a[1].max(b[1])),
+            ]));
+        }
+        d *= 8.0;
+    }
+    None
+}
+
+// ---------------------------------------------------------------------------------------------
+// The certified problem
+// ---------------------------------------------------------------------------------------------
+
+/// `r(c) = sup { t ≥ 0 : B(c, t) ⊆ E, B(c, t) ∩ H = ∅ }` for `c ∈ E \ H`, and −1 otherwise.
+pub struct Fig2Problem {
+    /// Proved bad points (boxes each holding a point outside E or a zero of x·y − 1).
+    witnesses: Vec<IntervalBox>,
+    /// Their bounds in f64, for screening.
+    flat: Vec<[f64; 4]>,
+    tol: f64,
+    /// Sub-box budget of one disc proof.
+    pub budget: u32,
+    /// Disc proofs attempted / succeeded, sub-boxes used.
+    pub proofs: u64,
+    pub proved: u64,
+    pub proof_boxes: u64,
+}
+
+impl Fig2Problem {
+    /// Seeds the witness set: `n_ellipse` points on ∂E, about `n_hyperbola` on H near R.
+    #[must_use]
+    pub fn new(tol: f64, n_ellipse: usize, n_hyperbola: usize) -> Self {
+        let mut p = Self {
+            witnesses: Vec::new(),
+            flat: Vec::new(),
+            tol,
+            budget: 400_000,
+            proofs: 0,
+            proved: 0,
+            proof_boxes: 0,
+        };
+        for k in 0..n_ellipse {
+            let th = std::f64::consts::TAU * k as f64 / n_ellipse as f64;
+            if let Some(w) = ellipse_witness(th) {
+                p.add(w);
+            }
+        }
+        // Per branch: x = t ∈ [1, 7] and y = 1/t ∈ [1, 5] (|slope| ≤ 1 on each piece), which
+        // covers H within the radius bound of R ∩ E.
+        let per = n_hyperbola / 4;
+        for sign in [1.0, -1.0] {
+            for k in 0..=per {
+                let x = 1.0 + 6.0 * k as f64 / per as f64;
+                let y = 1.0 + 4.0 * k as f64 / per as f64;
+                for t in [sign * x, sign / y] {
+                    if let Some(w) = hyperbola_witness(t) {
+                        p.add(w);
+                    }
+                }
+            }
+        }
+        p
+    }
+
+    fn add(&mut self, w: IntervalBox) {
+        let (a, b) = (w.get(0), w.get(1));
+        self.flat.push([a.inf(), a.sup(), b.inf(), b.sup()]);
+        self.witnesses.push(w);
+    }
+
+    /// Number of proved bad points held.
+    #[must_use]
+    pub fn witness_count(&self) -> usize {
+        self.witnesses.len()
+    }
+
+    /// `min_w max_{c ∈ C, q ∈ w} |c − q|`: every admissible radius at a centre of C is below it
+    /// (a disc of larger radius would contain the bad point of w).
+    fn upper(&self, c: &IntervalBox) -> f64 {
+        let (x, y) = (c.get(0), c.get(1));
+        let (xl, xh, yl, yh) = (x.inf(), x.sup(), y.inf(), y.sup());
+        let far = |w: &[f64; 4]| {
+            let dx = (xh - w[0]).max(w[1] - xl);
+            let dy = (yh - w[2]).max(w[3] - yl);
+            dx * dx + dy * dy
+        };
+        let best = self.flat.iter().map(far).fold(f64::INFINITY, f64::min);
+        let cut = best * (1.0 + 1e-9) + 1e-300;
+        self.flat
+            .iter()
+            .zip(&self.witnesses)
+            .filter(|(f, _)| far(f) <= cut)
+            .map(|(_, w)| dist_range(c, w).sup())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Proves `B(c, t) ⊆ E` and `x·y − 1 ≠ 0` on `B(c, t)` by a sub-box search: boxes missing
+    /// the disc are dropped, boxes inside E with a certified sign of x·y − 1 are done, others
+    /// are bisected (within the budget).
+    fn prove_disc(&mut self, c: [f64; 2], t: f64) -> bool {
+        self.proofs += 1;
+        let cb = pt2(c);
+        let tt = point(t);
+        let mut stack = vec![bx2([(c[0] - t, c[0] + t), (c[1] - t, c[1] + t)])];
+        let min_w = 1e-14 * (1.0 + c[0].abs().max(c[1].abs()));
+        let mut used = 0u32;
+        let ok = loop {
+            let Some(b) = stack.pop() else { break true };
+            used += 1;
+            let d = dist_range(&cb, &b);
+            if d.inf() > tt.sup() {
+                continue;
+            }
+            let (x, y) = (b.get(0), b.get(1));
+            let f = ellipse_f(x, y);
+            let g = hyperbola_g(x, y);
+            let sign_ok = g.inf() > 0.0 || g.sup() < 0.0;
+            if f.sup() <= 1.0 && sign_ok {
+                continue;
+            }
+            if d.sup() < tt.inf() && (f.inf() > 1.0) {
+                // A point outside E lies in the open disc: disproved.
+                break false;
+            }
+            if used >= self.budget || b.max_width() < min_w {
+                break false;
+            }
+            let (l, r) = b.bisect();
+            stack.push(l);
+            stack.push(r);
+        };
+        self.proof_boxes += u64::from(used);
+        if ok {
+            self.proved += 1;
+        }
+        ok
+    }
+}
+
+impl BallProblem for Fig2Problem {
+    fn enclose(&mut self, c: &IntervalBox) -> Interval {
+        if ellipse_f(c.get(0), c.get(1)).inf() > 1.0 {
+            return point(-1.0);
+        }
+        iv(-1.0, self.upper(c).max(0.0))
+    }
+
+    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
+        let c = [cb.get(0).mid(), cb.get(1).mid()];
+        let f = ellipse_f(cb.get(0), cb.get(1));
+        if f.inf() > 1.0 {
+            return point(-1.0);
+        }
+        let floor = best.max(0.0);
+        if self.upper(cb) <= floor {
+            return self.enclose(cb);
+        }
+        // Proved bad points at the (f64) nearest points of each curve tighten the upper bound.
+        if let Some(w) = ellipse_witness(nearest_on_ellipse(c)) {
+            self.add(w);
+        }
+        for sign in [1.0, -1.0] {
+            if let Some(w) = hyperbola_witness(nearest_on_hyperbola(c, sign)) {
+                self.add(w);
+            }
+        }
+        let up = self.upper(cb);
+        let mut t = up - self.tol / 4.0;
+        for _ in 0..4 {
+            if t <= floor {
+                break;
+            }
+            if self.prove_disc(c, t) {
+                return iv(t, up.max(t));
+            }
+            t = floor + (t - floor) / 2.0;
+        }
+        iv(-1.0, up.max(0.0))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Driver
+// ---------------------------------------------------------------------------------------------
+
+/// Everything the example computes.
+pub struct Fig2 {
+    pub paving: Paving,
+    pub greedy: GreedyBall,
+    pub certified: MaxBall,
+    pub witnesses: usize,
+    pub proofs: (u64, u64, u64),
+    pub times: [f64; 3],
+}
+
+/// Runs the three parts; prints them when `verbose`.
+#[must_use]
+pub fn run(tol: f64, verbose: bool) -> Fig2 {
+    let t0 = Instant::now();
+    let paving = pave_fig2(PAVE_EPS);
+    let t_pave = t0.elapsed().as_secs_f64();
+    if verbose {
+        let area = std::f64::consts::PI * 4.0 * 2.5;
+        let (lo, hi) = paving.ellipse.volume_bracket();
+        println!("Alg. A over {} (eps {PAVE_EPS}):", paving.domain);
+        println!(
+            "  ellipse:   inner {} outer {} boundary {} boxes; area in [{lo:.4}, {hi:.4}] (exact {area:.4})",
+            paving.ellipse.counts.inner, paving.ellipse.counts.outer, paving.ellipse.counts.boundary
+        );
+        println!(
+            "  hyperbola: x·y > 1 {} x·y < 1 {} boundary {} boxes",
+            paving.hyperbola.counts.inner,
+            paving.hyperbola.counts.outer,
+            paving.hyperbola.counts.boundary
+        );
+    }
+
+    let t1 = Instant::now();
+    let mut boundary = paving.ellipse_boundary.clone();
+    boundary.extend_from_slice(&paving.hyperbola_boundary);
+    let region = bx2(REGION);
+    let greedy = alg_c(&boundary, &bx2(GUESS), &region, PAVE_EPS, 50);
+    let t_greedy = t1.elapsed().as_secs_f64();
+    if verbose {
+        println!("Alg. C from the guess box {}:", bx2(GUESS));
+        for (i, g) in greedy.guesses.iter().enumerate() {
+            println!("  guess box {i}: {g}");
+        }
+        println!(
+            "  centre ({:.6}, {:.6}), radius r_f = {:.6} ({} guess boxes)",
+            greedy.center[0],
+            greedy.center[1],
+            greedy.radius,
+            greedy.guesses.len()
+        );
+    }
+
+    let t2 = Instant::now();
+    let mut prob = Fig2Problem::new(tol, 2000, 2400);
+    let certified = maximize(&mut prob, &region, tol, 2_000_000);
+    let t_cert = t2.elapsed().as_secs_f64();
+    if verbose {
+        match &certified.center {
+            Some(c) => println!(
+                "certified: r* in [{:.12}, {:.12}] (width {:.2e}), centre ({:.10}, {:.10}), converged {}",
+                certified.lo,
+                certified.hi,
+                certified.hi - certified.lo,
+                c[0],
+                c[1],
+                certified.converged
+            ),
+            None => println!("certified: no centre proved"),
+        }
+        println!(
+            "  {} centre boxes, {} proved bad points, {} disc proofs ({} succeeded, {} sub-boxes)",
+            certified.boxes, prob.witness_count(), prob.proofs, prob.proved, prob.proof_boxes
+        );
+        println!("times: paving {t_pave:.3} s, Alg. C {t_greedy:.3} s, certified {t_cert:.3} s");
+    }
+    Fig2 {
+        witnesses: prob.witness_count(),
+        proofs: (prob.proofs, prob.proved, prob.proof_boxes),
+        paving,
+        greedy,
+        certified,
+        times: [t_pave, t_greedy, t_cert],
+    }
+}
+
+/// Reference values (data/reference/fig2.json).
+pub const REF_R_STAR: f64 = 1.645_814_270_551_083_6;
+pub const REF_CENTER: [f64; 2] = [0.841_845_955_712_561, -0.841_845_955_712_561];
+
+fn main() {
+    let r = run(1e-9, true);
+    println!(
+        "reference (independent, data/reference/fig2.json): r* = {REF_R_STAR:.12}, centre ({:.10}, {:.10})",
+        REF_CENTER[0], REF_CENTER[1]
+    );
+    let m = &r.certified;
+    println!(
+        "reference r* inside the certified bracket: {}; Alg. C radius {:.6} ≤ certified r_hi: {}",
+        m.lo <= REF_R_STAR && REF_R_STAR <= m.hi,
+        r.greedy.radius,
+        r.greedy.radius <= m.hi
+    );
+}
