@@ -102,9 +102,24 @@ pub fn run(a: FiguresArgs) -> Result<u8> {
     let tilt = view(&a, Some(&a.euler), None, a.eps * 2.0, true).compute()?;
     if let Some((c, r)) = centre(&tilt) {
         out(&tilt, "fig4-singularity-tilted-z-centre", z(c[2]))?;
-        out(&tilt, "fig5-msfs-tilted-x-centre", x(c[0]))?;
-        out(&tilt, "fig6-msfs-tilted-section-a", z(c[2] - r / 2.0))?;
-        out(&tilt, "fig6-msfs-tilted-section-c", z(c[2] + r / 2.0))?;
+        // Zoom on the ball: pave a box around it finely, keep the MSFS of the full region.
+        let h = 6.0 * r.max(1.0);
+        let zoom_region = format!(
+            "{}:{},{}:{},{}:{}",
+            c[0] - h,
+            c[0] + h,
+            c[1] - h,
+            c[1] + h,
+            c[2] - h,
+            c[2] + h
+        );
+        let mut zoom =
+            view(&a, Some(&a.euler), Some(&zoom_region), a.eps / 4.0, false).compute()?;
+        zoom.msfs = tilt.msfs.clone();
+        out(&zoom, "fig5-msfs-tilted-x-centre", x(c[0]))?;
+        out(&zoom, "fig6-msfs-tilted-section-a", z(c[2] - r / 2.0))?;
+        out(&zoom, "fig6-msfs-tilted-section-b", z(c[2]))?;
+        out(&zoom, "fig6-msfs-tilted-section-c", z(c[2] + r / 2.0))?;
     }
     println!("{} figures in {}", written.len(), a.out_dir.display());
     Ok(crate::exit::OK)

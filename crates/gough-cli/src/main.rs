@@ -83,7 +83,18 @@ fn main() -> ExitCode {
     match r {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("error: {e:#}");
+            // The chain, without causes that an outer message already quotes.
+            let mut msg = String::new();
+            for c in e.chain() {
+                let t = c.to_string();
+                if !msg.contains(&t) {
+                    if !msg.is_empty() {
+                        msg.push_str(": ");
+                    }
+                    msg.push_str(&t);
+                }
+            }
+            eprintln!("error: {msg}");
             ExitCode::from(common::exit_code_for(&e))
         }
     }

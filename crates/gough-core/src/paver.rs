@@ -197,6 +197,9 @@ type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 struct Outcome {
     pieces: Pieces,
     children: Option<(IntervalBox, IntervalBox)>,
+    /// Volume enclosures of this box's Inner and Boundary pieces (summed in the workers).
+    vol_inner: Interval,
+    vol_boundary: Interval,
 }
 
 fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome {
@@ -217,7 +220,15 @@ fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome
             children = Some(rest.bisect());
         }
     }
-    Outcome { pieces, children }
+    let (mut vol_inner, mut vol_boundary) = (point(0.0), point(0.0));
+    for (p, s) in &pieces {
+        match s {
+            Status::Inner => vol_inner = vol_inner + p.volume(),
+            Status::Boundary => vol_boundary = vol_boundary + p.volume(),
+            _ => {}
+        }
+    }
+    Outcome { pieces, children, vol_inner, vol_boundary }
 }
 
 /// Paves `x0` with `sep` (Alg. A): separates, bisects undecided boxes wider than `eps` along
@@ -256,14 +267,8 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
     let mut processed = 0u64;
     let mut peak = 1u64;
     let mut chunk: Vec<(IntervalBox, u32)> = Vec::with_capacity(CHUNK);
-    let mut emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
+    let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
         counts.add(s);
-        match s {
-            Status::Inner => vi = vi + b.volume(),
-            Status::Boundary => vb = vb + b.volume(),
-            Status::Pending => vp = vp + b.volume(),
-            Status::Outer => {}
-        }
         sink.push(b, s, d);
     };
     let mut converged = true;
@@ -275,6 +280,7 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
         if over_boxes || over_time {
             converged = false;
             for (b, d) in work.drain(..) {
+                vp = vp + b.volume();
                 emit(&b, Status::Pending, d, sink, &mut counts);
             }
             break;
@@ -297,6 +303,8 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
         });
         processed += chunk.len() as u64;
         for ((_, d), o) in chunk.iter().zip(outcomes) {
+            vi = vi + o.vol_inner;
+            vb = vb + o.vol_boundary;
             for (p, s) in &o.pieces {
                 emit(p, *s, *d, sink, &mut counts);
             }
