@@ -65,34 +65,24 @@ pub struct BoxWriter<W: Write> {
 
 impl<W: Write> BoxWriter<W> {
     fn write_box(&mut self, b: &IntervalBox, s: Status, d: u32) -> std::io::Result<()> {
-        let e = b.edges();
+        // `+ 0.0` keeps a −0 lower bound from printing as "-0".
+        let v: Vec<String> = b
+            .edges()
+            .iter()
+            .flat_map(|e| [e.inf() + 0.0, e.sup()])
+            .map(|x| x.to_string())
+            .collect();
         match self.format {
-            Format::Csv => writeln!(
-                self.out,
-                "{},{},{},{},{},{},{},{}",
-                s.name(),
-                d,
-                e[0].inf() + 0.0,
-                e[0].sup(),
-                e[1].inf() + 0.0,
-                e[1].sup(),
-                e[2].inf() + 0.0,
-                e[2].sup()
-            ),
+            Format::Csv => writeln!(self.out, "{},{},{}", s.name(), d, v.join(",")),
             Format::Json => {
                 let sep = if self.first { "" } else { "," };
                 self.first = false;
                 write!(
                     self.out,
-                    "{sep}\n{{\"class\":\"{}\",\"depth\":{},\"box\":[{},{},{},{},{},{}]}}",
+                    "{sep}\n{{\"class\":\"{}\",\"depth\":{},\"box\":[{}]}}",
                     s.name(),
                     d,
-                    e[0].inf() + 0.0,
-                    e[0].sup(),
-                    e[1].inf() + 0.0,
-                    e[1].sup(),
-                    e[2].inf() + 0.0,
-                    e[2].sup()
+                    v.join(",")
                 )
             }
         }

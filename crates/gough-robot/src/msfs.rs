@@ -220,6 +220,16 @@ pub struct Problem<'a> {
     scratch: Vec<usize>,
 }
 
+/// `region` grown by `r` on every side: every ball of radius ≤ r centred in it lies inside.
+fn grown(region: &IntervalBox, r: f64) -> Result<IntervalBox, MsfsError> {
+    let b: Vec<(f64, f64)> = region
+        .edges()
+        .iter()
+        .map(|e| (e.inf() - r, e.sup() + r))
+        .collect();
+    IntervalBox::from_bounds(&b).map_err(|_| MsfsError::Region)
+}
+
 fn pbox(c: [f64; 3]) -> IntervalBox {
     IntervalBox::from_bounds(&c.map(|v| (v, v))).expect("finite point")
 }
@@ -245,13 +255,7 @@ impl<'a> Problem<'a> {
         }
         let bound = ws.robot.max_ball_bound();
         let grad = [0, 1, 2].map(|k| orientation_cubic.derivative(k));
-        // Balls of admissible radius centred in R lie in R grown by `bound`.
-        let grown: Vec<(f64, f64)> = region
-            .edges()
-            .iter()
-            .map(|e| (e.inf() - bound, e.sup() + bound))
-            .collect();
-        let d = IntervalBox::from_bounds(&grown).map_err(|_| MsfsError::Region)?;
+        let d = grown(region, bound)?;
         let eps = (bound / 8.0).max(1e-3);
         let test = ZinW {
             ws,
@@ -352,7 +356,10 @@ impl<'a> Problem<'a> {
                     })
                     .sum()
             };
-            let approx = ids.iter().map(|&i| far2(&self.witnesses.items[i])).fold(f64::INFINITY, f64::min);
+            let approx = ids
+                .iter()
+                .map(|&i| far2(&self.witnesses.items[i]))
+                .fold(f64::INFINITY, f64::min);
             let cut = approx * (1.0 + 1e-9) + 1e-300;
             for &i in &ids {
                 let w = &self.witnesses.items[i];
@@ -689,12 +696,7 @@ pub fn paper_msfs(
     threads: usize,
 ) -> Result<PaperMsfs, MsfsError> {
     let bound = ws.robot.max_ball_bound();
-    let grown: Vec<(f64, f64)> = region
-        .edges()
-        .iter()
-        .map(|e| (e.inf() - bound, e.sup() + bound))
-        .collect();
-    let d = IntervalBox::from_bounds(&grown).map_err(|_| MsfsError::Region)?;
+    let d = grown(region, bound)?;
     let popts = PaveOptions {
         eps,
         order: Order::DepthFirst,
