@@ -29,6 +29,8 @@ pub enum MsfsError {
     Tol(f64),
     #[error("the centre region is empty or not 3-dimensional")]
     Region,
+    #[error("the workspace does not meet the region")]
+    NoWorkspace,
     #[error("internal paving failed: {0}")]
     Pave(String),
 }
@@ -220,14 +222,18 @@ pub struct Problem<'a> {
     scratch: Vec<usize>,
 }
 
-/// `region` grown by `r` on every side: every ball of radius ≤ r centred in it lies inside.
-fn grown(region: &IntervalBox, r: f64) -> Result<IntervalBox, MsfsError> {
+/// `region` grown by `r` on every side (every ball of radius ≤ r centred in it lies inside),
+/// cut to a box containing W (admissible balls lie in W); `None` when that is empty.
+fn grown(ws: &Workspace, region: &IntervalBox, r: f64) -> Result<Option<IntervalBox>, MsfsError> {
     let b: Vec<(f64, f64)> = region
         .edges()
         .iter()
         .map(|e| (e.inf() - r, e.sup() + r))
         .collect();
-    IntervalBox::from_bounds(&b).map_err(|_| MsfsError::Region)
+    let g = IntervalBox::from_bounds(&b).map_err(|_| MsfsError::Region)?;
+    Ok(crate::predicates::workspace_bbox(ws)
+        .map(|w| w.intersection(&g))
+        .filter(|d| !d.is_empty()))
 }
 
 fn pbox(c: [f64; 3]) -> IntervalBox {
@@ -255,7 +261,7 @@ impl<'a> Problem<'a> {
         }
         let bound = ws.robot.max_ball_bound();
         let grad = [0, 1, 2].map(|k| orientation_cubic.derivative(k));
-        let d = grown(region, bound)?;
+        let d = grown(ws, region, bound)?;
         let eps = (bound / 8.0).max(1e-3);
         let test = ZinW {
             ws,
@@ -269,8 +275,10 @@ impl<'a> Problem<'a> {
             time_budget: None,
             threads: opts.threads,
         };
-        pave(&d, &SepFromTest(&test), &popts, &mut sink)
-            .map_err(|e| MsfsError::Pave(e.to_string()))?;
+        if let Some(d) = d {
+            pave(&d, &SepFromTest(&test), &popts, &mut sink)
+                .map_err(|e| MsfsError::Pave(e.to_string()))?;
+        }
         let mut cover = Grid::new(eps * 2.0);
         let mut witnesses = Grid::new(eps * 2.0);
         for b in &sink.0 {
@@ -696,7 +704,7 @@ pub fn paper_msfs(
     threads: usize,
 ) -> Result<PaperMsfs, MsfsError> {
     let bound = ws.robot.max_ball_bound();
-    let d = grown(region, bound)?;
+    let d = grown(ws, region, bound)?.ok_or(MsfsError::NoWorkspace)?;
     let popts = PaveOptions {
         eps,
         order: Order::DepthFirst,

@@ -242,10 +242,8 @@ pub fn parse_region(s: &str) -> Result<IntervalBox, RegionError> {
     IntervalBox::from_bounds(&b).map_err(|_| RegionError::Syntax(s.into()))
 }
 
-/// A box that provably contains the upper workspace component `W ∩ { z ≥ max_i c_i,z }` (every
-/// leg pointing upwards): the bounding box of the six outer balls, cut at `max_i c_i,z`,
-/// contracted by the shell contractors and rounded outward to 1 µm.
-pub fn default_region(ws: &Workspace) -> Result<IntervalBox, RegionError> {
+/// Per-axis bounds of the intersection of the six outer stroke balls (contains all of W).
+fn outer_ball_bounds(ws: &Workspace) -> [(f64, f64); 3] {
     let mut b = [(f64::NEG_INFINITY, f64::INFINITY); 3];
     for (i, c) in ws.centers.iter().enumerate() {
         let rmax = point(ws.robot.legs[i].stroke[1]);
@@ -254,6 +252,24 @@ pub fn default_region(ws: &Workspace) -> Result<IntervalBox, RegionError> {
             b[k].1 = b[k].1.min((c[k] + rmax).sup());
         }
     }
+    b
+}
+
+/// A box containing the whole workspace W (both components), or `None` when W is provably empty.
+#[must_use]
+pub fn workspace_bbox(ws: &Workspace) -> Option<IntervalBox> {
+    let b = outer_ball_bounds(ws);
+    if b.iter().any(|(lo, hi)| !(lo <= hi)) {
+        return None;
+    }
+    IntervalBox::from_bounds(&b).ok()
+}
+
+/// A box that provably contains the upper workspace component `W ∩ { z ≥ max_i c_i,z }` (every
+/// leg pointing upwards): the bounding box of the six outer balls, cut at `max_i c_i,z`,
+/// contracted by the shell contractors and rounded outward to 1 µm.
+pub fn default_region(ws: &Workspace) -> Result<IntervalBox, RegionError> {
+    let mut b = outer_ball_bounds(ws);
     let zmin = ws
         .centers
         .iter()
