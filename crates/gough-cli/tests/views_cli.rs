@@ -1,0 +1,178 @@
+//! `gough export`, `plot`, `report`: files are read back and checked against the paving.
+
+use gough_core::Status;
+use std::process::Command;
+
+fn gough(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_gough"))
+        .args(args)
+        .output()
+        .expect("run gough")
+}
+
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = gough(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("json on stdout")
+}
+
+#[test]
+fn export_reads_back_to_the_paving() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let ws = json_of(&["workspace", "--eps", "6", "--quiet", "--output", "-"]);
+    let boundary = ws["counts"]["boundary"].as_u64().unwrap();
+    let inner = ws["counts"]["inner"].as_u64().unwrap();
+    for fmt in ["vtk", "ply"] {
+        let out = gough(&[
+            "export",
+            "--eps",
+            "6",
+            "--inner",
+            "--no-msfs",
+            "--quiet",
+            "--format",
+            fmt,
+            "--out-dir",
+            d,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let path = dir.path().join(format!("workspace.{fmt}"));
+        let boxes = if fmt == "vtk" {
+            gough_viz::vtk::read_vtk(&path).unwrap()
+        } else {
+            gough_viz::ply::read_ply_boxes(&path).unwrap()
+        };
+        let n_b = boxes
+            .iter()
+            .filter(|(_, s, _)| *s == Status::Boundary)
+            .count() as u64;
+        let n_i = boxes.iter().filter(|(_, s, _)| *s == Status::Inner).count() as u64;
+        assert_eq!((n_b, n_i), (boundary, inner), "{fmt}");
+        // Volumes of the read-back boxes match the certified bracket of the paving.
+        let v_in: f64 = boxes
+            .iter()
+            .filter(|(_, s, _)| *s == Status::Inner)
+            .map(|(b, _, _)| b.volume().mid())
+            .sum();
+        let v_all: f64 = boxes.iter().map(|(b, _, _)| b.volume().mid()).sum();
+        let (e_in, e_all) = (
+            ws["volume"]["inner"].as_f64().unwrap(),
+            ws["volume"]["inner_plus_boundary"].as_f64().unwrap(),
+        );
+        assert!(
+            (v_in - e_in).abs() <= 1e-9 * e_in,
+            "{fmt}: {v_in} vs {e_in}"
+        );
+        assert!(
+            (v_all - e_all).abs() <= 1e-9 * e_all,
+            "{fmt}: {v_all} vs {e_all}"
+        );
+    }
+}
+
+#[test]
+fn export_writes_the_msfs_ball_and_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let out = gough(&[
+        "export",
+        "--eps",
+        "8",
+        "--no-singularity",
+        "--quiet",
+        "--out-dir",
+        d,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ball = gough_viz::vtk::read_vtk_polydata(&dir.path().join("msfs-ball.vtk")).unwrap();
+    let m = json_of(&["msfs", "--quiet", "--output", "-"]);
+    let c: Vec<f64> = m["center"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let r = m["radius"]["lo"].as_f64().unwrap();
+    assert!(!ball.vertices.is_empty());
+    for v in &ball.vertices {
+        let d = ((v[0] - c[0]).powi(2) + (v[1] - c[1]).powi(2) + (v[2] - c[2]).powi(2)).sqrt();
+        assert!(
+            (d - r).abs() < 1e-6 * (1.0 + r),
+            "vertex at distance {d}, radius {r}"
+        );
+    }
+    let pts = gough_viz::vtk::read_vtk_polydata(&dir.path().join("msfs-points.vtk")).unwrap();
+    assert_eq!(
+        pts.vertices.len(),
+        m["touching_points"].as_array().unwrap().len()
+    );
+}
+
+#[test]
+fn plot_and_report_write_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let out = gough(&[
+        "plot",
+        "--eps",
+        "8",
+        "--quiet",
+        "--plane",
+        "z=520",
+        "--out-dir",
+        d,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let svg = std::fs::read_to_string(dir.path().join("slice-z520.svg")).unwrap();
+    assert!(svg.contains("<svg") && svg.contains("table4") && svg.contains("z = 520"));
+    let png = std::fs::read(dir.path().join("slice-z520.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let html = dir.path().join("r.html");
+    let out = gough(&[
+        "report",
+        "--eps",
+        "8",
+        "--quiet",
+        "-o",
+        html.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert!(text.contains("id=\"gough-data\"") && text.contains("gough-report/1"));
+    assert!(!text.contains("src=\"http") && !text.contains("href=\"http"));
+    // Bad input: unwritable output, unknown plane axis.
+    let out = gough(&[
+        "report",
+        "--eps",
+        "8",
+        "--quiet",
+        "--no-msfs",
+        "--no-singularity",
+        "-o",
+        "/nonexistent-dir/r.html",
+    ]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("cannot write"));
+    let out = gough(&["plot", "--plane", "w=3"]);
+    assert_eq!(out.status.code(), Some(2));
+}
