@@ -228,7 +228,12 @@ fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome
             _ => {}
         }
     }
-    Outcome { pieces, children, vol_inner, vol_boundary }
+    Outcome {
+        pieces,
+        children,
+        vol_inner,
+        vol_boundary,
+    }
 }
 
 /// Paves `x0` with `sep` (Alg. A): separates, bisects undecided boxes wider than `eps` along
