@@ -26,13 +26,13 @@ pub struct MsfsArgs {
     #[arg(long, value_enum, default_value_t = MsfsMethod::Certified)]
     pub method: MsfsMethod,
     /// Certified method: stop when r_hi − r_lo ≤ tol (mm).
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true)]
     pub tol: f64,
     /// Also require the ball to lie inside the region (not only its centre).
     #[arg(long)]
     pub ball_in_region: bool,
     /// Paper method: Alg. A stop width (mm).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub eps: f64,
     /// Paper method: det J enclosure used by its Alg. A (`paper` is the naive 6x6 interval
     /// determinant, far slower and wider).

@@ -32,7 +32,7 @@ pub struct PaveArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Stop width in mm: undecided boxes no wider than this are Boundary.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub eps: f64,
     /// Enclosure method. workspace: contract (default) | plain (the paper's). singularity:
     /// bernstein (default) | centered | natural | paper (interval 6x6 determinant).

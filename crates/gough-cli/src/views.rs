@@ -56,7 +56,7 @@ pub struct ViewArgs {
     #[command(flatten)]
     pub model: ModelArgs,
     /// Stop width of the workspace paving (mm).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
     pub eps: f64,
     /// Stop width of the singularity paving (mm); default: same as --eps.
     #[arg(long)]
@@ -68,7 +68,7 @@ pub struct ViewArgs {
     #[arg(long)]
     pub no_msfs: bool,
     /// MSFS tolerance (mm).
-    #[arg(long, default_value_t = 1e-6)]
+    #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true)]
     pub tol: f64,
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]

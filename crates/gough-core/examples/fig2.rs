@@ -10,7 +10,9 @@
 //!    proved bad points (points proved outside E; boxes proved to hold a zero of x·y − 1) and
 //!    whose lower bounds are proofs that a disc lies in E and holds no zero of x·y − 1.
 //!
-//! Run: `cargo run --release -p gough-core --example fig2`.
+//! Run: `cargo run --release -p gough-core --example fig2 [tol]` (default tol 1e-7, about 2 s;
+//! the disc proofs need about `tol^(-1/2)` sub-boxes near each touching point, so much smaller
+//! tolerances exhaust their budget).
 #![allow(dead_code)]
 
 use gough_core::ball::{alg_c, dist_range, maximize, BallProblem, GreedyBall, MaxBall};
@@ -140,12 +142,12 @@ pub fn pave_fig2(eps: f64) -> Paving {
 // f64 nearest points (heuristics: they only choose where to look for proved bad points)
 // ---------------------------------------------------------------------------------------------
 
-fn ellipse_at(th: f64) -> [f64; 2] {
+pub fn ellipse_at(th: f64) -> [f64; 2] {
     [0.5 + 4.0 * th.cos(), 2.5 * th.sin()]
 }
 
 /// Parameter of the point of ∂E nearest `c` (multi-start Newton).
-fn nearest_on_ellipse(c: [f64; 2]) -> f64 {
+pub fn nearest_on_ellipse(c: [f64; 2]) -> f64 {
     let phi = |th: f64| {
         let p = ellipse_at(th);
         (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)
@@ -180,7 +182,7 @@ fn nearest_on_ellipse(c: [f64; 2]) -> f64 {
 }
 
 /// Abscissa `t` of the point (t, 1/t) nearest `c` on the branch of sign `sign`.
-fn nearest_on_hyperbola(c: [f64; 2], sign: f64) -> f64 {
+pub fn nearest_on_hyperbola(c: [f64; 2], sign: f64) -> f64 {
     let psi = |t: f64| (t - c[0]).powi(2) + (1.0 / t - c[1]).powi(2);
     let mut best = (sign, f64::INFINITY);
     for k in 0..=240 {
@@ -194,11 +196,12 @@ fn nearest_on_hyperbola(c: [f64; 2], sign: f64) -> f64 {
     for _ in 0..60 {
         let d1 = 2.0 * (t - c[0]) - 2.0 * (1.0 / t - c[1]) / (t * t);
         let d2 = 2.0 + 4.0 * (1.0 / t - c[1]) / (t * t * t) + 2.0 / (t * t * t * t);
-        if !(d2 > 0.0) {
+        if d2.is_nan() || d2 <= 0.0 {
             break;
         }
         let next = t - d1 / d2;
-        if next * sign <= 0.0 || !(psi(next) <= psi(t)) {
+        let (pn, pt) = (psi(next), psi(t));
+        if next * sign <= 0.0 || pn.is_nan() || pn > pt {
             break;
         }
         let done = (next - t).abs() < 1e-16 * t.abs();
@@ -216,7 +219,7 @@ fn nearest_on_hyperbola(c: [f64; 2], sign: f64) -> f64 {
 
 /// The ellipse point of parameter `th`, pushed out from the centre (0.5, 0) until it is proved
 /// outside E.
-fn ellipse_witness(th: f64) -> Option<IntervalBox> {
+pub fn ellipse_witness(th: f64) -> Option<IntervalBox> {
     let (s, c) = th.sin_cos();
     let mut k = 1e-9;
     while k < 1e-5 {
@@ -231,7 +234,7 @@ fn ellipse_witness(th: f64) -> Option<IntervalBox> {
 
 /// A small box around (t, 1/t) proved to hold a zero of x·y − 1: the segment between two
 /// points across H where x·y − 1 has opposite certified signs (intermediate values).
-fn hyperbola_witness(t: f64) -> Option<IntervalBox> {
+pub fn hyperbola_witness(t: f64) -> Option<IntervalBox> {
     let p = [t, 1.0 / t];
     let n = {
         let g = [p[1], p[0]];
@@ -503,7 +506,11 @@ pub fn run(tol: f64, verbose: bool) -> Fig2 {
         }
         println!(
             "  {} centre boxes, {} proved bad points, {} disc proofs ({} succeeded, {} sub-boxes)",
-            certified.boxes, prob.witness_count(), prob.proofs, prob.proved, prob.proof_boxes
+            certified.boxes,
+            prob.witness_count(),
+            prob.proofs,
+            prob.proved,
+            prob.proof_boxes
         );
         println!("times: paving {t_pave:.3} s, Alg. C {t_greedy:.3} s, certified {t_cert:.3} s");
     }
@@ -522,7 +529,14 @@ pub const REF_R_STAR: f64 = 1.645_814_270_551_083_6;
 pub const REF_CENTER: [f64; 2] = [0.841_845_955_712_561, -0.841_845_955_712_561];
 
 fn main() {
-    let r = run(1e-9, true);
+    let tol: f64 = std::env::args()
+        .nth(1)
+        .map_or(1e-7, |s| s.parse().expect("tol: a number"));
+    if tol.is_nan() || tol < 1e-7 || tol.is_infinite() {
+        eprintln!("tol must be a finite number ≥ 1e-7 (below, the disc proofs run out of budget)");
+        std::process::exit(2);
+    }
+    let r = run(tol, true);
     println!(
         "reference (independent, data/reference/fig2.json): r* = {REF_R_STAR:.12}, centre ({:.10}, {:.10})",
         REF_CENTER[0], REF_CENTER[1]

@@ -232,7 +232,8 @@ pub fn alg_c(
         let half: Vec<f64> = g.edges().iter().map(|e| e.wid() / 2.0).collect();
         let b: Vec<(f64, f64)> = c.iter().zip(&half).map(|(&v, &h)| (v - h, v + h)).collect();
         let next = clip(IntervalBox::from_bounds(&b).expect("finite guess box"));
-        if next == g {
+        // Stop on a repeated guess box (a cycle, e.g. an optimum on a face of `within`).
+        if guesses.contains(&next) {
             break;
         }
         g = next;

@@ -276,7 +276,8 @@ fn check_case(id: &str) {
             "{id}: touching point of {name}: {p:?} vs reference {q:?} ({e} mm)"
         );
     }
-    // The singularity is relevant exactly when the reference found it active or near.
+    // Where the reference finds the singularity active, the certified run must have found
+    // det J = 0 to meet the workspace near the region.
     let sing_active = c["singularity_active"].as_bool().unwrap_or(false);
     if sing_active {
         assert!(m.singular_relevant, "{id}: singular set should be relevant");
@@ -519,20 +520,22 @@ fn cube(c: [f64; 3], h: f64) -> IntervalBox {
     bx(std::array::from_fn(|k| (c[k] - h, c[k] + h)))
 }
 
-/// Case b (z ∈ [510, 530]) from a guess box around (91.66, −52.92, 520), the maximiser of g_W
-/// on the plane z = 520 (the centre of case c): Alg. C stops after one Alg. B run at a centre
-/// well inside the guess box, so it never re-centres towards the optimum near (0, 0, 530).
-/// Its radius is worse than the certified one by more than the discretisation gap of
-/// `paper_method_stays_below_certified_bound`, and its centre is itself sub-optimal.
+/// Case b (z ∈ [510, 530]) from a guess box around (0, −100, 515), far from the optimum near
+/// (0, 0, 530): Alg. C re-centres a couple of times and stops at a centre that is not within
+/// eps of its guess box's edges, well away from the optimum. Its radius is worse than the
+/// certified one by more than the discretisation gap of
+/// `paper_method_stays_below_certified_bound`, and its centre is itself sub-optimal (the true
+/// `g_W` there is far below r*). (The same holds at eps 2.)
 #[test]
 fn paper_method_from_a_far_guess_misses_the_optimum() {
     let eps = 4.0;
     let s = solved("b");
     let sing = Singularity::new(&s.robot, &s.orientation, DetMethod::Bernstein);
-    let guess = cube([91.66, -52.92, 520.0], 10.0);
+    let guess = cube([0.0, -100.0, 515.0], 10.0);
     let p = paper_msfs(&s.ws, &sing, &s.region, eps, Some(guess), 0).expect("runs");
     assert_eq!(p.center_in_workspace, Some(true), "{p:?}");
-    assert_eq!(p.guesses.len(), 1, "{p:?}");
+    assert!(p.guesses.len() < 51, "Alg. C hit its iteration cap: {p:?}");
+    assert!(p.center[1] < -50.0, "{p:?}");
     assert!(p.radius <= s.m.hi);
     assert!(
         p.radius < s.m.lo - 2.0 * eps,
@@ -618,7 +621,7 @@ fn region_outside_workspace_has_no_centre() {
         assert!(m.center.is_none(), "{m:?}");
         assert!(m.active.is_empty(), "{m:?}");
         assert!(!m.converged, "{m:?}");
-        assert!(!(m.lo >= 0.0) && m.hi < 0.0, "{m:?}");
+        assert!(m.lo == f64::NEG_INFINITY && m.hi < 0.0, "{m:?}");
     }
 }
 
