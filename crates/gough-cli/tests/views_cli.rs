@@ -176,3 +176,43 @@ fn plot_and_report_write_files() {
     let out = gough(&["plot", "--plane", "w=3"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn figures_regenerates_every_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = gough(&[
+        "figures",
+        "--quiet",
+        "--eps",
+        "4",
+        "--out-dir",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    for want in [
+        "fig3-workspace-identity-z520.png",
+        "fig4-singularity-identity-x0.png",
+        "fig4-singularity-tilted-z-centre.png",
+        "fig5-msfs-identity-x-centre.png",
+        "fig6-msfs-identity-section-b.png",
+        "fig6-msfs-tilted-section-b.png",
+    ] {
+        assert!(
+            names.iter().any(|n| n == want),
+            "{want} missing from {names:?}"
+        );
+    }
+    for n in &names {
+        let bytes = std::fs::read(dir.path().join(n)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{n}");
+    }
+}

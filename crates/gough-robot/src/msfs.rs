@@ -236,6 +236,25 @@ fn grown(ws: &Workspace, region: &IntervalBox, r: f64) -> Result<Option<Interval
         .filter(|d| !d.is_empty()))
 }
 
+/// Does det J take certified opposite signs at two corners of `b` (so `b` holds a zero)?
+fn has_proved_zero(cubic: &DetCubic, b: &IntervalBox) -> bool {
+    let e = b.edges();
+    let (mut pos, mut neg) = (false, false);
+    for m in 0..8 {
+        let p = [0, 1, 2].map(|k| {
+            if m & (1 << k) == 0 {
+                e[k].inf()
+            } else {
+                e[k].sup()
+            }
+        });
+        let v = cubic.eval_point(p);
+        pos |= v.inf() > 0.0;
+        neg |= v.sup() < 0.0;
+    }
+    pos && neg
+}
+
 fn pbox(c: [f64; 3]) -> IntervalBox {
     IntervalBox::from_bounds(&c.map(|v| (v, v))).expect("finite point")
 }
@@ -283,51 +302,23 @@ impl<'a> Problem<'a> {
         let mut witnesses = Grid::new(eps * 2.0);
         for b in &sink.0 {
             cover.insert(*b);
+            // Proved zeros among the cover boxes: corners of opposite certified sign.
+            if has_proved_zero(&orientation_cubic, b) {
+                witnesses.insert(*b);
+            }
         }
-        let relevant = !sink.0.is_empty();
-        let mut p = Self {
+        Ok(Self {
             ws,
             cubic: orientation_cubic,
             grad,
             region: *region,
             opts,
             bound,
-            relevant,
+            relevant: !sink.0.is_empty(),
             cover,
-            witnesses: Grid::new(1.0),
+            witnesses,
             scratch: Vec::new(),
-        };
-        // Proved zeros among the cover boxes: corners of opposite certified sign.
-        for b in &sink.0 {
-            if p.has_proved_zero(b) {
-                witnesses.insert(*b);
-            }
-        }
-        p.witnesses = witnesses;
-        Ok(p)
-    }
-
-    fn corner_signs(&self, b: &IntervalBox) -> (bool, bool) {
-        let e = b.edges();
-        let (mut pos, mut neg) = (false, false);
-        for m in 0..8 {
-            let p = [0, 1, 2].map(|k| {
-                if m & (1 << k) == 0 {
-                    e[k].inf()
-                } else {
-                    e[k].sup()
-                }
-            });
-            let v = self.cubic.eval_point(p);
-            pos |= v.inf() > 0.0;
-            neg |= v.sup() < 0.0;
-        }
-        (pos, neg)
-    }
-
-    fn has_proved_zero(&self, b: &IntervalBox) -> bool {
-        let (p, n) = self.corner_signs(b);
-        p && n
+        })
     }
 
     /// Interval enclosure of `min(g_W, [dist to ∂R])` over centres `c`.
@@ -510,7 +501,7 @@ impl<'a> Problem<'a> {
             if cross.iter().any(|x| !x.contains(0.0)) {
                 continue;
             }
-            if d.sup() <= tt.inf() && self.has_proved_zero(&b) {
+            if d.sup() <= tt.inf() && has_proved_zero(&self.cubic, &b) {
                 zeros.push(b);
                 return Err(zeros);
             }
