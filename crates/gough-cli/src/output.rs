@@ -65,27 +65,29 @@ pub struct BoxWriter<W: Write> {
 
 impl<W: Write> BoxWriter<W> {
     fn write_box(&mut self, b: &IntervalBox, s: Status, d: u32) -> std::io::Result<()> {
-        // `+ 0.0` keeps a −0 lower bound from printing as "-0".
-        let v: Vec<String> = b
-            .edges()
-            .iter()
-            .flat_map(|e| [e.inf() + 0.0, e.sup()])
-            .map(|x| x.to_string())
-            .collect();
+        let (open, close) = match self.format {
+            Format::Csv => ("", "\n"),
+            Format::Json => ("\"box\":[", "]}"),
+        };
         match self.format {
-            Format::Csv => writeln!(self.out, "{},{},{}", s.name(), d, v.join(",")),
+            Format::Csv => write!(self.out, "{},{},", s.name(), d)?,
             Format::Json => {
                 let sep = if self.first { "" } else { "," };
                 self.first = false;
                 write!(
                     self.out,
-                    "{sep}\n{{\"class\":\"{}\",\"depth\":{},\"box\":[{}]}}",
+                    "{sep}\n{{\"class\":\"{}\",\"depth\":{},{open}",
                     s.name(),
-                    d,
-                    v.join(",")
-                )
+                    d
+                )?;
             }
         }
+        for (k, e) in b.edges().iter().enumerate() {
+            // `+ 0.0` keeps a −0 lower bound from printing as "-0".
+            let comma = if k == 0 { "" } else { "," };
+            write!(self.out, "{comma}{},{}", e.inf() + 0.0, e.sup())?;
+        }
+        self.out.write_all(close.as_bytes())
     }
 }
 
