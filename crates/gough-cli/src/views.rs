@@ -296,22 +296,27 @@ pub enum ImageFormat {
     Both,
 }
 
-fn ensure_dir(d: &Path) -> Result<()> {
-    std::fs::create_dir_all(d).with_context(|| format!("cannot create directory {}", d.display()))
-}
-
-pub fn plot(a: PlotArgs) -> Result<u8> {
-    let planes: Vec<Plane> = a
-        .planes
+/// Parses the planes (before the long computation), computes the scene, defaults the planes.
+fn scene_and_planes(view: &ViewArgs, planes: &[String]) -> Result<(Scene, Vec<Plane>)> {
+    let planes: Vec<Plane> = planes
         .iter()
         .map(|s| parse_plane(s))
         .collect::<Result<_>>()?;
-    let scene = a.view.compute()?;
+    let scene = view.compute()?;
     let planes = if planes.is_empty() {
         scene.default_planes()
     } else {
         planes
     };
+    Ok((scene, planes))
+}
+
+fn ensure_dir(d: &Path) -> Result<()> {
+    std::fs::create_dir_all(d).with_context(|| format!("cannot create directory {}", d.display()))
+}
+
+pub fn plot(a: PlotArgs) -> Result<u8> {
+    let (scene, planes) = scene_and_planes(&a.view, &a.planes)?;
     ensure_dir(&a.out_dir)?;
     for p in &planes {
         let base = a.out_dir.join(format!("slice-{}", plane_name(p)));
@@ -405,17 +410,7 @@ pub struct ReportArgs {
 }
 
 pub fn report(a: ReportArgs) -> Result<u8> {
-    let planes: Vec<Plane> = a
-        .planes
-        .iter()
-        .map(|s| parse_plane(s))
-        .collect::<Result<_>>()?;
-    let scene = a.view.compute()?;
-    let planes = if planes.is_empty() {
-        scene.default_planes()
-    } else {
-        planes
-    };
+    let (scene, planes) = scene_and_planes(&a.view, &a.planes)?;
     let data = scene.report_data(&planes)?;
     gough_report::write_html(&a.output, &data)?;
     println!(
