@@ -40,7 +40,7 @@ fn view(
             euler_convention: "zyx".into(),
             ..ModelArgs::default()
         },
-        eps,
+        eps: Some(eps),
         sing_eps: None,
         no_singularity: false,
         no_msfs: !msfs,

@@ -55,9 +55,9 @@ fn msfs_ball(doc: &Value) -> Option<(Ball, Vec<[f64; 3]>)> {
 pub struct ViewArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Stop width of the workspace paving (mm).
-    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true)]
-    pub eps: f64,
+    /// Stop width of the workspace paving (mm); default 2 (report: 4, to keep the file light).
+    #[arg(long, allow_hyphen_values = true)]
+    pub eps: Option<f64>,
     /// Stop width of the singularity paving (mm); default: same as --eps.
     #[arg(long)]
     pub sing_eps: Option<f64>,
@@ -88,7 +88,13 @@ pub struct Scene {
 
 impl ViewArgs {
     pub fn compute(&self) -> Result<Scene> {
-        for (name, v) in [("--eps", Some(self.eps)), ("--sing-eps", self.sing_eps)] {
+        self.compute_with(2.0)
+    }
+
+    /// As [`Self::compute`], with the command's default eps.
+    pub fn compute_with(&self, default_eps: f64) -> Result<Scene> {
+        let eps = self.eps.unwrap_or(default_eps);
+        for (name, v) in [("--eps", Some(eps)), ("--sing-eps", self.sing_eps)] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
                     return Err(bad(format!(
@@ -98,21 +104,14 @@ impl ViewArgs {
             }
         }
         let model = self.model.load()?;
-        let ws = pave_collect(
-            &model,
-            Kind::Workspace,
-            self.eps,
-            None,
-            self.threads,
-            self.quiet,
-        )?;
+        let ws = pave_collect(&model, Kind::Workspace, eps, None, self.threads, self.quiet)?;
         let sing = if self.no_singularity {
             None
         } else {
             Some(pave_collect(
                 &model,
                 Kind::Singularity,
-                self.sing_eps.unwrap_or(self.eps),
+                self.sing_eps.unwrap_or(eps),
                 None,
                 self.threads,
                 self.quiet,
@@ -297,12 +296,16 @@ pub enum ImageFormat {
 }
 
 /// Parses the planes (before the long computation), computes the scene, defaults the planes.
-fn scene_and_planes(view: &ViewArgs, planes: &[String]) -> Result<(Scene, Vec<Plane>)> {
+fn scene_and_planes(
+    view: &ViewArgs,
+    planes: &[String],
+    default_eps: f64,
+) -> Result<(Scene, Vec<Plane>)> {
     let planes: Vec<Plane> = planes
         .iter()
         .map(|s| parse_plane(s))
         .collect::<Result<_>>()?;
-    let scene = view.compute()?;
+    let scene = view.compute_with(default_eps)?;
     let planes = if planes.is_empty() {
         scene.default_planes()
     } else {
@@ -316,7 +319,7 @@ fn ensure_dir(d: &Path) -> Result<()> {
 }
 
 pub fn plot(a: PlotArgs) -> Result<u8> {
-    let (scene, planes) = scene_and_planes(&a.view, &a.planes)?;
+    let (scene, planes) = scene_and_planes(&a.view, &a.planes, 2.0)?;
     ensure_dir(&a.out_dir)?;
     for p in &planes {
         let base = a.out_dir.join(format!("slice-{}", plane_name(p)));
@@ -410,7 +413,7 @@ pub struct ReportArgs {
 }
 
 pub fn report(a: ReportArgs) -> Result<u8> {
-    let (scene, planes) = scene_and_planes(&a.view, &a.planes)?;
+    let (scene, planes) = scene_and_planes(&a.view, &a.planes, 4.0)?;
     let data = scene.report_data(&planes)?;
     gough_report::write_html(&a.output, &data)?;
     println!(
