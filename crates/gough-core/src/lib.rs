@@ -25,6 +25,6 @@ pub use paver::{
     Status,
 };
 pub use sep::{
-    Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell, Separator, Test,
-    TestInter, Verdict,
+    sq_ranges, Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell,
+    Separator, Test, TestInter, Verdict,
 };

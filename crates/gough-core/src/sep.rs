@@ -224,11 +224,37 @@ pub struct SepShell {
     pub dims: [usize; 3],
     /// Centre enclosure.
     pub center: [Interval; 3],
-    /// `[r₀², r₁²]`.
-    pub range: Interval,
+    /// An interval containing `[r₀², r₁²]` (used to prove points outside).
+    pub outer: Interval,
+    /// An interval contained in `[r₀², r₁²]` (used to prove points inside).
+    pub inner: Interval,
+}
+
+/// `([r₀², r₁²]` enlarged, `[r₀², r₁²]` shrunk`)` by outward/inward rounding, for `0 ≤ r₀ ≤ r₁`.
+#[must_use]
+pub fn sq_ranges(r0: f64, r1: f64) -> (Interval, Interval) {
+    let (a, b) = (crate::point(r0).sqr(), crate::point(r1).sqr());
+    let inner = if a.sup() <= b.inf() {
+        crate::iv(a.sup(), b.inf())
+    } else {
+        Interval::EMPTY
+    };
+    (crate::iv(a.inf(), b.sup()), inner)
 }
 
 impl SepShell {
+    /// The shell `r₀ ≤ |x − c| ≤ r₁` over coordinates `dims`.
+    #[must_use]
+    pub fn new(dims: [usize; 3], center: [Interval; 3], r0: f64, r1: f64) -> Self {
+        let (outer, inner) = sq_ranges(r0, r1);
+        Self {
+            dims,
+            center,
+            outer,
+            inner,
+        }
+    }
+
     fn backward(&self, x: &IntervalBox, u: &[Fi; 3], s: &[Fi; 3], t: Fi) -> IntervalBox {
         let mut b = *x;
         for k in 0..3 {
@@ -259,8 +285,8 @@ impl Separator for SepShell {
             s[k] = u[k].sqr();
         }
         let total = s[0].add(s[1]).add(s[2]);
-        let y = Fi::from(self.range);
-        if total.subset(y) {
+        let (y, yi) = (Fi::from(self.outer), Fi::from(self.inner));
+        if !yi.is_empty() && total.subset(yi) {
             return (empty, *x);
         }
         let t_out = total.meet(y);
@@ -268,9 +294,15 @@ impl Separator for SepShell {
             return (*x, empty);
         }
         let xout = self.backward(x, &u, &s, t_out);
-        let below = total.meet(Fi { lo: 0.0, hi: y.lo });
+        // Complement of the inner range: everything not proved inside.
+        let (lo, hi) = if yi.is_empty() {
+            (f64::INFINITY, f64::INFINITY)
+        } else {
+            (yi.lo, yi.hi)
+        };
+        let below = total.meet(Fi { lo: 0.0, hi: lo });
         let above = total.meet(Fi {
-            lo: y.hi,
+            lo: hi,
             hi: f64::INFINITY,
         });
         let mut xin = empty;

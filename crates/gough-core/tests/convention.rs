@@ -388,11 +388,7 @@ fn spherical_shell_by_sep_shell() {
         r0: 1.0,
         r1: 2.0,
     };
-    let sep = SepShell {
-        dims: [0, 1, 2],
-        center: [point(0.25), point(-0.5), point(1.0)],
-        range: iv(1.0, 4.0),
-    };
+    let sep = SepShell::new([0, 1, 2], [point(0.25), point(-0.5), point(1.0)], 1.0, 2.0);
     let x0 = boxed(&[(-2.0, 2.5), (-2.75, 1.75), (-1.25, 3.25)]);
     let eps = 0.15;
     let (sum, c) = run(&x0, &sep, eps, None);
@@ -415,11 +411,7 @@ fn sep_shell_and_contractor_separator_agree_on_membership() {
         r0: 0.5,
         r1: 1.5,
     };
-    let shell = SepShell {
-        dims: [0, 1, 2],
-        center: [point(0.0); 3],
-        range: iv(0.25, 2.25),
-    };
+    let shell = SepShell::new([0, 1, 2], [point(0.0); 3], 0.5, 1.5);
     let x0 = boxed(&[(-2.0, 2.0), (-2.0, 2.0), (-2.0, 2.0)]);
     let eps = 0.2;
     let (_, a) = run(&x0, &shell, eps, None);

@@ -435,11 +435,12 @@ impl DetCubic {
             let err = ((GAMMA * a1[i] + a2[i]) * (1.0 + 4.0 * GAMMA) + 1e-300) * (1.0 + 1e-15);
             let l = (v[i] - err).next_down();
             let h = (v[i] + err).next_up();
+            // NaN (0·∞ after an overflow) or ∞: no f64 bound, use intervals.
+            if !(l.is_finite() && h.is_finite()) {
+                return self.enclose_bernstein_interval(b);
+            }
             mn = mn.min(l);
             mx = mx.max(h);
-        }
-        if !(mn.is_finite() && mx.is_finite()) {
-            return self.enclose_bernstein_interval(b);
         }
         gough_core::iv(mn, mx)
     }

@@ -228,7 +228,7 @@ fn grown(ws: &Workspace, region: &IntervalBox, r: f64) -> Result<Option<Interval
     let b: Vec<(f64, f64)> = region
         .edges()
         .iter()
-        .map(|e| (e.inf() - r, e.sup() + r))
+        .map(|e| ((e.inf() - r).next_down(), (e.sup() + r).next_up()))
         .collect();
     let g = IntervalBox::from_bounds(&b).map_err(|_| MsfsError::Region)?;
     Ok(crate::predicates::workspace_bbox(ws)
@@ -467,7 +467,10 @@ impl<'a> Problem<'a> {
         let mut stack: Vec<IntervalBox> = Vec::new();
         if !self.cover.near(&cb, t, &mut ids) {
             // Too large a query: start from the cube around the ball.
-            stack.push(IntervalBox::from_bounds(&c.map(|v| (v - t, v + t))).expect("finite"));
+            stack.push(
+                IntervalBox::from_bounds(&c.map(|v| ((v - t).next_down(), (v + t).next_up())))
+                    .expect("finite"),
+            );
         } else {
             for &i in &ids {
                 let b = self.cover.items[i];
@@ -591,8 +594,11 @@ impl BallProblem for Problem<'_> {
 
     fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
         let g = self.cheap(cb);
-        if !self.relevant || g.sup() < 0.0 || g.inf() <= best.max(0.0) {
+        if !self.relevant || g.sup() < 0.0 {
             return self.enclose(cb);
+        }
+        if g.inf() <= best.max(0.0) {
+            return self.unproved(cb, g);
         }
         let c = c3(cb);
         // Tighten the upper bound with a proved zero near the closest point.
@@ -617,8 +623,22 @@ impl BallProblem for Problem<'_> {
                 }
             }
         }
-        let up = self.sing_up(cb);
-        g.min(iv(0.0, up.max(0.0)))
+        self.unproved(cb, g)
+    }
+}
+
+impl Problem<'_> {
+    /// Enclosure at a centre whose ball was not proved free: only radius 0 can be claimed,
+    /// and only when det J(c) has a certified sign; otherwise the lower end is −1 (no claim).
+    fn unproved(&mut self, cb: &IntervalBox, g: Interval) -> Interval {
+        let up = self.sing_up(cb).max(0.0);
+        let d = self.cubic.eval_point(c3(cb));
+        let floor = if d.inf() > 0.0 || d.sup() < 0.0 {
+            0.0
+        } else {
+            -1.0
+        };
+        g.min(iv(floor, up))
     }
 }
 

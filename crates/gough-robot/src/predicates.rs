@@ -5,8 +5,8 @@ use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
-    iv, point, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter, SepShell,
-    Separator, Test, Verdict,
+    iv, point, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter,
+    SepShell, Separator, Test, Verdict,
 };
 use thiserror::Error;
 
@@ -46,8 +46,10 @@ pub struct Workspace {
     pub q: M3<Interval>,
     /// Enclosures of the shell centres `c_i`.
     pub centers: [[Interval; 3]; 6],
-    /// `[ρ_min², ρ_max²]` per leg.
+    /// Per leg, an interval containing `[ρ_min², ρ_max²]` (for Outer claims).
     pub ranges: [Interval; 6],
+    /// Per leg, an interval contained in `[ρ_min², ρ_max²]` (for Inner claims).
+    pub inner_ranges: [Interval; 6],
 }
 
 impl Workspace {
@@ -58,26 +60,32 @@ impl Workspace {
             let a = robot.legs[i].base;
             [0, 1, 2].map(|k| point(a[k]) - u[i][k])
         });
-        let ranges = std::array::from_fn(|i| {
+        let both: [(Interval, Interval); 6] = std::array::from_fn(|i| {
             let [lo, hi] = robot.legs[i].stroke;
-            point(lo).sqr().convex_hull(point(hi).sqr())
+            sq_ranges(lo, hi)
         });
         Self {
             robot: robot.clone(),
             q: orientation.q,
             centers,
-            ranges,
+            ranges: both.map(|r| r.0),
+            inner_ranges: both.map(|r| r.1),
         }
     }
 
     /// Outer contractor of shell `i` (or of its complement).
     #[must_use]
     pub fn shell_ctc(&self, i: usize, complement: bool) -> CtcSqDist {
-        let r = self.ranges[i];
         let ranges = if complement {
-            vec![iv(0.0, r.inf()), iv(r.sup(), f64::INFINITY)]
+            // Everything not proved inside the shell.
+            let r = self.inner_ranges[i];
+            if r.is_empty() {
+                vec![iv(0.0, f64::INFINITY)]
+            } else {
+                vec![iv(0.0, r.inf()), iv(r.sup(), f64::INFINITY)]
+            }
         } else {
-            vec![r]
+            vec![self.ranges[i]]
         };
         CtcSqDist {
             dims: vec![0, 1, 2],
@@ -93,10 +101,9 @@ impl Workspace {
             WorkspaceMethod::Plain => Box::new(SepFromTest(self)),
             WorkspaceMethod::Contract => Box::new(SepInter(
                 (0..6)
-                    .map(|i| SepShell {
-                        dims: [0, 1, 2],
-                        center: self.centers[i],
-                        range: self.ranges[i],
+                    .map(|i| {
+                        let [lo, hi] = self.robot.legs[i].stroke;
+                        SepShell::new([0, 1, 2], self.centers[i], lo, hi)
                     })
                     .collect(),
             )),
@@ -127,11 +134,11 @@ impl Test for Workspace {
         let p = [x.get(0), x.get(1), x.get(2)];
         let rho2 = kin::leg_lengths_sq(&self.robot, &self.q, p);
         let mut inner = true;
-        for (r, range) in rho2.iter().zip(self.ranges.iter()) {
+        for ((r, range), inr) in rho2.iter().zip(&self.ranges).zip(&self.inner_ranges) {
             if r.disjoint(*range) {
                 return Verdict::Outer;
             }
-            if !r.subset(*range) {
+            if !r.subset(*inr) {
                 inner = false;
             }
         }

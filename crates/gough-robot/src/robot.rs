@@ -145,9 +145,14 @@ impl Robot {
     /// `min_i (rho_max,i − rho_min,i) / 2`: no ball wider than this fits in the workspace.
     #[must_use]
     pub fn max_ball_bound(&self) -> f64 {
+        // Rounded up: the bound is used to size regions that must contain every ball.
         self.legs
             .iter()
-            .map(|l| (l.stroke[1] - l.stroke[0]) / 2.0)
+            .map(|l| {
+                ((gough_core::point(l.stroke[1]) - gough_core::point(l.stroke[0]))
+                    / gough_core::point(2.0))
+                .sup()
+            })
             .fold(f64::INFINITY, f64::min)
     }
 }
