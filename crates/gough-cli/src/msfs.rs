@@ -134,19 +134,28 @@ pub fn compute_on(m: &Model, a: &MsfsArgs) -> Result<(serde_json::Value, bool)> 
                 ))
             })?;
             let sing = Singularity::new(&m.robot, &m.orientation, meth);
-            let r = paper_msfs(&m.workspace, &sing, &m.region, a.eps, guess, a.threads)?;
-            let doc = json!({
-                "method": "paper",
-                "center": r.center,
-                "radius": {"lo": r.radius, "hi": null},
-                "paper_radius": r.radius,
-                "eps": a.eps,
-                "center_in_workspace": r.center_in_workspace,
-                "guess_boxes": r.guesses.iter().map(output::region_json).collect::<Vec<_>>(),
-                "boundary_boxes": r.boundary_boxes,
-                "note": "greedy (Alg. B/C): may miss the global optimum; radius is a distance to boundary boxes, known to about eps",
-            });
-            (doc, true)
+            match paper_msfs(&m.workspace, &sing, &m.region, a.eps, guess, a.threads) {
+                Err(gough_robot::msfs::MsfsError::NoWorkspace) => (
+                    json!({"method": "paper", "feasible": false, "center": null, "radius": null, "eps": a.eps}),
+                    true,
+                ),
+                Err(e) => return Err(e.into()),
+                Ok(r) => (
+                    json!({
+                        "method": "paper",
+                        "feasible": true,
+                        "center": r.center,
+                        "radius": {"lo": r.radius, "hi": null},
+                        "paper_radius": r.radius,
+                        "eps": a.eps,
+                        "center_in_workspace": r.center_in_workspace,
+                        "guess_boxes": r.guesses.iter().map(output::region_json).collect::<Vec<_>>(),
+                        "boundary_boxes": r.boundary_boxes,
+                        "note": "greedy (Alg. B/C): may miss the global optimum; radius is a distance to boundary boxes, known to about eps",
+                    }),
+                    true,
+                ),
+            }
         }
     };
     pb.finish_and_clear();
@@ -203,6 +212,9 @@ fn summary(doc: &serde_json::Value) -> String {
             })
             .unwrap_or_else(|| "none".into())
     };
+    if doc["feasible"] == false {
+        return format!("msfs [{}] robot {robot} | {orient} | no feasible centre: no point of the region is proved inside the workspace | {t:.3} s", doc["method"].as_str().unwrap_or("?"));
+    }
     if doc["method"] == "paper" {
         return format!(
             "msfs [paper Alg. A+B+C] robot {robot} | {orient} | centre ({}) | radius {:.6} mm (greedy, to about eps {} mm) | centre in workspace: {} | {t:.3} s",
@@ -211,9 +223,6 @@ fn summary(doc: &serde_json::Value) -> String {
             doc["eps"],
             doc["center_in_workspace"]
         );
-    }
-    if doc["feasible"] == false {
-        return format!("msfs [certified] robot {robot} | {orient} | no feasible centre: no point of the region is proved inside the workspace | {t:.3} s");
     }
     let active: Vec<String> = doc["active"]
         .as_array()
