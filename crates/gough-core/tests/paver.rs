@@ -1,25 +1,16 @@
 //! The paver: determinism across thread counts and orders, budgets, argument errors,
 //! dimensions 1 to 6; and algebraic properties of `IntervalBox`.
 
+#[path = "support/mod.rs"]
+mod support;
+use support::Rng;
+
 use gough_core::{
     iv, pave, point, BoxError, Collect, CtcSqDist, Discard, IntervalBox, Order, PaveError,
     PaveOptions, PaveSummary, SepFromCtc, SepFromTest, Separator, Status, Test, Verdict, MAX_DIM,
 };
 use proptest::prelude::*;
 use std::f64::consts::PI;
-
-struct Rng(u64);
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 /// Separator of the ball / shell `r0 ≤ |x_dims − c| ≤ r1` from two contractors.
 fn shell_sep(dims: &[usize], c: &[f64], r0: f64, r1: f64) -> SepFromCtc<CtcSqDist, CtcSqDist> {

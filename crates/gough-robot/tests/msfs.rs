@@ -3,6 +3,10 @@
 //! greedy method (`paper_msfs`) against the certified bracket, the half-stroke bound and
 //! degenerate inputs.
 
+#[path = "../../gough-core/tests/support/mod.rs"]
+mod support;
+use support::Rng;
+
 use gough_core::{pave, IntervalBox, Order, PaveOptions, Sink, Status};
 use gough_robot::kin::{det6_lu, jacobian, leg_lengths_sq};
 use gough_robot::msfs::{certified_msfs, paper_msfs, Active, Msfs, MsfsError, MsfsOptions};
@@ -30,13 +34,7 @@ fn repo_path(parts: &[&str]) -> PathBuf {
 
 fn reference() -> &'static Value {
     static REF: OnceLock<Value> = OnceLock::new();
-    REF.get_or_init(|| {
-        let p = repo_path(&["data", "reference", "msfs.json"]);
-        let text = std::fs::read_to_string(&p).unwrap_or_else(|e| {
-            panic!("missing data/reference/msfs.json ({e}): produced by scripts/reference")
-        });
-        serde_json::from_str(&text).expect("msfs.json is valid JSON")
-    })
+    REF.get_or_init(|| support::reference("msfs.json"))
 }
 
 fn case(id: &str) -> &'static Value {
@@ -105,21 +103,7 @@ fn ref_name(a: &Active) -> String {
     }
 }
 
-/// xorshift64*; deterministic.
-struct Rng(u64);
 impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
     /// Uniform in the unit ball (rejection from the cube).
     fn in_ball(&mut self) -> [f64; 3] {
         loop {

@@ -1,6 +1,9 @@
 //! The certified MSFS against the independent orientation scan (`data/reference/msfs_scan.json`):
 //! 42 orientations of Table IV, the reference value found by sampling and local optimisation.
 
+#[path = "../../gough-core/tests/support/mod.rs"]
+mod support;
+
 use gough_robot::msfs::{certified_msfs, MsfsOptions};
 use gough_robot::{default_region, DetCubic, Orientation, Robot, Workspace};
 

@@ -1,6 +1,10 @@
 //! Certified pavings of the Table IV robot checked against plain f64 kinematics, against each
 //! other (contract vs plain, 1 vs 2 threads) and against independent reference values.
 
+#[path = "../../gough-core/tests/support/mod.rs"]
+mod support;
+use support::{reference, Rng};
+
 use gough_core::{
     pave, Collect, IntervalBox, Order, PaveOptions, PaveSummary, SepFromTest, Status,
 };
@@ -8,22 +12,8 @@ use gough_robot::kin::{det6_lu, jacobian, leg_lengths_sq};
 use gough_robot::{
     default_region, DetMethod, Orientation, Robot, Singularity, Workspace, WorkspaceMethod,
 };
-use std::path::PathBuf;
 
-struct Rng(u64);
 impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
     /// A point of the box; strictly inside every edge of positive width when `interior`.
     fn point_in(&mut self, b: &IntervalBox, interior: bool) -> [f64; 3] {
         std::array::from_fn(|k| {
@@ -488,27 +478,6 @@ fn tilted_singularity_signs_match_f64_determinants() {
 
 // ---------------------------------------------------------------------------------------------
 // Independent references (data/reference, computed outside this code base).
-
-fn reference(name: &str) -> serde_json::Value {
-    let p: PathBuf = [
-        env!("CARGO_MANIFEST_DIR"),
-        "..",
-        "..",
-        "data",
-        "reference",
-        name,
-    ]
-    .iter()
-    .collect();
-    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| {
-        panic!(
-            "missing reference file data/reference/{name} ({e}): it is produced by \
-             scripts/reference (see data/reference/README.md) and must be committed"
-        )
-    });
-    serde_json::from_str(&text)
-        .unwrap_or_else(|e| panic!("data/reference/{name} is not valid JSON: {e}"))
-}
 
 fn f(v: &serde_json::Value, what: &str) -> f64 {
     v.as_f64()

@@ -1,31 +1,13 @@
 //! det J against independent high-precision values (data/reference/det_samples.json).
 
+#[path = "../../gough-core/tests/support/mod.rs"]
+mod support;
+use support::reference;
+
 use gough_core::{IntervalBox, Test, Verdict};
 use gough_robot::kin::{det6_lu, jacobian};
 use gough_robot::{DetCubic, DetMethod, Orientation, Robot, Singularity};
 use serde_json::Value;
-use std::path::PathBuf;
-
-fn reference(name: &str) -> Value {
-    let p: PathBuf = [
-        env!("CARGO_MANIFEST_DIR"),
-        "..",
-        "..",
-        "data",
-        "reference",
-        name,
-    ]
-    .iter()
-    .collect();
-    let text = std::fs::read_to_string(&p).unwrap_or_else(|e| {
-        panic!(
-            "missing reference file data/reference/{name} ({e}): it is produced by \
-             scripts/reference and must be committed"
-        )
-    });
-    serde_json::from_str(&text)
-        .unwrap_or_else(|e| panic!("data/reference/{name} is not valid JSON: {e}"))
-}
 
 fn num(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
