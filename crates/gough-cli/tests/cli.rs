@@ -1,37 +1,12 @@
 //! The `gough` binary end to end: summaries, JSON/CSV output, exit codes and error messages.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::PathBuf;
+
+mod support;
+use support::{gough, gough_in, read_json, stderr, stdout};
 
 const TABLE4: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/table4.toml");
-
-fn gough(args: &[&str]) -> Output {
-    gough_in(args, &std::env::temp_dir())
-}
-
-fn gough_in(args: &[&str], dir: &Path) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_gough"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the gough binary runs");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
-        "gough {args:?} panicked:\n{err}"
-    );
-    out
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
-}
 
 /// Parses the run of words `inner N outer N boundary N pending N` from a summary line (the
 /// set description and the budget note on the same line use some of these words too).
@@ -51,11 +26,6 @@ fn summary_counts(line: &str) -> [u64; 4] {
             Some([n[0], n[1], n[2], n[3]])
         })
         .unwrap_or_else(|| panic!("no counts in summary {line:?}"))
-}
-
-fn read_json(p: &Path) -> Value {
-    let text = std::fs::read_to_string(p).expect("output file written");
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("output is not valid JSON: {e}"))
 }
 
 fn count(v: &Value, k: &str) -> u64 {

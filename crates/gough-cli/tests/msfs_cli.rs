@@ -2,43 +2,13 @@
 //! the ball-in-region mode.
 
 use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
+
+mod support;
+use support::{code, gough_in as gough, read_json, stderr, stdout};
 
 /// Region of the paper's case: the default x, y range at identity, centre z ∈ [510, 530].
 const CASE_B: &str = "-441.92:441.92,-463.62:436.98,510:530";
-
-fn gough(args: &[&str], dir: &Path) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_gough"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the gough binary runs");
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
-        "gough {args:?} panicked:\n{err}"
-    );
-    out
-}
-
-fn code(o: &Output) -> i32 {
-    o.status.code().expect("exit code (not killed by a signal)")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
-}
-
-fn read_json(p: &Path) -> Value {
-    let text = std::fs::read_to_string(p).expect("output file written");
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("output is not valid JSON: {e}"))
-}
 
 fn f(v: &Value) -> f64 {
     v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))

@@ -1,14 +1,9 @@
 //! `gough export`, `plot`, `report`: files are read back and checked against the paving.
 
 use gough_core::Status;
-use std::process::Command;
 
-fn gough(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_gough"))
-        .args(args)
-        .output()
-        .expect("run gough")
-}
+mod support;
+use support::gough;
 
 fn json_of(args: &[&str]) -> serde_json::Value {
     let out = gough(args);

@@ -1,0 +1,44 @@
+//! Helpers shared by the CLI tests: run the built binary, read its output.
+#![allow(dead_code)]
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+
+/// Runs `gough args` in `dir`; fails the test if it panicked.
+pub fn gough_in(args: &[&str], dir: &Path) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_gough"))
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("the gough binary runs");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "gough {args:?} panicked:\n{err}"
+    );
+    out
+}
+
+/// Runs `gough args` in the temporary directory.
+pub fn gough(args: &[&str]) -> Output {
+    gough_in(args, &std::env::temp_dir())
+}
+
+pub fn code(o: &Output) -> i32 {
+    o.status.code().expect("exit code (not killed by a signal)")
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).expect("stdout is UTF-8")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).expect("stderr is UTF-8")
+}
+
+pub fn read_json(p: &Path) -> Value {
+    let text = std::fs::read_to_string(p).expect("output file written");
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("output is not valid JSON: {e}"))
+}
