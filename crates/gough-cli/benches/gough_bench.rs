@@ -4,11 +4,10 @@
 //! Prints a table and the ratios against the peers measured on the same kind of machine
 //! (see the README's benchmark section).
 
-use gough_core::{pave, Counts, Discard, IntervalBox, Order, PaveOptions, SepFromTest};
-use gough_robot::msfs::{certified_msfs, paper_msfs, MsfsOptions};
+use gough_core::{Counts, Discard, Order};
 use gough_robot::{
-    default_region, parse_region, DetCubic, DetMethod, Orientation, Robot, Singularity, Workspace,
-    WorkspaceMethod,
+    parse_region, DetMethod, Model, MsfsOptions, Orientation, PaperOptions, PavingOptions,
+    PavingTarget, Robot, WorkspaceMethod,
 };
 use std::process::Command;
 use std::time::Instant;
@@ -84,53 +83,40 @@ fn paving(
     ws_method: Option<WorkspaceMethod>,
     det: Option<DetMethod>,
 ) -> (Counts, u64, f64, (f64, f64)) {
-    let robot = Robot::table4();
-    let o = Orientation::identity();
-    let region: IntervalBox = parse_region(region).expect("region");
-    let opts = PaveOptions {
+    let region = parse_region(region).expect("region");
+    let model = Model::new(Robot::table4(), Orientation::identity(), Some(region)).expect("model");
+    let target = match ws_method {
+        Some(m) => PavingTarget::Workspace(m),
+        None => PavingTarget::Singularity(det.expect("method")),
+    };
+    let opts = PavingOptions {
         eps,
         order,
         max_boxes: None,
-        time_budget: None,
         threads,
+        ..PavingOptions::new(target)
     };
     let t = Instant::now();
-    let s = if let Some(m) = ws_method {
-        let ws = Workspace::new(&robot, &o);
-        let sep = ws.separator(m);
-        pave(&region, sep.as_ref(), &opts, &mut Discard).expect("pave")
-    } else {
-        let sing = Singularity::new(&robot, &o, det.expect("method"));
-        pave(&region, &SepFromTest(sing), &opts, &mut Discard).expect("pave")
-    };
+    let s = model.pave(&opts, &mut Discard).expect("pave");
     (
         s.counts,
         s.processed,
         t.elapsed().as_secs_f64(),
-        s.volume_bracket(),
+        (s.volume.inner, s.volume.inner_plus_boundary),
     )
 }
 
 fn msfs(euler: [f64; 3], paper: bool) -> (f64, f64, f64) {
-    let robot = Robot::table4();
     let o = Orientation::from_euler_deg(euler[0], euler[1], euler[2]).expect("euler");
-    let ws = Workspace::new(&robot, &o);
-    let region = default_region(&ws).expect("region");
+    let model = Model::new(Robot::table4(), o, None).expect("model");
     let t = Instant::now();
-    if paper {
-        let sing = Singularity::new(&robot, &o, DetMethod::Bernstein);
-        let r = paper_msfs(&ws, &sing, &region, 2.0, None, 0).expect("paper");
-        (r.radius, f64::NAN, t.elapsed().as_secs_f64())
+    let r = if paper {
+        model.paper_msfs(&PaperOptions::default()).expect("paper")
     } else {
-        let r = certified_msfs(
-            &ws,
-            DetCubic::new(&robot, &o),
-            &region,
-            &MsfsOptions::default(),
-        )
-        .expect("msfs");
-        (r.lo, r.hi, t.elapsed().as_secs_f64())
-    }
+        model.msfs(&MsfsOptions::default()).expect("msfs")
+    };
+    let rad = r.radius().expect("feasible");
+    (rad.lo, rad.hi.unwrap_or(f64::NAN), t.elapsed().as_secs_f64())
 }
 
 fn run_case(name: &str) -> String {

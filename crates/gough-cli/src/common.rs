@@ -2,8 +2,8 @@
 
 use anyhow::{Context, Result};
 use clap::Args;
-use gough_core::IntervalBox;
-use gough_robot::{default_region, parse_region, Orientation, Robot, Workspace};
+use gough_robot::model::region_of;
+use gough_robot::{parse_region, Model, Orientation, Robot};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -30,6 +30,7 @@ pub fn exit_code_for(e: &anyhow::Error) -> u8 {
             || c.is::<gough_robot::RegionError>()
             || c.is::<gough_core::PaveError>()
             || c.is::<gough_robot::msfs::MsfsError>()
+            || c.is::<gough_robot::ModelError>()
     }) {
         crate::exit::BAD_INPUT
     } else {
@@ -67,16 +68,8 @@ pub struct ModelArgs {
     pub region: Option<String>,
 }
 
-/// A loaded model.
-pub struct Model {
-    pub robot: Robot,
-    pub orientation: Orientation,
-    pub workspace: Workspace,
-    pub region: IntervalBox,
-    pub region_is_default: bool,
-}
-
 impl ModelArgs {
+    /// The robot, orientation and region these options name.
     pub fn load(&self) -> Result<Model> {
         let robot = match &self.robot {
             Some(p) => Robot::from_file(p)?,
@@ -99,17 +92,14 @@ impl ModelArgs {
             }
             Orientation::identity()
         };
-        let workspace = Workspace::new(&robot, &orientation);
-        let (region, region_is_default) = match &self.region {
-            Some(r) => (parse_region(r).context("--region")?, false),
-            None => (default_region(&workspace).context("default region")?, true),
+        let region = match &self.region {
+            Some(r) => Some(parse_region(r).context("--region")?),
+            None => None,
         };
-        Ok(Model {
-            robot,
-            orientation,
-            workspace,
-            region,
-            region_is_default,
+        Model::new(robot, orientation, region).context(if self.region.is_none() {
+            "default region"
+        } else {
+            "--region"
         })
     }
 }
@@ -130,8 +120,6 @@ pub fn progress_bar(quiet: bool, msg: &str) -> ProgressBar {
 
 pub fn robot_check(path: &Path) -> Result<u8> {
     let robot = Robot::from_file(path)?;
-    let o = Orientation::identity();
-    let ws = Workspace::new(&robot, &o);
     println!("robot {:?}: 6 legs, valid", robot.name);
     println!(
         "{:>4} {:>28} {:>28} {:>18}",
@@ -150,10 +138,10 @@ pub fn robot_check(path: &Path) -> Result<u8> {
         "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
         robot.max_ball_bound()
     );
-    match default_region(&ws) {
-        Ok(r) => println!(
+    match Model::new(robot, Orientation::identity(), None) {
+        Ok(m) => println!(
             "default region at identity: {}",
-            crate::output::region_text(&r)
+            crate::output::region_text(&region_of(m.region()))
         ),
         Err(e) => println!("default region at identity: {e}"),
     }

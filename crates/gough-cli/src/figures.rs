@@ -52,11 +52,7 @@ fn view(
 
 fn centre(s: &Scene) -> Option<([f64; 3], f64)> {
     let m = s.msfs.as_ref()?;
-    let c = m["center"].as_array()?;
-    Some((
-        [c[0].as_f64()?, c[1].as_f64()?, c[2].as_f64()?],
-        m["radius"]["lo"].as_f64()?,
-    ))
+    Some((m.center()?, m.radius()?.lo))
 }
 
 pub fn run(a: FiguresArgs) -> Result<u8> {

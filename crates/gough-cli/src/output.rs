@@ -1,47 +1,15 @@
-//! JSON/CSV writers shared by the commands.
+//! Text and box-stream writers shared by the commands.
 
 use gough_core::{IntervalBox, Sink, Status};
-use gough_robot::{Orientation, Robot};
-use serde_json::{json, Value};
+use gough_robot::{PavedBox, Region};
 use std::io::Write;
 
-pub const SCHEMA_VERSION: u32 = 1;
-
-pub fn region_text(r: &IntervalBox) -> String {
-    let e = r.edges();
+/// `x 0:1, y 0:1, z 0:1 mm`.
+pub fn region_text(r: &Region) -> String {
     format!(
         "x {}:{}, y {}:{}, z {}:{} mm",
-        e[0].inf() + 0.0,
-        e[0].sup(),
-        e[1].inf() + 0.0,
-        e[1].sup(),
-        e[2].inf() + 0.0,
-        e[2].sup()
+        r[0][0], r[0][1], r[1][0], r[1][1], r[2][0], r[2][1]
     )
-}
-
-pub fn region_json(r: &IntervalBox) -> Value {
-    Value::Array(
-        r.edges()
-            .iter()
-            .map(|e| json!([e.inf() + 0.0, e.sup()]))
-            .collect(),
-    )
-}
-
-pub fn robot_json(r: &Robot) -> Value {
-    json!({
-        "name": r.name,
-        "legs": r.legs.iter().map(|l| json!({"base": l.base, "platform": l.platform, "stroke": l.stroke})).collect::<Vec<_>>(),
-    })
-}
-
-pub fn orientation_json(o: &Orientation) -> Value {
-    json!({
-        "label": o.label,
-        "matrix": o.mid(),
-        "matrix_enclosure": o.q.map(|r| r.map(|e| [e.inf() + 0.0, e.sup()])),
-    })
 }
 
 /// Output format for box lists.
@@ -51,7 +19,17 @@ pub enum Format {
     Csv,
 }
 
-/// Streams boxes to a writer as JSON array items or CSV rows; counts what it wrote.
+/// Shows the paver's progress on a bar; keeps nothing.
+pub struct ProgressSink(pub indicatif::ProgressBar);
+impl Sink for ProgressSink {
+    fn push(&mut self, _b: &IntervalBox, _s: Status, _d: u32) {}
+    fn progress(&mut self, p: &gough_core::Progress) {
+        self.0
+            .set_message(format!("{} boxes done, {} waiting", p.processed, p.waiting));
+    }
+}
+
+/// Streams boxes to a writer as JSON array items ([`PavedBox`] records) or CSV rows.
 pub struct BoxWriter<W: Write> {
     pub out: W,
     pub format: Format,
@@ -65,29 +43,22 @@ pub struct BoxWriter<W: Write> {
 
 impl<W: Write> BoxWriter<W> {
     fn write_box(&mut self, b: &IntervalBox, s: Status, d: u32) -> std::io::Result<()> {
-        let (open, close) = match self.format {
-            Format::Csv => ("", "\n"),
-            Format::Json => ("\"box\":[", "]}"),
-        };
+        let rec = PavedBox::new(b, s, d);
         match self.format {
-            Format::Csv => write!(self.out, "{},{},", s.name(), d)?,
+            Format::Csv => {
+                write!(self.out, "{},{}", s.name(), d)?;
+                for v in rec.bounds {
+                    write!(self.out, ",{v}")?;
+                }
+                writeln!(self.out)
+            }
             Format::Json => {
-                let sep = if self.first { "" } else { "," };
+                let sep = if self.first { "\n" } else { ",\n" };
                 self.first = false;
-                write!(
-                    self.out,
-                    "{sep}\n{{\"class\":\"{}\",\"depth\":{},{open}",
-                    s.name(),
-                    d
-                )?;
+                self.out.write_all(sep.as_bytes())?;
+                serde_json::to_writer(&mut self.out, &rec).map_err(std::io::Error::other)
             }
         }
-        for (k, e) in b.edges().iter().enumerate() {
-            // `+ 0.0` keeps a −0 lower bound from printing as "-0".
-            let comma = if k == 0 { "" } else { "," };
-            write!(self.out, "{comma}{},{}", e.inf() + 0.0, e.sup())?;
-        }
-        self.out.write_all(close.as_bytes())
     }
 }
 

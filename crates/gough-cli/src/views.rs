@@ -1,11 +1,11 @@
 //! `gough plot`, `gough export`, `gough report` and `gough figures`.
 
 use crate::common::{bad, ModelArgs};
-use crate::output;
-use crate::paving::{pave_collect, Kind, Paved};
+use crate::paving::{check_eps, pave_collect, Kind};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_core::Status;
+use gough_robot::{Model, MsfsReport, Paving};
 use gough_viz::{slice_png, slice_svg, Axis, Ball, Plane, SliceSpec};
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -35,20 +35,11 @@ fn plane_name(p: &Plane) -> String {
     format!("{}{}", p.axis.name(), p.value)
 }
 
-/// MSFS ball and touching points from an msfs JSON document.
-fn msfs_ball(doc: &Value) -> Option<(Ball, Vec<[f64; 3]>)> {
-    let c = doc["center"].as_array()?;
-    let center = [c[0].as_f64()?, c[1].as_f64()?, c[2].as_f64()?];
-    let radius = doc["radius"]["lo"].as_f64()?;
-    let pts = doc["touching_points"]
-        .as_array()
-        .map(|v| {
-            v.iter()
-                .filter_map(|p| Some([p[0].as_f64()?, p[1].as_f64()?, p[2].as_f64()?]))
-                .collect()
-        })
-        .unwrap_or_default();
-    Some((Ball { center, radius }, pts))
+/// MSFS ball (radius: the proved lower end) and touching points.
+fn msfs_ball(r: &MsfsReport) -> Option<(Ball, Vec<[f64; 3]>)> {
+    let center = r.center()?;
+    let radius = r.radius()?.lo;
+    Some((Ball { center, radius }, r.touching_points().to_vec()))
 }
 
 #[derive(Args, Clone, Debug)]
@@ -80,10 +71,10 @@ pub struct ViewArgs {
 
 /// Everything a picture needs.
 pub struct Scene {
-    pub model: crate::common::Model,
-    pub ws: Paved,
-    pub sing: Option<Paved>,
-    pub msfs: Option<Value>,
+    pub model: Model,
+    pub ws: Paving,
+    pub sing: Option<Paving>,
+    pub msfs: Option<MsfsReport>,
 }
 
 impl ViewArgs {
@@ -94,17 +85,12 @@ impl ViewArgs {
     /// As [`Self::compute`], with the command's default eps.
     pub fn compute_with(&self, default_eps: f64) -> Result<Scene> {
         let eps = self.eps.unwrap_or(default_eps);
-        for (name, v) in [("--eps", Some(eps)), ("--sing-eps", self.sing_eps)] {
-            if let Some(v) = v {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(format!(
-                        "{name} must be a positive number of mm, got {v}"
-                    )));
-                }
-            }
+        check_eps("--eps", eps)?;
+        if let Some(v) = self.sing_eps {
+            check_eps("--sing-eps", v)?;
         }
         let model = self.model.load()?;
-        let ws = pave_collect(&model, Kind::Workspace, eps, None, self.threads, self.quiet)?;
+        let ws = pave_collect(&model, Kind::Workspace, eps, self.threads, self.quiet)?;
         let sing = if self.no_singularity {
             None
         } else {
@@ -112,7 +98,6 @@ impl ViewArgs {
                 &model,
                 Kind::Singularity,
                 self.sing_eps.unwrap_or(eps),
-                None,
                 self.threads,
                 self.quiet,
             )?)
@@ -120,7 +105,7 @@ impl ViewArgs {
         let msfs = if self.no_msfs {
             None
         } else {
-            Some(crate::msfs::certified_on(
+            Some(crate::msfs::certified(
                 &model,
                 self.tol,
                 self.threads,
@@ -154,7 +139,7 @@ impl Scene {
             hi = hi.max(b.get(2).sup());
         }
         if !lo.is_finite() {
-            let r = self.model.region.get(2);
+            let r = self.model.region().get(2);
             (lo, hi) = (r.inf(), r.sup());
         }
         [0.25, 0.5, 0.75]
@@ -168,8 +153,8 @@ impl Scene {
     pub fn title(&self, plane: &Plane) -> String {
         format!(
             "{} | {} | {} = {} mm",
-            self.model.robot.name,
-            self.model.orientation.label,
+            self.model.robot().name,
+            self.model.orientation().label,
             plane.axis.name(),
             plane.value
         )
@@ -207,67 +192,52 @@ impl Scene {
         Ok(text)
     }
 
-    fn counts_json(p: &Paved) -> Value {
-        let c = p.summary.counts;
-        let (vi, va) = p.summary.volume_bracket();
-        json!({
-            "eps": p.eps, "method": p.method,
-            "counts": {"inner": c.inner, "outer": c.outer, "boundary": c.boundary, "pending": c.pending},
-            "volume": {"inner": vi, "inner_plus_boundary": va},
-            "elapsed_s": p.summary.elapsed.as_secs_f64(),
-        })
-    }
-
-    fn boxes_json(p: &Paved, class: Status) -> Value {
-        Value::Array(
-            p.boxes
-                .iter()
-                .filter(|(_, s, _)| *s == class)
-                .map(|(b, _, _)| {
-                    let e = b.edges();
-                    json!([
-                        e[0].inf(),
-                        e[0].sup(),
-                        e[1].inf(),
-                        e[1].sup(),
-                        e[2].inf(),
-                        e[2].sup()
-                    ])
-                })
-                .collect(),
-        )
+    fn paving_json(p: &Paving, classes: &[(&str, Status)]) -> Value {
+        let r = &p.report;
+        let mut v = json!({
+            "eps": r.eps, "method": r.method, "counts": r.counts, "volume": r.volume,
+            "elapsed_s": r.elapsed_s,
+        });
+        for (key, class) in classes {
+            v[*key] = p
+                .of_class(*class)
+                .map(|b| gough_robot::PavedBox::new(b, *class, 0).bounds.to_vec())
+                .collect::<Vec<_>>()
+                .into();
+        }
+        v
     }
 
     /// The data of the HTML report (schema `gough-report/1`).
     pub fn report_data(&self, planes: &[Plane]) -> Result<Value> {
-        let mut ws = Self::counts_json(&self.ws);
-        ws["boundary"] = Self::boxes_json(&self.ws, Status::Boundary);
-        ws["inner"] = Self::boxes_json(&self.ws, Status::Inner);
-        let sing = self.sing.as_ref().map(|p| {
-            let mut v = Self::counts_json(p);
-            v["boundary"] = Self::boxes_json(p, Status::Boundary);
-            v
-        });
+        let ws = Self::paving_json(
+            &self.ws,
+            &[("boundary", Status::Boundary), ("inner", Status::Inner)],
+        );
+        let sing = self
+            .sing
+            .as_ref()
+            .map(|p| Self::paving_json(p, &[("boundary", Status::Boundary)]));
         let mut slices = Vec::new();
         for p in planes {
             slices.push(json!({"title": self.title(p), "svg": self.slice(*p, None, None)?}));
         }
-        let e = self.model.region.edges();
-        let r = self.model.robot.clone();
+        let r = &self.ws.report;
+        let region: Vec<f64> = r.region.iter().flatten().copied().collect();
         Ok(json!({
             "schema": gough_report::SCHEMA,
-            "title": format!("gough report: {}, {}", r.name, self.model.orientation.label),
-            "robot": output::robot_json(&r),
-            "orientation": output::orientation_json(&self.model.orientation),
-            "region": [e[0].inf() + 0.0, e[0].sup(), e[1].inf() + 0.0, e[1].sup(), e[2].inf() + 0.0, e[2].sup()],
+            "title": format!("gough report: {}, {}", r.robot.name, r.orientation.label),
+            "robot": r.robot,
+            "orientation": r.orientation,
+            "region": region,
             "workspace": ws,
             "singularity": sing,
             "msfs": self.msfs,
             "slices": slices,
             "timings": {
-                "workspace_s": self.ws.summary.elapsed.as_secs_f64(),
-                "singularity_s": self.sing.as_ref().map(|p| p.summary.elapsed.as_secs_f64()),
-                "msfs_s": self.msfs.as_ref().and_then(|m| m["elapsed_s"].as_f64()),
+                "workspace_s": r.elapsed_s,
+                "singularity_s": self.sing.as_ref().map(|p| p.report.elapsed_s),
+                "msfs_s": self.msfs.as_ref().map(|m| m.elapsed_s),
             },
         }))
     }
@@ -367,7 +337,7 @@ pub fn export(a: ExportArgs) -> Result<u8> {
         &[Status::Boundary, Status::Pending]
     };
     let bar = crate::common::progress_bar(a.view.quiet, "export");
-    let write_boxes = |name: &str, p: &Paved, classes: &[Status]| -> Result<()> {
+    let write_boxes = |name: &str, p: &Paving, classes: &[Status]| -> Result<()> {
         let path = a.out_dir.join(format!("{name}.{ext}"));
         let mut cb = |d: u64, t: u64| bar.set_message(format!("{name}: {d}/{t} boxes"));
         let n = match a.format {
@@ -419,9 +389,17 @@ pub fn report(a: ReportArgs) -> Result<u8> {
     println!(
         "report {} | workspace: {} boundary boxes | singularity: {} boundary boxes | msfs radius {}",
         a.output.display(),
-        scene.ws.summary.counts.boundary,
-        scene.sing.as_ref().map_or(0, |p| p.summary.counts.boundary),
-        scene.msfs.as_ref().map_or("-".to_string(), |m| format!("[{}, {}] mm", m["radius"]["lo"], m["radius"]["hi"]))
+        scene.ws.report.counts.boundary,
+        scene.sing.as_ref().map_or(0, |p| p.report.counts.boundary),
+        scene
+            .msfs
+            .as_ref()
+            .and_then(MsfsReport::radius)
+            .map_or("-".to_string(), |r| format!(
+                "[{}, {}] mm",
+                r.lo,
+                r.hi.map_or("null".to_string(), |h| h.to_string())
+            ))
     );
     Ok(crate::exit::OK)
 }

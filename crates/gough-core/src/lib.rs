@@ -21,8 +21,8 @@ pub use ibox::{BoxError, IntervalBox, MAX_DIM};
 pub use inari::Interval;
 pub use interval::{iv, point};
 pub use paver::{
-    pave, Collect, Counts, Discard, Order, PaveError, PaveOptions, PaveSummary, Progress, Sink,
-    Status,
+    pave, resolve_threads, Collect, Counts, Discard, Order, PaveError, PaveOptions, PaveSummary,
+    Progress, Sink, Status,
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell,

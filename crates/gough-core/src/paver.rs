@@ -9,13 +9,18 @@ use crate::interval::point;
 use crate::sep::Separator;
 use inari::Interval;
 use rayon::prelude::*;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
 /// Class of an output box (see the crate docs for the set convention).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
 pub enum Status {
     /// `[b] ⊆ S`.
     Inner,
@@ -40,13 +45,26 @@ impl Status {
     }
 }
 
-/// Order in which undecided boxes are processed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Order in which undecided boxes are processed (`"bfs"` / `"dfs"` in files).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub enum Order {
     /// First in, first out (the paper's list).
+    #[serde(rename = "bfs")]
     BreadthFirst,
     /// Last in, first out: memory grows with depth, not with the front.
+    #[serde(rename = "dfs")]
     DepthFirst,
+}
+
+impl Order {
+    /// `"bfs"` or `"dfs"`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Order::BreadthFirst => "bfs",
+            Order::DepthFirst => "dfs",
+        }
+    }
 }
 
 /// Options of [`pave`].
@@ -76,6 +94,17 @@ impl Default for PaveOptions {
     }
 }
 
+/// Worker threads a run with `threads` asks for: `threads`, or all cores (rayon's default,
+/// which honours `RAYON_NUM_THREADS`) when it is 0.
+#[must_use]
+pub fn resolve_threads(threads: usize) -> usize {
+    if threads > 0 {
+        threads
+    } else {
+        rayon::current_num_threads()
+    }
+}
+
 /// Boxes per chunk. Fixed, so the output does not depend on the thread count.
 const CHUNK: usize = 2048;
 /// Deepest bisection allowed: refuses eps that are absurdly small against the box.
@@ -100,7 +129,7 @@ pub enum PaveError {
 }
 
 /// Counts of output boxes by class.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub struct Counts {
     pub inner: u64,
     pub outer: u64,
@@ -141,6 +170,10 @@ pub trait Sink {
     fn push(&mut self, b: &IntervalBox, status: Status, depth: u32);
     /// Called between chunks.
     fn progress(&mut self, _p: &Progress) {}
+    /// Asked between chunks: `true` stops the run as a budget does (the rest is Pending).
+    fn stop(&mut self) -> bool {
+        false
+    }
 }
 
 /// Collects boxes in memory.
@@ -178,6 +211,8 @@ pub struct PaveSummary {
     /// True when no box is Pending.
     pub converged: bool,
     pub elapsed: Duration,
+    /// Worker threads that ran.
+    pub threads: usize,
 }
 
 impl PaveSummary {
@@ -282,7 +317,7 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
             .max_boxes
             .is_some_and(|m| counts.total() + work.len() as u64 >= m);
         let over_time = opts.time_budget.is_some_and(|t| start.elapsed() >= t);
-        if over_boxes || over_time {
+        if over_boxes || over_time || sink.stop() {
             converged = false;
             for (b, d) in work.drain(..) {
                 vp = vp + b.volume();
@@ -334,5 +369,6 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
         peak_waiting: peak,
         converged,
         elapsed: start.elapsed(),
+        threads: pool.current_num_threads(),
     })
 }

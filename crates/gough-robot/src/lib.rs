@@ -3,6 +3,7 @@
 
 pub mod cubic;
 pub mod kin;
+pub mod model;
 pub mod msfs;
 pub mod orientation;
 pub mod predicates;
@@ -10,6 +11,12 @@ pub mod robot;
 
 pub use cubic::{DetCubic, DetMethod};
 pub use kin::Scalar;
+pub use model::{
+    CertifiedResult, Model, ModelError, MsfsReport, MsfsResult, OrientationInfo, PaperOptions,
+    PaperResult, PavedBox, Paving, PavingOptions, PavingReport, PavingTarget, Radius, Region,
+    VolumeBracket, SCHEMA_VERSION,
+};
+pub use msfs::{Active, MsfsOptions};
 pub use orientation::{Orientation, OrientationError};
 pub use predicates::{
     default_region, parse_region, RegionError, Singularity, Workspace, WorkspaceMethod,

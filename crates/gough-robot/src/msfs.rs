@@ -59,8 +59,9 @@ impl Default for MsfsOptions {
     }
 }
 
-/// A constraint touching the optimal ball.
-#[derive(Clone, Debug, PartialEq)]
+/// A constraint touching the optimal ball (JSON: tagged by `kind`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Active {
     /// Leg `leg` (1-based) at its minimal length.
     RhoMin { leg: usize, point: [f64; 3] },

@@ -1,6 +1,7 @@
 //! Robot description files (TOML) and their validation.
 
-use serde::Deserialize;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
 
@@ -8,7 +9,7 @@ use thiserror::Error;
 pub const TABLE4_TOML: &str = include_str!("../../../robots/table4.toml");
 
 /// One leg: base joint `a_i` (fixed frame), platform joint `b_i` (moving frame), stroke.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Leg {
     /// `a_i`, mm, fixed frame.
@@ -19,11 +20,28 @@ pub struct Leg {
     pub stroke: [f64; 2],
 }
 
-/// A validated six-leg robot.
-#[derive(Clone, Debug, PartialEq)]
+/// A validated six-leg robot. In JSON: `{name, legs: [{base, platform, stroke}; 6]}`; reading
+/// it back validates it as a robot file would (shared joints allowed).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(try_from = "RobotData")]
 pub struct Robot {
     pub name: String,
     pub legs: [Leg; 6],
+}
+
+/// The serialised form of [`Robot`], validated on the way in.
+#[derive(Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct RobotData {
+    name: String,
+    legs: Vec<Leg>,
+}
+
+impl TryFrom<RobotData> for Robot {
+    type Error = RobotError;
+    fn try_from(d: RobotData) -> Result<Self, RobotError> {
+        Robot::from_legs(d.name, d.legs, true)
+    }
 }
 
 #[derive(Deserialize)]
@@ -85,8 +103,17 @@ impl Robot {
     pub fn from_toml_str(s: &str) -> Result<Self, RobotError> {
         let f: RobotFile = toml::from_str(s).map_err(|e| RobotError::Toml(e.to_string()))?;
         let _ = f.description;
-        let n = f.legs.len();
-        let legs: [Leg; 6] = f.legs.try_into().map_err(|_| RobotError::LegCount(n))?;
+        Self::from_legs(
+            f.name.unwrap_or_else(|| "unnamed".into()),
+            f.legs,
+            f.allow_shared_joints.unwrap_or(false),
+        )
+    }
+
+    /// Validates six legs (`shared_ok`: two legs may share a base or a platform point).
+    pub fn from_legs(name: String, legs: Vec<Leg>, shared_ok: bool) -> Result<Self, RobotError> {
+        let n = legs.len();
+        let legs: [Leg; 6] = legs.try_into().map_err(|_| RobotError::LegCount(n))?;
         for (i, l) in legs.iter().enumerate() {
             let leg = i + 1;
             if !l.base.iter().all(|v| v.is_finite()) {
@@ -109,7 +136,6 @@ impl Robot {
                 return Err(RobotError::Stroke { leg, min, max });
             }
         }
-        let shared_ok = f.allow_shared_joints.unwrap_or(false);
         for a in 0..6 {
             for b in a + 1..6 {
                 let (la, lb) = (&legs[a], &legs[b]);
@@ -136,10 +162,7 @@ impl Robot {
                 }
             }
         }
-        Ok(Self {
-            name: f.name.unwrap_or_else(|| "unnamed".into()),
-            legs,
-        })
+        Ok(Self { name, legs })
     }
 
     /// `min_i (rho_max,i − rho_min,i) / 2`: no ball wider than this fits in the workspace.

@@ -1,0 +1,677 @@
+//! The front door: a [`Model`] (robot + orientation + region) and its analyses, with typed,
+//! serialisable results.
+//!
+//! ```
+//! use gough_robot::{Model, MsfsOptions, Orientation, Robot};
+//! let m = Model::new(Robot::table4(), Orientation::identity(), None).unwrap();
+//! let s = m.msfs(&MsfsOptions::default()).unwrap();
+//! let r = s.radius().unwrap();
+//! assert!(r.lo > 24.99 && r.hi.unwrap() <= 25.0);
+//! ```
+
+use crate::cubic::{DetCubic, DetMethod};
+use crate::msfs::{certified_msfs, paper_msfs, Active, MsfsError, MsfsOptions};
+use crate::orientation::Orientation;
+use crate::predicates::{default_region, RegionError, Singularity, Workspace, WorkspaceMethod};
+use crate::robot::Robot;
+use gough_core::{
+    pave, resolve_threads, Counts, IntervalBox, Order, PaveError, PaveOptions, SepFromTest,
+    Separator, Sink, Status,
+};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+use std::time::{Duration, Instant};
+use thiserror::Error;
+
+/// Version of the JSON documents written by [`PavingReport`], [`Paving`] and [`MsfsReport`].
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Errors of the analyses.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    #[error(transparent)]
+    Region(#[from] RegionError),
+    #[error(transparent)]
+    Pave(#[from] PaveError),
+    #[error(transparent)]
+    Msfs(#[from] MsfsError),
+    /// An option out of range, e.g. `eps must be a positive number of mm, got -1`.
+    #[error("{0}")]
+    Option(String),
+}
+
+/// A robot at one orientation, with the workspace, the det J cubic and the region of interest.
+#[derive(Clone, Debug)]
+pub struct Model {
+    robot: Robot,
+    orientation: Orientation,
+    workspace: Workspace,
+    cubic: DetCubic,
+    region: IntervalBox,
+    region_is_default: bool,
+}
+
+/// What a paving decides.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PavingTarget {
+    /// The workspace W (Alg. A on the strokes).
+    Workspace(WorkspaceMethod),
+    /// The sign of det J: Inner det J > 0, Outer det J < 0, Boundary covers det J = 0.
+    Singularity(DetMethod),
+}
+
+impl PavingTarget {
+    /// `"workspace"` or `"singularity"` (the JSON `command`).
+    #[must_use]
+    pub fn command(self) -> &'static str {
+        match self {
+            PavingTarget::Workspace(_) => "workspace",
+            PavingTarget::Singularity(_) => "singularity",
+        }
+    }
+    /// The method's name (the JSON `method`).
+    #[must_use]
+    pub fn method_name(self) -> &'static str {
+        match self {
+            PavingTarget::Workspace(m) => m.name(),
+            PavingTarget::Singularity(m) => m.name(),
+        }
+    }
+}
+
+/// Options of [`Model::pave`] and [`Model::paving`].
+#[derive(Clone, Debug)]
+pub struct PavingOptions {
+    pub target: PavingTarget,
+    /// Stop width (mm).
+    pub eps: f64,
+    pub order: Order,
+    /// Box budget (then Pending).
+    pub max_boxes: Option<u64>,
+    /// Time budget (then Pending).
+    pub time_limit: Option<Duration>,
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+}
+
+impl PavingOptions {
+    /// Defaults for `target`: eps 2 mm, breadth-first, 10⁷ boxes, no time limit, all cores.
+    #[must_use]
+    pub fn new(target: PavingTarget) -> Self {
+        Self {
+            target,
+            eps: DEFAULT_EPS,
+            order: Order::BreadthFirst,
+            max_boxes: Some(DEFAULT_MAX_BOXES),
+            time_limit: None,
+            threads: 0,
+        }
+    }
+}
+
+/// Default stop width of the pavings (mm).
+pub const DEFAULT_EPS: f64 = 2.0;
+/// Default box budget of the pavings.
+pub const DEFAULT_MAX_BOXES: u64 = 10_000_000;
+
+/// Options of [`Model::paper_msfs`] (the paper's Alg. A + B + C).
+#[derive(Clone, Debug)]
+pub struct PaperOptions {
+    /// Alg. A stop width (mm).
+    pub eps: f64,
+    /// det J enclosure of its Alg. A.
+    pub det_method: DetMethod,
+    /// Initial guess box (default: a cube around the largest inner box).
+    pub guess: Option<IntervalBox>,
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+}
+
+impl Default for PaperOptions {
+    fn default() -> Self {
+        Self {
+            eps: DEFAULT_EPS,
+            det_method: DetMethod::Bernstein,
+            guess: None,
+            threads: 0,
+        }
+    }
+}
+
+/// A region `[[x0, x1], [y0, y1], [z0, z1]]` (mm).
+pub type Region = [[f64; 2]; 3];
+
+/// How the orientation was given, and its enclosure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct OrientationInfo {
+    /// E.g. `euler zyx (phi=10, theta=5, psi=0) deg`.
+    pub label: String,
+    /// Midpoint matrix, rows.
+    pub matrix: [[f64; 3]; 3],
+    /// Interval enclosure `[lo, hi]` of each entry, rows.
+    pub matrix_enclosure: [[[f64; 2]; 3]; 3],
+}
+
+/// `[vol(Inner), vol(Inner ∪ Boundary ∪ Pending)]` (mm³), a certified bracket of vol(S ∩ region).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct VolumeBracket {
+    pub inner: f64,
+    pub inner_plus_boundary: f64,
+}
+
+/// Summary of a paving: everything of the JSON output but the boxes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PavingReport {
+    pub schema_version: u32,
+    /// `"workspace"` or `"singularity"`.
+    pub command: String,
+    pub robot: Robot,
+    pub orientation: OrientationInfo,
+    pub region: Region,
+    pub region_is_default: bool,
+    pub eps: f64,
+    pub method: String,
+    pub order: Order,
+    /// Worker threads that ran.
+    pub threads: usize,
+    pub counts: Counts,
+    pub volume: VolumeBracket,
+    /// No box is Pending.
+    pub converged: bool,
+    /// Boxes separated.
+    pub processed: u64,
+    pub elapsed_s: f64,
+}
+
+/// One output box of a paving, as written to files.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PavedBox {
+    pub class: Status,
+    /// Bisection depth.
+    pub depth: u32,
+    /// `[x0, x1, y0, y1, z0, z1]` (mm).
+    #[serde(rename = "box")]
+    pub bounds: [f64; 6],
+}
+
+impl PavedBox {
+    /// From a paver box (`−0` printed as `0`).
+    #[must_use]
+    pub fn new(b: &IntervalBox, class: Status, depth: u32) -> Self {
+        let e = b.edges();
+        let bounds = std::array::from_fn(|k| {
+            let v = if k % 2 == 0 {
+                e[k / 2].inf()
+            } else {
+                e[k / 2].sup()
+            };
+            v + 0.0
+        });
+        Self {
+            class,
+            depth,
+            bounds,
+        }
+    }
+    /// The box (refused when a bound is not finite or inverted).
+    pub fn interval_box(&self) -> Result<IntervalBox, gough_core::BoxError> {
+        let b = self.bounds;
+        IntervalBox::from_bounds(&[(b[0], b[1]), (b[2], b[3]), (b[4], b[5])])
+    }
+}
+
+/// A paving kept in memory. Serialised, it is the `--output` JSON file: `boxes` (as
+/// [`PavedBox`] records) then the summary's keys.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct Paving {
+    /// `(box, class, depth)`.
+    #[serde(with = "paved_boxes")]
+    #[schemars(with = "Vec<PavedBox>")]
+    pub boxes: Vec<(IntervalBox, Status, u32)>,
+    #[serde(flatten)]
+    pub report: PavingReport,
+}
+
+impl Paving {
+    /// Boxes of one class.
+    pub fn of_class(&self, class: Status) -> impl Iterator<Item = &IntervalBox> {
+        self.boxes
+            .iter()
+            .filter(move |b| b.1 == class)
+            .map(|(b, _, _)| b)
+    }
+}
+
+/// `(box, class, depth)` lists as [`PavedBox`] records.
+mod paved_boxes {
+    use super::PavedBox;
+    use gough_core::{IntervalBox, Status};
+    use serde::ser::SerializeSeq;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(
+        v: &[(IntervalBox, Status, u32)],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(v.len()))?;
+        for (b, c, d) in v {
+            seq.serialize_element(&PavedBox::new(b, *c, *d))?;
+        }
+        seq.end()
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(
+        d: D,
+    ) -> Result<Vec<(IntervalBox, Status, u32)>, D::Error> {
+        Vec::<PavedBox>::deserialize(d)?
+            .into_iter()
+            .map(|p| {
+                p.interval_box()
+                    .map(|b| (b, p.class, p.depth))
+                    .map_err(serde::de::Error::custom)
+            })
+            .collect()
+    }
+}
+
+/// A radius bracket (mm): `hi` is `null` for the paper's method (it proves no upper bound).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct Radius {
+    pub lo: f64,
+    pub hi: Option<f64>,
+}
+
+/// The certified MSFS's part of [`MsfsReport`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CertifiedResult {
+    /// Some centre of the region admits a ball.
+    pub feasible: bool,
+    pub center: Option<[f64; 3]>,
+    /// Proved: `B(center, lo)` is in W and free of det J = 0; no centre admits more than `hi`.
+    pub radius: Option<Radius>,
+    /// `hi`, also when no centre is feasible.
+    pub radius_upper_bound: Option<f64>,
+    pub tol: f64,
+    /// `hi − lo ≤ tol` was reached.
+    pub converged: bool,
+    /// Touching constraints as text (`leg 3 at rho_max`, `singularity`, `region z max`).
+    pub active: Vec<String>,
+    /// Their touching points (same order).
+    pub touching_points: Vec<[f64; 3]>,
+    /// The same, typed.
+    pub constraints: Vec<Active>,
+    /// det J = 0 meets the workspace near the region.
+    pub singular_relevant: bool,
+    pub singular_cover_boxes: usize,
+    /// Centre boxes processed.
+    pub center_boxes: u64,
+}
+
+/// The paper's Alg. A + B + C part of [`MsfsReport`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PaperResult {
+    pub feasible: bool,
+    pub center: Option<[f64; 3]>,
+    /// `lo` = the paper's `r_f`; `hi` null.
+    pub radius: Option<Radius>,
+    pub paper_radius: Option<f64>,
+    pub eps: f64,
+    /// Whether the centre is proved inside W (`null`: undecided).
+    pub center_in_workspace: Option<bool>,
+    /// Alg. C's guess boxes.
+    pub guess_boxes: Vec<Region>,
+    /// Boundary boxes used (workspace + singularity).
+    pub boundary_boxes: usize,
+    pub note: String,
+}
+
+/// Result of a method, tagged by `method` in JSON.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "method", rename_all = "lowercase")]
+pub enum MsfsResult {
+    Certified(CertifiedResult),
+    Paper(PaperResult),
+}
+
+/// An MSFS run: the `gough msfs --output` JSON document.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct MsfsReport {
+    pub schema_version: u32,
+    /// `"msfs"`.
+    pub command: String,
+    #[serde(flatten)]
+    pub result: MsfsResult,
+    pub robot: Robot,
+    pub orientation: OrientationInfo,
+    pub region: Region,
+    pub region_is_default: bool,
+    /// The ball, not only its centre, must lie in the region.
+    pub ball_in_region: bool,
+    /// Worker threads that ran.
+    pub threads: usize,
+    pub elapsed_s: f64,
+}
+
+impl MsfsReport {
+    /// The centre, when feasible.
+    #[must_use]
+    pub fn center(&self) -> Option<[f64; 3]> {
+        match &self.result {
+            MsfsResult::Certified(c) => c.center,
+            MsfsResult::Paper(p) => p.center,
+        }
+    }
+    /// The radius bracket, when feasible.
+    #[must_use]
+    pub fn radius(&self) -> Option<Radius> {
+        match &self.result {
+            MsfsResult::Certified(c) => c.radius,
+            MsfsResult::Paper(p) => p.radius,
+        }
+    }
+    /// Touching points (certified method only).
+    #[must_use]
+    pub fn touching_points(&self) -> &[[f64; 3]] {
+        match &self.result {
+            MsfsResult::Certified(c) => &c.touching_points,
+            MsfsResult::Paper(_) => &[],
+        }
+    }
+    /// Finished: bracket within tol, or no feasible centre (the paper's method always).
+    #[must_use]
+    pub fn converged(&self) -> bool {
+        match &self.result {
+            MsfsResult::Certified(c) => c.converged || !c.feasible,
+            MsfsResult::Paper(_) => true,
+        }
+    }
+}
+
+/// A box's bounds as a [`Region`] (`−0` as `0`).
+#[must_use]
+pub fn region_of(b: &IntervalBox) -> Region {
+    let e = b.edges();
+    std::array::from_fn(|k| [e[k].inf() + 0.0, e[k].sup() + 0.0])
+}
+
+impl OrientationInfo {
+    /// From an orientation.
+    #[must_use]
+    pub fn new(o: &Orientation) -> Self {
+        Self {
+            label: o.label.clone(),
+            matrix: o.mid(),
+            matrix_enclosure: o.q.map(|r| r.map(|e| [e.inf() + 0.0, e.sup() + 0.0])),
+        }
+    }
+}
+
+fn positive(name: &str, v: f64) -> Result<(), ModelError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ModelError::Option(format!(
+            "{name} must be a positive number of mm, got {v}"
+        )))
+    }
+}
+
+/// Keeps every box but the Outer ones (unless asked), and passes the stop hook on.
+struct Keep<'a> {
+    boxes: Vec<(IntervalBox, Status, u32)>,
+    outer: bool,
+    inner: &'a mut dyn Sink,
+}
+impl Sink for Keep<'_> {
+    fn push(&mut self, b: &IntervalBox, s: Status, d: u32) {
+        if s != Status::Outer || self.outer {
+            self.boxes.push((*b, s, d));
+        }
+        self.inner.push(b, s, d);
+    }
+    fn progress(&mut self, p: &gough_core::Progress) {
+        self.inner.progress(p);
+    }
+    fn stop(&mut self) -> bool {
+        self.inner.stop()
+    }
+}
+
+impl Model {
+    /// A model; `region` `None` means the default region (a box proved to contain the upper
+    /// workspace component, see [`default_region`]).
+    pub fn new(
+        robot: Robot,
+        orientation: Orientation,
+        region: Option<IntervalBox>,
+    ) -> Result<Self, ModelError> {
+        let workspace = Workspace::new(&robot, &orientation);
+        let cubic = DetCubic::new(&robot, &orientation);
+        let (region, region_is_default) = match region {
+            Some(r) if r.dim() != 3 || r.is_empty() => {
+                return Err(ModelError::Option(
+                    "the region must be a non-empty 3-dimensional box".into(),
+                ))
+            }
+            Some(r) => (r, false),
+            None => (default_region(&workspace)?, true),
+        };
+        Ok(Self {
+            robot,
+            orientation,
+            workspace,
+            cubic,
+            region,
+            region_is_default,
+        })
+    }
+
+    #[must_use]
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+    #[must_use]
+    pub fn orientation(&self) -> &Orientation {
+        &self.orientation
+    }
+    /// The workspace predicate (shells at this orientation).
+    #[must_use]
+    pub fn workspace(&self) -> &Workspace {
+        &self.workspace
+    }
+    /// det J as a cubic in the position.
+    #[must_use]
+    pub fn cubic(&self) -> &DetCubic {
+        &self.cubic
+    }
+    #[must_use]
+    pub fn region(&self) -> &IntervalBox {
+        &self.region
+    }
+    #[must_use]
+    pub fn region_is_default(&self) -> bool {
+        self.region_is_default
+    }
+
+    /// The separator a paving of `target` uses.
+    #[must_use]
+    pub fn separator(&self, target: PavingTarget) -> Box<dyn Separator + '_> {
+        match target {
+            PavingTarget::Workspace(m) => self.workspace.separator(m),
+            PavingTarget::Singularity(m) => Box::new(SepFromTest(self.singularity(m))),
+        }
+    }
+
+    /// The det J sign test with enclosure `method`.
+    #[must_use]
+    pub fn singularity(&self, method: DetMethod) -> Singularity {
+        Singularity {
+            robot: self.robot.clone(),
+            q: self.orientation.q,
+            cubic: self.cubic.clone(),
+            method,
+        }
+    }
+
+    /// Paves the region, streaming every box to `sink`; returns the summary.
+    pub fn pave(
+        &self,
+        opts: &PavingOptions,
+        sink: &mut dyn Sink,
+    ) -> Result<PavingReport, ModelError> {
+        positive("eps", opts.eps)?;
+        let sep = self.separator(opts.target);
+        let popts = PaveOptions {
+            eps: opts.eps,
+            order: opts.order,
+            max_boxes: opts.max_boxes,
+            time_budget: opts.time_limit,
+            threads: opts.threads,
+        };
+        let s = pave(&self.region, sep.as_ref(), &popts, sink)?;
+        let (inner, all) = s.volume_bracket();
+        Ok(PavingReport {
+            schema_version: SCHEMA_VERSION,
+            command: opts.target.command().into(),
+            robot: self.robot.clone(),
+            orientation: OrientationInfo::new(&self.orientation),
+            region: region_of(&self.region),
+            region_is_default: self.region_is_default,
+            eps: opts.eps,
+            method: opts.target.method_name().into(),
+            order: opts.order,
+            threads: s.threads,
+            counts: s.counts,
+            volume: VolumeBracket {
+                inner,
+                inner_plus_boundary: all,
+            },
+            converged: s.converged,
+            processed: s.processed,
+            elapsed_s: s.elapsed.as_secs_f64(),
+        })
+    }
+
+    /// Paves the region and keeps the boxes (Outer ones only with `keep_outer`); `observer`
+    /// sees every box and progress, and may stop the run.
+    pub fn paving(
+        &self,
+        opts: &PavingOptions,
+        keep_outer: bool,
+        observer: &mut dyn Sink,
+    ) -> Result<Paving, ModelError> {
+        let mut keep = Keep {
+            boxes: Vec::new(),
+            outer: keep_outer,
+            inner: observer,
+        };
+        let report = self.pave(opts, &mut keep)?;
+        Ok(Paving {
+            boxes: keep.boxes,
+            report,
+        })
+    }
+
+    fn msfs_report(
+        &self,
+        result: MsfsResult,
+        ball_in_region: bool,
+        threads: usize,
+        start: Instant,
+    ) -> MsfsReport {
+        MsfsReport {
+            schema_version: SCHEMA_VERSION,
+            command: "msfs".into(),
+            result,
+            robot: self.robot.clone(),
+            orientation: OrientationInfo::new(&self.orientation),
+            region: region_of(&self.region),
+            region_is_default: self.region_is_default,
+            ball_in_region,
+            threads: resolve_threads(threads),
+            elapsed_s: start.elapsed().as_secs_f64(),
+        }
+    }
+
+    /// The certified MSFS over centres in the region (see [`crate::msfs`]).
+    pub fn msfs(&self, opts: &MsfsOptions) -> Result<MsfsReport, ModelError> {
+        let start = Instant::now();
+        if !(opts.tol.is_finite() && opts.tol > 0.0) {
+            return Err(ModelError::Option(format!(
+                "tol must be a positive number of mm, got {}",
+                opts.tol
+            )));
+        }
+        let r = certified_msfs(&self.workspace, self.cubic.clone(), &self.region, opts)?;
+        let feasible = r.center.is_some();
+        let result = CertifiedResult {
+            feasible,
+            center: r.center,
+            radius: feasible.then_some(Radius {
+                lo: r.lo,
+                hi: Some(r.hi),
+            }),
+            radius_upper_bound: r.hi.is_finite().then_some(r.hi),
+            tol: opts.tol,
+            converged: r.converged,
+            active: r.active.iter().map(Active::describe).collect(),
+            touching_points: r.active.iter().map(Active::point).collect(),
+            constraints: r.active,
+            singular_relevant: r.singular_relevant,
+            singular_cover_boxes: r.singular_cover,
+            center_boxes: r.boxes,
+        };
+        Ok(self.msfs_report(
+            MsfsResult::Certified(result),
+            opts.ball_in_region,
+            opts.threads,
+            start,
+        ))
+    }
+
+    /// The paper's Alg. A + B + C (greedy; radius known to about eps).
+    pub fn paper_msfs(&self, opts: &PaperOptions) -> Result<MsfsReport, ModelError> {
+        let start = Instant::now();
+        positive("eps", opts.eps)?;
+        let sing = self.singularity(opts.det_method);
+        let note = "greedy (Alg. B/C): may miss the global optimum; radius is a distance to \
+                    boundary boxes, known to about eps";
+        let result = match paper_msfs(
+            &self.workspace,
+            &sing,
+            &self.region,
+            opts.eps,
+            opts.guess,
+            opts.threads,
+        ) {
+            Err(MsfsError::NoWorkspace) => PaperResult {
+                feasible: false,
+                center: None,
+                radius: None,
+                paper_radius: None,
+                eps: opts.eps,
+                center_in_workspace: None,
+                guess_boxes: Vec::new(),
+                boundary_boxes: 0,
+                note: note.into(),
+            },
+            Err(e) => return Err(e.into()),
+            Ok(r) => PaperResult {
+                feasible: true,
+                center: Some(r.center),
+                radius: Some(Radius {
+                    lo: r.radius,
+                    hi: None,
+                }),
+                paper_radius: Some(r.radius),
+                eps: opts.eps,
+                center_in_workspace: r.center_in_workspace,
+                guess_boxes: r.guesses.iter().map(region_of).collect(),
+                boundary_boxes: r.boundary_boxes,
+                note: note.into(),
+            },
+        };
+        Ok(self.msfs_report(MsfsResult::Paper(result), false, opts.threads, start))
+    }
+}
