@@ -116,7 +116,11 @@ fn msfs(euler: [f64; 3], paper: bool) -> (f64, f64, f64) {
         model.msfs(&MsfsOptions::default()).expect("msfs")
     };
     let rad = r.radius().expect("feasible");
-    (rad.lo, rad.hi.unwrap_or(f64::NAN), t.elapsed().as_secs_f64())
+    (
+        rad.lo,
+        rad.hi.unwrap_or(f64::NAN),
+        t.elapsed().as_secs_f64(),
+    )
 }
 
 fn run_case(name: &str) -> String {

@@ -5,9 +5,7 @@
 //! Alg. A, default 4 mm; 2 mm takes a few times longer).
 
 use gough_core::IntervalBox;
-use gough_robot::{
-    Model, MsfsOptions, MsfsResult, Orientation, PaperOptions, Robot, Workspace,
-};
+use gough_robot::{Model, MsfsOptions, MsfsResult, Orientation, PaperOptions, Robot, Workspace};
 
 /// f64 distance from `c` to each leg's rho_min and rho_max spheres (negative: violated).
 fn leg_gaps(ws: &Workspace, c: [f64; 3]) -> Vec<(String, f64)> {
