@@ -2,6 +2,7 @@
 //! kinematics generic over `f64`/`Interval`, the det J cubic and the certified predicates.
 
 pub mod cubic;
+pub mod exact;
 pub mod kin;
 pub mod model;
 pub mod msfs;
