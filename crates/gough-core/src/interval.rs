@@ -93,6 +93,11 @@ pub fn sin_cos_deg(deg: f64) -> (Interval, Interval) {
     }
 }
 
+/// Terms of the Taylor series of sin and cos summed by [`sin_cos_deg`] (after the octant
+/// reduction, `|x| ≤ π/4`). The first omitted term, bounded by `(π/4)²⁴/24! < 1e-26`, is added
+/// as the remainder: far below one ulp of the result, so the enclosures stay about an ulp wide.
+const TAYLOR_TERMS: u32 = 12;
+
 /// Taylor enclosure for |t| ≤ 45 degrees.
 fn sin_cos_small_deg(t: f64) -> (Interval, Interval) {
     if t == 0.0 {
@@ -100,17 +105,16 @@ fn sin_cos_small_deg(t: f64) -> (Interval, Interval) {
     }
     let x = point(t) * Interval::PI / point(180.0);
     let x2 = x.sqr();
-    const N: u32 = 12;
     // sin: t_0 = x, t_{k+1} = -t_k x² / ((2k+2)(2k+3)); cos: t_0 = 1, t_{k+1} = -t_k x² / ((2k+1)(2k+2)).
     let mut s = x;
     let mut c = point(1.0);
     let mut ts = x;
     let mut tc = point(1.0);
-    for k in 0..N {
+    for k in 0..TAYLOR_TERMS {
         let kk = f64::from(k);
         ts = -(ts * x2) / point((2.0 * kk + 2.0) * (2.0 * kk + 3.0));
         tc = -(tc * x2) / point((2.0 * kk + 1.0) * (2.0 * kk + 2.0));
-        if k + 1 < N {
+        if k + 1 < TAYLOR_TERMS {
             s = s + ts;
             c = c + tc;
         }

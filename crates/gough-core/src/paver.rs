@@ -76,9 +76,13 @@ impl Default for PaveOptions {
     }
 }
 
-/// Boxes per chunk. Fixed, so the output does not depend on the thread count.
+/// Boxes per chunk: the paver takes this many boxes from the work list, separates them in
+/// parallel and merges the results in order. Fixed (not derived from the thread count), so the
+/// output does not depend on the thread count; large enough to keep the workers busy.
 const CHUNK: usize = 2048;
-/// Deepest bisection allowed: refuses eps that are absurdly small against the box.
+/// Most bisections of one edge that `eps` may ask for: `eps` must be at least `2^-MAX_DEPTH`
+/// of the largest edge of the initial box (the eps floor, here `2⁻⁶⁰`); smaller values are
+/// refused with [`PaveError::EpsTooSmall`].
 const MAX_DEPTH: f64 = 60.0;
 
 /// Errors of [`pave`].
@@ -91,8 +95,10 @@ pub enum PaveError {
     /// The initial box is empty.
     #[error("the initial box is empty")]
     EmptyBox,
-    /// eps is so small against the box that bisection would go deeper than `2^-60`.
-    #[error("eps {eps} is too small for a box of width {width}: more than 60 bisections per edge")]
+    /// eps is smaller than `2^-60` of the largest edge of the box (more than 60 bisections).
+    #[error(
+        "eps {eps} is too small for a box of width {width}: more than {MAX_DEPTH} bisections per edge"
+    )]
     EpsTooSmall { eps: f64, width: f64 },
     /// The thread pool could not be built.
     #[error("cannot start {0} worker threads")]

@@ -10,37 +10,8 @@ use gough_core::{
     iv, pave, point, Collect, Contractor, CtcSqDist, Interval, IntervalBox, Order, PaveOptions,
     PaveSummary, SepFromCtc, SepFromTest, SepShell, Separator, Status, Test, Verdict,
 };
+use gough_test_support::Rng;
 use std::f64::consts::PI;
-
-/// Deterministic xorshift64* generator: reproducible samples without extra dependencies.
-struct Rng(u64);
-impl Rng {
-    fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
-    }
-    fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Uniform in the open interval (0, 1).
-    fn open_unit(&mut self) -> f64 {
-        loop {
-            let u = self.unit();
-            if u > 0.0 {
-                return u;
-            }
-        }
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
 
 /// A random point of the box (closed box when `interior` is false; strictly inside each edge
 /// of positive width otherwise).

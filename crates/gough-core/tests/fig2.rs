@@ -10,8 +10,8 @@ use fig2::{
 };
 use gough_core::ball::BallProblem;
 use gough_core::IntervalBox;
+use gough_test_support::Rng;
 use serde_json::Value;
-use std::path::PathBuf;
 use std::sync::OnceLock;
 
 const TOL: f64 = 1e-6;
@@ -20,21 +20,7 @@ const REF_ACC: f64 = 1e-9;
 
 fn reference() -> &'static Value {
     static R: OnceLock<Value> = OnceLock::new();
-    R.get_or_init(|| {
-        let p: PathBuf = [
-            env!("CARGO_MANIFEST_DIR"),
-            "..",
-            "..",
-            "data",
-            "reference",
-            "fig2.json",
-        ]
-        .iter()
-        .collect();
-        let text = std::fs::read_to_string(&p)
-            .unwrap_or_else(|e| panic!("missing data/reference/fig2.json ({e})"));
-        serde_json::from_str(&text).expect("fig2.json is valid JSON")
-    })
+    R.get_or_init(|| gough_test_support::reference("fig2.json"))
 }
 
 fn result() -> &'static Fig2 {
@@ -49,19 +35,6 @@ fn pt(v: &Value) -> [f64; 2] {
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
 }
 
 /// Dense f64 samples of ∂E and of H (both branches, |x| ≤ 12): an independent, slightly

@@ -1,9 +1,7 @@
 //! The paver: determinism across thread counts and orders, budgets, argument errors,
 //! dimensions 1 to 6; and algebraic properties of `IntervalBox`.
 
-#[path = "support/mod.rs"]
-mod support;
-use support::Rng;
+use gough_test_support::Rng;
 
 use gough_core::{
     iv, pave, point, BoxError, Collect, CtcSqDist, Discard, IntervalBox, Order, PaveError,

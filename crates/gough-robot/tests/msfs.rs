@@ -3,8 +3,7 @@
 //! greedy method (`paper_msfs`) against the certified bracket, the half-stroke bound and
 //! degenerate inputs.
 
-#[path = "../../gough-core/tests/support/mod.rs"]
-mod support;
+use gough_test_support as support;
 use support::Rng;
 
 use gough_core::{pave, IntervalBox, Order, PaveOptions, Sink, Status};
@@ -100,28 +99,6 @@ fn ref_name(a: &Active) -> String {
             ["x", "y", "z"][*axis],
             if *upper { "hi" } else { "lo" }
         ),
-    }
-}
-
-impl Rng {
-    /// Uniform in the unit ball (rejection from the cube).
-    fn in_ball(&mut self) -> [f64; 3] {
-        loop {
-            let v = [0, 1, 2].map(|_| self.range(-1.0, 1.0));
-            if v.iter().map(|x| x * x).sum::<f64>() <= 1.0 {
-                return v;
-            }
-        }
-    }
-    /// Uniform on the unit sphere.
-    fn on_sphere(&mut self) -> [f64; 3] {
-        loop {
-            let v = self.in_ball();
-            let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if n > 1e-3 {
-                return v.map(|x| x / n);
-            }
-        }
     }
 }
 

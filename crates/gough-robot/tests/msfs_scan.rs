@@ -1,20 +1,12 @@
 //! The certified MSFS against the independent orientation scan (`data/reference/msfs_scan.json`):
 //! 42 orientations of Table IV, the reference value found by sampling and local optimisation.
 
-#[path = "../../gough-core/tests/support/mod.rs"]
-mod support;
-
 use gough_robot::msfs::{certified_msfs, MsfsOptions};
 use gough_robot::{default_region, DetCubic, Orientation, Robot, Workspace};
 
 #[test]
 fn certified_brackets_contain_the_scan_references() {
-    let path = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../data/reference/msfs_scan.json"
-    );
-    let text = std::fs::read_to_string(path).expect("data/reference/msfs_scan.json is missing");
-    let v: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
+    let v = gough_test_support::reference("msfs_scan.json");
     let robot = Robot::table4();
     let mut seen = std::collections::HashSet::new();
     let mut checked = 0;

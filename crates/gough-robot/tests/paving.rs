@@ -1,9 +1,7 @@
 //! Certified pavings of the Table IV robot checked against plain f64 kinematics, against each
 //! other (contract vs plain, 1 vs 2 threads) and against independent reference values.
 
-#[path = "../../gough-core/tests/support/mod.rs"]
-mod support;
-use support::{reference, Rng};
+use gough_test_support::{reference, Rng};
 
 use gough_core::{
     pave, Collect, IntervalBox, Order, PaveOptions, PaveSummary, SepFromTest, Status,
@@ -13,8 +11,13 @@ use gough_robot::{
     default_region, DetMethod, Orientation, Robot, Singularity, Workspace, WorkspaceMethod,
 };
 
-impl Rng {
+/// Sampling in 3D boxes with the shared generator.
+trait PointIn {
     /// A point of the box; strictly inside every edge of positive width when `interior`.
+    fn point_in(&mut self, b: &IntervalBox, interior: bool) -> [f64; 3];
+}
+
+impl PointIn for Rng {
     fn point_in(&mut self, b: &IntervalBox, interior: bool) -> [f64; 3] {
         std::array::from_fn(|k| {
             let (lo, hi) = (b.get(k).inf(), b.get(k).sup());

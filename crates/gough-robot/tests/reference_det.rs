@@ -1,8 +1,6 @@
 //! det J against independent high-precision values (data/reference/det_samples.json).
 
-#[path = "../../gough-core/tests/support/mod.rs"]
-mod support;
-use support::reference;
+use gough_test_support::reference;
 
 use gough_core::{IntervalBox, Test, Verdict};
 use gough_robot::kin::{det6_lu, jacobian};
