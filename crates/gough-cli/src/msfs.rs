@@ -142,8 +142,14 @@ fn fmt_center(c: Option<[f64; 3]>) -> String {
 pub fn summary(r: &MsfsReport) -> String {
     let (robot, orient, t) = (&r.robot.name, &r.orientation.label, r.elapsed_s);
     match &r.result {
-        MsfsResult::Certified(c) if !c.feasible => format!("msfs [certified] robot {robot} | {orient} | no feasible centre: no point of the region is proved inside the workspace | {t:.3} s"),
-        MsfsResult::Paper(p) if !p.feasible => format!("msfs [paper] robot {robot} | {orient} | no feasible centre: no point of the region is proved inside the workspace | {t:.3} s"),
+        MsfsResult::Certified(c) if !c.feasible => format!(
+            "msfs [certified] robot {robot} | {orient} | no feasible centre: {} | {t:.3} s",
+            c.reason.as_deref().unwrap_or("-")
+        ),
+        MsfsResult::Paper(p) if !p.feasible => format!(
+            "msfs [paper] robot {robot} | {orient} | no feasible centre: {} | {t:.3} s",
+            p.reason.as_deref().unwrap_or("-")
+        ),
         MsfsResult::Paper(p) => format!(
             "msfs [paper Alg. A+B+C] robot {robot} | {orient} | centre ({}) | radius {:.6} mm (greedy, to about eps {} mm) | centre in workspace: {} | {t:.3} s",
             fmt_center(p.center),

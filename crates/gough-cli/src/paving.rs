@@ -139,7 +139,7 @@ pub fn summary_line(r: &PavingReport) -> String {
         r.volume.inner_plus_boundary,
         r.elapsed_s,
         if r.converged { "" } else { " | NOT CONVERGED (budget reached; pending boxes left)" }
-    )
+    ) + &r.note.as_ref().map_or(String::new(), |n| format!(" | {n}"))
 }
 
 pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {

@@ -10,13 +10,14 @@
 //! ```
 
 use crate::cubic::{DetCubic, DetMethod};
+use crate::exact::det_identically_zero;
 use crate::msfs::{certified_msfs, paper_msfs, Active, MsfsError, MsfsOptions};
 use crate::orientation::Orientation;
 use crate::predicates::{default_region, RegionError, Singularity, Workspace, WorkspaceMethod};
 use crate::robot::Robot;
 use gough_core::{
-    pave, resolve_threads, Counts, IntervalBox, Order, PaveError, PaveOptions, SepFromTest,
-    Separator, Sink, Status,
+    pave, point, resolve_threads, Counts, IntervalBox, Order, PaveError, PaveOptions, PaveSummary,
+    SepFromTest, Separator, Sink, Status,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -50,7 +51,16 @@ pub struct Model {
     cubic: DetCubic,
     region: IntervalBox,
     region_is_default: bool,
+    det_zero: bool,
 }
+
+/// The reason given when det J vanishes identically at the orientation.
+pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
+                                   is singular: Fichter's torsion singularity or an \
+                                   architecturally singular robot)";
+
+/// The reason given when no centre of the region is proved inside the workspace.
+pub const NO_WORKSPACE_REASON: &str = "no point of the region is proved inside the workspace";
 
 /// What a paving decides.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -182,6 +192,9 @@ pub struct PavingReport {
     /// Boxes separated.
     pub processed: u64,
     pub elapsed_s: f64,
+    /// Why the paving is degenerate, e.g. det J ≡ 0: the region is one Boundary box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
 /// One output box of a paving, as written to files.
@@ -306,6 +319,9 @@ pub struct CertifiedResult {
     pub singular_cover_boxes: usize,
     /// Centre boxes processed.
     pub center_boxes: u64,
+    /// Why no centre is feasible, when it is not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// The paper's Alg. A + B + C part of [`MsfsReport`].
@@ -324,6 +340,9 @@ pub struct PaperResult {
     /// Boundary boxes used (workspace + singularity).
     pub boundary_boxes: usize,
     pub note: String,
+    /// Why no centre is feasible, when it is not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// Result of a method, tagged by `method` in JSON.
@@ -457,6 +476,7 @@ impl Model {
             Some(r) => (r, false),
             None => (default_region(&workspace)?, true),
         };
+        let det_zero = det_identically_zero(&robot, &orientation) == Some(true);
         Ok(Self {
             robot,
             orientation,
@@ -464,7 +484,14 @@ impl Model {
             cubic,
             region,
             region_is_default,
+            det_zero,
         })
+    }
+
+    /// det J is proved to vanish identically at this orientation (see [`crate::exact`]).
+    #[must_use]
+    pub fn det_identically_zero(&self) -> bool {
+        self.det_zero
     }
 
     #[must_use]
@@ -521,15 +548,36 @@ impl Model {
         sink: &mut dyn Sink,
     ) -> Result<PavingReport, ModelError> {
         positive("eps", opts.eps)?;
-        let sep = self.separator(opts.target);
-        let popts = PaveOptions {
-            eps: opts.eps,
-            order: opts.order,
-            max_boxes: opts.max_boxes,
-            time_budget: opts.time_limit,
-            threads: opts.threads,
+        let degenerate = matches!(opts.target, PavingTarget::Singularity(_)) && self.det_zero;
+        let s = if degenerate {
+            // det J ≡ 0: the whole region is the singular set; one Boundary box says so.
+            let start = Instant::now();
+            sink.push(&self.region, Status::Boundary, 0);
+            PaveSummary {
+                counts: Counts {
+                    boundary: 1,
+                    ..Counts::default()
+                },
+                volume_inner: point(0.0),
+                volume_boundary: self.region.volume(),
+                volume_pending: point(0.0),
+                processed: 0,
+                peak_waiting: 0,
+                converged: true,
+                elapsed: start.elapsed(),
+                threads: resolve_threads(opts.threads),
+            }
+        } else {
+            let sep = self.separator(opts.target);
+            let popts = PaveOptions {
+                eps: opts.eps,
+                order: opts.order,
+                max_boxes: opts.max_boxes,
+                time_budget: opts.time_limit,
+                threads: opts.threads,
+            };
+            pave(&self.region, sep.as_ref(), &popts, sink)?
         };
-        let s = pave(&self.region, sep.as_ref(), &popts, sink)?;
         let (inner, all) = s.volume_bracket();
         Ok(PavingReport {
             schema_version: SCHEMA_VERSION,
@@ -550,6 +598,7 @@ impl Model {
             converged: s.converged,
             processed: s.processed,
             elapsed_s: s.elapsed.as_secs_f64(),
+            note: degenerate.then(|| DET_ZERO_REASON.to_string()),
         })
     }
 
@@ -603,6 +652,29 @@ impl Model {
                 opts.tol
             )));
         }
+        if self.det_zero {
+            let result = CertifiedResult {
+                feasible: false,
+                center: None,
+                radius: None,
+                radius_upper_bound: None,
+                tol: opts.tol,
+                converged: true,
+                active: Vec::new(),
+                touching_points: Vec::new(),
+                constraints: Vec::new(),
+                singular_relevant: true,
+                singular_cover_boxes: 0,
+                center_boxes: 0,
+                reason: Some(DET_ZERO_REASON.into()),
+            };
+            return Ok(self.msfs_report(
+                MsfsResult::Certified(result),
+                opts.ball_in_region,
+                opts.threads,
+                start,
+            ));
+        }
         let r = certified_msfs(&self.workspace, self.cubic.clone(), &self.region, opts)?;
         let feasible = r.center.is_some();
         let result = CertifiedResult {
@@ -621,6 +693,7 @@ impl Model {
             singular_relevant: r.singular_relevant,
             singular_cover_boxes: r.singular_cover,
             center_boxes: r.boxes,
+            reason: (!feasible).then(|| NO_WORKSPACE_REASON.into()),
         };
         Ok(self.msfs_report(
             MsfsResult::Certified(result),
@@ -637,6 +710,26 @@ impl Model {
         let sing = self.singularity(opts.det_method);
         let note = "greedy (Alg. B/C): may miss the global optimum; radius is a distance to \
                     boundary boxes, known to about eps";
+        let infeasible = |reason: &str| PaperResult {
+            feasible: false,
+            center: None,
+            radius: None,
+            paper_radius: None,
+            eps: opts.eps,
+            center_in_workspace: None,
+            guess_boxes: Vec::new(),
+            boundary_boxes: 0,
+            note: note.into(),
+            reason: Some(reason.into()),
+        };
+        if self.det_zero {
+            return Ok(self.msfs_report(
+                MsfsResult::Paper(infeasible(DET_ZERO_REASON)),
+                false,
+                opts.threads,
+                start,
+            ));
+        }
         let result = match paper_msfs(
             &self.workspace,
             &sing,
@@ -645,17 +738,7 @@ impl Model {
             opts.guess,
             opts.threads,
         ) {
-            Err(MsfsError::NoWorkspace) => PaperResult {
-                feasible: false,
-                center: None,
-                radius: None,
-                paper_radius: None,
-                eps: opts.eps,
-                center_in_workspace: None,
-                guess_boxes: Vec::new(),
-                boundary_boxes: 0,
-                note: note.into(),
-            },
+            Err(MsfsError::NoWorkspace) => infeasible(NO_WORKSPACE_REASON),
             Err(e) => return Err(e.into()),
             Ok(r) => PaperResult {
                 feasible: true,
@@ -670,6 +753,7 @@ impl Model {
                 guess_boxes: r.guesses.iter().map(region_of).collect(),
                 boundary_boxes: r.boundary_boxes,
                 note: note.into(),
+                reason: None,
             },
         };
         Ok(self.msfs_report(MsfsResult::Paper(result), false, opts.threads, start))

@@ -42,3 +42,34 @@ pub fn read_json(p: &Path) -> Value {
     let text = std::fs::read_to_string(p).expect("output file written");
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("output is not valid JSON: {e}"))
 }
+
+/// Hang guard of the regression tests: generous, it only catches runs that never end.
+pub const HANG_GUARD: std::time::Duration = std::time::Duration::from_secs(120);
+
+/// Runs `gough args` in the temporary directory; fails the test when it has not ended within
+/// [`HANG_GUARD`] (a hang, not a slow run) or when it panicked.
+pub fn gough_guarded(args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gough"))
+        .args(args)
+        .current_dir(std::env::temp_dir())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the gough binary runs");
+    let start = std::time::Instant::now();
+    while child.try_wait().expect("wait").is_none() {
+        if start.elapsed() > HANG_GUARD {
+            let _ = child.kill();
+            panic!("gough {args:?} did not end within {HANG_GUARD:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().expect("output");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "gough {args:?} panicked:\n{err}"
+    );
+    out
+}
