@@ -22,6 +22,19 @@ pub fn bad(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(BadInput(msg.into()))
 }
 
+/// An error writing to standard output.
+pub fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    anyhow::Error::new(e).context("cannot write to standard output")
+}
+
+/// The reader of our output went away (`gough ... | head`): exit quietly, as Unix tools do.
+pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
 pub fn exit_code_for(e: &anyhow::Error) -> u8 {
     if e.chain().any(|c| {
         c.is::<BadInput>()
@@ -120,30 +133,33 @@ pub fn progress_bar(quiet: bool, msg: &str) -> ProgressBar {
 
 pub fn robot_check(path: &Path) -> Result<u8> {
     let robot = Robot::from_file(path)?;
-    println!("robot {:?}: 6 legs, valid", robot.name);
-    println!(
+    outln!("robot {:?}: 6 legs, valid", robot.name)?;
+    outln!(
         "{:>4} {:>28} {:>28} {:>18}",
-        "leg", "base a_i [mm]", "platform b_i [mm]", "stroke [mm]"
-    );
+        "leg",
+        "base a_i [mm]",
+        "platform b_i [mm]",
+        "stroke [mm]"
+    )?;
     for (i, l) in robot.legs.iter().enumerate() {
-        println!(
+        outln!(
             "{:>4} {:>28} {:>28} {:>18}",
             i + 1,
             format!("({}, {}, {})", l.base[0], l.base[1], l.base[2]),
             format!("({}, {}, {})", l.platform[0], l.platform[1], l.platform[2]),
             format!("[{}, {}]", l.stroke[0], l.stroke[1])
-        );
+        )?;
     }
-    println!(
+    outln!(
         "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
         robot.max_ball_bound()
-    );
+    )?;
     match Model::new(robot, Orientation::identity(), None) {
-        Ok(m) => println!(
+        Ok(m) => outln!(
             "default region at identity: {}",
             crate::output::region_text(&region_of(m.region()))
-        ),
-        Err(e) => println!("default region at identity: {e}"),
+        )?,
+        Err(e) => outln!("default region at identity: {e}")?,
     }
     Ok(crate::exit::OK)
 }

@@ -61,7 +61,7 @@ pub fn run(a: FiguresArgs) -> Result<u8> {
     let mut out = |s: &Scene, name: &str, plane: Plane| -> Result<()> {
         let png = a.out_dir.join(format!("{name}.png"));
         s.slice(plane, None, Some(&png))?;
-        println!("wrote {}", png.display());
+        outln!("wrote {}", png.display())?;
         written.push(png);
         Ok(())
     };
@@ -117,6 +117,6 @@ pub fn run(a: FiguresArgs) -> Result<u8> {
         out(&zoom, "fig6-msfs-tilted-section-b", z(c[2]))?;
         out(&zoom, "fig6-msfs-tilted-section-c", z(c[2] + r / 2.0))?;
     }
-    println!("{} figures in {}", written.len(), a.out_dir.display());
+    outln!("{} figures in {}", written.len(), a.out_dir.display())?;
     Ok(crate::exit::OK)
 }

@@ -1,5 +1,13 @@
 //! `gough`: certified workspace, singularity and MSFS analysis of Gough–Stewart robots.
 
+/// `println!` that returns an error instead of panicking when stdout is closed or full.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($t)*).map_err(crate::common::stdout_error)
+    }};
+}
+
 mod common;
 mod figures;
 mod msfs;
@@ -80,8 +88,17 @@ fn main() -> ExitCode {
             cmd: RobotCmd::Check { file },
         } => common::robot_check(&file),
     };
+    // Flush what is buffered: a full or closed stdout is an error, not a panic at exit.
+    let r = r.and_then(|code| {
+        use std::io::Write as _;
+        std::io::stdout()
+            .flush()
+            .map_err(common::stdout_error)
+            .map(|()| code)
+    });
     match r {
         Ok(code) => ExitCode::from(code),
+        Err(e) if common::is_broken_pipe(&e) => ExitCode::from(exit::FAILURE),
         Err(e) => {
             // The chain, without causes that an outer message already quotes.
             let mut msg = String::new();

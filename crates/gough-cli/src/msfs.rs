@@ -114,15 +114,15 @@ pub fn run(a: MsfsArgs) -> Result<u8> {
     let text = summary(&report);
     match a.output.as_deref() {
         Some(p) if p == std::path::Path::new("-") => {
-            println!("{}", serde_json::to_string_pretty(&report)?);
+            outln!("{}", serde_json::to_string_pretty(&report)?)?;
             eprintln!("{text}");
         }
         Some(p) => {
             std::fs::write(p, serde_json::to_string_pretty(&report)? + "\n")
                 .with_context(|| format!("cannot write output file {}", p.display()))?;
-            println!("{text}");
+            outln!("{text}")?;
         }
-        None => println!("{text}"),
+        None => outln!("{text}")?,
     }
     Ok(if report.converged() {
         crate::exit::OK

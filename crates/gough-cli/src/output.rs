@@ -39,6 +39,8 @@ pub struct BoxWriter<W: Write> {
     pub enabled: bool,
     pub error: Option<std::io::Error>,
     pub progress: Option<indicatif::ProgressBar>,
+    /// Reused formatting buffer.
+    pub buf: Vec<u8>,
 }
 
 impl<W: Write> BoxWriter<W> {
@@ -56,7 +58,10 @@ impl<W: Write> BoxWriter<W> {
                 let sep = if self.first { "\n" } else { ",\n" };
                 self.first = false;
                 self.out.write_all(sep.as_bytes())?;
-                serde_json::to_writer(&mut self.out, &rec).map_err(std::io::Error::other)
+                // Formatted apart from the writer, so that write errors keep their kind.
+                self.buf.clear();
+                serde_json::to_writer(&mut self.buf, &rec).map_err(std::io::Error::other)?;
+                self.out.write_all(&self.buf)
             }
         }
     }

@@ -179,6 +179,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         enabled: a.output.is_some(),
         error: None,
         progress: Some(pb.clone()),
+        buf: Vec::new(),
     };
     if a.output.is_some() {
         match a.format {
@@ -204,7 +205,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     if to_stdout {
         eprintln!("{line}");
     } else {
-        println!("{line}");
+        outln!("{line}")?;
     }
     Ok(if report.converged {
         crate::exit::OK

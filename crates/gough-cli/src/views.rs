@@ -297,7 +297,7 @@ pub fn plot(a: PlotArgs) -> Result<u8> {
         let png = (a.format != ImageFormat::Svg).then(|| base.with_extension("png"));
         scene.slice(*p, svg.as_deref(), png.as_deref())?;
         for f in svg.iter().chain(png.iter()) {
-            println!("wrote {}", f.display());
+            outln!("wrote {}", f.display())?;
         }
     }
     Ok(crate::exit::OK)
@@ -346,7 +346,7 @@ pub fn export(a: ExportArgs) -> Result<u8> {
                 gough_viz::ply::write_ply_boxes(&path, &p.boxes, classes, Some(&mut cb))?
             }
         };
-        println!("wrote {} ({n} boxes)", path.display());
+        outln!("wrote {} ({n} boxes)", path.display())?;
         Ok(())
     };
     write_boxes("workspace", &scene.ws, ws_classes)?;
@@ -361,11 +361,11 @@ pub fn export(a: ExportArgs) -> Result<u8> {
                 gough_viz::vtk::write_vtk_ball(&path, &ball, 24, 48)?;
                 let pp = a.out_dir.join("msfs-points.vtk");
                 gough_viz::vtk::write_vtk_points(&pp, &pts)?;
-                println!("wrote {}", pp.display());
+                outln!("wrote {}", pp.display())?;
             }
             MeshFormat::Ply => gough_viz::ply::write_ply_ball(&path, &ball, 24, 48)?,
         }
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display())?;
     }
     Ok(crate::exit::OK)
 }
@@ -386,7 +386,7 @@ pub fn report(a: ReportArgs) -> Result<u8> {
     let (scene, planes) = scene_and_planes(&a.view, &a.planes, 4.0)?;
     let data = scene.report_data(&planes)?;
     gough_report::write_html(&a.output, &data)?;
-    println!(
+    outln!(
         "report {} | workspace: {} boundary boxes | singularity: {} boundary boxes | msfs radius {}",
         a.output.display(),
         scene.ws.report.counts.boundary,
@@ -400,6 +400,6 @@ pub fn report(a: ReportArgs) -> Result<u8> {
                 r.lo,
                 r.hi.map_or("null".to_string(), |h| h.to_string())
             ))
-    );
+    )?;
     Ok(crate::exit::OK)
 }

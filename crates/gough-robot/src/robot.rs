@@ -1,7 +1,8 @@
 //! Robot description files (TOML) and their validation.
 
 use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize};
+use std::io::Read as _;
 use std::path::Path;
 use thiserror::Error;
 
@@ -13,11 +14,45 @@ pub const TABLE4_TOML: &str = include_str!("../../../robots/table4.toml");
 #[serde(deny_unknown_fields)]
 pub struct Leg {
     /// `a_i`, mm, fixed frame.
+    #[serde(deserialize_with = "exactly")]
     pub base: [f64; 3],
     /// `b_i`, mm, moving frame.
+    #[serde(deserialize_with = "exactly")]
     pub platform: [f64; 3],
     /// `[rho_min, rho_max]`, mm.
+    #[serde(deserialize_with = "exactly")]
     pub stroke: [f64; 2],
+}
+
+/// An array of exactly `N` numbers (a longer or shorter one is refused).
+fn exactly<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+    let v = Vec::<f64>::deserialize(d)?;
+    let n = v.len();
+    v.try_into().map_err(|_| {
+        serde::de::Error::invalid_length(n, &format!("an array of exactly {N} numbers").as_str())
+    })
+}
+
+/// Largest robot file read (bytes).
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+/// Largest coordinate or stroke magnitude accepted (mm): det J, of degree 6 in them, stays
+/// far from overflow.
+pub const MAX_MAGNITUDE: f64 = 1e9;
+/// Longest line of an error message quoting the file.
+const MAX_QUOTE: usize = 200;
+
+/// `msg` with every line cut to [`MAX_QUOTE`] characters.
+fn clip_lines(msg: &str) -> String {
+    msg.lines()
+        .map(|l| {
+            if l.chars().count() > MAX_QUOTE {
+                l.chars().take(MAX_QUOTE).collect::<String>() + " …"
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// A validated six-leg robot. In JSON: `{name, legs: [{base, platform, stroke}; 6]}`; reading
@@ -70,6 +105,10 @@ pub enum RobotError {
     LegCount(usize),
     #[error("leg {leg}: {field} contains a non-finite number")]
     NonFinite { leg: usize, field: &'static str },
+    #[error("leg {leg}: {field} has a value beyond ±{MAX_MAGNITUDE} mm")]
+    TooLarge { leg: usize, field: &'static str },
+    #[error("robot file {path} is larger than {MAX_FILE_BYTES} bytes")]
+    FileTooLarge { path: String },
     #[error("leg {leg}: stroke [{min}, {max}] must satisfy 0 <= rho_min < rho_max")]
     Stroke { leg: usize, min: f64, max: f64 },
     #[error("legs {a} and {b} share their {which} point {point:?} (set allow_shared_joints = true if intended)")]
@@ -92,16 +131,26 @@ impl Robot {
 
     /// Reads and validates a robot file.
     pub fn from_file(path: &Path) -> Result<Self, RobotError> {
-        let s = std::fs::read_to_string(path).map_err(|e| RobotError::Io {
+        let io = |e| RobotError::Io {
             path: path.display().to_string(),
             source: e,
-        })?;
+        };
+        let mut s = String::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_string(&mut s))
+            .map_err(io)?;
+        if s.len() as u64 > MAX_FILE_BYTES {
+            return Err(RobotError::FileTooLarge {
+                path: path.display().to_string(),
+            });
+        }
         Self::from_toml_str(&s)
     }
 
     /// Parses and validates TOML text.
     pub fn from_toml_str(s: &str) -> Result<Self, RobotError> {
-        let f: RobotFile = toml::from_str(s).map_err(|e| RobotError::Toml(e.to_string()))?;
+        let f: RobotFile =
+            toml::from_str(s).map_err(|e| RobotError::Toml(clip_lines(&e.to_string())))?;
         let _ = f.description;
         Self::from_legs(
             f.name.unwrap_or_else(|| "unnamed".into()),
@@ -116,6 +165,15 @@ impl Robot {
         let legs: [Leg; 6] = legs.try_into().map_err(|_| RobotError::LegCount(n))?;
         for (i, l) in legs.iter().enumerate() {
             let leg = i + 1;
+            for (field, v) in [
+                ("base", &l.base[..]),
+                ("platform", &l.platform[..]),
+                ("stroke", &l.stroke[..]),
+            ] {
+                if v.iter().any(|x| x.is_finite() && x.abs() > MAX_MAGNITUDE) {
+                    return Err(RobotError::TooLarge { leg, field });
+                }
+            }
             if !l.base.iter().all(|v| v.is_finite()) {
                 return Err(RobotError::NonFinite { leg, field: "base" });
             }
