@@ -4,8 +4,8 @@
 #   report/test/run.sh [report.html [screenshot.png]]
 #
 # Without a report: checks that the checked-in bundle matches report/src,
-# builds the sample reports (examples/sample_report.rs, full and --bare) and
-# tests both.
+# builds two reports of the Table IV robot with `gough report` (full, and
+# without the singularity and the MSFS) and tests both.
 # Installs what it needs when missing: the npm packages (npm ci in report/)
 # and Debian's chromium (apt-get). The screenshot defaults to
 # target/gough-report/screenshot.png (plus screenshot-view.png, the 3D view).
@@ -38,19 +38,15 @@ if [ -n "$html" ]; then
 fi
 
 # No report given: check the checked-in bundle is built from src/, then test
-# the full sample and one without the optional parts.
+# a full report and one without the optional parts.
 echo "== checking assets/viewer.min.js against report/src"
 (cd "$report_dir" && node build.mjs --check)
 out="$root/target/gough-report"
-echo "== building the sample reports in $out"
-(cd "$root" && cargo build --release -p gough-report --example sample_report)
-"$root/target/release/examples/sample_report" "$out/sample-report.html"
-"$root/target/release/examples/sample_report" "$out/sample-report-bare.html" --bare
-echo "== browser test: sample report"
-node "$here/browser.mjs" "$out/sample-report.html" "$shot"
-echo "== browser test: sample report without singularity, msfs and slices"
-node "$here/browser.mjs" "$out/sample-report-bare.html" "$out/screenshot-bare.png"
-echo "== browser test: a real report (gough report on the Table IV robot)"
+echo "== building the reports in $out (gough report, Table IV robot)"
 (cd "$root" && cargo build --release -p gough-cli)
 "$root/target/release/gough" report --eps 6 --quiet -o "$out/gough-report.html"
-node "$here/browser.mjs" "$out/gough-report.html" "$out/screenshot-gough.png"
+"$root/target/release/gough" report --eps 6 --quiet --no-singularity --no-msfs -o "$out/gough-report-bare.html"
+echo "== browser test: full report"
+node "$here/browser.mjs" "$out/gough-report.html" "$shot"
+echo "== browser test: report without singularity and msfs"
+node "$here/browser.mjs" "$out/gough-report-bare.html" "$out/screenshot-bare.png"

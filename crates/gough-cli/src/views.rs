@@ -1,13 +1,12 @@
 //! `gough plot`, `gough export`, `gough report` and `gough figures`.
 
 use crate::common::{bad, ModelArgs};
-use crate::output;
 use crate::paving::{pave_collect, Kind, Paved};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_core::Status;
 use gough_viz::{slice_png, slice_svg, Axis, Ball, Plane, SliceSpec};
-use serde_json::{json, Value};
+use serde_json::Value;
 use std::path::{Path, PathBuf};
 
 /// Parses `z=520` (also `x=…`, `y=…`).
@@ -207,69 +206,129 @@ impl Scene {
         Ok(text)
     }
 
-    fn counts_json(p: &Paved) -> Value {
+    /// The report section of a paving, with its boundary (and, if asked, inner) boxes.
+    fn paving_section(p: &Paved, with_inner: bool) -> gough_report::Paving {
         let c = p.summary.counts;
-        let (vi, va) = p.summary.volume_bracket();
-        json!({
-            "eps": p.eps, "method": p.method,
-            "counts": {"inner": c.inner, "outer": c.outer, "boundary": c.boundary, "pending": c.pending},
-            "volume": {"inner": vi, "inner_plus_boundary": va},
-            "elapsed_s": p.summary.elapsed.as_secs_f64(),
-        })
-    }
-
-    fn boxes_json(p: &Paved, class: Status) -> Value {
-        Value::Array(
+        let (inner, inner_plus_boundary) = p.summary.volume_bracket();
+        let boxes = |class: Status| -> Vec<gough_report::Bounds> {
             p.boxes
                 .iter()
                 .filter(|(_, s, _)| *s == class)
                 .map(|(b, _, _)| {
                     let e = b.edges();
-                    json!([
+                    [
                         e[0].inf(),
                         e[0].sup(),
                         e[1].inf(),
                         e[1].sup(),
                         e[2].inf(),
-                        e[2].sup()
-                    ])
+                        e[2].sup(),
+                    ]
                 })
-                .collect(),
-        )
+                .collect()
+        };
+        gough_report::Paving {
+            eps: p.eps,
+            method: p.method.into(),
+            counts: gough_report::Counts {
+                inner: c.inner,
+                outer: c.outer,
+                boundary: c.boundary,
+                pending: c.pending,
+            },
+            volume: gough_report::Volume {
+                inner,
+                inner_plus_boundary,
+            },
+            elapsed_s: p.summary.elapsed.as_secs_f64(),
+            boundary: boxes(Status::Boundary),
+            inner: if with_inner {
+                boxes(Status::Inner)
+            } else {
+                Vec::new()
+            },
+        }
     }
 
     /// The data of the HTML report (schema `gough-report/1`).
-    pub fn report_data(&self, planes: &[Plane]) -> Result<Value> {
-        let mut ws = Self::counts_json(&self.ws);
-        ws["boundary"] = Self::boxes_json(&self.ws, Status::Boundary);
-        ws["inner"] = Self::boxes_json(&self.ws, Status::Inner);
-        let sing = self.sing.as_ref().map(|p| {
-            let mut v = Self::counts_json(p);
-            v["boundary"] = Self::boxes_json(p, Status::Boundary);
-            v
-        });
+    pub fn report_data(&self, planes: &[Plane]) -> Result<gough_report::ReportData> {
         let mut slices = Vec::new();
         for p in planes {
-            slices.push(json!({"title": self.title(p), "svg": self.slice(*p, None, None)?}));
+            slices.push(gough_report::Slice {
+                title: self.title(p),
+                svg: self.slice(*p, None, None)?,
+            });
         }
         let e = self.model.region.edges();
-        let r = self.model.robot.clone();
-        Ok(json!({
-            "schema": gough_report::SCHEMA,
-            "title": format!("gough report: {}, {}", r.name, self.model.orientation.label),
-            "robot": output::robot_json(&r),
-            "orientation": output::orientation_json(&self.model.orientation),
-            "region": [e[0].inf() + 0.0, e[0].sup(), e[1].inf() + 0.0, e[1].sup(), e[2].inf() + 0.0, e[2].sup()],
-            "workspace": ws,
-            "singularity": sing,
-            "msfs": self.msfs,
-            "slices": slices,
-            "timings": {
-                "workspace_s": self.ws.summary.elapsed.as_secs_f64(),
-                "singularity_s": self.sing.as_ref().map(|p| p.summary.elapsed.as_secs_f64()),
-                "msfs_s": self.msfs.as_ref().and_then(|m| m["elapsed_s"].as_f64()),
-            },
-        }))
+        let r = &self.model.robot;
+        let o = &self.model.orientation;
+        let msfs = self.msfs.as_ref().map(msfs_section);
+        Ok(gough_report::ReportData {
+            title: format!("gough report: {}, {}", r.name, o.label),
+            robot: Some(gough_report::Robot {
+                name: r.name.clone(),
+                legs: r
+                    .legs
+                    .iter()
+                    .map(|l| gough_report::Leg {
+                        base: l.base,
+                        platform: l.platform,
+                        stroke: l.stroke,
+                    })
+                    .collect(),
+            }),
+            orientation: Some(gough_report::Orientation {
+                label: o.label.clone(),
+                matrix: o.mid(),
+                matrix_enclosure: Some(o.q.map(|r| r.map(|e| [e.inf() + 0.0, e.sup()]))),
+            }),
+            region: Some([
+                e[0].inf() + 0.0,
+                e[0].sup(),
+                e[1].inf() + 0.0,
+                e[1].sup(),
+                e[2].inf() + 0.0,
+                e[2].sup(),
+            ]),
+            workspace: Some(Self::paving_section(&self.ws, true)),
+            singularity: self.sing.as_ref().map(|p| Self::paving_section(p, false)),
+            timings: Some(gough_report::Timings {
+                workspace_s: Some(self.ws.summary.elapsed.as_secs_f64()),
+                singularity_s: self.sing.as_ref().map(|p| p.summary.elapsed.as_secs_f64()),
+                msfs_s: msfs.as_ref().map(|m| m.elapsed_s),
+            }),
+            msfs,
+            slices,
+            ..gough_report::ReportData::default()
+        })
+    }
+}
+
+/// The report's MSFS section from an msfs JSON document.
+fn msfs_section(doc: &Value) -> gough_report::Msfs {
+    let ball = msfs_ball(doc);
+    gough_report::Msfs {
+        method: doc["method"].as_str().unwrap_or("?").into(),
+        feasible: doc["feasible"].as_bool().unwrap_or(false),
+        center: ball.as_ref().map(|(b, _)| b.center),
+        radius: ball.as_ref().map(|(b, _)| gough_report::Radius {
+            lo: b.radius,
+            hi: doc["radius"]["hi"].as_f64(),
+        }),
+        active: doc["active"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_str().map(String::from))
+                    .collect()
+            })
+            .unwrap_or_default(),
+        touching_points: ball.map(|(_, p)| p).unwrap_or_default(),
+        converged: doc["converged"].as_bool(),
+        tol: doc["tol"].as_f64(),
+        eps: doc["eps"].as_f64(),
+        note: doc["note"].as_str().map(String::from),
+        elapsed_s: doc["elapsed_s"].as_f64().unwrap_or(0.0),
     }
 }
 

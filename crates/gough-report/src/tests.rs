@@ -1,39 +1,117 @@
 use super::*;
-use serde_json::json;
+use crate::escape::escape_js_for_script;
+use crate::format::{bracket, count, num, seconds};
+use serde_json::{json, Value};
 
-fn full() -> Value {
-    json!({
-        "schema": "gough-report/1",
-        "title": "gough report: table4, identity </script><script>alert(1)</script>",
-        "robot": {"name": "table4", "legs": (0..6).map(|i| json!({
-            "base": [100.0 * f64::from(i), 1.0, 23.1],
-            "platform": [30.0, f64::from(i), -37.1],
-            "stroke": [454.5, 504.5]
-        })).collect::<Vec<_>>()},
-        "orientation": {"label": "identity", "matrix": [[1,0,0],[0,1,0],[0,0,1]]},
-        "region": [-300, 300, -300, 300, 300, 700],
-        "workspace": {"eps": 2.0, "method": "contract",
-            "counts": {"inner": 12, "outer": 30, "boundary": 2, "pending": 0},
-            "volume": {"inner": 1.234_567_8e7, "inner_plus_boundary": 1.5e7}, "elapsed_s": 1.5,
-            "boundary": [[0, 1, 0, 1, 500, 501], [1, 2, 0, 1, 500, 501]],
-            "inner": [[0, 1, 0, 1, 501, 502]]},
-        "singularity": {"eps": 2.0, "method": "bernstein", "counts": {"boundary": 1}, "elapsed_s": 0.25,
-            "boundary": [[0, 1, 0, 1, 510, 511]]},
-        "msfs": {"center": [0, 0, 500], "radius": {"lo": 12.345_678_9, "hi": 12.345_678_9},
-            "active": ["leg 3 at rho_max", "singularity <!-- x -->"],
-            "touching_points": [[12.3, 0, 500]], "method": "certified", "elapsed_s": 0.5},
-        "slices": [{"title": "z = 520 mm",
-            "svg": "<?xml version=\"1.0\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10\" height=\"10\"><rect width=\"5\" height=\"5\"/></svg>"}],
-        "timings": {"workspace_s": 1.5, "singularity_s": 0.25, "msfs_s": 0.5}
-    })
+fn full() -> ReportData {
+    let legs = (0..6)
+        .map(|i| Leg {
+            base: [100.0 * f64::from(i), 1.0, 23.1],
+            platform: [30.0, f64::from(i), -37.1],
+            stroke: [454.5, 504.5],
+        })
+        .collect();
+    let paving = |method: &str, counts: Counts, boundary: Vec<Bounds>| Paving {
+        eps: 2.0,
+        method: method.into(),
+        counts,
+        volume: Volume {
+            inner: 1.234_567_8e7,
+            inner_plus_boundary: 1.5e7,
+        },
+        elapsed_s: 1.5,
+        boundary,
+        inner: Vec::new(),
+    };
+    let mut workspace = paving(
+        "contract",
+        Counts {
+            inner: 12,
+            outer: 30,
+            boundary: 2,
+            pending: 0,
+        },
+        vec![
+            [0.0, 1.0, 0.0, 1.0, 500.0, 501.0],
+            [1.0, 2.0, 0.0, 1.0, 500.0, 501.0],
+        ],
+    );
+    workspace.inner = vec![[0.0, 1.0, 0.0, 1.0, 501.0, 502.0]];
+    let mut singularity = paving(
+        "bernstein",
+        Counts {
+            inner: 0,
+            outer: 0,
+            boundary: 1,
+            pending: 0,
+        },
+        vec![[0.0, 1.0, 0.0, 1.0, 510.0, 511.0]],
+    );
+    singularity.elapsed_s = 0.25;
+    ReportData {
+        title: "gough report: table4, identity </script><script>alert(1)</script>".into(),
+        robot: Some(Robot {
+            name: "table4".into(),
+            legs,
+        }),
+        orientation: Some(Orientation {
+            label: "identity".into(),
+            matrix: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            matrix_enclosure: None,
+        }),
+        region: Some([-300.0, 300.0, -300.0, 300.0, 300.0, 700.0]),
+        workspace: Some(workspace),
+        singularity: Some(singularity),
+        msfs: Some(Msfs {
+            method: "certified".into(),
+            feasible: true,
+            center: Some([0.0, 0.0, 500.0]),
+            radius: Some(Radius {
+                lo: 12.345_678_9,
+                hi: Some(12.345_678_9),
+            }),
+            active: vec!["leg 3 at rho_max".into(), "singularity <!-- x -->".into()],
+            touching_points: vec![[12.3, 0.0, 500.0]],
+            converged: Some(true),
+            tol: Some(1e-6),
+            eps: None,
+            note: None,
+            elapsed_s: 0.5,
+        }),
+        slices: vec![Slice {
+            title: "z = 520 mm".into(),
+            svg: "<?xml version=\"1.0\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10\" height=\"10\"><rect width=\"5\" height=\"5\"/></svg>".into(),
+        }],
+        timings: Some(Timings {
+            workspace_s: Some(1.5),
+            singularity_s: Some(0.25),
+            msfs_s: Some(0.5),
+        }),
+        ..ReportData::default()
+    }
 }
 
 const DATA_OPEN: &str = "<script id=\"gough-data\" type=\"application/json\">";
 
-fn embedded_json(html: &str) -> Value {
+/// The embedded data, read back with the typed reader.
+fn embedded(html: &str) -> ReportData {
     let start = html.find(DATA_OPEN).expect("data script") + DATA_OPEN.len();
     let end = start + html[start..].find("</script>").expect("data script end");
-    serde_json::from_str(&html[start..end]).expect("embedded data parses as JSON")
+    let text = &html[start..end];
+    let value: Value = serde_json::from_str(text).expect("embedded data parses as JSON");
+    let data = ReportData::from_json_str(text).expect("embedded data is gough-report/1");
+    assert_eq!(value, serde_json::to_value(&data).unwrap());
+    data
+}
+
+/// `data` as JSON, changed by `edit`, read back.
+fn from_edited_json(
+    data: &ReportData,
+    edit: impl FnOnce(&mut Value),
+) -> Result<ReportData, ReportError> {
+    let mut v = serde_json::to_value(data).unwrap();
+    edit(&mut v);
+    ReportData::from_json_str(&v.to_string())
 }
 
 #[test]
@@ -42,7 +120,7 @@ fn embeds_data_script_that_round_trips() {
     let html = render_html(&data).unwrap();
     assert!(html.starts_with("<!DOCTYPE html>"));
     assert_eq!(html.matches(DATA_OPEN).count(), 1);
-    assert_eq!(embedded_json(&html), data);
+    assert_eq!(embedded(&html), data);
     for id in [
         "id=\"view\"",
         "id=\"summary\"",
@@ -153,43 +231,63 @@ fn summary_shows_brackets_rounded_outward() {
 
 #[test]
 fn optional_parts_may_be_missing() {
-    let html = render_html(&json!({"schema": "gough-report/1", "msfs": null})).unwrap();
+    let minimal =
+        ReportData::from_json_str(r#"{"schema": "gough-report/1", "msfs": null}"#).unwrap();
+    assert_eq!(minimal, ReportData::default());
+    let html = render_html(&minimal).unwrap();
     assert!(html.contains("<title>gough report</title>"));
     assert!(html.contains("id=\"toggle-msfs\" disabled"));
     assert!(html.contains("id=\"toggle-singular\" disabled"));
     assert!(html.contains("No slices"));
     assert!(html.contains("not computed"));
 
-    let mut d = full();
-    d["singularity"] = Value::Null;
-    d["msfs"] = Value::Null;
-    d.as_object_mut().unwrap().remove("slices");
-    d.as_object_mut().unwrap().remove("timings");
+    let d = from_edited_json(&full(), |v| {
+        v["singularity"] = Value::Null;
+        v["msfs"] = Value::Null;
+        v.as_object_mut().unwrap().remove("slices");
+        v.as_object_mut().unwrap().remove("timings");
+    })
+    .unwrap();
+    assert!(d.singularity.is_none() && d.msfs.is_none() && d.slices.is_empty());
     let html = render_html(&d).unwrap();
     assert!(html.contains("id=\"toggle-ws-boundary\" checked>"));
     assert!(html.contains("id=\"toggle-ws-inner\">"));
     assert!(html.contains("id=\"toggle-points\" disabled"));
-    assert_eq!(embedded_json(&html), d);
+    assert_eq!(embedded(&html), d);
 }
 
 #[test]
 fn rejects_malformed_data() {
-    let e = render_html(&json!([1, 2])).unwrap_err();
+    let e = ReportData::from_json_str("[1, 2]").unwrap_err();
     assert!(matches!(e, ReportError::NotAnObject("an array")), "{e}");
 
-    let e = render_html(&json!({"schema": "gough-report/2"})).unwrap_err();
+    let e = ReportData::from_json_str(r#"{"schema": "gough-report/2"}"#).unwrap_err();
     assert!(e.to_string().contains("gough-report/2"), "{e}");
-
-    let mut d = full();
-    d["workspace"]["boundary"][1] = json!([0, 1, 0, 1, 2]);
-    let e = render_html(&d).unwrap_err().to_string();
+    // Data of another format is named as such even when its keys are unknown here.
+    let e = ReportData::from_json_str(r#"{"schema": "gough-report/2", "extra": 1}"#).unwrap_err();
     assert!(
-        e.contains("workspace.boundary[1]") && e.contains("6 numbers"),
+        matches!(&e, ReportError::Schema { found } if found == "gough-report/2"),
+        "{e}"
+    );
+    let mut d = full();
+    d.schema = "gough-report/2".into();
+    assert!(matches!(
+        render_html(&d).unwrap_err(),
+        ReportError::Schema { .. }
+    ));
+
+    let e = from_edited_json(&full(), |v| {
+        v["workspace"]["boundary"][1] = json!([0, 1, 0, 1, 2]);
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("workspace.boundary[1]") && e.contains("length 6"),
         "{e}"
     );
 
     let mut d = full();
-    d["singularity"]["boundary"][0] = json!([0, 1, 5, 4, 0, 1]);
+    d.singularity.as_mut().unwrap().boundary[0] = [0.0, 1.0, 5.0, 4.0, 0.0, 1.0];
     let e = render_html(&d).unwrap_err().to_string();
     assert!(
         e.contains("singularity.boundary[0]") && e.contains("y interval"),
@@ -197,7 +295,10 @@ fn rejects_malformed_data() {
     );
 
     let mut d = full();
-    d["msfs"]["radius"] = json!({"lo": 2.0, "hi": 1.0});
+    d.msfs.as_mut().unwrap().radius = Some(Radius {
+        lo: 2.0,
+        hi: Some(1.0),
+    });
     assert!(render_html(&d)
         .unwrap_err()
         .to_string()
@@ -210,10 +311,124 @@ fn rejects_malformed_data() {
         "not svg",
     ] {
         let mut d = full();
-        d["slices"][0]["svg"] = json!(svg);
+        d.slices[0].svg = svg.into();
         let e = render_html(&d).unwrap_err().to_string();
         assert!(e.contains("slices[0].svg"), "{svg}: {e}");
     }
+}
+
+#[test]
+fn typed_checks_name_the_value() {
+    let mut d = full();
+    d.workspace.as_mut().unwrap().boundary[1][3] = f64::NAN;
+    let e = render_html(&d).unwrap_err().to_string();
+    assert!(
+        e.contains("`workspace.boundary[1][3]`") && e.contains("finite"),
+        "{e}"
+    );
+
+    let mut d = full();
+    d.robot.as_mut().unwrap().legs.pop();
+    let e = d.check().unwrap_err().to_string();
+    assert!(e.contains("`robot.legs`") && e.contains("6 legs"), "{e}");
+
+    let mut d = full();
+    d.msfs.as_mut().unwrap().touching_points[0][2] = f64::INFINITY;
+    let e = d.check().unwrap_err().to_string();
+    assert!(e.contains("`msfs.touching_points[0][2]`"), "{e}");
+
+    let mut d = full();
+    d.workspace.as_mut().unwrap().volume.inner = 2e7;
+    let e = d.check().unwrap_err().to_string();
+    assert!(e.contains("`workspace.volume`"), "{e}");
+}
+
+#[test]
+fn json_errors_name_the_path() {
+    let e =
+        from_edited_json(&full(), |v| v["workspace"]["counts"]["extra"] = json!(1)).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, ReportError::Parse { .. }), "{msg}");
+    assert!(
+        msg.contains("`workspace.counts.extra`") && msg.contains("unknown field `extra`"),
+        "{msg}"
+    );
+
+    let e = from_edited_json(&full(), |v| v["msfs"]["radius"]["lo"] = json!("12"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`msfs.radius.lo`") && e.contains("invalid type"),
+        "{e}"
+    );
+
+    let e = from_edited_json(&full(), |v| v["robot"]["legs"][2]["stroke"] = json!([1]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`robot.legs[2].stroke`"), "{e}");
+
+    let e = ReportData::from_json_str(r#"{"schema": "gough-report/1"} x"#).unwrap_err();
+    assert!(matches!(e, ReportError::Parse { .. }), "{e}");
+
+    let e = ReportData::from_reader(&b"{\"title\": 3}"[..])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`title`"), "{e}");
+}
+
+/// The data `gough report` wrote before the types: the `msfs` section is a
+/// whole `gough msfs` document, the orientation carries its enclosure.
+#[test]
+fn reads_the_data_the_cli_wrote() {
+    let mut v = serde_json::to_value(full()).unwrap();
+    v["orientation"]["matrix_enclosure"] = json!([
+        [[1, 1], [0, 0], [0, 0]],
+        [[0, 0], [1, 1], [0, 0]],
+        [[0, 0], [0, 0], [1, 1]]
+    ]);
+    v["singularity"] = Value::Null;
+    v["timings"] = json!({"workspace_s": 1.5, "singularity_s": null, "msfs_s": 0.04});
+    v["msfs"] = json!({
+        "method": "certified", "feasible": true, "center": [0.0, -0.0015, 534.85],
+        "radius": {"lo": 24.999_852, "hi": 24.999_854}, "radius_upper_bound": 24.999_854,
+        "tol": 1e-6, "converged": true, "active": ["leg 1 at rho_min"],
+        "touching_points": [[1.0, 2.0, 3.0]], "singular_relevant": false,
+        "singular_cover_boxes": 0, "centre_boxes": 917, "schema_version": 1,
+        "command": "msfs", "robot": v["robot"].clone(), "orientation": v["orientation"].clone(),
+        "region": [[-300, 300], [-300, 300], [300, 700]], "region_is_default": true,
+        "ball_in_region": false, "elapsed_s": 0.04
+    });
+    let d = ReportData::from_json_str(&v.to_string()).unwrap();
+    let m = d.msfs.as_ref().unwrap();
+    assert_eq!(m.radius.unwrap().hi, Some(24.999_854));
+    assert_eq!(m.active, ["leg 1 at rho_min"]);
+    assert!(d.orientation.as_ref().unwrap().matrix_enclosure.is_some());
+    assert!(render_html(&d).unwrap().contains("[24.9998, 24.9999] mm"));
+
+    v["msfs"] = json!({
+        "method": "paper", "feasible": true, "center": [0, 0, 530], "radius": {"lo": 20.5, "hi": null},
+        "paper_radius": 20.5, "eps": 2.0, "center_in_workspace": true,
+        "guess_boxes": [[[-1, 1], [-1, 1], [529, 531]]], "boundary_boxes": 1234,
+        "note": "greedy (Alg. B/C)", "schema_version": 1, "command": "msfs", "elapsed_s": 1.25
+    });
+    let d = ReportData::from_json_str(&v.to_string()).unwrap();
+    let html = render_html(&d).unwrap();
+    assert!(html.contains("≥ 20.5 mm") && html.contains("greedy (Alg. B/C)"));
+
+    v["msfs"] = json!({"method": "paper", "feasible": false, "center": null, "radius": null,
+        "eps": 2.0, "elapsed_s": 0.1});
+    let html = render_html(&ReportData::from_json_str(&v.to_string()).unwrap()).unwrap();
+    assert!(html.contains("no point of the region is proved inside the workspace"));
+    assert!(html.contains("id=\"toggle-msfs\" disabled"));
+
+    v["msfs"]["centre_of_mass"] = json!(1);
+    let e = ReportData::from_json_str(&v.to_string())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("`msfs.centre_of_mass`") && e.contains("unknown field"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -256,6 +471,8 @@ fn number_formatting() {
     assert_eq!(bracket(9.999_999_9, 9.999_999_9), "[9.99999, 10]");
     assert_eq!(bracket(3.0, 4.0), "[3, 4]");
     assert_eq!(seconds(0.012_345), "0.0123 s");
-    assert_eq!(count(&json!(123_456_789)), "123\u{202f}456\u{202f}789");
-    assert_eq!(count(&json!(12)), "12");
+    assert_eq!(count(123_456_789), "123\u{202f}456\u{202f}789");
+    assert_eq!(count(12), "12");
+    assert_eq!(count(1_234), "1\u{202f}234");
+    assert_eq!(count(0), "0");
 }
