@@ -5,9 +5,8 @@ use crate::paving::{check_eps, pave_collect, Kind};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_core::Status;
-use gough_robot::{Model, MsfsReport, Paving};
+use gough_robot::{Model, MsfsReport, MsfsResult, PavedBox, Paving};
 use gough_viz::{slice_png, slice_svg, Axis, Ball, Plane, SliceSpec};
-use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
 /// Parses `z=520` (also `x=…`, `y=…`).
@@ -192,54 +191,119 @@ impl Scene {
         Ok(text)
     }
 
-    fn paving_json(p: &Paving, classes: &[(&str, Status)]) -> Value {
+    /// The report section of a paving, with its boundary (and, if asked, inner) boxes.
+    fn paving_section(p: &Paving, with_inner: bool) -> gough_report::Paving {
         let r = &p.report;
-        let mut v = json!({
-            "eps": r.eps, "method": r.method, "counts": r.counts, "volume": r.volume,
-            "elapsed_s": r.elapsed_s,
-        });
-        for (key, class) in classes {
-            v[*key] = p
-                .of_class(*class)
-                .map(|b| gough_robot::PavedBox::new(b, *class, 0).bounds.to_vec())
-                .collect::<Vec<_>>()
-                .into();
+        let boxes = |class: Status| -> Vec<gough_report::Bounds> {
+            p.of_class(class)
+                .map(|b| PavedBox::new(b, class, 0).bounds)
+                .collect()
+        };
+        gough_report::Paving {
+            eps: r.eps,
+            method: r.method.clone(),
+            counts: gough_report::Counts {
+                inner: r.counts.inner,
+                outer: r.counts.outer,
+                boundary: r.counts.boundary,
+                pending: r.counts.pending,
+            },
+            volume: gough_report::Volume {
+                inner: r.volume.inner,
+                inner_plus_boundary: r.volume.inner_plus_boundary,
+            },
+            elapsed_s: r.elapsed_s,
+            boundary: boxes(Status::Boundary),
+            inner: if with_inner {
+                boxes(Status::Inner)
+            } else {
+                Vec::new()
+            },
         }
-        v
     }
 
     /// The data of the HTML report (schema `gough-report/1`).
-    pub fn report_data(&self, planes: &[Plane]) -> Result<Value> {
-        let ws = Self::paving_json(
-            &self.ws,
-            &[("boundary", Status::Boundary), ("inner", Status::Inner)],
-        );
-        let sing = self
-            .sing
-            .as_ref()
-            .map(|p| Self::paving_json(p, &[("boundary", Status::Boundary)]));
+    pub fn report_data(&self, planes: &[Plane]) -> Result<gough_report::ReportData> {
         let mut slices = Vec::new();
         for p in planes {
-            slices.push(json!({"title": self.title(p), "svg": self.slice(*p, None, None)?}));
+            slices.push(gough_report::Slice {
+                title: self.title(p),
+                svg: self.slice(*p, None, None)?,
+            });
         }
         let r = &self.ws.report;
-        let region: Vec<f64> = r.region.iter().flatten().copied().collect();
-        Ok(json!({
-            "schema": gough_report::SCHEMA,
-            "title": format!("gough report: {}, {}", r.robot.name, r.orientation.label),
-            "robot": r.robot,
-            "orientation": r.orientation,
-            "region": region,
-            "workspace": ws,
-            "singularity": sing,
-            "msfs": self.msfs,
-            "slices": slices,
-            "timings": {
-                "workspace_s": r.elapsed_s,
-                "singularity_s": self.sing.as_ref().map(|p| p.report.elapsed_s),
-                "msfs_s": self.msfs.as_ref().map(|m| m.elapsed_s),
-            },
-        }))
+        let msfs = self.msfs.as_ref().map(msfs_section);
+        Ok(gough_report::ReportData {
+            title: format!("gough report: {}, {}", r.robot.name, r.orientation.label),
+            robot: Some(gough_report::Robot {
+                name: r.robot.name.clone(),
+                legs: r
+                    .robot
+                    .legs
+                    .iter()
+                    .map(|l| gough_report::Leg {
+                        base: l.base,
+                        platform: l.platform,
+                        stroke: l.stroke,
+                    })
+                    .collect(),
+            }),
+            orientation: Some(gough_report::Orientation {
+                label: r.orientation.label.clone(),
+                matrix: r.orientation.matrix,
+                matrix_enclosure: Some(r.orientation.matrix_enclosure),
+            }),
+            region: Some(std::array::from_fn(|k| r.region[k / 2][k % 2])),
+            workspace: Some(Self::paving_section(&self.ws, true)),
+            singularity: self.sing.as_ref().map(|p| Self::paving_section(p, false)),
+            timings: Some(gough_report::Timings {
+                workspace_s: Some(r.elapsed_s),
+                singularity_s: self.sing.as_ref().map(|p| p.report.elapsed_s),
+                msfs_s: msfs.as_ref().map(|m| m.elapsed_s),
+            }),
+            msfs,
+            slices,
+            ..gough_report::ReportData::default()
+        })
+    }
+}
+
+/// The report's MSFS section.
+fn msfs_section(r: &MsfsReport) -> gough_report::Msfs {
+    let (method, feasible, active, converged, tol, eps, note) = match &r.result {
+        MsfsResult::Certified(c) => (
+            "certified",
+            c.feasible,
+            c.active.clone(),
+            Some(c.converged),
+            Some(c.tol),
+            None,
+            c.reason.clone(),
+        ),
+        MsfsResult::Paper(p) => (
+            "paper",
+            p.feasible,
+            Vec::new(),
+            None,
+            None,
+            Some(p.eps),
+            Some(p.reason.clone().unwrap_or_else(|| p.note.clone())),
+        ),
+    };
+    gough_report::Msfs {
+        method: method.into(),
+        feasible,
+        center: r.center(),
+        radius: r
+            .radius()
+            .map(|x| gough_report::Radius { lo: x.lo, hi: x.hi }),
+        active,
+        touching_points: r.touching_points().to_vec(),
+        converged,
+        tol,
+        eps,
+        note,
+        elapsed_s: r.elapsed_s,
     }
 }
 
