@@ -22,6 +22,17 @@ pub fn bad(msg: impl Into<String>) -> anyhow::Error {
     anyhow::Error::new(BadInput(msg.into()))
 }
 
+/// `--threads`: 0 (all cores) or at most the core count; more is capped, with a warning.
+pub fn threads(n: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    if n > cores {
+        eprintln!("warning: --threads {n} capped at {cores}, the number of cores");
+        cores
+    } else {
+        n
+    }
+}
+
 /// An error writing to standard output.
 pub fn stdout_error(e: std::io::Error) -> anyhow::Error {
     anyhow::Error::new(e).context("cannot write to standard output")

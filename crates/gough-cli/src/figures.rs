@@ -2,7 +2,7 @@
 
 use crate::common::ModelArgs;
 use crate::views::{Scene, ViewArgs};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use gough_viz::{Axis, Plane};
 use std::path::PathBuf;
@@ -55,8 +55,13 @@ fn centre(s: &Scene) -> Option<([f64; 3], f64)> {
     Some((m.center()?, m.radius()?.lo))
 }
 
-pub fn run(a: FiguresArgs) -> Result<u8> {
-    std::fs::create_dir_all(&a.out_dir)?;
+pub fn run(mut a: FiguresArgs) -> Result<u8> {
+    // Every input is checked before the first file is written.
+    gough_robot::Orientation::parse_euler(&a.euler, "zyx").context("--euler")?;
+    crate::paving::check_eps("--eps", a.eps)?;
+    a.threads = crate::common::threads(a.threads);
+    std::fs::create_dir_all(&a.out_dir)
+        .with_context(|| format!("cannot create directory {}", a.out_dir.display()))?;
     let mut written = Vec::new();
     let mut out = |s: &Scene, name: &str, plane: Plane| -> Result<()> {
         let png = a.out_dir.join(format!("{name}.png"));

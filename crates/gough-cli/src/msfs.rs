@@ -81,7 +81,7 @@ pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
                 tol: a.tol,
                 ball_in_region: a.ball_in_region,
                 max_boxes: a.max_boxes,
-                threads: a.threads,
+                threads: crate::common::threads(a.threads),
             })?
         }
         MsfsMethod::Paper => {
@@ -100,7 +100,7 @@ pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
                 eps: a.eps,
                 det_method,
                 guess,
-                threads: a.threads,
+                threads: crate::common::threads(a.threads),
             })?
         }
     };

@@ -159,7 +159,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         },
         max_boxes: Some(a.max_boxes),
         time_limit,
-        threads: a.threads,
+        threads: crate::common::threads(a.threads),
     };
     let pb = progress_bar(a.quiet, opts.target.command());
     let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));

@@ -89,7 +89,8 @@ impl ViewArgs {
             check_eps("--sing-eps", v)?;
         }
         let model = self.model.load()?;
-        let ws = pave_collect(&model, Kind::Workspace, eps, self.threads, self.quiet)?;
+        let threads = crate::common::threads(self.threads);
+        let ws = pave_collect(&model, Kind::Workspace, eps, threads, self.quiet)?;
         let sing = if self.no_singularity {
             None
         } else {
@@ -97,7 +98,7 @@ impl ViewArgs {
                 &model,
                 Kind::Singularity,
                 self.sing_eps.unwrap_or(eps),
-                self.threads,
+                threads,
                 self.quiet,
             )?)
         };
@@ -105,10 +106,7 @@ impl ViewArgs {
             None
         } else {
             Some(crate::msfs::certified(
-                &model,
-                self.tol,
-                self.threads,
-                self.quiet,
+                &model, self.tol, threads, self.quiet,
             )?)
         };
         Ok(Scene {

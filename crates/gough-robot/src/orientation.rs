@@ -111,7 +111,17 @@ impl Orientation {
         if ![w, x, y, z].iter().all(|v| v.is_finite()) {
             return Err(OrientationError::NonFinite);
         }
-        let [w, x, y, z] = [w, x, y, z].map(point);
+        let label = format!("quaternion ({w}, {x}, {y}, {z})");
+        // Scaled by a power of two near 1/max|q_i| first (the rotation does not change), so
+        // that the squares neither underflow nor overflow; in intervals, hence rigorous.
+        let m = [w, x, y, z].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let k = if m > 0.0 {
+            -(m.log2().floor() as i32)
+        } else {
+            0
+        };
+        let (f1, f2) = (2f64.powi(k / 2), 2f64.powi(k - k / 2));
+        let [w, x, y, z] = [w, x, y, z].map(|v| point(v) * point(f1) * point(f2));
         let n2 = w.sqr() + x.sqr() + y.sqr() + z.sqr();
         if n2.sup() == 0.0 {
             return Err(OrientationError::ZeroQuaternion);
@@ -135,16 +145,7 @@ impl Orientation {
             ],
         ];
         let q = raw.map(|row| row.map(|e| (e / n2).intersection(gough_core::iv(-1.0, 1.0))));
-        Ok(Self {
-            q,
-            label: format!(
-                "quaternion ({}, {}, {}, {})",
-                w.inf(),
-                x.inf(),
-                y.inf(),
-                z.inf()
-            ),
-        })
+        Ok(Self { q, label })
     }
 
     /// Parses `w,x,y,z`.
