@@ -2,24 +2,29 @@
 //!
 //! Workspace: the ellipse E = { ((x − 0.5)/4)² + (y/2.5)² ≤ 1 }; singular curve: the hyperbola
 //! H = { x·y = 1 } (both branches); centre region R = [−4, 5] × [−3, 3]. The largest disc
-//! B(c, r) ⊆ E with B ∩ H = ∅ and c ∈ R is wanted.
+//! B(c, r) ⊆ E with B ∩ H = ∅ and c ∈ R is wanted: r(c) = dist(c, Z) for Z = (ℝ² \ E) ∪ H.
 //!
 //! 1. Alg. A: paving of E and of H (boundary boxes at eps 0.02) with two `Test`s.
 //! 2. The paper's greedy Alg. C (re-centred Alg. B) from a guess box away from the optimum.
-//! 3. A certified branch-and-bound (`maximize`) with a `BallProblem` whose upper bounds come from
-//!    proved bad points (points proved outside E; boxes proved to hold a zero of x·y − 1) and
-//!    whose lower bounds are proofs that a disc lies in E and holds no zero of x·y − 1.
+//! 3. A certified branch-and-bound (`maximize`) whose `BallProblem` is built from the
+//!    `gough_core::ball` toolkit: `Witnesses` (points proved outside E, boxes proved to hold a
+//!    zero of x·y − 1) bound r from above; `BallProver` proves discs free of Z, driven by
+//!    `free_radius`.
 //!
 //! Run: `cargo run --release -p gough-core --example fig2 [tol]` (default tol 1e-7, about 2 s;
 //! the disc proofs need about `tol^(-1/2)` sub-boxes near each touching point, so much smaller
 //! tolerances exhaust their budget).
 #![allow(dead_code)]
 
-use gough_core::ball::{alg_c, dist_range, maximize, BallProblem, GreedyBall, MaxBall};
+use gough_core::ball::{
+    alg_c, ball_cube, corner_sign_change, free_radius, maximize, point_box, zero_on_segment,
+    BallProblem, BallProver, BoxVerdict, GreedyBall, MaxBall, ProofStats, Witnesses,
+};
 use gough_core::{
     iv, pave, point, Interval, IntervalBox, Order, PaveOptions, PaveSummary, SepFromTest, Sink,
     Status, Test, Verdict,
 };
+use std::f64::consts::TAU;
 use std::time::Instant;
 
 /// Centre region R.
@@ -30,14 +35,23 @@ pub const RADIUS_BOUND: f64 = 2.5;
 pub const PAVE_EPS: f64 = 0.02;
 /// Guess box of Alg. C, away from the optimum.
 pub const GUESS: [(f64, f64); 2] = [(1.5, 3.5), (-1.0, 1.0)];
+/// Most guess boxes of Alg. C.
+const ALG_C_MAX_ITER: usize = 50;
+/// Seed witnesses on ∂E and on H.
+const SEED_ELLIPSE: usize = 2000;
+const SEED_HYPERBOLA: usize = 2400;
+/// Centre boxes budget of `maximize`.
+const MAX_BOXES: u64 = 2_000_000;
+/// Undecided sub-boxes one disc proof may meet.
+const PROOF_BUDGET: u32 = 400_000;
+/// Disc proofs stop at sub-boxes narrower than this times `1 + max_k |c_k|`.
+const PROOF_REL_WIDTH: f64 = 1e-14;
+/// The first radius tried is `tol / TRY_BELOW` under the proved upper bound.
+const TRY_BELOW: f64 = 4.0;
 
 #[must_use]
 pub fn bx2(b: [(f64, f64); 2]) -> IntervalBox {
     IntervalBox::from_bounds(&b).expect("finite box")
-}
-
-fn pt2(p: [f64; 2]) -> IntervalBox {
-    bx2([(p[0], p[0]), (p[1], p[1])])
 }
 
 /// `((x − 0.5)/4)² + (y/2.5)²` (each variable once: the natural extension is the exact range,
@@ -142,6 +156,12 @@ pub fn pave_fig2(eps: f64) -> Paving {
 // f64 nearest points (heuristics: they only choose where to look for proved bad points)
 // ---------------------------------------------------------------------------------------------
 
+/// Samples and Newton steps of the two nearest-point searches.
+const ELLIPSE_SAMPLES: usize = 64;
+const ELLIPSE_STEPS: usize = 40;
+const HYPERBOLA_SAMPLES: usize = 240;
+const HYPERBOLA_STEPS: usize = 60;
+
 pub fn ellipse_at(th: f64) -> [f64; 2] {
     [0.5 + 4.0 * th.cos(), 2.5 * th.sin()]
 }
@@ -153,15 +173,15 @@ pub fn nearest_on_ellipse(c: [f64; 2]) -> f64 {
         (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2)
     };
     let mut best = (0.0, f64::INFINITY);
-    for k in 0..64 {
-        let th = std::f64::consts::TAU * k as f64 / 64.0;
+    for k in 0..ELLIPSE_SAMPLES {
+        let th = TAU * k as f64 / ELLIPSE_SAMPLES as f64;
         let v = phi(th);
         if v < best.1 {
             best = (th, v);
         }
     }
     let mut th = best.0;
-    for _ in 0..40 {
+    for _ in 0..ELLIPSE_STEPS {
         let (s, co) = th.sin_cos();
         let dx = 0.5 + 4.0 * co - c[0];
         let dy = 2.5 * s - c[1];
@@ -185,15 +205,15 @@ pub fn nearest_on_ellipse(c: [f64; 2]) -> f64 {
 pub fn nearest_on_hyperbola(c: [f64; 2], sign: f64) -> f64 {
     let psi = |t: f64| (t - c[0]).powi(2) + (1.0 / t - c[1]).powi(2);
     let mut best = (sign, f64::INFINITY);
-    for k in 0..=240 {
-        let t = sign * (-4.0 + 7.0 * k as f64 / 240.0).exp();
+    for k in 0..=HYPERBOLA_SAMPLES {
+        let t = sign * (-4.0 + 7.0 * k as f64 / HYPERBOLA_SAMPLES as f64).exp();
         let v = psi(t);
         if v < best.1 {
             best = (t, v);
         }
     }
     let mut t = best.0;
-    for _ in 0..60 {
+    for _ in 0..HYPERBOLA_STEPS {
         let d1 = 2.0 * (t - c[0]) - 2.0 * (1.0 / t - c[1]) / (t * t);
         let d2 = 2.0 + 4.0 * (1.0 / t - c[1]) / (t * t * t) + 2.0 / (t * t * t * t);
         if d2.is_nan() || d2 <= 0.0 {
@@ -214,49 +234,59 @@ pub fn nearest_on_hyperbola(c: [f64; 2], sign: f64) -> f64 {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Proved bad points
+// Proved bad points and the disc test
 // ---------------------------------------------------------------------------------------------
+
+/// Relative push-outs tried by [`ellipse_witness`]: from `PUSH_FROM`, times `PUSH_GROWTH`,
+/// while below `PUSH_TO`.
+const PUSH_FROM: f64 = 1e-9;
+const PUSH_TO: f64 = 1e-5;
+const PUSH_GROWTH: f64 = 4.0;
+/// Half-lengths tried by [`hyperbola_witness`], times `1 + max(|x|, |y|)`.
+const SEGMENT_FROM: f64 = 1e-12;
+const SEGMENT_TO: f64 = 1e-4;
 
 /// The ellipse point of parameter `th`, pushed out from the centre (0.5, 0) until it is proved
 /// outside E.
 pub fn ellipse_witness(th: f64) -> Option<IntervalBox> {
     let (s, c) = th.sin_cos();
-    let mut k = 1e-9;
-    while k < 1e-5 {
+    let mut k = PUSH_FROM;
+    while k < PUSH_TO {
         let p = [0.5 + 4.0 * c * (1.0 + k), 2.5 * s * (1.0 + k)];
         if ellipse_f(point(p[0]), point(p[1])).inf() > 1.0 {
-            return Some(pt2(p));
+            return Some(point_box(&p));
         }
-        k *= 4.0;
+        k *= PUSH_GROWTH;
     }
     None
 }
 
-/// A small box around (t, 1/t) proved to hold a zero of x·y − 1: the segment between two
-/// points across H where x·y − 1 has opposite certified signs (intermediate values).
+fn g_at(p: &[f64]) -> Interval {
+    hyperbola_g(point(p[0]), point(p[1]))
+}
+
+/// A small box around (t, 1/t) proved to hold a zero of x·y − 1 (a sign change across H).
 pub fn hyperbola_witness(t: f64) -> Option<IntervalBox> {
     let p = [t, 1.0 / t];
-    let n = {
-        let g = [p[1], p[0]];
-        let l = (g[0] * g[0] + g[1] * g[1]).sqrt();
-        [g[0] / l, g[1] / l]
-    };
+    let l = (p[1] * p[1] + p[0] * p[0]).sqrt();
+    let n = [p[1] / l, p[0] / l];
     let scale = 1.0 + p[0].abs().max(p[1].abs());
-    let mut d = 1e-12 * scale;
-    while d < 1e-4 * scale {
-        let a = [p[0] - d * n[0], p[1] - d * n[1]];
-        let b = [p[0] + d * n[0], p[1] + d * n[1]];
-        let ga = hyperbola_g(point(a[0]), point(a[1]));
-        let gb = hyperbola_g(point(b[0]), point(b[1]));
-        if (ga.sup() < 0.0 && gb.inf() > 0.0) || (ga.inf() > 0.0 && gb.sup() < 0.0) {
-            return Some(bx2([
-                (a[0].min(b[0]), a[0].max(b[0])),
-                (a[1].min(b[1]), a[1].max(b[1])),
-            ]));
-        }
-        d *= 8.0;
+    zero_on_segment(&p, &n, SEGMENT_FROM * scale, SEGMENT_TO * scale, g_at)
+}
+
+/// Per-box test of "the disc misses Z": excluded when the box lies in E with a certified sign
+/// of x·y − 1; a point of Z when it lies outside E or x·y − 1 changes sign at its corners.
+fn disc_test(b: &IntervalBox, inside: bool) -> BoxVerdict {
+    let (x, y) = (b.get(0), b.get(1));
+    let g = hyperbola_g(x, y);
+    let f = ellipse_f(x, y);
+    if f.sup() <= 1.0 && (g.inf() > 0.0 || g.sup() < 0.0) {
+        BoxVerdict::Excluded
+    } else if inside && (f.inf() > 1.0 || corner_sign_change(b, g_at)) {
+        BoxVerdict::Zero
+    } else {
+        BoxVerdict::Undecided
     }
-    None
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -266,36 +296,18 @@ pub fn hyperbola_witness(t: f64) -> Option<IntervalBox> {
 /// `r(c) = sup { t ≥ 0 : B(c, t) ⊆ E, B(c, t) ∩ H = ∅ }` for `c ∈ E \ H`, and −1 otherwise.
 pub struct Fig2Problem {
     /// Proved bad points (boxes each holding a point outside E or a zero of x·y − 1).
-    witnesses: Vec<IntervalBox>,
-    /// Their bounds in f64, for screening.
-    flat: Vec<[f64; 4]>,
+    pub witnesses: Witnesses,
+    pub prover: BallProver,
     tol: f64,
-    /// Sub-box budget of one disc proof.
-    pub budget: u32,
-    /// Disc proofs attempted / succeeded, sub-boxes used.
-    pub proofs: u64,
-    pub proved: u64,
-    pub proof_boxes: u64,
 }
 
 impl Fig2Problem {
-    /// Seeds the witness set: `n_ellipse` points on ∂E, about `n_hyperbola` on H near R.
+    /// Seeds the witnesses: `n_ellipse` points on ∂E, about `n_hyperbola` on H near R.
     #[must_use]
     pub fn new(tol: f64, n_ellipse: usize, n_hyperbola: usize) -> Self {
-        let mut p = Self {
-            witnesses: Vec::new(),
-            flat: Vec::new(),
-            tol,
-            budget: 400_000,
-            proofs: 0,
-            proved: 0,
-            proof_boxes: 0,
-        };
+        let mut w = Witnesses::all();
         for k in 0..n_ellipse {
-            let th = std::f64::consts::TAU * k as f64 / n_ellipse as f64;
-            if let Some(w) = ellipse_witness(th) {
-                p.add(w);
-            }
+            w.extend(ellipse_witness(TAU * k as f64 / n_ellipse as f64));
         }
         // Per branch: x = t ∈ [1, 7] and y = 1/t ∈ [1, 5] (|slope| ≤ 1 on each piece), which
         // covers H within the radius bound of R ∩ E.
@@ -305,87 +317,15 @@ impl Fig2Problem {
                 let x = 1.0 + 6.0 * k as f64 / per as f64;
                 let y = 1.0 + 4.0 * k as f64 / per as f64;
                 for t in [sign * x, sign / y] {
-                    if let Some(w) = hyperbola_witness(t) {
-                        p.add(w);
-                    }
+                    w.extend(hyperbola_witness(t));
                 }
             }
         }
-        p
-    }
-
-    fn add(&mut self, w: IntervalBox) {
-        let (a, b) = (w.get(0), w.get(1));
-        self.flat.push([a.inf(), a.sup(), b.inf(), b.sup()]);
-        self.witnesses.push(w);
-    }
-
-    /// Number of proved bad points held.
-    #[must_use]
-    pub fn witness_count(&self) -> usize {
-        self.witnesses.len()
-    }
-
-    /// `min_w max_{c ∈ C, q ∈ w} |c − q|`: every admissible radius at a centre of C is below it
-    /// (a disc of larger radius would contain the bad point of w).
-    fn upper(&self, c: &IntervalBox) -> f64 {
-        let (x, y) = (c.get(0), c.get(1));
-        let (xl, xh, yl, yh) = (x.inf(), x.sup(), y.inf(), y.sup());
-        let far = |w: &[f64; 4]| {
-            let dx = (xh - w[0]).max(w[1] - xl);
-            let dy = (yh - w[2]).max(w[3] - yl);
-            dx * dx + dy * dy
-        };
-        let best = self.flat.iter().map(far).fold(f64::INFINITY, f64::min);
-        let cut = best * (1.0 + 1e-9) + 1e-300;
-        self.flat
-            .iter()
-            .zip(&self.witnesses)
-            .filter(|(f, _)| far(f) <= cut)
-            .map(|(_, w)| dist_range(c, w).sup())
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// Proves `B(c, t) ⊆ E` and `x·y − 1 ≠ 0` on `B(c, t)` by a sub-box search: boxes missing
-    /// the disc are dropped, boxes inside E with a certified sign of x·y − 1 are done, others
-    /// are bisected (within the budget).
-    fn prove_disc(&mut self, c: [f64; 2], t: f64) -> bool {
-        self.proofs += 1;
-        let cb = pt2(c);
-        let tt = point(t);
-        let mut stack = vec![bx2([(c[0] - t, c[0] + t), (c[1] - t, c[1] + t)])];
-        let min_w = 1e-14 * (1.0 + c[0].abs().max(c[1].abs()));
-        let mut used = 0u32;
-        let ok = loop {
-            let Some(b) = stack.pop() else { break true };
-            used += 1;
-            let d = dist_range(&cb, &b);
-            if d.inf() > tt.sup() {
-                continue;
-            }
-            let (x, y) = (b.get(0), b.get(1));
-            let f = ellipse_f(x, y);
-            let g = hyperbola_g(x, y);
-            let sign_ok = g.inf() > 0.0 || g.sup() < 0.0;
-            if f.sup() <= 1.0 && sign_ok {
-                continue;
-            }
-            if d.sup() < tt.inf() && (f.inf() > 1.0) {
-                // A point outside E lies in the open disc: disproved.
-                break false;
-            }
-            if used >= self.budget || b.max_width() < min_w {
-                break false;
-            }
-            let (l, r) = b.bisect();
-            stack.push(l);
-            stack.push(r);
-        };
-        self.proof_boxes += u64::from(used);
-        if ok {
-            self.proved += 1;
+        Self {
+            witnesses: w,
+            prover: BallProver::new(PROOF_BUDGET, PROOF_REL_WIDTH),
+            tol,
         }
-        ok
     }
 }
 
@@ -394,40 +334,36 @@ impl BallProblem for Fig2Problem {
         if ellipse_f(c.get(0), c.get(1)).inf() > 1.0 {
             return point(-1.0);
         }
-        iv(-1.0, self.upper(c).max(0.0))
+        iv(-1.0, self.witnesses.upper(c).max(0.0))
     }
 
     fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
         let c = [cb.get(0).mid(), cb.get(1).mid()];
-        let f = ellipse_f(cb.get(0), cb.get(1));
-        if f.inf() > 1.0 {
+        if ellipse_f(cb.get(0), cb.get(1)).inf() > 1.0 {
             return point(-1.0);
         }
         let floor = best.max(0.0);
-        if self.upper(cb) <= floor {
+        if self.witnesses.upper(cb) <= floor {
             return self.enclose(cb);
         }
         // Proved bad points at the (f64) nearest points of each curve tighten the upper bound.
-        if let Some(w) = ellipse_witness(nearest_on_ellipse(c)) {
-            self.add(w);
-        }
+        self.witnesses
+            .extend(ellipse_witness(nearest_on_ellipse(c)));
         for sign in [1.0, -1.0] {
-            if let Some(w) = hyperbola_witness(nearest_on_hyperbola(c, sign)) {
-                self.add(w);
-            }
+            self.witnesses
+                .extend(hyperbola_witness(nearest_on_hyperbola(c, sign)));
         }
-        let up = self.upper(cb);
-        let mut t = up - self.tol / 4.0;
-        for _ in 0..4 {
-            if t <= floor {
-                break;
-            }
-            if self.prove_disc(c, t) {
-                return iv(t, up.max(t));
-            }
-            t = floor + (t - floor) / 2.0;
+        let up = self.witnesses.upper(cb);
+        let margin = self.tol / TRY_BELOW;
+        let prover = &mut self.prover;
+        let mut test = disc_test;
+        let proved = free_radius(&mut self.witnesses, cb, up - margin, floor, margin, |t| {
+            prover.prove(&c, t, vec![ball_cube(&c, t)], &mut test)
+        });
+        match proved {
+            Some(t) => iv(t, up.max(t)),
+            None => iv(-1.0, up.max(0.0)),
         }
-        iv(-1.0, up.max(0.0))
     }
 }
 
@@ -441,7 +377,7 @@ pub struct Fig2 {
     pub greedy: GreedyBall,
     pub certified: MaxBall,
     pub witnesses: usize,
-    pub proofs: (u64, u64, u64),
+    pub proofs: ProofStats,
     pub times: [f64; 3],
 }
 
@@ -471,7 +407,7 @@ pub fn run(tol: f64, verbose: bool) -> Fig2 {
     let mut boundary = paving.ellipse_boundary.clone();
     boundary.extend_from_slice(&paving.hyperbola_boundary);
     let region = bx2(REGION);
-    let greedy = alg_c(&boundary, &bx2(GUESS), &region, PAVE_EPS, 50);
+    let greedy = alg_c(&boundary, &bx2(GUESS), &region, PAVE_EPS, ALG_C_MAX_ITER);
     let t_greedy = t1.elapsed().as_secs_f64();
     if verbose {
         println!("Alg. C from the guess box {}:", bx2(GUESS));
@@ -488,9 +424,10 @@ pub fn run(tol: f64, verbose: bool) -> Fig2 {
     }
 
     let t2 = Instant::now();
-    let mut prob = Fig2Problem::new(tol, 2000, 2400);
-    let certified = maximize(&mut prob, &region, tol, 2_000_000);
+    let mut prob = Fig2Problem::new(tol, SEED_ELLIPSE, SEED_HYPERBOLA);
+    let certified = maximize(&mut prob, &region, tol, MAX_BOXES);
     let t_cert = t2.elapsed().as_secs_f64();
+    let s = prob.prover.stats;
     if verbose {
         match &certified.center {
             Some(c) => println!(
@@ -507,16 +444,16 @@ pub fn run(tol: f64, verbose: bool) -> Fig2 {
         println!(
             "  {} centre boxes, {} proved bad points, {} disc proofs ({} succeeded, {} sub-boxes)",
             certified.boxes,
-            prob.witness_count(),
-            prob.proofs,
-            prob.proved,
-            prob.proof_boxes
+            prob.witnesses.len(),
+            s.proofs,
+            s.proved,
+            s.boxes
         );
         println!("times: paving {t_pave:.3} s, Alg. C {t_greedy:.3} s, certified {t_cert:.3} s");
     }
     Fig2 {
-        witnesses: prob.witness_count(),
-        proofs: (prob.proofs, prob.proved, prob.proof_boxes),
+        witnesses: prob.witnesses.len(),
+        proofs: s,
         paving,
         greedy,
         certified,
@@ -528,11 +465,14 @@ pub fn run(tol: f64, verbose: bool) -> Fig2 {
 pub const REF_R_STAR: f64 = 1.645_814_270_551_083_6;
 pub const REF_CENTER: [f64; 2] = [0.841_845_955_712_561, -0.841_845_955_712_561];
 
+/// Smallest `tol` accepted on the command line (below, the disc proofs run out of budget).
+const MIN_TOL: f64 = 1e-7;
+
 fn main() {
     let tol: f64 = std::env::args()
         .nth(1)
-        .map_or(1e-7, |s| s.parse().expect("tol: a number"));
-    if tol.is_nan() || tol < 1e-7 || tol.is_infinite() {
+        .map_or(MIN_TOL, |s| s.parse().expect("tol: a number"));
+    if tol.is_nan() || tol < MIN_TOL || tol.is_infinite() {
         eprintln!("tol must be a finite number ≥ 1e-7 (below, the disc proofs run out of budget)");
         std::process::exit(2);
     }

@@ -1,0 +1,22 @@
+//! Maximal singularity-free sphere (MSFS) at a fixed orientation.
+//!
+//! Problem: given W (the workspace), Z = { det J = 0 } and a centre region R, find
+//! `r* = max_{c ∈ R} r(c)`, `r(c) = min(g_W(c), dist(c, Z) [, dist(c, ∂R)])`, where
+//! `g_W(c) = min_i min(|c − c_i| − ρ_min,i, ρ_max,i − |c − c_i|)` is the distance from `c` to
+//! the complement of W (closed form for an intersection of spherical shells; negative outside
+//! W). The certified method brackets `r*` with proofs:
+//! - lower: `B(c*, r_lo) ⊆ W` from the interval closed form, and det J ≠ 0 on it, proved by
+//!   covering the ball with boxes on which det J has a certified sign, or which contain no
+//!   point `q` with `(q − c*) × ∇det J(q) = 0` (the closest zero of det J to `c*` satisfies it);
+//! - upper: branch-and-bound over centre boxes with interval bounds of `g_W`, and of
+//!   `dist(c, Z)` from proved zeros (boxes where det J has opposite certified signs).
+//!
+//! `problem`: the certified [`Problem`] and [`certified_msfs`]; `certify`: zeros of det J and
+//! the per-box test of the ball proof; `paper`: the paper's Alg. A + B + C ([`paper_msfs`]).
+
+mod certify;
+mod paper;
+mod problem;
+
+pub use paper::{paper_msfs, PaperMsfs};
+pub use problem::{certified_msfs, Active, Msfs, MsfsError, MsfsOptions, Problem};

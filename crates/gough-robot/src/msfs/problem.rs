@@ -1,0 +1,415 @@
+//! The certified MSFS: the [`BallProblem`] of the robot and [`certified_msfs`].
+
+use super::certify::{c3, has_proved_zero, project, zero_toward, NoZeroTest};
+use crate::cubic::DetCubic;
+use crate::predicates::Workspace;
+use gough_core::ball::{
+    dist_range, free_radius, maximize, start_boxes, BallProblem, BallProver, BoxGrid, Witnesses,
+};
+use gough_core::{
+    iv, pave, point, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status, Test,
+    Verdict,
+};
+use thiserror::Error;
+
+/// The cover paving stops at width `max(bound / COVER_EPS_DIV, COVER_EPS_MIN)` (bound: the
+/// robot's largest ball radius).
+const COVER_EPS_DIV: f64 = 8.0;
+const COVER_EPS_MIN: f64 = 1e-3;
+/// Box budget of the cover paving.
+const COVER_MAX_BOXES: u64 = 20_000_000;
+/// Grid cells of the cover and of the witnesses are this many cover widths.
+const CELLS_PER_EPS: f64 = 2.0;
+/// Undecided boxes one ball proof may meet.
+const PROOF_BUDGET: u32 = 200_000;
+/// Ball proofs stop at boxes narrower than this times `1 + max_k |c_k|`.
+const PROOF_REL_WIDTH: f64 = 1e-13;
+/// The first radius tried is `tol / TRY_BELOW` under the proved upper bound.
+const TRY_BELOW: f64 = 4.0;
+/// A constraint is reported active within `ACTIVE_SLACK · max(hi − lo, tol) + ACTIVE_ABS`.
+const ACTIVE_SLACK: f64 = 4.0;
+const ACTIVE_ABS: f64 = 1e-9;
+/// The singularity is reported active also within this times `1 + r`.
+const SING_ACTIVE_REL: f64 = 1e-6;
+
+/// Errors of the MSFS search.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum MsfsError {
+    #[error("tol must be a positive finite number of mm, got {0}")]
+    Tol(f64),
+    #[error("the centre region is empty or not 3-dimensional")]
+    Region,
+    #[error("the workspace does not meet the region")]
+    NoWorkspace,
+    #[error("internal paving failed: {0}")]
+    Pave(String),
+}
+
+/// Options of [`certified_msfs`].
+#[derive(Clone, Debug)]
+pub struct MsfsOptions {
+    /// Stop when `r_hi − r_lo ≤ tol` (mm).
+    pub tol: f64,
+    /// Also require `B(c, r) ⊆ R`.
+    pub ball_in_region: bool,
+    /// Centre boxes budget.
+    pub max_boxes: u64,
+    /// Worker threads for the singular-set cover.
+    pub threads: usize,
+}
+
+impl Default for MsfsOptions {
+    fn default() -> Self {
+        Self {
+            tol: 1e-6,
+            ball_in_region: false,
+            max_boxes: 2_000_000,
+            threads: 0,
+        }
+    }
+}
+
+/// A constraint touching the optimal ball.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Active {
+    /// Leg `leg` (1-based) at its minimal length.
+    RhoMin { leg: usize, point: [f64; 3] },
+    /// Leg `leg` (1-based) at its maximal length.
+    RhoMax { leg: usize, point: [f64; 3] },
+    /// The singular surface det J = 0 (the point is a proved-zero box centre).
+    Singularity { point: [f64; 3] },
+    /// A face of the region (ball-in-region mode); axis 0..3, `upper` face or lower.
+    Region {
+        axis: usize,
+        upper: bool,
+        point: [f64; 3],
+    },
+}
+
+impl Active {
+    /// Text such as `leg 3 at rho_max`.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        match self {
+            Active::RhoMin { leg, .. } => format!("leg {leg} at rho_min"),
+            Active::RhoMax { leg, .. } => format!("leg {leg} at rho_max"),
+            Active::Singularity { .. } => "singularity".into(),
+            Active::Region { axis, upper, .. } => {
+                format!(
+                    "region {} {}",
+                    ["x", "y", "z"][*axis],
+                    if *upper { "max" } else { "min" }
+                )
+            }
+        }
+    }
+    /// The touching point.
+    #[must_use]
+    pub fn point(&self) -> [f64; 3] {
+        match self {
+            Active::RhoMin { point, .. }
+            | Active::RhoMax { point, .. }
+            | Active::Singularity { point }
+            | Active::Region { point, .. } => *point,
+        }
+    }
+}
+
+/// A certified MSFS.
+#[derive(Clone, Debug)]
+pub struct Msfs {
+    /// Proved centre `c*` (None when no admissible centre exists in R).
+    pub center: Option<[f64; 3]>,
+    /// Proved: `B(c*, lo)` is in W and free of det J = 0.
+    pub lo: f64,
+    /// Proved: no centre in R admits a radius above `hi`.
+    pub hi: f64,
+    pub converged: bool,
+    pub active: Vec<Active>,
+    /// Centre boxes processed.
+    pub boxes: u64,
+    /// Whether det J = 0 meets the workspace near R (false: the singular set is provably
+    /// irrelevant and the bracket comes from the closed form alone).
+    pub singular_relevant: bool,
+    /// Boxes of the cover of `Z ∩ W` near R.
+    pub singular_cover: usize,
+}
+
+/// Test for the cover: Inner when the box misses `Z ∩ W` (W-outer or det J of one sign).
+struct ZinW<'a> {
+    ws: &'a Workspace,
+    cubic: &'a DetCubic,
+}
+impl Test for ZinW<'_> {
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        if self.ws.test(x) == Verdict::Outer {
+            return Verdict::Inner;
+        }
+        let e = self.cubic.bernstein_range(x);
+        if e.inf() > 0.0 || e.sup() < 0.0 {
+            Verdict::Inner
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+/// Keeps the Boundary and Pending boxes.
+pub(super) struct CoverSink(pub Vec<IntervalBox>);
+impl Sink for CoverSink {
+    fn push(&mut self, b: &IntervalBox, s: Status, _d: u32) {
+        if matches!(s, Status::Boundary | Status::Pending) {
+            self.0.push(*b);
+        }
+    }
+}
+
+/// The certified MSFS problem.
+pub struct Problem<'a> {
+    ws: &'a Workspace,
+    cubic: DetCubic,
+    grad: [DetCubic; 3],
+    region: IntervalBox,
+    opts: MsfsOptions,
+    relevant: bool,
+    /// Cover of `Z ∩ W` near the region.
+    cover: BoxGrid,
+    witnesses: Witnesses,
+    prover: BallProver,
+    scratch: Vec<usize>,
+}
+
+/// `region` grown by `r` on every side (every ball of radius ≤ r centred in it lies inside),
+/// cut to a box containing W (admissible balls lie in W); `None` when that is empty.
+pub(super) fn grown(
+    ws: &Workspace,
+    region: &IntervalBox,
+    r: f64,
+) -> Result<Option<IntervalBox>, MsfsError> {
+    let b: Vec<(f64, f64)> = region
+        .edges()
+        .iter()
+        .map(|e| ((e.inf() - r).next_down(), (e.sup() + r).next_up()))
+        .collect();
+    let g = IntervalBox::from_bounds(&b).map_err(|_| MsfsError::Region)?;
+    Ok(crate::predicates::workspace_bbox(ws)
+        .map(|w| w.intersection(&g))
+        .filter(|d| !d.is_empty()))
+}
+
+impl<'a> Problem<'a> {
+    /// Builds the problem; paves `Z ∩ W` near the region once.
+    pub fn new(
+        ws: &'a Workspace,
+        orientation_cubic: DetCubic,
+        region: &IntervalBox,
+        opts: MsfsOptions,
+    ) -> Result<Self, MsfsError> {
+        if !(opts.tol.is_finite() && opts.tol > 0.0) {
+            return Err(MsfsError::Tol(opts.tol));
+        }
+        if region.dim() != 3 || region.is_empty() {
+            return Err(MsfsError::Region);
+        }
+        let bound = ws.robot.max_ball_bound();
+        let grad = [0, 1, 2].map(|k| orientation_cubic.derivative(k));
+        let d = grown(ws, region, bound)?;
+        let eps = (bound / COVER_EPS_DIV).max(COVER_EPS_MIN);
+        let test = ZinW {
+            ws,
+            cubic: &orientation_cubic,
+        };
+        let mut sink = CoverSink(Vec::new());
+        let popts = PaveOptions {
+            eps,
+            order: Order::DepthFirst,
+            max_boxes: Some(COVER_MAX_BOXES),
+            time_budget: None,
+            threads: opts.threads,
+        };
+        if let Some(d) = d {
+            pave(&d, &SepFromTest(&test), &popts, &mut sink)
+                .map_err(|e| MsfsError::Pave(e.to_string()))?;
+        }
+        let mut cover = BoxGrid::new(eps * CELLS_PER_EPS);
+        let mut witnesses = Witnesses::near(eps * CELLS_PER_EPS, bound);
+        for b in &sink.0 {
+            cover.insert(*b);
+            // Proved zeros among the cover boxes: corners of opposite certified sign.
+            if has_proved_zero(&orientation_cubic, b) {
+                witnesses.insert(*b);
+            }
+        }
+        Ok(Self {
+            ws,
+            cubic: orientation_cubic,
+            grad,
+            region: *region,
+            opts,
+            relevant: !sink.0.is_empty(),
+            cover,
+            witnesses,
+            prover: BallProver::new(PROOF_BUDGET, PROOF_REL_WIDTH),
+            scratch: Vec::new(),
+        })
+    }
+
+    /// Interval enclosure of `min(g_W, [dist to ∂R])` over centres `c`.
+    fn cheap(&self, c: &IntervalBox) -> Interval {
+        let mut g = point(f64::MAX);
+        for (i, ci) in self.ws.centers.iter().enumerate() {
+            let cb = IntervalBox::new(ci).expect("3D");
+            let d = dist_range(c, &cb);
+            let [lo, hi] = self.ws.robot.legs[i].stroke;
+            g = g.min((d - point(lo)).min(point(hi) - d));
+        }
+        if self.opts.ball_in_region {
+            for (x, r) in c.edges().iter().zip(self.region.edges()) {
+                g = g.min((*x - point(r.inf())).min(point(r.sup()) - *x));
+            }
+        }
+        g
+    }
+
+    /// Active constraints at `c` for radius `r` (within `slack`).
+    fn actives(&mut self, c: [f64; 3], r: f64, slack: f64) -> Vec<Active> {
+        let mut out = Vec::new();
+        let cm = self.ws.centers_mid();
+        for (i, ci) in cm.iter().enumerate() {
+            let v = [0, 1, 2].map(|k| c[k] - ci[k]);
+            let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let [lo, hi] = self.ws.robot.legs[i].stroke;
+            if (d - lo - r).abs() <= slack {
+                out.push(Active::RhoMin {
+                    leg: i + 1,
+                    point: [0, 1, 2].map(|k| ci[k] + v[k] / d * lo),
+                });
+            }
+            if (hi - d - r).abs() <= slack {
+                out.push(Active::RhoMax {
+                    leg: i + 1,
+                    point: [0, 1, 2].map(|k| ci[k] + v[k] / d * hi),
+                });
+            }
+        }
+        if self.relevant {
+            if let Some(q) = project(&self.cubic, c, 0.0) {
+                let d =
+                    ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2) + (q[2] - c[2]).powi(2)).sqrt();
+                if (d - r).abs() <= slack.max(SING_ACTIVE_REL * (1.0 + r)) {
+                    out.push(Active::Singularity { point: q });
+                }
+            }
+        }
+        if self.opts.ball_in_region {
+            for (k, e) in self.region.edges().iter().enumerate() {
+                let faces = [
+                    (false, e.inf(), c[k] - e.inf()),
+                    (true, e.sup(), e.sup() - c[k]),
+                ];
+                for (upper, face, gap) in faces {
+                    if (gap - r).abs() <= slack {
+                        let mut point = c;
+                        point[k] = face;
+                        out.push(Active::Region {
+                            axis: k,
+                            upper,
+                            point,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+impl BallProblem for Problem<'_> {
+    fn enclose(&mut self, c: &IntervalBox) -> Interval {
+        let g = self.cheap(c);
+        if !self.relevant || g.sup() < 0.0 {
+            return g;
+        }
+        let up = self.witnesses.upper(c);
+        g.min(iv(0.0, up.max(0.0)))
+    }
+
+    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
+        let g = self.cheap(cb);
+        if !self.relevant || g.sup() < 0.0 {
+            return self.enclose(cb);
+        }
+        if g.inf() <= best.max(0.0) {
+            return self.unproved(cb, g);
+        }
+        let c = c3(cb);
+        // Tighten the upper bound with a proved zero near the closest point.
+        self.witnesses.extend(zero_toward(&self.cubic, c, g.inf()));
+        let up = self.witnesses.upper(cb);
+        let margin = self.opts.tol / TRY_BELOW;
+        let mut test = NoZeroTest {
+            cubic: &self.cubic,
+            grad: &self.grad,
+            c,
+        };
+        let (cover, prover, scratch) = (&self.cover, &mut self.prover, &mut self.scratch);
+        let proved = free_radius(
+            &mut self.witnesses,
+            cb,
+            g.inf().min(up - margin),
+            best.max(0.0),
+            margin,
+            |t| prover.prove(&c, t, start_boxes(cover, &c, t, scratch), &mut test),
+        );
+        match proved {
+            Some(t) => g.min(iv(t, up.max(t))),
+            None => self.unproved(cb, g),
+        }
+    }
+}
+
+impl Problem<'_> {
+    /// Enclosure at a centre whose ball was not proved free: only radius 0 can be claimed,
+    /// and only when det J(c) has a certified sign; otherwise the lower end is −1 (no claim).
+    fn unproved(&mut self, cb: &IntervalBox, g: Interval) -> Interval {
+        let up = self.witnesses.upper(cb).max(0.0);
+        let d = self.cubic.eval_point(c3(cb));
+        let floor = if d.inf() > 0.0 || d.sup() < 0.0 {
+            0.0
+        } else {
+            -1.0
+        };
+        g.min(iv(floor, up))
+    }
+}
+
+/// Certified MSFS over the centre region `region` (see the module docs).
+pub fn certified_msfs(
+    ws: &Workspace,
+    cubic: DetCubic,
+    region: &IntervalBox,
+    opts: &MsfsOptions,
+) -> Result<Msfs, MsfsError> {
+    let mut p = Problem::new(ws, cubic, region, opts.clone())?;
+    let m = maximize(&mut p, region, opts.tol, opts.max_boxes);
+    let center = m.center.as_ref().map(|c| [c[0], c[1], c[2]]);
+    let active = match center {
+        Some(c) => p.actives(
+            c,
+            m.lo,
+            (m.hi - m.lo).max(opts.tol) * ACTIVE_SLACK + ACTIVE_ABS,
+        ),
+        None => Vec::new(),
+    };
+    Ok(Msfs {
+        center,
+        lo: m.lo,
+        hi: m.hi,
+        converged: m.converged,
+        active,
+        boxes: m.boxes,
+        singular_relevant: p.relevant,
+        singular_cover: p.cover.len(),
+    })
+}
