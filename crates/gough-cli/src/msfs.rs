@@ -40,9 +40,12 @@ pub struct MsfsArgs {
     /// Paper method: initial guess box x0:x1,y0:y1,z0:z1 (default: around the largest inner box).
     #[arg(long, allow_hyphen_values = true)]
     pub guess: Option<String>,
-    /// Certified method: centre-box budget.
+    /// Certified method: centre-box budget (then the bracket so far, exit code 3).
     #[arg(long, default_value_t = MsfsOptions::default().max_boxes)]
     pub max_boxes: u64,
+    /// Certified method: time budget in seconds (then the bracket so far, exit code 3).
+    #[arg(long)]
+    pub time_limit: Option<f64>,
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -82,6 +85,8 @@ pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
                 ball_in_region: a.ball_in_region,
                 max_boxes: a.max_boxes,
                 threads: crate::common::threads(a.threads),
+                time_limit: crate::paving::time_limit(a.time_limit)?,
+                cancel: None,
             })?
         }
         MsfsMethod::Paper => {
@@ -142,10 +147,19 @@ fn fmt_center(c: Option<[f64; 3]>) -> String {
 pub fn summary(r: &MsfsReport) -> String {
     let (robot, orient, t) = (&r.robot.name, &r.orientation.label, r.elapsed_s);
     match &r.result {
-        MsfsResult::Certified(c) if !c.feasible => format!(
-            "msfs [certified] robot {robot} | {orient} | no feasible centre: {} | {t:.3} s",
-            c.reason.as_deref().unwrap_or("-")
-        ),
+        MsfsResult::Certified(c) if !c.feasible => match c.radius {
+            Some(rad) => format!(
+                "msfs [certified] robot {robot} | {orient} | no centre proved: {} | radius in [{:.9}, {:.9}] mm | {}{t:.3} s",
+                c.reason.as_deref().unwrap_or("-"),
+                rad.lo,
+                rad.hi.unwrap_or(f64::NAN),
+                if c.converged { "" } else { "NOT CONVERGED (budget reached) | " }
+            ),
+            None => format!(
+                "msfs [certified] robot {robot} | {orient} | no feasible centre: {} | {t:.3} s",
+                c.reason.as_deref().unwrap_or("-")
+            ),
+        },
         MsfsResult::Paper(p) if !p.feasible => format!(
             "msfs [paper] robot {robot} | {orient} | no feasible centre: {} | {t:.3} s",
             p.reason.as_deref().unwrap_or("-")

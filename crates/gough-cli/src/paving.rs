@@ -96,6 +96,17 @@ pub fn check_eps(name: &str, eps: f64) -> Result<()> {
     }
 }
 
+/// `--time-limit` in seconds.
+pub fn time_limit(t: Option<f64>) -> Result<Option<Duration>> {
+    match t {
+        Some(t) if !(t.is_finite() && t > 0.0) => Err(bad("--time-limit must be positive")),
+        Some(t) => Ok(Some(
+            Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX),
+        )),
+        None => Ok(None),
+    }
+}
+
 /// Paves the model's region in memory (no Outer boxes), with a progress bar.
 pub fn pave_collect(
     m: &Model,
@@ -145,11 +156,7 @@ pub fn summary_line(r: &PavingReport) -> String {
 pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     let m = a.model.load()?;
     check_eps("--eps", a.eps)?;
-    let time_limit = match a.time_limit {
-        Some(t) if !(t.is_finite() && t > 0.0) => return Err(bad("--time-limit must be positive")),
-        Some(t) => Some(Duration::try_from_secs_f64(t).unwrap_or(Duration::MAX)),
-        None => None,
-    };
+    let time_limit = time_limit(a.time_limit)?;
     let opts = PavingOptions {
         target: target(kind, a.method.as_deref())?,
         eps: a.eps,

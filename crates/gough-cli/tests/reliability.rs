@@ -120,3 +120,243 @@ fn a_non_degenerate_torsion_is_not_flagged() {
     assert_eq!(code(&o), 0);
     assert!(stdout(&o).contains("radius in ["), "{}", stdout(&o));
 }
+
+#[test]
+fn a_budget_is_not_a_no() {
+    let dir = tempfile::tempdir().unwrap();
+    for (budget, centre_expected) in [("50", true), ("1", false)] {
+        let f = dir.path().join(format!("b{budget}.json"));
+        let o = gough_guarded(&[
+            "msfs",
+            "--quiet",
+            "--max-boxes",
+            budget,
+            "-o",
+            f.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            code(&o),
+            3,
+            "budget {budget}: exit 3 (finished on a budget)"
+        );
+        let s = stdout(&o);
+        assert!(!s.contains("no feasible centre"), "{s}");
+        assert!(s.contains("NOT CONVERGED"), "{s}");
+        let v = read_json(&f);
+        assert_eq!(v["converged"], false);
+        assert_eq!(v["feasible"], centre_expected);
+        let (lo, hi) = (
+            v["radius"]["lo"].as_f64().unwrap(),
+            v["radius"]["hi"].as_f64().unwrap(),
+        );
+        // The true optimum (independent reference, data/reference/msfs.json case a) lies in
+        // the bracket reached so far, and hi never exceeds the half-stroke bound.
+        assert!(
+            lo <= 24.99985262 && 24.99985360 <= hi && hi <= 25.0,
+            "[{lo}, {hi}]"
+        );
+        if !centre_expected {
+            assert_eq!(lo, 0.0);
+        }
+    }
+}
+
+#[test]
+fn msfs_time_limit_gives_a_valid_bracket() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("t.json");
+    let o = gough_guarded(&[
+        "msfs",
+        "--quiet",
+        "--euler",
+        "30,-40,30",
+        "--time-limit",
+        "0.001",
+        "-o",
+        f.to_str().unwrap(),
+    ]);
+    assert!([0, 3].contains(&code(&o)));
+    let v = read_json(&f);
+    let (lo, hi) = (
+        v["radius"]["lo"].as_f64().unwrap(),
+        v["radius"]["hi"].as_f64().unwrap(),
+    );
+    // Reference r* = 5.2365876 (data/reference/msfs.json, case e).
+    assert!(
+        lo <= 5.2365876 && 5.2365876 <= hi && hi <= 25.0,
+        "[{lo}, {hi}]"
+    );
+}
+
+#[test]
+fn an_optimum_at_the_half_stroke_bound_converges_at_once() {
+    let o = gough_guarded(&[
+        "msfs",
+        "--quiet",
+        "--robot",
+        repo("robots/generic.toml").to_str().unwrap(),
+        "--euler=44.362,4.567,-89.189",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+    assert!(stdout(&o).contains("61.700000000] mm"), "{}", stdout(&o));
+}
+
+#[test]
+fn a_robot_scaled_by_1e_minus_300_ends_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let table4 = std::fs::read_to_string(repo("robots/table4.toml")).unwrap();
+    let tiny: String = table4
+        .lines()
+        .map(|l| match l.split_once(" = [") {
+            Some((k, v)) if ["base", "platform", "stroke"].contains(&k) => {
+                let nums: Vec<String> = v
+                    .trim_end_matches(']')
+                    .split(',')
+                    .map(|x| format!("{:e}", x.trim().parse::<f64>().unwrap() * 1e-300))
+                    .collect();
+                format!("{k} = [{}]\n", nums.join(", "))
+            }
+            _ => format!("{l}\n"),
+        })
+        .collect();
+    let robot = robot_file(&dir, &tiny);
+    let o = gough_guarded(&["msfs", "--quiet", "--robot", &robot]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("radius in [0.000000000, 0.000000000]"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
+fn hostile_robot_files_are_refused_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let table4 = std::fs::read_to_string(repo("robots/table4.toml")).unwrap();
+    for (edit, needle) in [
+        (
+            table4.replacen("504.5]", "504.5, 9999]", 1),
+            "exactly 2 numbers",
+        ),
+        (table4.replacen("92.58, 99.64", "1e35, 99.64", 1), "beyond"),
+    ] {
+        let robot = robot_file(&dir, &edit);
+        for cmd in [
+            &["robot", "check", &robot][..],
+            &["msfs", "--quiet", "--robot", &robot],
+        ] {
+            let o = gough_guarded(cmd);
+            assert_eq!(code(&o), 2, "{cmd:?}");
+            assert!(
+                support::stderr(&o).contains(needle),
+                "{}",
+                support::stderr(&o)
+            );
+        }
+    }
+    let big = dir.path().join("big.toml");
+    std::fs::write(&big, "x".repeat(3 << 20)).unwrap();
+    let o = gough_guarded(&["robot", "check", big.to_str().unwrap()]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        support::stderr(&o).len() < 300,
+        "the message quotes a snippet only"
+    );
+}
+
+#[test]
+fn tiny_quaternions_keep_their_precision() {
+    let region = "-150:150,-150:150,400:560";
+    let a = stdout(&gough_guarded(&[
+        "workspace",
+        "--quiet",
+        "--eps",
+        "8",
+        "--region",
+        region,
+        "--quaternion",
+        "1e-300,0,0,0",
+    ]));
+    let b = stdout(&gough_guarded(&[
+        "workspace",
+        "--quiet",
+        "--eps",
+        "8",
+        "--region",
+        region,
+    ]));
+    let counts = |s: &str| {
+        s.split("method")
+            .nth(1)
+            .unwrap()
+            .split(" | ")
+            .take(2)
+            .collect::<Vec<_>>()
+            .join(" | ")
+    };
+    assert_eq!(counts(&a), counts(&b), "the identity, whatever its scale");
+}
+
+#[test]
+fn closed_or_full_stdout_is_not_a_panic() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    // A reader that goes away after 10 bytes.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gough"))
+        .args(["workspace", "--quiet", "--eps", "4", "-o", "-"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut buf = [0u8; 10];
+    child.stdout.take().unwrap().read_exact(&mut buf).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+    if std::path::Path::new("/dev/full").exists() {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_gough"))
+            .args(["msfs", "--quiet"])
+            .stdout(full)
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("cannot write to standard output") && !err.contains("panicked"));
+    }
+}
+
+#[test]
+fn absurd_thread_counts_are_capped() {
+    let o = gough_guarded(&["workspace", "--quiet", "--eps", "8", "--threads", "10000"]);
+    assert_eq!(code(&o), 0);
+    assert!(
+        support::stderr(&o).contains("capped"),
+        "{}",
+        support::stderr(&o)
+    );
+}
+
+#[test]
+fn figures_checks_its_input_before_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("figs");
+    let o = gough_guarded(&[
+        "figures",
+        "--quiet",
+        "--euler",
+        "nan,0,0",
+        "--out-dir",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(!out.exists(), "nothing written");
+}
+
+fn repo(p: &str) -> std::path::PathBuf {
+    [env!("CARGO_MANIFEST_DIR"), "..", "..", p].iter().collect()
+}

@@ -62,6 +62,10 @@ pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientatio
 /// The reason given when no centre of the region is proved inside the workspace.
 pub const NO_WORKSPACE_REASON: &str = "no point of the region is proved inside the workspace";
 
+/// The reason given when a budget stopped the MSFS search before a centre was proved.
+pub const BUDGET_REASON: &str =
+    "a budget stopped the search before a centre was proved (the bracket is [0, hi])";
+
 /// What a paving decides.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PavingTarget {
@@ -397,11 +401,11 @@ impl MsfsReport {
             MsfsResult::Paper(_) => &[],
         }
     }
-    /// Finished: bracket within tol, or no feasible centre (the paper's method always).
+    /// Finished: bracket within tol, or infeasibility proved (the paper's method always).
     #[must_use]
     pub fn converged(&self) -> bool {
         match &self.result {
-            MsfsResult::Certified(c) => c.converged || !c.feasible,
+            MsfsResult::Certified(c) => c.converged,
             MsfsResult::Paper(_) => true,
         }
     }
@@ -677,11 +681,23 @@ impl Model {
         }
         let r = certified_msfs(&self.workspace, self.cubic.clone(), &self.region, opts)?;
         let feasible = r.center.is_some();
+        // No centre proved: a proved infeasibility (hi = −∞), or a bracket [0, hi] when a
+        // budget stopped the search or every admissible radius is below tol.
+        let bracket = r.hi > f64::NEG_INFINITY;
+        let reason = match (feasible, bracket, r.stopped) {
+            (true, _, _) => None,
+            (false, false, _) => Some(NO_WORKSPACE_REASON.to_string()),
+            (false, true, true) => Some(BUDGET_REASON.to_string()),
+            (false, true, false) => Some(format!(
+                "no centre was proved, and no centre admits a radius above {:.6e} mm (within tol of 0)",
+                r.hi
+            )),
+        };
         let result = CertifiedResult {
             feasible,
             center: r.center,
-            radius: feasible.then_some(Radius {
-                lo: r.lo,
+            radius: bracket.then_some(Radius {
+                lo: if feasible { r.lo } else { 0.0 },
                 hi: Some(r.hi),
             }),
             radius_upper_bound: r.hi.is_finite().then_some(r.hi),
@@ -693,7 +709,7 @@ impl Model {
             singular_relevant: r.singular_relevant,
             singular_cover_boxes: r.singular_cover,
             center_boxes: r.boxes,
-            reason: (!feasible).then(|| NO_WORKSPACE_REASON.into()),
+            reason,
         };
         Ok(self.msfs_report(
             MsfsResult::Certified(result),

@@ -4,6 +4,7 @@ use crate::ibox::IntervalBox;
 use inari::Interval;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
+use std::time::{Duration, Instant};
 
 /// A maximal-ball problem: `r(c)` is the largest admissible radius at centre `c`
 /// (negative when `c` itself is not admissible).
@@ -31,8 +32,39 @@ pub struct MaxBall {
     pub hi: f64,
     /// Centre boxes processed.
     pub boxes: u64,
-    /// `hi − lo ≤ tol` was reached.
+    /// `hi − max(lo, 0) ≤ tol` was reached.
     pub converged: bool,
+    /// A budget (boxes, time) or the stop hook ended the search first.
+    pub stopped: bool,
+}
+
+/// Options of [`maximize_with`].
+#[derive(Clone, Copy)]
+pub struct SearchOptions<'a> {
+    /// Stop when `hi − max(lo, 0) ≤ tol`.
+    pub tol: f64,
+    /// Centre boxes budget.
+    pub max_boxes: u64,
+    /// Wall-time budget.
+    pub time_limit: Option<Duration>,
+    /// Known upper bound of `r` everywhere (the bracket's `hi` never exceeds it).
+    pub cap: f64,
+    /// Asked between boxes: `true` stops the search as a budget does.
+    pub stop: Option<&'a (dyn Fn() -> bool + Sync)>,
+}
+
+impl SearchOptions<'_> {
+    /// `tol` and `max_boxes`, no other limit.
+    #[must_use]
+    pub fn new(tol: f64, max_boxes: u64) -> Self {
+        Self {
+            tol,
+            max_boxes,
+            time_limit: None,
+            cap: f64::INFINITY,
+            stop: None,
+        }
+    }
 }
 
 struct Item {
@@ -64,20 +96,35 @@ pub fn maximize<P: BallProblem + ?Sized>(
     tol: f64,
     max_boxes: u64,
 ) -> MaxBall {
+    maximize_with(p, region, &SearchOptions::new(tol, max_boxes))
+}
+
+/// [`maximize`] with budgets, a stop hook and a known cap of `r`. When it stops early the
+/// bracket is still proved: `hi` bounds every centre left, `lo` is the best proved radius.
+pub fn maximize_with<P: BallProblem + ?Sized>(
+    p: &mut P,
+    region: &IntervalBox,
+    o: &SearchOptions,
+) -> MaxBall {
+    let start = Instant::now();
     let mut best_lo = f64::NEG_INFINITY;
     let mut best_c: Option<Vec<f64>> = None;
     let mut heap = BinaryHeap::new();
     let root = p.enclose(region);
-    if root.sup() >= 0.0 {
+    let root_up = root.sup().min(o.cap);
+    if root_up >= 0.0 {
         heap.push(Item {
-            up: root.sup(),
+            up: root_up,
             b: *region,
         });
     }
     let mut boxes = 1u64;
+    let mut stopped = false;
     let try_point = |p: &mut P, c: &[f64], best_lo: &mut f64, best_c: &mut Option<Vec<f64>>| {
-        let pb = IntervalBox::from_bounds(&c.iter().map(|&v| (v, v)).collect::<Vec<_>>())
-            .expect("finite centre");
+        let Ok(pb) = IntervalBox::from_bounds(&c.iter().map(|&v| (v, v)).collect::<Vec<_>>())
+        else {
+            return;
+        };
         let e = p.enclose_point(&pb, *best_lo);
         if e.inf() > *best_lo && e.inf() >= 0.0 {
             *best_lo = e.inf();
@@ -89,12 +136,16 @@ pub fn maximize<P: BallProblem + ?Sized>(
             heap.clear();
             break;
         }
-        if top.up - best_lo.max(0.0) <= tol && best_c.is_some() {
+        if top.up - best_lo.max(0.0) <= o.tol {
             heap.push(top);
             break;
         }
-        if boxes >= max_boxes {
+        if boxes >= o.max_boxes
+            || o.time_limit.is_some_and(|t| start.elapsed() >= t)
+            || o.stop.is_some_and(|f| f())
+        {
             heap.push(top);
+            stopped = true;
             break;
         }
         let mid = top.b.midpoint();
@@ -111,16 +162,18 @@ pub fn maximize<P: BallProblem + ?Sized>(
     }
     let hi = heap.peek().map_or(best_lo, |t| t.up.max(best_lo));
     let lo = best_lo;
+    let hi = if lo == f64::NEG_INFINITY && heap.is_empty() {
+        f64::NEG_INFINITY
+    } else {
+        hi
+    };
     MaxBall {
-        converged: best_c.is_some() && hi - lo <= tol,
+        converged: !stopped && hi - lo.max(0.0) <= o.tol,
         center: best_c,
         lo,
-        hi: if lo == f64::NEG_INFINITY && heap.is_empty() {
-            f64::NEG_INFINITY
-        } else {
-            hi
-        },
+        hi,
         boxes,
+        stopped,
     }
 }
 

@@ -4,12 +4,16 @@ use super::certify::{c3, has_proved_zero, project, zero_toward, NoZeroTest};
 use crate::cubic::DetCubic;
 use crate::predicates::Workspace;
 use gough_core::ball::{
-    dist_range, free_radius, maximize, start_boxes, BallProblem, BallProver, BoxGrid, Witnesses,
+    dist_range, free_radius, maximize_with, start_boxes, BallProblem, BallProver, BoxGrid,
+    SearchOptions, Witnesses,
 };
 use gough_core::{
     iv, pave, point, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status, Test,
     Verdict,
 };
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 use thiserror::Error;
 
 /// The cover paving stops at width `max(bound / COVER_EPS_DIV, COVER_EPS_MIN)` (bound: the
@@ -57,6 +61,10 @@ pub struct MsfsOptions {
     pub max_boxes: u64,
     /// Worker threads for the singular-set cover.
     pub threads: usize,
+    /// Wall-time budget (the cover paving and the search share it).
+    pub time_limit: Option<Duration>,
+    /// Set from elsewhere (e.g. on Ctrl-C) to stop as a budget does.
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 impl Default for MsfsOptions {
@@ -66,6 +74,8 @@ impl Default for MsfsOptions {
             ball_in_region: false,
             max_boxes: 2_000_000,
             threads: 0,
+            time_limit: None,
+            cancel: None,
         }
     }
 }
@@ -127,6 +137,8 @@ pub struct Msfs {
     /// Proved: no centre in R admits a radius above `hi`.
     pub hi: f64,
     pub converged: bool,
+    /// A budget (boxes, time) or the cancel flag ended the search first.
+    pub stopped: bool,
     pub active: Vec<Active>,
     /// Centre boxes processed.
     pub boxes: u64,
@@ -157,13 +169,31 @@ impl Test for ZinW<'_> {
 }
 
 /// Keeps the Boundary and Pending boxes.
-pub(super) struct CoverSink(pub Vec<IntervalBox>);
+/// Keeps the boxes that may meet `Z ∩ W`; stops when the flag is set.
+pub(super) struct CoverSink(pub Vec<IntervalBox>, pub Option<Arc<AtomicBool>>);
 impl Sink for CoverSink {
     fn push(&mut self, b: &IntervalBox, s: Status, _d: u32) {
         if matches!(s, Status::Boundary | Status::Pending) {
             self.0.push(*b);
         }
     }
+    fn stop(&mut self) -> bool {
+        self.1
+            .as_ref()
+            .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
+    }
+}
+
+/// A proved upper bound of every admissible radius: the half-stroke bound, and with
+/// `ball_in_region` half the region's narrowest edge (both rounded up).
+fn radius_cap(ws: &Workspace, region: &IntervalBox, ball_in_region: bool) -> f64 {
+    let mut cap = ws.robot.max_ball_bound();
+    if ball_in_region {
+        for e in region.edges() {
+            cap = cap.min(((point(e.sup()) - point(e.inf())) / point(2.0)).sup());
+        }
+    }
+    cap
 }
 
 /// The certified MSFS problem.
@@ -221,12 +251,12 @@ impl<'a> Problem<'a> {
             ws,
             cubic: &orientation_cubic,
         };
-        let mut sink = CoverSink(Vec::new());
+        let mut sink = CoverSink(Vec::new(), opts.cancel.clone());
         let popts = PaveOptions {
             eps,
             order: Order::DepthFirst,
             max_boxes: Some(COVER_MAX_BOXES),
-            time_budget: None,
+            time_budget: opts.time_limit,
             threads: opts.threads,
         };
         if let Some(d) = d {
@@ -392,14 +422,32 @@ pub fn certified_msfs(
     region: &IntervalBox,
     opts: &MsfsOptions,
 ) -> Result<Msfs, MsfsError> {
+    let start = Instant::now();
     let mut p = Problem::new(ws, cubic, region, opts.clone())?;
-    let m = maximize(&mut p, region, opts.tol, opts.max_boxes);
+    let cancel = opts.cancel.clone();
+    let stop = move || {
+        cancel
+            .as_ref()
+            .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
+    };
+    let m = maximize_with(
+        &mut p,
+        region,
+        &SearchOptions {
+            tol: opts.tol,
+            max_boxes: opts.max_boxes,
+            time_limit: opts.time_limit.map(|t| t.saturating_sub(start.elapsed())),
+            cap: radius_cap(ws, region, opts.ball_in_region),
+            stop: Some(&stop),
+        },
+    );
     let center = m.center.as_ref().map(|c| [c[0], c[1], c[2]]);
     let active = match center {
         Some(c) => p.actives(
             c,
             m.lo,
-            (m.hi - m.lo).max(opts.tol) * ACTIVE_SLACK + ACTIVE_ABS,
+            // Unconverged, the gap says nothing of which constraints touch at `lo`.
+            (if m.converged { m.hi - m.lo } else { 0.0 }).max(opts.tol) * ACTIVE_SLACK + ACTIVE_ABS,
         ),
         None => Vec::new(),
     };
@@ -408,6 +456,7 @@ pub fn certified_msfs(
         lo: m.lo,
         hi: m.hi,
         converged: m.converged,
+        stopped: m.stopped,
         active,
         boxes: m.boxes,
         singular_relevant: p.relevant,
