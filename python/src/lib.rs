@@ -16,6 +16,7 @@ use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use pyo3::IntoPyObjectExt;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// Class code of inner boxes in `Paving.classes`.
@@ -950,10 +951,11 @@ impl PyMsfs {
 /// stop width ``eps``, ``det_method`` (``bernstein``, ``centered``, ``natural``, ``paper``) and
 /// an optional initial ``guess`` box. ``region`` as in ``gough.workspace``.
 ///
-/// Not interruptible: Ctrl-C during the search is raised as ``KeyboardInterrupt`` once it
-/// finishes.
+/// The certified search stops on ``max_boxes`` or ``time_limit`` (s) with the bracket reached
+/// so far (``converged`` false), and Ctrl-C interrupts it promptly with ``KeyboardInterrupt``.
+/// The paper's method is not interruptible (Ctrl-C is raised once it finishes).
 #[pyfunction]
-#[pyo3(signature = (robot = None, orientation = None, region = None, tol = 1e-6, method = "certified", eps = gough_robot::model::DEFAULT_EPS, guess = None, det_method = "bernstein", ball_in_region = false, max_boxes = None, threads = 0))]
+#[pyo3(signature = (robot = None, orientation = None, region = None, tol = 1e-6, method = "certified", eps = gough_robot::model::DEFAULT_EPS, guess = None, det_method = "bernstein", ball_in_region = false, max_boxes = None, threads = 0, time_limit = None))]
 #[allow(clippy::too_many_arguments)]
 fn msfs(
     py: Python<'_>,
@@ -968,22 +970,25 @@ fn msfs(
     ball_in_region: bool,
     max_boxes: Option<i64>,
     threads: i64,
+    time_limit: Option<f64>,
 ) -> PyResult<PyMsfs> {
     let model = model_arg(robot, orientation, region)?;
     let threads = threads_arg(threads)?;
-    let stop = AtomicBool::new(false);
+    let stop = Arc::new(AtomicBool::new(false));
     let report = match method {
         "certified" => {
             let mut opts = MsfsOptions {
                 tol,
                 ball_in_region,
                 threads,
+                time_limit: time_limit_arg(time_limit)?,
+                cancel: Some(Arc::clone(&stop)),
                 ..MsfsOptions::default()
             };
             if let Some(m) = max_boxes {
                 opts.max_boxes = count_arg("max_boxes", m)?;
             }
-            run_worker(py, &stop, false, || model.msfs(&opts))?
+            run_worker(py, &stop, true, || model.msfs(&opts))?
         }
         "paper" => {
             let opts = PaperOptions {

@@ -34,3 +34,33 @@ def test_sigint_interrupts_paving():
     # Still usable afterwards.
     p = gough.workspace(eps=16.0)
     assert p.converged
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="needs SIGINT")
+def test_sigint_interrupts_certified_msfs():
+    sent = []
+
+    def interrupt():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    robot = gough.Robot.from_file(os.path.join(os.path.dirname(__file__), "..", "..", "robots", "generic.toml"))
+    timer = threading.Timer(1.0, interrupt)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            # tol 1e-12 needs far more than a minute of search.
+            gough.msfs(robot, tol=1e-12, max_boxes=10**9)
+    finally:
+        timer.cancel()
+    assert sent, "the search ended before the signal"
+    assert time.monotonic() - sent[0] < 30
+
+
+def test_msfs_time_limit_gives_the_bracket_so_far():
+    robot = gough.Robot.from_file(os.path.join(os.path.dirname(__file__), "..", "..", "robots", "generic.toml"))
+    s = gough.msfs(robot, tol=1e-12, max_boxes=10**9, time_limit=0.5)
+    assert not s.converged
+    lo, hi = s.radius
+    # Independent reference (data/reference/msfs.json, case f): r* = 51.10257153.
+    assert lo <= 51.10257153 <= hi <= 61.71

@@ -33,6 +33,39 @@ pub fn threads(n: usize) -> usize {
     }
 }
 
+/// Writes `path` atomically: `write` fills a temporary file in the same directory (same
+/// extension, so writers that look at it still work), which replaces `path` only on success. A
+/// failed or killed run leaves the old file or none, never a truncated one.
+pub fn atomically<T>(path: &Path, write: impl FnOnce(&Path) -> Result<T>) -> Result<T> {
+    static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    let serial = SERIAL.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp_name = match path.extension() {
+        Some(ext) => format!(
+            ".{}.tmp-{}-{serial}.{}",
+            name,
+            std::process::id(),
+            ext.to_string_lossy()
+        ),
+        None => format!(".{name}.tmp-{}-{serial}", std::process::id()),
+    };
+    let tmp = path.with_file_name(tmp_name);
+    match write(&tmp) {
+        Ok(v) => {
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("cannot write output file {}", path.display()))?;
+            Ok(v)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
 /// An error writing to standard output.
 pub fn stdout_error(e: std::io::Error) -> anyhow::Error {
     anyhow::Error::new(e).context("cannot write to standard output")

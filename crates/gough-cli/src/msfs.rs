@@ -123,8 +123,11 @@ pub fn run(a: MsfsArgs) -> Result<u8> {
             eprintln!("{text}");
         }
         Some(p) => {
-            std::fs::write(p, serde_json::to_string_pretty(&report)? + "\n")
-                .with_context(|| format!("cannot write output file {}", p.display()))?;
+            let json = serde_json::to_string_pretty(&report)? + "\n";
+            crate::common::atomically(p, |tmp| {
+                std::fs::write(tmp, &json)
+                    .with_context(|| format!("cannot write output file {}", p.display()))
+            })?;
             outln!("{text}")?;
         }
         None => outln!("{text}")?,

@@ -168,46 +168,53 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         time_limit,
         threads: crate::common::threads(a.threads),
     };
+    if a.output.is_none() && (a.format != Format::Json || a.include_outer) {
+        eprintln!("warning: --format and --include-outer only apply with --output FILE");
+    }
     let pb = progress_bar(a.quiet, opts.target.command());
     let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));
-    let writer: Box<dyn Write> = match &a.output {
-        None => Box::new(std::io::sink()),
-        Some(_) if to_stdout => Box::new(std::io::stdout().lock()),
-        Some(p) => Box::new(
-            std::fs::File::create(p)
-                .with_context(|| format!("cannot write output file {}", p.display()))?,
-        ),
-    };
-    let mut sink = BoxWriter {
-        out: BufWriter::new(writer),
-        format: a.format,
-        include_outer: a.include_outer,
-        first: true,
-        enabled: a.output.is_some(),
-        error: None,
-        progress: Some(pb.clone()),
-        buf: Vec::new(),
-    };
-    if a.output.is_some() {
-        match a.format {
-            Format::Json => write!(sink.out, "{{\"boxes\":[")?,
-            Format::Csv => writeln!(sink.out, "class,depth,x_lo,x_hi,y_lo,y_hi,z_lo,z_hi")?,
+    let run = |writer: Box<dyn Write + '_>| -> Result<PavingReport> {
+        let mut sink = BoxWriter {
+            out: BufWriter::new(writer),
+            format: a.format,
+            include_outer: a.include_outer,
+            first: true,
+            enabled: a.output.is_some(),
+            error: None,
+            progress: Some(pb.clone()),
+            buf: Vec::new(),
+        };
+        if a.output.is_some() {
+            match a.format {
+                Format::Json => write!(sink.out, "{{\"boxes\":[")?,
+                Format::Csv => writeln!(sink.out, "class,depth,x_lo,x_hi,y_lo,y_hi,z_lo,z_hi")?,
+            }
         }
-    }
-    let report = m.pave(&opts, &mut sink)?;
-    pb.finish_and_clear();
-    if let Some(e) = sink.error.take() {
-        return Err(e).context("writing boxes");
-    }
-    if a.output.is_some() {
-        if a.format == Format::Json {
-            // The summary's keys follow the boxes: the file is a serialised `Paving`.
-            let tail = serde_json::to_string(&report)?;
-            write!(sink.out, "\n],\n{}", &tail[1..])?;
-            writeln!(sink.out)?;
+        let report = m.pave(&opts, &mut sink)?;
+        pb.finish_and_clear();
+        if let Some(e) = sink.error.take() {
+            return Err(e).context("writing boxes");
         }
-        sink.out.flush().context("writing output")?;
-    }
+        if a.output.is_some() {
+            if a.format == Format::Json {
+                // The summary's keys follow the boxes: the file is a serialised `Paving`.
+                let tail = serde_json::to_string(&report)?;
+                write!(sink.out, "\n],\n{}", &tail[1..])?;
+                writeln!(sink.out)?;
+            }
+            sink.out.flush().context("writing output")?;
+        }
+        Ok(report)
+    };
+    let report = match &a.output {
+        None => run(Box::new(std::io::sink()))?,
+        Some(_) if to_stdout => run(Box::new(std::io::stdout().lock()))?,
+        Some(p) => crate::common::atomically(p, |tmp| {
+            let f = std::fs::File::create(tmp)
+                .with_context(|| format!("cannot write output file {}", p.display()))?;
+            run(Box::new(f))
+        })?,
+    };
     let line = summary_line(&report);
     if to_stdout {
         eprintln!("{line}");

@@ -1,6 +1,6 @@
 //! `gough plot`, `gough export`, `gough report` and `gough figures`.
 
-use crate::common::{bad, ModelArgs};
+use crate::common::{atomically, bad, ModelArgs};
 use crate::paving::{check_eps, pave_collect, Kind};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
@@ -181,10 +181,12 @@ impl Scene {
         let spec = self.spec(plane, &balls, &points);
         let text = slice_svg(&spec)?;
         if let Some(p) = svg {
-            std::fs::write(p, &text).with_context(|| format!("cannot write {}", p.display()))?;
+            atomically(p, |tmp| {
+                std::fs::write(tmp, &text).with_context(|| format!("cannot write {}", p.display()))
+            })?;
         }
         if let Some(p) = png {
-            slice_png(&spec, p)?;
+            atomically(p, |tmp| Ok(slice_png(&spec, tmp)?))?;
         }
         Ok(text)
     }
@@ -403,10 +405,22 @@ pub fn export(a: ExportArgs) -> Result<u8> {
         let path = a.out_dir.join(format!("{name}.{ext}"));
         let mut cb = |d: u64, t: u64| bar.set_message(format!("{name}: {d}/{t} boxes"));
         let n = match a.format {
-            MeshFormat::Vtk => gough_viz::vtk::write_vtk(&path, &p.boxes, classes, Some(&mut cb))?,
-            MeshFormat::Ply => {
-                gough_viz::ply::write_ply_boxes(&path, &p.boxes, classes, Some(&mut cb))?
-            }
+            MeshFormat::Vtk => atomically(&path, |tmp| {
+                Ok(gough_viz::vtk::write_vtk(
+                    tmp,
+                    &p.boxes,
+                    classes,
+                    Some(&mut cb),
+                )?)
+            })?,
+            MeshFormat::Ply => atomically(&path, |tmp| {
+                Ok(gough_viz::ply::write_ply_boxes(
+                    tmp,
+                    &p.boxes,
+                    classes,
+                    Some(&mut cb),
+                )?)
+            })?,
         };
         outln!("wrote {} ({n} boxes)", path.display())?;
         Ok(())
@@ -420,12 +434,16 @@ pub fn export(a: ExportArgs) -> Result<u8> {
         let path = a.out_dir.join(format!("msfs-ball.{ext}"));
         match a.format {
             MeshFormat::Vtk => {
-                gough_viz::vtk::write_vtk_ball(&path, &ball, 24, 48)?;
+                atomically(&path, |tmp| {
+                    Ok(gough_viz::vtk::write_vtk_ball(tmp, &ball, 24, 48)?)
+                })?;
                 let pp = a.out_dir.join("msfs-points.vtk");
-                gough_viz::vtk::write_vtk_points(&pp, &pts)?;
+                atomically(&pp, |tmp| Ok(gough_viz::vtk::write_vtk_points(tmp, &pts)?))?;
                 outln!("wrote {}", pp.display())?;
             }
-            MeshFormat::Ply => gough_viz::ply::write_ply_ball(&path, &ball, 24, 48)?,
+            MeshFormat::Ply => atomically(&path, |tmp| {
+                Ok(gough_viz::ply::write_ply_ball(tmp, &ball, 24, 48)?)
+            })?,
         }
         outln!("wrote {}", path.display())?;
     }
@@ -447,7 +465,7 @@ pub struct ReportArgs {
 pub fn report(a: ReportArgs) -> Result<u8> {
     let (scene, planes) = scene_and_planes(&a.view, &a.planes, 4.0)?;
     let data = scene.report_data(&planes)?;
-    gough_report::write_html(&a.output, &data)?;
+    atomically(&a.output, |tmp| Ok(gough_report::write_html(tmp, &data)?))?;
     outln!(
         "report {} | workspace: {} boundary boxes | singularity: {} boundary boxes | msfs radius {}",
         a.output.display(),

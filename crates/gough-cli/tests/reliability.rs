@@ -360,3 +360,59 @@ fn figures_checks_its_input_before_writing() {
 fn repo(p: &str) -> std::path::PathBuf {
     [env!("CARGO_MANIFEST_DIR"), "..", "..", p].iter().collect()
 }
+
+#[test]
+fn a_killed_run_leaves_the_old_file() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("ws.json");
+    std::fs::write(&f, "old").unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gough"))
+        .args([
+            "workspace",
+            "--quiet",
+            "--eps",
+            "0.2",
+            "--order",
+            "dfs",
+            "-o",
+        ])
+        .arg(&f)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    child.kill().unwrap(); // SIGKILL: no clean-up runs
+    child.wait().unwrap();
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "old");
+}
+
+#[test]
+fn two_runs_writing_one_file_leave_a_valid_one() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("ws.json");
+    let spawn = |eps: &str| {
+        Command::new(env!("CARGO_BIN_EXE_gough"))
+            .args(["workspace", "--quiet", "--threads", "1", "--eps", eps, "-o"])
+            .arg(&f)
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let (mut a, mut b) = (spawn("3"), spawn("4"));
+    assert!(a.wait().unwrap().success() && b.wait().unwrap().success());
+    let v = read_json(&f);
+    assert!([3.0, 4.0].contains(&v["eps"].as_f64().unwrap()));
+    let n = v["boxes"].as_array().unwrap().len() as u64;
+    let c = &v["counts"];
+    assert_eq!(
+        n,
+        c["inner"].as_u64().unwrap()
+            + c["boundary"].as_u64().unwrap()
+            + c["pending"].as_u64().unwrap()
+    );
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(left.len(), 1, "no temporary file left behind");
+}

@@ -255,8 +255,9 @@ def msfs(
     ball_in_region: bool = False,
     max_boxes: Optional[int] = None,
     threads: int = 0,
+    time_limit: Optional[float] = None,
 ) -> MsfsResult:
-    """The maximal singularity-free sphere (not interruptible)."""
+    """The maximal singularity-free sphere; the certified search is interruptible (Ctrl-C)."""
 
 def default_region(
     robot: Optional[Robot] = None, orientation: Optional[Orientation] = None
