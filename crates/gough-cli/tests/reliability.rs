@@ -416,3 +416,43 @@ fn two_runs_writing_one_file_leave_a_valid_one() {
     let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(left.len(), 1, "no temporary file left behind");
 }
+
+#[test]
+fn the_paper_method_refuses_a_guess_off_the_region_and_respects_the_bound() {
+    let o = gough_guarded(&[
+        "msfs",
+        "--quiet",
+        "--method",
+        "paper",
+        "--eps",
+        "8",
+        "--guess",
+        "1000:1100,1000:1100,1000:1100",
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(support::stderr(&o).contains("guess box does not meet the region"));
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("p.json");
+    let o = gough_guarded(&[
+        "msfs",
+        "--quiet",
+        "--method",
+        "paper",
+        "--eps",
+        "8",
+        "--guess",
+        "-200:-100,-200:-100,300:400",
+        "-o",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0);
+    let v = read_json(&f);
+    assert!(v["paper_radius"].as_f64().unwrap() <= 25.0, "{v}");
+}
+
+#[test]
+fn output_flags_without_output_warn() {
+    let o = gough_guarded(&["workspace", "--quiet", "--eps", "8", "--format", "csv"]);
+    assert_eq!(code(&o), 0);
+    assert!(support::stderr(&o).contains("only apply with --output"));
+}

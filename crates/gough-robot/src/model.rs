@@ -746,6 +746,15 @@ impl Model {
                 start,
             ));
         }
+        if let Some(g) = &opts.guess {
+            if g.dim() != 3 || !g.intersects(&self.region) {
+                return Err(ModelError::Option(
+                    "the guess box does not meet the region".into(),
+                ));
+            }
+        }
+        // r_f is a distance to boundary boxes: never more than the half-stroke bound.
+        let bound = self.robot.max_ball_bound();
         let result = match paper_msfs(
             &self.workspace,
             &sing,
@@ -760,10 +769,10 @@ impl Model {
                 feasible: true,
                 center: Some(r.center),
                 radius: Some(Radius {
-                    lo: r.radius,
+                    lo: r.radius.min(bound),
                     hi: None,
                 }),
-                paper_radius: Some(r.radius),
+                paper_radius: Some(r.radius.min(bound)),
                 eps: opts.eps,
                 center_in_workspace: r.center_in_workspace,
                 guess_boxes: r.guesses.iter().map(region_of).collect(),
