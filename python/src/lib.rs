@@ -668,6 +668,7 @@ fn run_paving(
         max_boxes: max_boxes.map(|m| count_arg("max_boxes", m)).transpose()?,
         time_limit: time_limit_arg(time_limit)?,
         threads: threads_arg(threads)?,
+        max_memory: Some(gough_robot::model::default_max_memory()),
     };
     let stop = AtomicBool::new(false);
     let result = run_worker(py, &stop, true, || {
@@ -983,6 +984,7 @@ fn msfs(
                 threads,
                 time_limit: time_limit_arg(time_limit)?,
                 cancel: Some(Arc::clone(&stop)),
+                max_memory: Some(gough_robot::model::default_max_memory()),
                 ..MsfsOptions::default()
             };
             if let Some(m) = max_boxes {

@@ -66,6 +66,17 @@ pub fn atomically<T>(path: &Path, write: impl FnOnce(&Path) -> Result<T>) -> Res
     }
 }
 
+/// `--max-memory` in MB, or the default budget, in bytes.
+pub fn max_memory(mb: Option<f64>) -> Result<u64> {
+    match mb {
+        None => Ok(gough_robot::model::default_max_memory()),
+        Some(v) if v.is_finite() && v > 0.0 => Ok((v * 1048576.0).min(u64::MAX as f64) as u64),
+        Some(v) => Err(bad(format!(
+            "--max-memory must be a positive number of MB, got {v}"
+        ))),
+    }
+}
+
 /// An error writing to standard output.
 pub fn stdout_error(e: std::io::Error) -> anyhow::Error {
     anyhow::Error::new(e).context("cannot write to standard output")

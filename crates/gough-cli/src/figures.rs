@@ -46,6 +46,7 @@ fn view(
         no_msfs: !msfs,
         tol: 1e-6,
         threads: a.threads,
+        max_memory: None,
         quiet: a.quiet,
     }
 }

@@ -87,6 +87,7 @@ pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
                 threads: crate::common::threads(a.threads),
                 time_limit: crate::paving::time_limit(a.time_limit)?,
                 cancel: None,
+                max_memory: Some(gough_robot::model::default_max_memory()),
             })?
         }
         MsfsMethod::Paper => {

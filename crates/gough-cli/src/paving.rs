@@ -49,6 +49,10 @@ pub struct PaveArgs {
     /// Time budget in seconds (then Pending, exit code 3).
     #[arg(long)]
     pub time_limit: Option<f64>,
+    /// Memory budget in MB for the boxes waiting and kept (then Pending, exit code 3);
+    /// default: half of the physical memory or of the address-space limit.
+    #[arg(long, value_name = "MB")]
+    pub max_memory: Option<f64>,
     /// Write the result (summary and boxes) to FILE (`-` for stdout).
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
@@ -113,17 +117,28 @@ pub fn pave_collect(
     kind: Kind,
     eps: f64,
     threads: usize,
+    max_memory: u64,
     quiet: bool,
 ) -> Result<Paving> {
     let opts = PavingOptions {
         eps,
         threads,
+        max_memory: Some(max_memory),
         ..PavingOptions::new(target(kind, None)?)
     };
     let pb = progress_bar(quiet, opts.target.command());
     let mut sink = output::ProgressSink(pb.clone());
     let p = m.paving(&opts, false, &mut sink)?;
     pb.finish_and_clear();
+    if p.report.note.as_deref() == Some(gough_robot::model::MEMORY_NOTE) {
+        return Err(bad(format!(
+            "the {} paving at eps {} mm does not fit in the memory budget of {} MB: use a \
+             larger --eps or --max-memory",
+            opts.target.command(),
+            eps,
+            max_memory >> 20
+        )));
+    }
     Ok(p)
 }
 
@@ -167,6 +182,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         max_boxes: Some(a.max_boxes),
         time_limit,
         threads: crate::common::threads(a.threads),
+        max_memory: Some(crate::common::max_memory(a.max_memory)?),
     };
     if a.output.is_none() && (a.format != Format::Json || a.include_outer) {
         eprintln!("warning: --format and --include-outer only apply with --output FILE");

@@ -63,6 +63,10 @@ pub struct ViewArgs {
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Memory budget in MB of the pavings; default: half of the physical memory or of the
+    /// address-space limit. A paving that does not fit is refused.
+    #[arg(long, value_name = "MB")]
+    pub max_memory: Option<f64>,
     /// No progress bars.
     #[arg(long, short)]
     pub quiet: bool,
@@ -90,7 +94,8 @@ impl ViewArgs {
         }
         let model = self.model.load()?;
         let threads = crate::common::threads(self.threads);
-        let ws = pave_collect(&model, Kind::Workspace, eps, threads, self.quiet)?;
+        let budget = crate::common::max_memory(self.max_memory)?;
+        let ws = pave_collect(&model, Kind::Workspace, eps, threads, budget, self.quiet)?;
         let sing = if self.no_singularity {
             None
         } else {
@@ -99,6 +104,7 @@ impl ViewArgs {
                 Kind::Singularity,
                 self.sing_eps.unwrap_or(eps),
                 threads,
+                budget,
                 self.quiet,
             )?)
         };
@@ -462,8 +468,22 @@ pub struct ReportArgs {
     pub output: PathBuf,
 }
 
+/// Bytes of memory the report needs per embedded box (the data, its JSON text and the page).
+const REPORT_BYTES_PER_BOX: u64 = 512;
+
 pub fn report(a: ReportArgs) -> Result<u8> {
     let (scene, planes) = scene_and_planes(&a.view, &a.planes, 4.0)?;
+    let boxes =
+        scene.ws.boxes.len() as u64 + scene.sing.as_ref().map_or(0, |p| p.report.counts.boundary);
+    let budget = crate::common::max_memory(a.view.max_memory)?;
+    if boxes.saturating_mul(REPORT_BYTES_PER_BOX) > budget {
+        return Err(bad(format!(
+            "a report of {boxes} boxes needs about {} MB, more than the memory budget of {} MB: \
+             use a larger --eps or --max-memory",
+            boxes * REPORT_BYTES_PER_BOX >> 20,
+            budget >> 20
+        )));
+    }
     let data = scene.report_data(&planes)?;
     atomically(&a.output, |tmp| Ok(gough_report::write_html(tmp, &data)?))?;
     outln!(

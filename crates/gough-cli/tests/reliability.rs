@@ -456,3 +456,54 @@ fn output_flags_without_output_warn() {
     assert_eq!(code(&o), 0);
     assert!(support::stderr(&o).contains("only apply with --output"));
 }
+
+#[test]
+fn a_memory_budget_stops_with_pending_boxes_not_an_abort() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("w.json");
+    let o = gough_guarded(&[
+        "workspace",
+        "--quiet",
+        "--eps",
+        "0.01",
+        "--max-boxes",
+        "200000000",
+        "--max-memory",
+        "60",
+        "-o",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 3, "{}", support::stderr(&o));
+    let v = read_json(&f);
+    assert_eq!(v["converged"], false);
+    assert!(v["counts"]["pending"].as_u64().unwrap() > 0);
+    assert!(v["note"].as_str().unwrap().contains("memory budget"));
+    let (lo, hi) = (
+        v["volume"]["inner"].as_f64().unwrap(),
+        v["volume"]["inner_plus_boundary"].as_f64().unwrap(),
+    );
+    assert!(0.0 < lo && lo <= hi);
+    // Views refuse what does not fit, before building it.
+    for cmd in [&[
+        "report",
+        "--quiet",
+        "--eps",
+        "1",
+        "--max-memory",
+        "100",
+        "-o",
+    ][..]]
+    {
+        let mut args = cmd.to_vec();
+        let html = dir.path().join("r.html");
+        args.push(html.to_str().unwrap());
+        let o = gough_guarded(&args);
+        assert_eq!(code(&o), 2);
+        assert!(
+            support::stderr(&o).contains("memory budget"),
+            "{}",
+            support::stderr(&o)
+        );
+        assert!(!html.exists());
+    }
+}

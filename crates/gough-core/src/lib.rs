@@ -182,7 +182,7 @@ pub use inari::Interval;
 pub use interval::{iv, point};
 pub use paver::{
     pave, resolve_threads, Collect, Counts, Discard, Order, PaveError, PaveOptions, PaveSummary,
-    Progress, Sink, Status,
+    Progress, Sink, Status, WORK_ITEM_BYTES,
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell,

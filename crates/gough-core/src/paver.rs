@@ -180,7 +180,14 @@ pub trait Sink {
     fn stop(&mut self) -> bool {
         false
     }
+    /// Bytes this sink keeps in memory, for memory budgets (0: it keeps nothing).
+    fn retained_bytes(&self) -> u64 {
+        0
+    }
 }
+
+/// Bytes of one box waiting in the paver's work list (for memory estimates).
+pub const WORK_ITEM_BYTES: u64 = std::mem::size_of::<(IntervalBox, u32)>() as u64;
 
 /// Collects boxes in memory.
 #[derive(Default, Clone, Debug)]
@@ -190,6 +197,9 @@ pub struct Collect {
 impl Sink for Collect {
     fn push(&mut self, b: &IntervalBox, status: Status, depth: u32) {
         self.boxes.push((*b, status, depth));
+    }
+    fn retained_bytes(&self) -> u64 {
+        (self.boxes.capacity() * std::mem::size_of::<(IntervalBox, Status, u32)>()) as u64
     }
 }
 

@@ -17,7 +17,7 @@ use crate::predicates::{default_region, RegionError, Singularity, Workspace, Wor
 use crate::robot::Robot;
 use gough_core::{
     pave, point, resolve_threads, Counts, IntervalBox, Order, PaveError, PaveOptions, PaveSummary,
-    SepFromTest, Separator, Sink, Status,
+    SepFromTest, Separator, Sink, Status, WORK_ITEM_BYTES,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -107,6 +107,8 @@ pub struct PavingOptions {
     pub time_limit: Option<Duration>,
     /// Worker threads (0 = all cores).
     pub threads: usize,
+    /// Memory budget in bytes for the work list and the kept boxes (then Pending).
+    pub max_memory: Option<u64>,
 }
 
 impl PavingOptions {
@@ -120,8 +122,35 @@ impl PavingOptions {
             max_boxes: Some(DEFAULT_MAX_BOXES),
             time_limit: None,
             threads: 0,
+            max_memory: None,
         }
     }
+}
+
+/// A safe default memory budget: half of the physical memory or of the address-space limit,
+/// whichever is smaller (Linux `/proc`; 4 GiB where neither can be read).
+#[must_use]
+pub fn default_max_memory() -> u64 {
+    let field = |text: &str, key: &str, col: usize| -> Option<u64> {
+        text.lines()
+            .find(|l| l.starts_with(key))?
+            .split_whitespace()
+            .nth(col)?
+            .parse()
+            .ok()
+    };
+    let phys = std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|t| field(&t, "MemTotal:", 1))
+        .map(|kb| kb * 1024);
+    let limit = std::fs::read_to_string("/proc/self/limits")
+        .ok()
+        .and_then(|t| field(&t, "Max address space", 3));
+    [phys, limit]
+        .into_iter()
+        .flatten()
+        .min()
+        .map_or(4 << 30, |b| b / 2)
 }
 
 /// Default stop width of the pavings (mm).
@@ -459,7 +488,43 @@ impl Sink for Keep<'_> {
     fn stop(&mut self) -> bool {
         self.inner.stop()
     }
+    fn retained_bytes(&self) -> u64 {
+        (self.boxes.capacity() * std::mem::size_of::<(IntervalBox, Status, u32)>()) as u64
+            + self.inner.retained_bytes()
+    }
 }
+
+/// Stops the paving when the work list and the kept boxes would outgrow `limit` bytes.
+struct MemoryGuard<'a> {
+    inner: &'a mut dyn Sink,
+    limit: Option<u64>,
+    waiting: u64,
+    tripped: bool,
+}
+impl Sink for MemoryGuard<'_> {
+    fn push(&mut self, b: &IntervalBox, s: Status, d: u32) {
+        self.inner.push(b, s, d);
+    }
+    fn progress(&mut self, p: &gough_core::Progress) {
+        self.waiting = p.waiting;
+        self.inner.progress(p);
+    }
+    fn stop(&mut self) -> bool {
+        let used = self.waiting * WORK_ITEM_BYTES + self.inner.retained_bytes();
+        // A chunk can double what waits: keep that much head-room.
+        if self.limit.is_some_and(|l| used.saturating_mul(2) > l) {
+            self.tripped = true;
+        }
+        self.tripped || self.inner.stop()
+    }
+    fn retained_bytes(&self) -> u64 {
+        self.inner.retained_bytes()
+    }
+}
+
+/// The note of a paving stopped by its memory budget.
+pub const MEMORY_NOTE: &str = "stopped at the memory budget: the rest is Pending (a larger \
+                               eps, depth-first order or a larger budget goes further)";
 
 impl Model {
     /// A model; `region` `None` means the default region (a box proved to contain the upper
@@ -553,6 +618,7 @@ impl Model {
     ) -> Result<PavingReport, ModelError> {
         positive("eps", opts.eps)?;
         let degenerate = matches!(opts.target, PavingTarget::Singularity(_)) && self.det_zero;
+        let mut memory_stop = false;
         let s = if degenerate {
             // det J ≡ 0: the whole region is the singular set; one Boundary box says so.
             let start = Instant::now();
@@ -580,7 +646,15 @@ impl Model {
                 time_budget: opts.time_limit,
                 threads: opts.threads,
             };
-            pave(&self.region, sep.as_ref(), &popts, sink)?
+            let mut guard = MemoryGuard {
+                inner: sink,
+                limit: opts.max_memory,
+                waiting: 0,
+                tripped: false,
+            };
+            let s = pave(&self.region, sep.as_ref(), &popts, &mut guard)?;
+            memory_stop = guard.tripped;
+            s
         };
         let (inner, all) = s.volume_bracket();
         Ok(PavingReport {
@@ -602,7 +676,11 @@ impl Model {
             converged: s.converged,
             processed: s.processed,
             elapsed_s: s.elapsed.as_secs_f64(),
-            note: degenerate.then(|| DET_ZERO_REASON.to_string()),
+            note: if degenerate {
+                Some(DET_ZERO_REASON.to_string())
+            } else {
+                memory_stop.then(|| MEMORY_NOTE.to_string())
+            },
         })
     }
 

@@ -73,7 +73,7 @@ pub fn paper_msfs(
         region: *region,
     };
     pave(&d, &SepFromTest(ws), &popts, &mut wsink).map_err(|e| MsfsError::Pave(e.to_string()))?;
-    let mut ssink = CoverSink(Vec::new(), None);
+    let mut ssink = CoverSink(Vec::new(), None, None);
     pave(&d, &SepFromTest(sing), &popts, &mut ssink).map_err(|e| MsfsError::Pave(e.to_string()))?;
     let mut boundary = wsink.boundary;
     boundary.extend(ssink.0);

@@ -65,6 +65,9 @@ pub struct MsfsOptions {
     pub time_limit: Option<Duration>,
     /// Set from elsewhere (e.g. on Ctrl-C) to stop as a budget does.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Memory budget (bytes) of the singular-set cover; past it the cover keeps coarser
+    /// (Pending) boxes, which the ball proofs then subdivide: slower, never less certain.
+    pub max_memory: Option<u64>,
 }
 
 impl Default for MsfsOptions {
@@ -76,6 +79,7 @@ impl Default for MsfsOptions {
             threads: 0,
             time_limit: None,
             cancel: None,
+            max_memory: None,
         }
     }
 }
@@ -169,8 +173,13 @@ impl Test for ZinW<'_> {
 }
 
 /// Keeps the Boundary and Pending boxes.
-/// Keeps the boxes that may meet `Z ∩ W`; stops when the flag is set.
-pub(super) struct CoverSink(pub Vec<IntervalBox>, pub Option<Arc<AtomicBool>>);
+/// Keeps the boxes that may meet `Z ∩ W`; stops when the flag is set or the memory budget
+/// (bytes) is half used.
+pub(super) struct CoverSink(
+    pub Vec<IntervalBox>,
+    pub Option<Arc<AtomicBool>>,
+    pub Option<u64>,
+);
 impl Sink for CoverSink {
     fn push(&mut self, b: &IntervalBox, s: Status, _d: u32) {
         if matches!(s, Status::Boundary | Status::Pending) {
@@ -178,9 +187,12 @@ impl Sink for CoverSink {
         }
     }
     fn stop(&mut self) -> bool {
-        self.1
-            .as_ref()
-            .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
+        let used = (self.0.capacity() * std::mem::size_of::<IntervalBox>()) as u64;
+        self.2.is_some_and(|l| used.saturating_mul(2) > l)
+            || self
+                .1
+                .as_ref()
+                .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
     }
 }
 
@@ -251,7 +263,7 @@ impl<'a> Problem<'a> {
             ws,
             cubic: &orientation_cubic,
         };
-        let mut sink = CoverSink(Vec::new(), opts.cancel.clone());
+        let mut sink = CoverSink(Vec::new(), opts.cancel.clone(), opts.max_memory);
         let popts = PaveOptions {
             eps,
             order: Order::DepthFirst,
