@@ -88,6 +88,7 @@ pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
                 time_limit: crate::paving::time_limit(a.time_limit)?,
                 cancel: None,
                 max_memory: Some(gough_robot::model::default_max_memory()),
+                ..MsfsOptions::default()
             })?
         }
         MsfsMethod::Paper => {

@@ -780,7 +780,8 @@ impl Model {
             }),
             radius_upper_bound: r.hi.is_finite().then_some(r.hi),
             tol: opts.tol,
-            converged: r.converged,
+            // Without a centre, the answer is final unless a budget cut the search short.
+            converged: r.converged || (!feasible && !r.stopped),
             active: r.active.iter().map(Active::describe).collect(),
             touching_points: r.active.iter().map(Active::point).collect(),
             constraints: r.active,

@@ -32,7 +32,7 @@ pub struct MaxBall {
     pub hi: f64,
     /// Centre boxes processed.
     pub boxes: u64,
-    /// `hi − max(lo, 0) ≤ tol` was reached.
+    /// A centre was proved and `hi − lo ≤ tol` was reached.
     pub converged: bool,
     /// A budget (boxes, time) or the stop hook ended the search first.
     pub stopped: bool,
@@ -168,7 +168,7 @@ pub fn maximize_with<P: BallProblem + ?Sized>(
         hi
     };
     MaxBall {
-        converged: !stopped && hi - lo.max(0.0) <= o.tol,
+        converged: !stopped && best_c.is_some() && hi - lo <= o.tol,
         center: best_c,
         lo,
         hi,

@@ -11,7 +11,7 @@ use gough_core::{
     iv, pave, point, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status, Test,
     Verdict,
 };
-use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering as AtomicOrdering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use thiserror::Error;
@@ -20,6 +20,8 @@ use thiserror::Error;
 /// robot's largest ball radius).
 const COVER_EPS_DIV: f64 = 8.0;
 const COVER_EPS_MIN: f64 = 1e-3;
+/// Default budget of boxes over all ball proofs.
+pub const DEFAULT_MAX_PROOF_BOXES: u64 = 20_000_000;
 /// Box budget of the cover paving.
 const COVER_MAX_BOXES: u64 = 20_000_000;
 /// Grid cells of the cover and of the witnesses are this many cover widths.
@@ -65,6 +67,9 @@ pub struct MsfsOptions {
     pub time_limit: Option<Duration>,
     /// Set from elsewhere (e.g. on Ctrl-C) to stop as a budget does.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Budget of boxes over all ball proofs (each proof also has its own): near det J ≡ 0
+    /// every proof fails at its budget, and this ends the search with the bracket so far.
+    pub max_proof_boxes: u64,
     /// Memory budget (bytes) of the singular-set cover; past it the cover keeps coarser
     /// (Pending) boxes, which the ball proofs then subdivide: slower, never less certain.
     pub max_memory: Option<u64>,
@@ -79,6 +84,7 @@ impl Default for MsfsOptions {
             threads: 0,
             time_limit: None,
             cancel: None,
+            max_proof_boxes: DEFAULT_MAX_PROOF_BOXES,
             max_memory: None,
         }
     }
@@ -220,6 +226,10 @@ pub struct Problem<'a> {
     cover: BoxGrid,
     witnesses: Witnesses,
     prover: BallProver,
+    /// Boxes taken by all ball proofs so far (read by the search's stop hook).
+    work: Arc<AtomicU64>,
+    /// Boxes the ball proofs started from, so far.
+    started: u64,
     scratch: Vec<usize>,
 }
 
@@ -294,6 +304,8 @@ impl<'a> Problem<'a> {
             cover,
             witnesses,
             prover: BallProver::new(PROOF_BUDGET, PROOF_REL_WIDTH),
+            work: Arc::new(AtomicU64::new(0)),
+            started: 0,
             scratch: Vec::new(),
         })
     }
@@ -397,13 +409,25 @@ impl BallProblem for Problem<'_> {
             c,
         };
         let (cover, prover, scratch) = (&self.cover, &mut self.prover, &mut self.scratch);
+        let mut started = 0u64;
         let proved = free_radius(
             &mut self.witnesses,
             cb,
             g.inf().min(up - margin),
             best.max(0.0),
             margin,
-            |t| prover.prove(&c, t, start_boxes(cover, &c, t, scratch), &mut test),
+            |t| {
+                let start = start_boxes(cover, &c, t, scratch);
+                // Every cover box looked at, kept or not.
+                started += scratch.len().max(start.len()) as u64;
+                prover.prove(&c, t, start, &mut test)
+            },
+        );
+        // The proofs' work: the cover boxes they looked at and the boxes they took.
+        self.started += started;
+        self.work.store(
+            self.prover.stats.boxes + self.started,
+            AtomicOrdering::Relaxed,
         );
         match proved {
             Some(t) => g.min(iv(t, up.max(t))),
@@ -437,10 +461,12 @@ pub fn certified_msfs(
     let start = Instant::now();
     let mut p = Problem::new(ws, cubic, region, opts.clone())?;
     let cancel = opts.cancel.clone();
+    let (work, max_work) = (Arc::clone(&p.work), opts.max_proof_boxes);
     let stop = move || {
         cancel
             .as_ref()
             .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
+            || work.load(AtomicOrdering::Relaxed) > max_work
     };
     let m = maximize_with(
         &mut p,
