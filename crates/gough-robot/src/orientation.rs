@@ -166,7 +166,9 @@ impl Orientation {
         let rx = [[l, o, o], [o, ca, -sa], [o, sa, ca]];
         let ry = [[cb, o, sb], [o, l, o], [-sb, o, cb]];
         let rz = [[cc, -sc, o], [sc, cc, o], [o, o, l]];
-        let q = mat_mul(&rz, &mat_mul(&ry, &rx));
+        // The entries of a rotation lie in [−1, 1]: cut the rounding excess of the products.
+        let q = mat_mul(&rz, &mat_mul(&ry, &rx))
+            .map(|row| row.map(|e| e.intersection(gough_core::iv(-1.0, 1.0))));
         Ok(Self {
             q,
             label: format!("euler zyx (phi={phi}, theta={theta}, psi={psi}) deg"),
@@ -222,6 +224,17 @@ mod tests {
             for c in 0..3 {
                 assert!((qq.q[r][c].mid() - qe.q[r][c].mid()).abs() < 1e-14);
             }
+        }
+    }
+
+    #[test]
+    fn euler_entries_stay_in_the_unit_interval() {
+        // Found by the fuzz suite: the products once gave [-0.9999999999999984, 1.0000000000000002].
+        let o =
+            Orientation::from_euler_deg(1.7605924112130165e-268, 1000.0, -2.8958561896586197e-43)
+                .unwrap();
+        for e in o.q.iter().flatten() {
+            assert!(-1.0 <= e.inf() && e.sup() <= 1.0, "{e:?}");
         }
     }
 

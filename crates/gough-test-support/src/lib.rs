@@ -3,7 +3,9 @@
 //! - [`Rng`]: a small deterministic generator (xorshift64*), so sampled checks are
 //!   reproducible without a random-number crate;
 //! - [`reference()`]: reads one file of `data/reference/`, the values computed independently of
-//!   this code (see `data/reference/README.md`).
+//!   this code (see `data/reference/README.md`);
+//! - [`fuzz_cases`] and [`fuzz_config`]: the case counts of the fuzz suites, scaled by the
+//!   environment variable `GOUGH_FUZZ_CASES` (see `docs/fuzzing.md`).
 //!
 //! ```
 //! use gough_test_support::Rng;
@@ -101,4 +103,28 @@ pub fn reference(name: &str) -> serde_json::Value {
     });
     serde_json::from_str(&text)
         .unwrap_or_else(|e| panic!("data/reference/{name} is not valid JSON: {e}"))
+}
+
+/// Cases of the cheap fuzz properties: `GOUGH_FUZZ_CASES` (a positive integer), default 1024.
+#[must_use]
+pub fn fuzz_cases() -> u32 {
+    std::env::var("GOUGH_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.trim().parse().ok())
+        .filter(|&n: &u32| n > 0)
+        .unwrap_or(1024)
+}
+
+/// proptest configuration of a fuzz property: `fuzz_cases() / divisor` cases (at least one),
+/// rejections never fatal, failures recorded in `proptest-regressions/fuzz.txt` of the crate
+/// (cargo runs integration tests from the crate's directory).
+#[must_use]
+pub fn fuzz_config(divisor: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        max_global_rejects: 1 << 20,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/fuzz.txt"),
+        )),
+        ..proptest::test_runner::Config::with_cases((fuzz_cases() / divisor.max(1)).max(1))
+    }
 }
