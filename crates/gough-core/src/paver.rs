@@ -265,7 +265,7 @@ fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome
     let rest = xin.intersection(&xout);
     let mut children = None;
     if !rest.is_empty() {
-        if rest.max_width() <= eps {
+        if rest.max_width() <= eps || !splittable(&rest) {
             pieces.push((rest, Status::Boundary));
         } else {
             children = Some(rest.bisect());
@@ -285,6 +285,14 @@ fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome
         vol_inner,
         vol_boundary,
     }
+}
+
+/// Whether bisecting `b` along its largest edge makes progress: an edge one ulp wide has no
+/// float strictly inside it, so its halves would be a point and a copy of it.
+fn splittable(b: &IntervalBox) -> bool {
+    let e = b.get(b.largest_edge());
+    let m = e.mid();
+    e.inf() < m && m < e.sup()
 }
 
 /// Paves `x0` with `sep` (Alg. A): separates, bisects undecided boxes wider than `eps` along

@@ -367,8 +367,7 @@ proptest! {
     fn maximize_brackets_the_optimum_under_any_budget(
         c0 in proptest::array::uniform2(-5.0..5.0f64),
         big_r in prop_oneof![Just(0.0), 1e-9..10.0f64, Just(1e300)],
-        // Bounds below 1e150: farther boxes overflow `dist_range` (see `known_dist_range_overflow`).
-        region in proptest::collection::vec(edge().prop_filter("moderate", |e| e.0.abs() < 1e150 && e.1.abs() < 1e150), 2),
+        region in proptest::collection::vec(edge(), 2),
         tol in prop_oneof![hostile_f64(), (1e-12..1.0f64)],
         max_boxes in prop_oneof![0u64..4, 0u64..3000],
         cap in prop_oneof![Just(f64::INFINITY), hostile_f64()],
@@ -412,13 +411,10 @@ proptest! {
     }
 }
 
-/// Known, not fixed here (`ball/dist.rs` is being changed elsewhere): `dist_range` panics when a
-/// distance overflows to +∞, because `point(+∞)` is not an interval (`interval.rs:11`, "iv: lo
-/// <= hi and both not NaN"). Found by `maximize_brackets_the_optimum_under_any_budget`.
-/// Run with `cargo test --release -p gough-core --test fuzz -- --ignored`.
+/// Regression: `dist_range` panicked when a distance overflowed to +∞ (`point(+∞)` is not an
+/// interval). Found by `maximize_brackets_the_optimum_under_any_budget`.
 #[test]
-#[ignore = "known panic in ball::dist_range on overflowing distances"]
-fn known_dist_range_overflow() {
+fn dist_range_overflow() {
     let a =
         IntervalBox::from_bounds(&[(0.0, 0.0), (0.036975251980115, 0.036975251980115)]).unwrap();
     let b = IntervalBox::from_bounds(&[(0.0, 0.0), (-f64::MAX, 0.0)]).unwrap();
@@ -426,14 +422,12 @@ fn known_dist_range_overflow() {
     assert!(d.inf() <= 0.036975251980115 && d.sup() == f64::INFINITY);
 }
 
-/// Known, not fixed here (`paver.rs` is being changed elsewhere): a box a few ulps wide with an
-/// eps that passes the 2⁻⁶⁰ floor never converges. Once an edge is one ulp wide its midpoint is
-/// one of its ends, so bisection returns a degenerate half (emitted as Boundary) and a copy of
-/// the box, forever; only a budget stops it (here 2 s: over a million Boundary boxes from a cube
-/// 4 ulps wide). Run with `cargo test --release -p gough-core --test fuzz -- --ignored`.
+/// Regression: a box a few ulps wide with an eps that passes the 2⁻⁶⁰ floor never converged.
+/// Once an edge is one ulp wide its midpoint is one of its ends, so bisection returned a
+/// degenerate half and a copy of the box, forever (over a million Boundary boxes in 2 s from a
+/// cube 4 ulps wide). Such a box is now Boundary.
 #[test]
-#[ignore = "known: pave loops on boxes a few ulps wide"]
-fn known_pave_ulp_wide_box_never_converges() {
+fn pave_ulp_wide_box_converges() {
     let u = 4.0 * f64::EPSILON;
     let x0 = IntervalBox::from_bounds(&[(1.0, 1.0 + u), (1.0, 1.0 + u), (1.0, 1.0 + u)]).unwrap();
     let ball = Ball {

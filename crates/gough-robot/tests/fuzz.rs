@@ -376,7 +376,7 @@ fn check_model(m: &Model, rng: &mut Rng) -> Result<(), String> {
         max_boxes: rng.next_u64() % 300,
         threads: 1,
         time_limit: Some(Duration::from_millis(50 + rng.next_u64() % 100)),
-        cancel: None,
+        ..MsfsOptions::default()
     };
     let start = Instant::now();
     let res = m.msfs(&opts);
@@ -965,9 +965,6 @@ proptest! {
             Err(e) => prop_assert!(false, "unexpected error {}", e),
             Ok(s) => {
                 if let Some(r) = s.radius() {
-                    // Known, left out: an infinite radius when the grown region holds no
-                    // boundary box (see `known_paper_msfs_infinite_radius`).
-                    prop_assume!(r.lo != f64::INFINITY);
                     prop_assert!(r.lo.is_finite() && r.lo >= 0.0 && r.hi.is_none(), "{:?}", r);
                     prop_assert!(s.center().is_some());
                 }
@@ -977,15 +974,12 @@ proptest! {
     }
 }
 
-/// Known, not fixed here (`msfs/paper.rs` is being changed elsewhere): the paper's method
-/// reports a feasible ball of radius +∞ for a region below the workspace. The paving of the
-/// grown region finds no Boundary box, and `paper_msfs` (`crates/gough-robot/src/msfs/paper.rs`,
-/// the `alg_c` call after the two pavings) takes the distance to an empty set of boxes. Same
-/// from the CLI: `gough msfs --method paper --region=-10:10,-10:10,300:310` prints "radius inf
-/// mm" and exits 0. Run with `cargo test --release -p gough-robot --test fuzz -- --ignored`.
+/// Regression: the paper's method reported a feasible ball of radius +∞ for a region below the
+/// workspace (the paving of the grown region finds no Boundary box and `alg_c` took the
+/// distance to an empty set); `gough msfs --method paper --region=-10:10,-10:10,300:310`
+/// printed "radius inf mm". It now reports no feasible centre.
 #[test]
-#[ignore = "known: paper MSFS gives radius inf outside the workspace"]
-fn known_paper_msfs_infinite_radius() {
+fn paper_msfs_outside_the_workspace_is_infeasible() {
     let b = parse_region("-10:10,-10:10,300:310").unwrap();
     let m = Model::new(Robot::table4(), Orientation::identity(), Some(b)).unwrap();
     let s = m
@@ -997,6 +991,10 @@ fn known_paper_msfs_infinite_radius() {
     if let Some(r) = s.radius() {
         assert!(r.lo.is_finite(), "feasible with radius {:?}", r);
     }
+    assert!(
+        s.radius().is_none(),
+        "no point of this region is in the workspace"
+    );
 }
 
 #[test]

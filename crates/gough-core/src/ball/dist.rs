@@ -17,12 +17,19 @@ pub fn dist_range(a: &IntervalBox, b: &IntervalBox) -> Interval {
     let mut hi = point(0.0);
     for (x, y) in a.edges().iter().zip(b.edges()) {
         let d = *x - *y;
-        let m = d.mig();
-        let g = d.mag();
-        lo += point(m).sqr();
-        hi += point(g).sqr();
+        // A difference of finite bounds may overflow to ±∞: its square is then unbounded.
+        let sq = |v: f64| {
+            if v.is_finite() {
+                point(v).sqr()
+            } else {
+                iv(f64::MAX, f64::INFINITY)
+            }
+        };
+        lo += sq(d.mig());
+        hi += sq(d.mag());
     }
-    iv(lo.sqrt().inf(), hi.sqrt().sup())
+    // An overflowing lower end is only known to be at least `f64::MAX`.
+    iv(lo.sqrt().inf().min(f64::MAX), hi.sqrt().sup())
 }
 
 /// f64 estimate of `min { |p − q|² : p ∈ a, q ∈ b }` (screening only).

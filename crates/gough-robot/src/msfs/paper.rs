@@ -17,9 +17,14 @@ struct PaperSink {
     boundary: Vec<IntervalBox>,
     best_inner: Option<(IntervalBox, f64)>,
     region: IntervalBox,
+    /// Some Inner box meets the region.
+    inner_in_region: bool,
 }
 impl Sink for PaperSink {
     fn push(&mut self, b: &IntervalBox, s: Status, _d: u32) {
+        if s == Status::Inner && b.intersects(&self.region) {
+            self.inner_in_region = true;
+        }
         match s {
             Status::Boundary | Status::Pending => self.boundary.push(*b),
             Status::Inner if self.region.contains_point(&b.midpoint()) => {
@@ -71,10 +76,15 @@ pub fn paper_msfs(
         boundary: Vec::new(),
         best_inner: None,
         region: *region,
+        inner_in_region: false,
     };
     pave(&d, &SepFromTest(ws), &popts, &mut wsink).map_err(|e| MsfsError::Pave(e.to_string()))?;
     let mut ssink = CoverSink(Vec::new(), None, None);
     pave(&d, &SepFromTest(sing), &popts, &mut ssink).map_err(|e| MsfsError::Pave(e.to_string()))?;
+    if wsink.boundary.is_empty() && !wsink.inner_in_region {
+        // Every box near the region is proved outside W.
+        return Err(MsfsError::NoWorkspace);
+    }
     let mut boundary = wsink.boundary;
     boundary.extend(ssink.0);
     let guess = match guess {
