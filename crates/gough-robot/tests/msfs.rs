@@ -9,10 +9,8 @@ use support::Rng;
 use gough_core::{pave, IntervalBox, Order, PaveOptions, Sink, Status};
 use gough_robot::kin::{det6_lu, jacobian, leg_lengths_sq};
 use gough_robot::msfs::{certified_msfs, paper_msfs, Active, Msfs, MsfsError, MsfsOptions};
-use gough_robot::{
-    default_region, DetCubic, DetMethod, Orientation, Robot, Singularity, Workspace,
-    WorkspaceMethod,
-};
+use gough_robot::{DetMethod, Model, Orientation, Robot, Singularity, Workspace, WorkspaceMethod};
+
 use serde_json::Value;
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -117,17 +115,28 @@ struct Solved {
 const IDS: [&str; 6] = ["a", "b", "c", "d", "e", "f"];
 const TOL: f64 = 1e-6;
 
+/// The model of the front door (robot, orientation, region; `None`: the default region).
+fn model(robot: &Robot, o: &Orientation, region: Option<IntervalBox>) -> Model {
+    Model::new(robot.clone(), o.clone(), region).expect("model")
+}
+
+/// The certified MSFS of a model.
+fn certified(m: &Model, opts: &MsfsOptions) -> Result<Msfs, MsfsError> {
+    certified_msfs(m.workspace(), m.cubic().clone(), m.region(), opts)
+}
+
 fn setup(id: &str) -> (Robot, Orientation, Workspace, IntervalBox) {
     let c = case(id);
     let robot = robot_named(c["robot"].as_str().expect("robot"));
     let orientation = orientation_of(&nums(&c["euler"]));
-    let ws = Workspace::new(&robot, &orientation);
     // b and c use an explicit region (default x, y range, z ∈ [510, 530]); the others the
     // default region, compared with the reference's in `default_region_*` below.
-    let region = match id {
-        "b" | "c" => region_of(&c["region"]),
-        _ => default_region(&ws).expect("default region"),
-    };
+    let m = model(
+        &robot,
+        &orientation,
+        matches!(id, "b" | "c").then(|| region_of(&c["region"])),
+    );
+    let (ws, region) = (m.workspace().clone(), *m.region());
     (robot, orientation, ws, region)
 }
 
@@ -141,8 +150,7 @@ fn solved(id: &str) -> &'static Solved {
             ball_in_region: case(id)["ball_in_region"].as_bool().expect("flag"),
             ..MsfsOptions::default()
         };
-        let cubic = DetCubic::new(&robot, &orientation);
-        let m = certified_msfs(&ws, cubic, &region, &opts).expect("msfs runs");
+        let m = certified(&model(&robot, &orientation, Some(region)), &opts).expect("msfs runs");
         Solved {
             robot,
             orientation,
@@ -539,15 +547,7 @@ fn radius_never_exceeds_half_stroke_bound() {
     for _ in 0..4 {
         let e = [0, 1, 2].map(|_| rng.range(-15.0, 15.0));
         let o = Orientation::from_euler_deg(e[0], e[1], e[2]).unwrap();
-        let ws = Workspace::new(&robot, &o);
-        let region = default_region(&ws).unwrap();
-        let m = certified_msfs(
-            &ws,
-            DetCubic::new(&robot, &o),
-            &region,
-            &MsfsOptions::default(),
-        )
-        .unwrap();
+        let m = certified(&model(&robot, &o, None), &MsfsOptions::default()).unwrap();
         assert!(m.converged, "{e:?}: {m:?}");
         assert!(m.center.is_some(), "{e:?}");
         assert!(m.lo <= m.hi, "{e:?}: {m:?}");
@@ -571,14 +571,17 @@ fn radius_never_exceeds_half_stroke_bound() {
 fn region_outside_workspace_has_no_centre() {
     let robot = Robot::table4();
     let o = Orientation::identity();
-    let ws = Workspace::new(&robot, &o);
-    let region = bx([(-10.0, 10.0), (-10.0, 10.0), (100.0, 110.0)]);
+    let m0 = model(
+        &robot,
+        &o,
+        Some(bx([(-10.0, 10.0), (-10.0, 10.0), (100.0, 110.0)])),
+    );
     for bir in [false, true] {
         let opts = MsfsOptions {
             ball_in_region: bir,
             ..MsfsOptions::default()
         };
-        let m = certified_msfs(&ws, DetCubic::new(&robot, &o), &region, &opts).unwrap();
+        let m = certified(&m0, &opts).unwrap();
         assert!(m.center.is_none(), "{m:?}");
         assert!(m.active.is_empty(), "{m:?}");
         assert!(!m.converged, "{m:?}");
@@ -590,15 +593,13 @@ fn region_outside_workspace_has_no_centre() {
 fn bad_tolerance_is_refused() {
     let robot = Robot::table4();
     let o = Orientation::identity();
-    let ws = Workspace::new(&robot, &o);
-    let region = default_region(&ws).unwrap();
+    let m0 = model(&robot, &o, None);
     for tol in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let opts = MsfsOptions {
             tol,
             ..MsfsOptions::default()
         };
-        let e = certified_msfs(&ws, DetCubic::new(&robot, &o), &region, &opts)
-            .expect_err("bad tol must be refused");
+        let e = certified(&m0, &opts).expect_err("bad tol must be refused");
         match e {
             MsfsError::Tol(v) => assert!(v == tol || (v.is_nan() && tol.is_nan()), "{v}"),
             other => panic!("tol {tol}: unexpected error {other:?}"),

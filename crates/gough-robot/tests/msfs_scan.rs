@@ -2,7 +2,7 @@
 //! 42 orientations of Table IV, the reference value found by sampling and local optimisation.
 
 use gough_robot::msfs::{certified_msfs, MsfsOptions};
-use gough_robot::{default_region, DetCubic, Orientation, Robot, Workspace};
+use gough_robot::{Model, Orientation, Robot};
 
 #[test]
 fn certified_brackets_contain_the_scan_references() {
@@ -22,12 +22,11 @@ fn certified_brackets_contain_the_scan_references() {
         }
         let r_ref = row["r_star"].as_f64().unwrap();
         let o = Orientation::from_euler_deg(e[0], e[1], e[2]).unwrap();
-        let ws = Workspace::new(&robot, &o);
-        let region = default_region(&ws).unwrap();
+        let model = Model::new(robot.clone(), o, None).unwrap();
         let m = certified_msfs(
-            &ws,
-            DetCubic::new(&robot, &o),
-            &region,
+            model.workspace(),
+            model.cubic().clone(),
+            model.region(),
             &MsfsOptions::default(),
         )
         .unwrap();
