@@ -507,3 +507,34 @@ fn a_memory_budget_stops_with_pending_boxes_not_an_abort() {
         assert!(!html.exists());
     }
 }
+
+#[test]
+fn an_architecturally_singular_robot_at_an_interval_orientation_ends_on_its_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = robot_file(&dir, SIMILAR_HEXAGONS);
+    let f = dir.path().join("s.json");
+    let o = gough_guarded(&[
+        "singularity",
+        "--quiet",
+        "--robot",
+        &robot,
+        "--euler",
+        "10,5,0",
+        "--max-boxes",
+        "20000",
+        "-o",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 3);
+    let v = read_json(&f);
+    assert!(
+        v["note"]
+            .as_str()
+            .unwrap()
+            .contains("architecturally singular"),
+        "{}",
+        v["note"]
+    );
+    assert_eq!(v["counts"]["inner"], 0);
+    assert_eq!(v["counts"]["outer"], 0);
+}

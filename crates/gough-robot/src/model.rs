@@ -52,6 +52,9 @@ pub struct Model {
     region: IntervalBox,
     region_is_default: bool,
     det_zero: bool,
+    /// det J ≡ 0 at the identity although not provable at this orientation: a hint that the
+    /// robot is architecturally singular.
+    arch_hint: bool,
 }
 
 /// The reason given when det J vanishes identically at the orientation.
@@ -522,6 +525,10 @@ impl Sink for MemoryGuard<'_> {
     }
 }
 
+/// Added when a search could not end and det J ≡ 0 holds at the identity orientation.
+pub const ARCH_HINT: &str = "det J vanishes identically at the identity orientation: the robot \
+                             is probably architecturally singular (singular at every pose)";
+
 /// The note of a paving stopped by its memory budget.
 pub const MEMORY_NOTE: &str = "stopped at the memory budget: the rest is Pending (a larger \
                                eps, depth-first order or a larger budget goes further)";
@@ -545,7 +552,10 @@ impl Model {
             Some(r) => (r, false),
             None => (default_region(&workspace)?, true),
         };
-        let det_zero = det_identically_zero(&robot, &orientation) == Some(true);
+        let exact = det_identically_zero(&robot, &orientation);
+        let det_zero = exact == Some(true);
+        let arch_hint =
+            exact.is_none() && det_identically_zero(&robot, &Orientation::identity()) == Some(true);
         Ok(Self {
             robot,
             orientation,
@@ -554,6 +564,7 @@ impl Model {
             region,
             region_is_default,
             det_zero,
+            arch_hint,
         })
     }
 
@@ -678,8 +689,13 @@ impl Model {
             elapsed_s: s.elapsed.as_secs_f64(),
             note: if degenerate {
                 Some(DET_ZERO_REASON.to_string())
+            } else if memory_stop {
+                Some(MEMORY_NOTE.to_string())
             } else {
-                memory_stop.then(|| MEMORY_NOTE.to_string())
+                (!s.converged
+                    && self.arch_hint
+                    && matches!(opts.target, PavingTarget::Singularity(_)))
+                .then(|| ARCH_HINT.to_string())
             },
         })
     }
@@ -765,6 +781,7 @@ impl Model {
         let reason = match (feasible, bracket, r.stopped) {
             (true, _, _) => None,
             (false, false, _) => Some(NO_WORKSPACE_REASON.to_string()),
+            (false, true, true) if self.arch_hint => Some(format!("{BUDGET_REASON}; {ARCH_HINT}")),
             (false, true, true) => Some(BUDGET_REASON.to_string()),
             (false, true, false) => Some(format!(
                 "no centre was proved, and no centre admits a radius above {:.6e} mm (within tol of 0)",
