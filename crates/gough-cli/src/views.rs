@@ -410,24 +410,16 @@ pub fn export(a: ExportArgs) -> Result<u8> {
     let write_boxes = |name: &str, p: &Paving, classes: &[Status]| -> Result<()> {
         let path = a.out_dir.join(format!("{name}.{ext}"));
         let mut cb = |d: u64, t: u64| bar.set_message(format!("{name}: {d}/{t} boxes"));
-        let n = match a.format {
-            MeshFormat::Vtk => atomically(&path, |tmp| {
-                Ok(gough_viz::vtk::write_vtk(
-                    tmp,
-                    &p.boxes,
-                    classes,
-                    Some(&mut cb),
-                )?)
-            })?,
-            MeshFormat::Ply => atomically(&path, |tmp| {
-                Ok(gough_viz::ply::write_ply_boxes(
-                    tmp,
-                    &p.boxes,
-                    classes,
-                    Some(&mut cb),
-                )?)
-            })?,
-        };
+        let n = atomically(&path, |tmp| {
+            Ok(match a.format {
+                MeshFormat::Vtk => {
+                    gough_viz::vtk::write_vtk(tmp, &p.boxes, classes, Some(&mut cb))?
+                }
+                MeshFormat::Ply => {
+                    gough_viz::ply::write_ply_boxes(tmp, &p.boxes, classes, Some(&mut cb))?
+                }
+            })
+        })?;
         outln!("wrote {} ({n} boxes)", path.display())?;
         Ok(())
     };
