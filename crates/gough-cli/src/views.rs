@@ -472,7 +472,7 @@ pub fn report(a: ReportArgs) -> Result<u8> {
         return Err(bad(format!(
             "a report of {boxes} boxes needs about {} MB, more than the memory budget of {} MB: \
              use a larger --eps or --max-memory",
-            boxes * REPORT_BYTES_PER_BOX >> 20,
+            (boxes * REPORT_BYTES_PER_BOX) >> 20,
             budget >> 20
         )));
     }

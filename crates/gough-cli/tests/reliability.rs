@@ -151,10 +151,8 @@ fn a_budget_is_not_a_no() {
         );
         // The true optimum (independent reference, data/reference/msfs.json case a) lies in
         // the bracket reached so far, and hi never exceeds the half-stroke bound.
-        assert!(
-            lo <= 24.99985262 && 24.99985360 <= hi && hi <= 25.0,
-            "[{lo}, {hi}]"
-        );
+        let r = r_star("a");
+        assert!(lo <= r && r <= hi && hi <= 25.0, "[{lo}, {hi}] vs {r}");
         if !centre_expected {
             assert_eq!(lo, 0.0);
         }
@@ -175,17 +173,14 @@ fn msfs_time_limit_gives_a_valid_bracket() {
         "-o",
         f.to_str().unwrap(),
     ]);
-    assert!([0, 3].contains(&code(&o)));
+    assert!(matches!(code(&o), 0 | 3));
     let v = read_json(&f);
     let (lo, hi) = (
         v["radius"]["lo"].as_f64().unwrap(),
         v["radius"]["hi"].as_f64().unwrap(),
     );
-    // Reference r* = 5.2365876 (data/reference/msfs.json, case e).
-    assert!(
-        lo <= 5.2365876 && 5.2365876 <= hi && hi <= 25.0,
-        "[{lo}, {hi}]"
-    );
+    let r = r_star("e");
+    assert!(lo <= r && r <= hi && hi <= 25.0, "[{lo}, {hi}] vs {r}");
 }
 
 #[test]
@@ -355,6 +350,19 @@ fn figures_checks_its_input_before_writing() {
     ]);
     assert_eq!(code(&o), 2);
     assert!(!out.exists(), "nothing written");
+}
+
+/// The reference optimum of a case of `data/reference/msfs.json` (independent script).
+fn r_star(id: &str) -> f64 {
+    let text = std::fs::read_to_string(repo("data/reference/msfs.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let case = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == id)
+        .unwrap();
+    case["r_star"].as_f64().unwrap()
 }
 
 fn repo(p: &str) -> std::path::PathBuf {

@@ -89,5 +89,6 @@ fn msfs_file_reads_back_and_uses_center_spelling() {
     assert_eq!(file.robot, lib.robot);
     assert_eq!(file.region, lib.region);
     let r = file.radius().unwrap();
-    assert!(r.lo <= 24.99985362 && r.hi.unwrap() >= 24.99985262);
+    // Independent reference r* = 24.999852981695994 (data/reference/msfs.json, case a).
+    assert!(r.lo <= 24.999852981695994 && 24.999852981695994 <= r.hi.unwrap());
 }
