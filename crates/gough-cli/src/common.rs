@@ -33,10 +33,8 @@ pub fn threads(n: usize) -> usize {
     }
 }
 
-/// Writes `path` atomically: `write` fills a temporary file in the same directory (same
-/// extension, so writers that look at it still work), which replaces `path` only on success. A
-/// failed or killed run leaves the old file or none, never a truncated one.
-pub fn atomically<T>(path: &Path, write: impl FnOnce(&Path) -> Result<T>) -> Result<T> {
+/// A fresh temporary file name for `path`, in the same directory, with the same extension.
+pub fn temp_path(path: &Path) -> PathBuf {
     static SERIAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let name = path
         .file_name()
@@ -52,7 +50,14 @@ pub fn atomically<T>(path: &Path, write: impl FnOnce(&Path) -> Result<T>) -> Res
         ),
         None => format!(".{name}.tmp-{}-{serial}", std::process::id()),
     };
-    let tmp = path.with_file_name(tmp_name);
+    path.with_file_name(tmp_name)
+}
+
+/// Writes `path` atomically: `write` fills a temporary file in the same directory (same
+/// extension, so writers that look at it still work), which replaces `path` only on success. A
+/// failed or killed run leaves the old file or none, never a truncated one.
+pub fn atomically<T>(path: &Path, write: impl FnOnce(&Path) -> Result<T>) -> Result<T> {
+    let tmp = temp_path(path);
     match write(&tmp) {
         Ok(v) => {
             std::fs::rename(&tmp, path)

@@ -8,6 +8,7 @@ macro_rules! outln {
     }};
 }
 
+mod checkpoint;
 mod common;
 mod figures;
 mod msfs;

@@ -1,11 +1,15 @@
 //! `gough msfs`.
 
+use crate::checkpoint::{self, CheckpointArgs, Inputs, Saver};
 use crate::common::{bad, progress_bar, ModelArgs};
 use crate::paving::check_eps;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
+use gough_core::Flow;
+use gough_robot::model::MsfsReportRun;
+use gough_robot::msfs::{MsfsError, MsfsState};
 use gough_robot::{
-    parse_region, DetMethod, Model, MsfsOptions, MsfsReport, MsfsResult, PaperOptions,
+    parse_region, DetMethod, Model, ModelError, MsfsOptions, MsfsReport, MsfsResult, PaperOptions,
 };
 use std::path::PathBuf;
 
@@ -55,6 +59,8 @@ pub struct MsfsArgs {
     /// No progress indicator.
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
 }
 
 /// The certified MSFS with `tol`, with a progress indicator (for reports and figures).
@@ -69,28 +75,31 @@ pub fn certified(m: &Model, tol: f64, threads: usize, quiet: bool) -> Result<Msf
     Ok(r)
 }
 
+/// The certified method's options from the flags.
+fn certified_options(a: &MsfsArgs) -> Result<MsfsOptions> {
+    if !(a.tol.is_finite() && a.tol > 0.0) {
+        return Err(bad(format!(
+            "--tol must be a positive number of mm, got {}",
+            a.tol
+        )));
+    }
+    Ok(MsfsOptions {
+        tol: a.tol,
+        ball_in_region: a.ball_in_region,
+        max_boxes: a.max_boxes,
+        threads: crate::common::threads(a.threads),
+        time_limit: crate::paving::time_limit(a.time_limit)?,
+        cancel: None,
+        max_memory: Some(gough_robot::model::default_max_memory()),
+        ..MsfsOptions::default()
+    })
+}
+
 /// Checks the flags and runs the chosen method.
 pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
     let pb = progress_bar(a.quiet, "msfs");
     let r = match a.method {
-        MsfsMethod::Certified => {
-            if !(a.tol.is_finite() && a.tol > 0.0) {
-                return Err(bad(format!(
-                    "--tol must be a positive number of mm, got {}",
-                    a.tol
-                )));
-            }
-            m.msfs(&MsfsOptions {
-                tol: a.tol,
-                ball_in_region: a.ball_in_region,
-                max_boxes: a.max_boxes,
-                threads: crate::common::threads(a.threads),
-                time_limit: crate::paving::time_limit(a.time_limit)?,
-                cancel: None,
-                max_memory: Some(gough_robot::model::default_max_memory()),
-                ..MsfsOptions::default()
-            })?
-        }
+        MsfsMethod::Certified => m.msfs(&certified_options(a)?)?,
         MsfsMethod::Paper => {
             check_eps("--eps", a.eps)?;
             let guess = match &a.guess {
@@ -115,9 +124,81 @@ pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
     Ok(r)
 }
 
+/// The options of a certified MSFS that decide its output (compared on `--resume`).
+fn inputs(a: &MsfsArgs, m: &Model) -> Inputs {
+    let mut i = Inputs::model(m, &a.model);
+    i.set("--method", "certified")
+        .set("--tol", a.tol)
+        .set("--ball-in-region", a.ball_in_region)
+        .set("--max-boxes", a.max_boxes)
+        .set("--time-limit", a.time_limit)
+        .set("--output", &a.output);
+    i
+}
+
+/// The certified MSFS with `--checkpoint` / `--resume`: the report, or `None` when a signal
+/// stopped it (the state is saved).
+fn compute_resumable(m: &Model, a: &MsfsArgs) -> Result<Option<(MsfsReport, Saver)>> {
+    let opts = certified_options(a)?;
+    let ck = &a.checkpoint;
+    let (mut saver, resumed) = checkpoint::start::<MsfsState>(ck, "msfs", inputs(a, m))?;
+    let (had_state, state) = match resumed {
+        Some(r) => (r.state.is_some(), r.state),
+        None => (false, None),
+    };
+    let pb = progress_bar(a.quiet, "msfs");
+    let mut error = None;
+    let run = m.msfs_resumable(
+        &opts,
+        state,
+        Some(saver.interrupt_flag()),
+        &mut |state| match saver.poll(|| Ok(None), state) {
+            Ok(false) => Flow::Continue,
+            Ok(true) => Flow::Suspend,
+            Err(e) => {
+                error = Some(e);
+                Flow::Suspend
+            }
+        },
+    );
+    pb.finish_and_clear();
+    if let Some(e) = error {
+        return Err(e);
+    }
+    match run {
+        Ok(MsfsReportRun::Finished(r)) => Ok(Some((*r, saver))),
+        Ok(MsfsReportRun::Suspended(_)) => {
+            saver.tell_resume();
+            Ok(None)
+        }
+        Err(ModelError::Msfs(MsfsError::Interrupted)) => {
+            // Stopped while the cover was computed: a checkpoint resumed from is still good;
+            // otherwise one that says to start over.
+            if !had_state {
+                saver.save::<MsfsState>(None, None)?;
+            }
+            saver.tell_resume();
+            Ok(None)
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
 pub fn run(a: MsfsArgs) -> Result<u8> {
     let m = a.model.load()?;
-    let report = compute(&m, &a)?;
+    let (report, saver) = if a.checkpoint.enabled() {
+        if a.method == MsfsMethod::Paper {
+            return Err(bad(
+                "--checkpoint and --resume apply to the certified method only (not --method paper)",
+            ));
+        }
+        match compute_resumable(&m, &a)? {
+            Some((r, s)) => (r, Some(s)),
+            None => return Ok(crate::exit::INCOMPLETE),
+        }
+    } else {
+        (compute(&m, &a)?, None)
+    };
     let text = summary(&report);
     match a.output.as_deref() {
         Some(p) if p == std::path::Path::new("-") => {
@@ -133,6 +214,9 @@ pub fn run(a: MsfsArgs) -> Result<u8> {
             outln!("{text}")?;
         }
         None => outln!("{text}")?,
+    }
+    if let Some(s) = saver {
+        s.finish();
     }
     Ok(if report.converged() {
         crate::exit::OK

@@ -1,15 +1,17 @@
 //! `gough workspace` and `gough singularity`.
 
+use crate::checkpoint::{self, CheckpointArgs, Inputs, PartialOutput, Saver};
 use crate::common::{bad, progress_bar, ModelArgs};
 use crate::output::{self, BoxWriter, Format};
 use anyhow::{Context, Result};
 use clap::Args;
-use gough_core::Order;
+use gough_core::{Flow, IntervalBox, Order, PaveState, Progress, Sink, Status};
+use gough_robot::model::PavingRun;
 use gough_robot::{
     DetMethod, Model, Paving, PavingOptions, PavingReport, PavingTarget, WorkspaceMethod,
 };
-use std::io::{BufWriter, Write};
-use std::path::PathBuf;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -65,6 +67,8 @@ pub struct PaveArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub checkpoint: CheckpointArgs,
 }
 
 /// The paving target of `kind` with `--method` (default: the best method).
@@ -187,8 +191,17 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     if a.output.is_none() && (a.format != Format::Json || a.include_outer) {
         eprintln!("warning: --format and --include-outer only apply with --output FILE");
     }
-    let pb = progress_bar(a.quiet, opts.target.command());
     let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));
+    if a.checkpoint.enabled() {
+        if to_stdout {
+            return Err(bad(
+                "--checkpoint and --resume need --output FILE (not `-`: standard output cannot \
+                 be resumed) or no --output",
+            ));
+        }
+        return run_resumable(&a, &m, &opts);
+    }
+    let pb = progress_bar(a.quiet, opts.target.command());
     let run = |writer: Box<dyn Write + '_>| -> Result<PavingReport> {
         let mut sink = BoxWriter {
             out: BufWriter::new(writer),
@@ -237,6 +250,194 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     } else {
         outln!("{line}")?;
     }
+    Ok(if report.converged {
+        crate::exit::OK
+    } else {
+        crate::exit::INCOMPLETE
+    })
+}
+
+/// The options of a paving that decide its output (compared on `--resume`).
+fn inputs(a: &PaveArgs, m: &Model, opts: &PavingOptions) -> Inputs {
+    let mut i = Inputs::model(m, &a.model);
+    i.set("--eps", a.eps)
+        .set("--method", opts.target.method_name())
+        .set("--order", opts.order)
+        .set("--max-boxes", a.max_boxes)
+        .set("--time-limit", a.time_limit)
+        .set("--max-memory", a.max_memory)
+        .set("--output", &a.output)
+        .set("--format", format!("{:?}", a.format).to_lowercase())
+        .set("--include-outer", a.include_outer);
+    i
+}
+
+/// The paver's output going to the box writer, with a checkpoint between chunks when due.
+struct Checkpointing<'a, W: Write> {
+    writer: BoxWriter<BufWriter<W>>,
+    temp: Option<&'a Path>,
+    saver: &'a mut Saver,
+    error: Option<anyhow::Error>,
+}
+
+impl<W: Write> Checkpointing<'_, W> {
+    /// The temporary output file after a flush.
+    fn partial(&mut self) -> Result<Option<PartialOutput>> {
+        let Some(temp) = self.temp else {
+            return Ok(None);
+        };
+        self.writer.out.flush().context("writing output")?;
+        let len = std::fs::metadata(temp)
+            .with_context(|| format!("cannot read {}", temp.display()))?
+            .len();
+        Ok(Some(PartialOutput {
+            temp: temp.to_path_buf(),
+            len,
+            first: self.writer.first,
+        }))
+    }
+}
+
+impl<W: Write> Sink for Checkpointing<'_, W> {
+    fn push(&mut self, b: &IntervalBox, s: Status, d: u32) {
+        self.writer.push(b, s, d);
+    }
+    fn progress(&mut self, p: &Progress) {
+        self.writer.progress(p);
+    }
+    fn checkpoint(&mut self, state: &dyn Fn() -> PaveState) -> Flow {
+        if self.writer.error.is_some() || !self.saver.due() {
+            // A write error is reported when the run ends.
+            return Flow::Continue;
+        }
+        let output = match self.partial() {
+            Ok(o) => o,
+            Err(e) => {
+                self.error = Some(e);
+                return Flow::Suspend;
+            }
+        };
+        match self.saver.poll(|| Ok(output), state) {
+            Ok(false) => Flow::Continue,
+            Ok(true) => Flow::Suspend,
+            Err(e) => {
+                self.error = Some(e);
+                Flow::Suspend
+            }
+        }
+    }
+}
+
+/// A paving with `--checkpoint` / `--resume` (output to a file or none).
+fn run_resumable(a: &PaveArgs, m: &Model, opts: &PavingOptions) -> Result<u8> {
+    let command = opts.target.command();
+    let ck = &a.checkpoint;
+    let (mut saver, resumed) = checkpoint::start::<PaveState>(ck, command, inputs(a, m, opts))?;
+    let (partial, state) = match resumed {
+        // A checkpoint taken before any work: start over.
+        Some(r) if r.state.is_some() => (r.output, r.state),
+        _ => (None, None),
+    };
+    let output = a.output.as_deref();
+    // The temporary output file: the checkpoint's, cut to its length then, or a new one.
+    let (temp, file, first) = match (output, partial) {
+        (None, _) => (None, None, true),
+        (Some(_), Some(part)) if state.is_some() => {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&part.temp)
+                .map_err(|e| {
+                    bad(format!(
+                        "the partial output {} of the checkpointed run cannot be opened ({e}); \
+                         delete the checkpoint to start over",
+                        part.temp.display()
+                    ))
+                })?;
+            let len = f.metadata()?.len();
+            if len < part.len {
+                return Err(bad(format!(
+                    "the partial output {} is shorter than the checkpoint says ({len} < {} \
+                     bytes); delete the checkpoint to start over",
+                    part.temp.display(),
+                    part.len
+                )));
+            }
+            f.set_len(part.len)?;
+            f.seek(std::io::SeekFrom::End(0))?;
+            (Some(part.temp), Some(f), part.first)
+        }
+        (Some(p), _) => {
+            let temp = crate::common::temp_path(p);
+            let f = std::fs::File::create(&temp)
+                .with_context(|| format!("cannot write output file {}", p.display()))?;
+            (Some(temp), Some(f), true)
+        }
+    };
+    let pb = progress_bar(a.quiet, command);
+    let fresh = state.is_none();
+    let mut sink = Checkpointing {
+        writer: BoxWriter {
+            out: BufWriter::new(match file {
+                Some(f) => Box::new(f) as Box<dyn Write>,
+                None => Box::new(std::io::sink()),
+            }),
+            format: a.format,
+            include_outer: a.include_outer,
+            first,
+            enabled: output.is_some(),
+            error: None,
+            progress: Some(pb.clone()),
+            buf: Vec::new(),
+        },
+        temp: temp.as_deref(),
+        saver: &mut saver,
+        error: None,
+    };
+    let remove_temp = || {
+        if let Some(t) = &temp {
+            let _ = std::fs::remove_file(t);
+        }
+    };
+    if output.is_some() && fresh {
+        let w = &mut sink.writer.out;
+        match a.format {
+            Format::Json => write!(w, "{{\"boxes\":[")?,
+            Format::Csv => writeln!(w, "class,depth,x_lo,x_hi,y_lo,y_hi,z_lo,z_hi")?,
+        }
+    }
+    let run = m.pave_resumable(opts, &mut sink, state);
+    pb.finish_and_clear();
+    if let Some(e) = sink.error.take() {
+        return Err(e);
+    }
+    let report = match run {
+        Err(e) => {
+            remove_temp();
+            return Err(e.into());
+        }
+        Ok(PavingRun::Suspended(_)) => {
+            // The state went to the checkpoint in `Sink::checkpoint`.
+            sink.saver.tell_resume();
+            return Ok(crate::exit::INCOMPLETE);
+        }
+        Ok(PavingRun::Finished(r)) => *r,
+    };
+    if let Some(e) = sink.writer.error.take() {
+        remove_temp();
+        return Err(e).context("writing boxes");
+    }
+    if let (Some(p), Some(t)) = (output, &temp) {
+        if a.format == Format::Json {
+            let tail = serde_json::to_string(&report)?;
+            write!(sink.writer.out, "\n],\n{}", &tail[1..])?;
+            writeln!(sink.writer.out)?;
+        }
+        sink.writer.out.flush().context("writing output")?;
+        std::fs::rename(t, p)
+            .with_context(|| format!("cannot write output file {}", p.display()))?;
+    }
+    saver.finish();
+    outln!("{}", summary_line(&report))?;
     Ok(if report.converged {
         crate::exit::OK
     } else {

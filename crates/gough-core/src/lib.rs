@@ -176,13 +176,15 @@ pub mod ibox;
 pub mod interval;
 pub mod paver;
 pub mod sep;
+pub mod state;
 
 pub use ibox::{BoxError, IntervalBox, MAX_DIM};
 pub use inari::Interval;
 pub use interval::{iv, point};
 pub use paver::{
-    pave, resolve_threads, Collect, Counts, Discard, Order, PaveError, PaveOptions, PaveSummary,
-    Progress, Sink, Status, WORK_ITEM_BYTES,
+    pave, pave_resumable, resolve_threads, Collect, Counts, Discard, Flow, Order, PaveError,
+    PaveOptions, PaveRun, PaveState, PaveSummary, Progress, Sink, Status, WorkItem,
+    WORK_ITEM_BYTES,
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell,

@@ -3,6 +3,10 @@
 //! Work is taken in chunks of fixed size and each chunk is separated in parallel; results are
 //! merged in chunk order, so the output (boxes and their order) does not depend on the thread
 //! count. A box budget is checked between chunks and is deterministic too; a time budget is not.
+//!
+//! [`pave_resumable`] also hands its state ([`PaveState`]) to [`Sink::checkpoint`] between
+//! chunks and can start from such a state: the run then goes on exactly as it would have
+//! (same boxes in the same order, same counts and volume enclosures).
 
 use crate::ibox::IntervalBox;
 use crate::interval::point;
@@ -184,6 +188,62 @@ pub trait Sink {
     fn retained_bytes(&self) -> u64 {
         0
     }
+    /// Asked between chunks by [`pave_resumable`] (never by [`pave`]), after
+    /// [`Sink::progress`]: `state()` is the paver's state at this point (a copy of the work
+    /// list: call it only when a checkpoint is due). [`Flow::Suspend`] ends the run there, with
+    /// that state, and without turning the work list into Pending boxes.
+    fn checkpoint(&mut self, _state: &dyn Fn() -> PaveState) -> Flow {
+        Flow::Continue
+    }
+}
+
+/// Answer of [`Sink::checkpoint`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Flow {
+    /// Go on.
+    Continue,
+    /// End the run here; [`pave_resumable`] returns [`PaveRun::Suspended`].
+    Suspend,
+}
+
+/// One box waiting in the work list, with its bisection depth (saved form).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WorkItem {
+    /// Bisection depth.
+    #[serde(rename = "d")]
+    pub depth: u32,
+    /// The box, as `[inf, sup]` pairs.
+    #[serde(rename = "b", with = "crate::state::ibox")]
+    pub bounds: IntervalBox,
+}
+
+/// The paver's state between two chunks: with it, [`pave_resumable`] continues a run exactly.
+/// Volumes are enclosures kept as exact `[inf, sup]` pairs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PaveState {
+    /// The work list, front first.
+    pub work: Vec<WorkItem>,
+    /// Output so far.
+    pub counts: Counts,
+    #[serde(with = "crate::state::interval")]
+    pub volume_inner: Interval,
+    #[serde(with = "crate::state::interval")]
+    pub volume_boundary: Interval,
+    /// Boxes separated so far.
+    pub processed: u64,
+    /// Largest work-list length seen so far.
+    pub peak_waiting: u64,
+    /// Wall time of the run so far (s), counted against the time budget.
+    pub elapsed_s: f64,
+}
+
+/// Result of [`pave_resumable`].
+#[derive(Clone, Debug)]
+pub enum PaveRun {
+    /// The paving ended (converged or on a budget).
+    Finished(PaveSummary),
+    /// [`Sink::checkpoint`] asked to stop: the state to resume from.
+    Suspended(PaveState),
 }
 
 /// Bytes of one box waiting in the paver's work list (for memory estimates).
@@ -274,8 +334,8 @@ fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome
     let (mut vol_inner, mut vol_boundary) = (point(0.0), point(0.0));
     for (p, s) in &pieces {
         match s {
-            Status::Inner => vol_inner = vol_inner + p.volume(),
-            Status::Boundary => vol_boundary = vol_boundary + p.volume(),
+            Status::Inner => vol_inner += p.volume(),
+            Status::Boundary => vol_boundary += p.volume(),
             _ => {}
         }
     }
@@ -303,6 +363,33 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
     opts: &PaveOptions,
     sink: &mut K,
 ) -> Result<PaveSummary, PaveError> {
+    match run(x0, None, sep, opts, sink, false)? {
+        PaveRun::Finished(s) => Ok(s),
+        PaveRun::Suspended(_) => unreachable!("pave never asks for checkpoints"),
+    }
+}
+
+/// [`pave`] that offers its state to [`Sink::checkpoint`] between chunks and may start from
+/// a saved state (`resume`, taken from a run of the same `x0`, `sep` and options): the output
+/// is then the rest of the uninterrupted run's output, box for box.
+pub fn pave_resumable<S: Separator + ?Sized, K: Sink + ?Sized>(
+    x0: &IntervalBox,
+    resume: Option<PaveState>,
+    sep: &S,
+    opts: &PaveOptions,
+    sink: &mut K,
+) -> Result<PaveRun, PaveError> {
+    run(x0, resume, sep, opts, sink, true)
+}
+
+fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
+    x0: &IntervalBox,
+    resume: Option<PaveState>,
+    sep: &S,
+    opts: &PaveOptions,
+    sink: &mut K,
+    checkpoints: bool,
+) -> Result<PaveRun, PaveError> {
     if !(opts.eps.is_finite() && opts.eps > 0.0) {
         return Err(PaveError::Eps(opts.eps));
     }
@@ -325,11 +412,29 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
         .map_err(|_| PaveError::Threads(opts.threads))?;
     let start = Instant::now();
     let mut work: VecDeque<(IntervalBox, u32)> = VecDeque::new();
-    work.push_back((*x0, 0));
     let mut counts = Counts::default();
     let (mut vi, mut vb, mut vp) = (point(0.0), point(0.0), point(0.0));
     let mut processed = 0u64;
     let mut peak = 1u64;
+    let mut before = Duration::ZERO;
+    match resume {
+        None => work.push_back((*x0, 0)),
+        Some(st) => {
+            work.extend(st.work.iter().map(|w| (w.bounds, w.depth)));
+            counts = st.counts;
+            (vi, vb) = (st.volume_inner, st.volume_boundary);
+            processed = st.processed;
+            peak = st.peak_waiting;
+            before = Duration::try_from_secs_f64(st.elapsed_s).unwrap_or(Duration::ZERO);
+            // The sinks see the progress they saw just before the state was taken.
+            sink.progress(&Progress {
+                processed,
+                waiting: work.len() as u64,
+                counts,
+            });
+        }
+    }
+    let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
     let mut chunk: Vec<(IntervalBox, u32)> = Vec::with_capacity(CHUNK);
     let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
         counts.add(s);
@@ -340,11 +445,11 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
         let over_boxes = opts
             .max_boxes
             .is_some_and(|m| counts.total() + work.len() as u64 >= m);
-        let over_time = opts.time_budget.is_some_and(|t| start.elapsed() >= t);
+        let over_time = opts.time_budget.is_some_and(|t| elapsed(&start) >= t);
         if over_boxes || over_time || sink.stop() {
             converged = false;
             for (b, d) in work.drain(..) {
-                vp = vp + b.volume();
+                vp += b.volume();
                 emit(&b, Status::Pending, d, sink, &mut counts);
             }
             break;
@@ -367,8 +472,8 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
         });
         processed += chunk.len() as u64;
         for ((_, d), o) in chunk.iter().zip(outcomes) {
-            vi = vi + o.vol_inner;
-            vb = vb + o.vol_boundary;
+            vi += o.vol_inner;
+            vb += o.vol_boundary;
             for (p, s) in &o.pieces {
                 emit(p, *s, *d, sink, &mut counts);
             }
@@ -383,8 +488,25 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
             waiting: work.len() as u64,
             counts,
         });
+        if checkpoints && !work.is_empty() {
+            let state = || PaveState {
+                work: work
+                    .iter()
+                    .map(|&(bounds, depth)| WorkItem { depth, bounds })
+                    .collect(),
+                counts,
+                volume_inner: vi,
+                volume_boundary: vb,
+                processed,
+                peak_waiting: peak,
+                elapsed_s: elapsed(&start).as_secs_f64(),
+            };
+            if sink.checkpoint(&state) == Flow::Suspend {
+                return Ok(PaveRun::Suspended(state()));
+            }
+        }
     }
-    Ok(PaveSummary {
+    Ok(PaveRun::Finished(PaveSummary {
         counts,
         volume_inner: vi,
         volume_boundary: vb,
@@ -392,7 +514,105 @@ pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
         processed,
         peak_waiting: peak,
         converged,
-        elapsed: start.elapsed(),
+        elapsed: elapsed(&start),
         threads: pool.current_num_threads(),
-    })
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sep::{SepFromTest, Test, Verdict};
+
+    /// The annulus 0.4 ≤ |x| ≤ 1.3 (a Test: boxes are Inner, Outer or undecided).
+    struct Annulus;
+    impl Test for Annulus {
+        fn test(&self, x: &IntervalBox) -> Verdict {
+            let e = x.edges();
+            let d = e[0].sqr() + e[1].sqr();
+            if d.inf() >= 0.16 && d.sup() <= 1.69 {
+                Verdict::Inner
+            } else if d.sup() < 0.16 || d.inf() > 1.69 {
+                Verdict::Outer
+            } else {
+                Verdict::Boundary
+            }
+        }
+    }
+
+    /// Suspends at every `every`-th checkpoint offer.
+    struct Every {
+        out: Collect,
+        every: u32,
+        calls: u32,
+    }
+    impl Sink for Every {
+        fn push(&mut self, b: &IntervalBox, s: Status, d: u32) {
+            self.out.push(b, s, d);
+        }
+        fn checkpoint(&mut self, state: &dyn Fn() -> PaveState) -> Flow {
+            self.calls += 1;
+            if self.calls % self.every == 0 {
+                // The state survives JSON exactly.
+                let st = state();
+                let text = serde_json::to_string(&st).unwrap();
+                assert_eq!(serde_json::from_str::<PaveState>(&text).unwrap(), st);
+                Flow::Suspend
+            } else {
+                Flow::Continue
+            }
+        }
+    }
+
+    /// A paving suspended and resumed many times (bfs and dfs, with a box budget) gives the
+    /// uninterrupted paving's boxes, counts and volumes.
+    #[test]
+    fn resumed_paving_is_the_same_paving() {
+        let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
+        for (order, max_boxes) in [
+            (Order::BreadthFirst, None),
+            (Order::DepthFirst, None),
+            (Order::BreadthFirst, Some(30_000)),
+        ] {
+            let opts = PaveOptions {
+                eps: 2e-3,
+                order,
+                max_boxes,
+                threads: 2,
+                ..PaveOptions::default()
+            };
+            let mut whole = Collect::default();
+            let ws = pave(&x0, &SepFromTest(Annulus), &opts, &mut whole).unwrap();
+            let mut sink = Every {
+                out: Collect::default(),
+                every: 3,
+                calls: 0,
+            };
+            let (mut resume, mut suspensions) = (None, 0);
+            let s = loop {
+                match pave_resumable(&x0, resume.take(), &SepFromTest(Annulus), &opts, &mut sink)
+                    .unwrap()
+                {
+                    PaveRun::Finished(s) => break s,
+                    PaveRun::Suspended(st) => {
+                        resume = Some(st);
+                        suspensions += 1;
+                    }
+                }
+            };
+            assert!(suspensions > 5, "{suspensions}");
+            assert_eq!(whole.boxes, sink.out.boxes);
+            assert_eq!(
+                (ws.counts, ws.processed, ws.peak_waiting, ws.converged),
+                (s.counts, s.processed, s.peak_waiting, s.converged)
+            );
+            for (a, b) in [
+                (ws.volume_inner, s.volume_inner),
+                (ws.volume_boundary, s.volume_boundary),
+                (ws.volume_pending, s.volume_pending),
+            ] {
+                assert_eq!((a.inf(), a.sup()), (b.inf(), b.sup()));
+            }
+        }
+    }
 }

@@ -11,13 +11,16 @@
 
 use crate::cubic::{DetCubic, DetMethod};
 use crate::exact::det_identically_zero;
-use crate::msfs::{certified_msfs, paper_msfs, Active, MsfsError, MsfsOptions};
+use crate::msfs::{
+    certified_msfs_resumable, paper_msfs, Active, MsfsError, MsfsOptions, MsfsRun, MsfsState,
+};
 use crate::orientation::Orientation;
 use crate::predicates::{default_region, RegionError, Singularity, Workspace, WorkspaceMethod};
 use crate::robot::Robot;
 use gough_core::{
-    pave, point, resolve_threads, Counts, IntervalBox, Order, PaveError, PaveOptions, PaveSummary,
-    SepFromTest, Separator, Sink, Status, WORK_ITEM_BYTES,
+    pave_resumable, point, resolve_threads, Counts, Flow, IntervalBox, Order, PaveError,
+    PaveOptions, PaveRun, PaveState, PaveSummary, SepFromTest, Separator, Sink, Status,
+    WORK_ITEM_BYTES,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -488,6 +491,9 @@ impl Sink for Keep<'_> {
     fn stop(&mut self) -> bool {
         self.inner.stop()
     }
+    fn checkpoint(&mut self, state: &dyn Fn() -> PaveState) -> Flow {
+        self.inner.checkpoint(state)
+    }
     fn retained_bytes(&self) -> u64 {
         (self.boxes.capacity() * std::mem::size_of::<(IntervalBox, Status, u32)>()) as u64
             + self.inner.retained_bytes()
@@ -517,9 +523,30 @@ impl Sink for MemoryGuard<'_> {
         }
         self.tripped || self.inner.stop()
     }
+    fn checkpoint(&mut self, state: &dyn Fn() -> PaveState) -> Flow {
+        self.inner.checkpoint(state)
+    }
     fn retained_bytes(&self) -> u64 {
         self.inner.retained_bytes()
     }
+}
+
+/// Result of [`Model::pave_resumable`].
+#[derive(Clone, Debug)]
+pub enum PavingRun {
+    /// The paving ended: its report.
+    Finished(Box<PavingReport>),
+    /// The sink asked to stop at a checkpoint: the paver's state to resume from.
+    Suspended(PaveState),
+}
+
+/// Result of [`Model::msfs_resumable`].
+#[derive(Clone, Debug)]
+pub enum MsfsReportRun {
+    /// The search ended: its report.
+    Finished(Box<MsfsReport>),
+    /// The checkpoint hook asked to stop: the state to resume from.
+    Suspended(MsfsState),
 }
 
 /// The note of a paving stopped by its memory budget.
@@ -616,6 +643,37 @@ impl Model {
         opts: &PavingOptions,
         sink: &mut dyn Sink,
     ) -> Result<PavingReport, ModelError> {
+        /// Never suspends, whatever the sink's own checkpoint says.
+        struct NoCheckpoint<'a>(&'a mut dyn Sink);
+        impl Sink for NoCheckpoint<'_> {
+            fn push(&mut self, b: &IntervalBox, s: Status, d: u32) {
+                self.0.push(b, s, d);
+            }
+            fn progress(&mut self, p: &gough_core::Progress) {
+                self.0.progress(p);
+            }
+            fn stop(&mut self) -> bool {
+                self.0.stop()
+            }
+            fn retained_bytes(&self) -> u64 {
+                self.0.retained_bytes()
+            }
+        }
+        match self.pave_resumable(opts, &mut NoCheckpoint(sink), None)? {
+            PavingRun::Finished(r) => Ok(*r),
+            PavingRun::Suspended(_) => unreachable!("the sink never suspends"),
+        }
+    }
+
+    /// [`Model::pave`] that offers its state to [`Sink::checkpoint`] between chunks, and may
+    /// continue from a state saved by a run of the same model and options (`resume`): the boxes
+    /// streamed are then the rest of the uninterrupted run's, and the report is its report.
+    pub fn pave_resumable(
+        &self,
+        opts: &PavingOptions,
+        sink: &mut dyn Sink,
+        resume: Option<PaveState>,
+    ) -> Result<PavingRun, ModelError> {
         positive("eps", opts.eps)?;
         let degenerate = matches!(opts.target, PavingTarget::Singularity(_)) && self.det_zero;
         let mut memory_stop = false;
@@ -652,12 +710,15 @@ impl Model {
                 waiting: 0,
                 tripped: false,
             };
-            let s = pave(&self.region, sep.as_ref(), &popts, &mut guard)?;
+            let run = pave_resumable(&self.region, resume, sep.as_ref(), &popts, &mut guard)?;
             memory_stop = guard.tripped;
-            s
+            match run {
+                PaveRun::Finished(s) => s,
+                PaveRun::Suspended(st) => return Ok(PavingRun::Suspended(st)),
+            }
         };
         let (inner, all) = s.volume_bracket();
-        Ok(PavingReport {
+        Ok(PavingRun::Finished(Box::new(PavingReport {
             schema_version: SCHEMA_VERSION,
             command: opts.target.command().into(),
             robot: self.robot.clone(),
@@ -681,7 +742,7 @@ impl Model {
             } else {
                 memory_stop.then(|| MEMORY_NOTE.to_string())
             },
-        })
+        })))
     }
 
     /// Paves the region and keeps the boxes (Outer ones only with `keep_outer`); `observer`
@@ -727,6 +788,22 @@ impl Model {
 
     /// The certified MSFS over centres in the region (see [`crate::msfs`]).
     pub fn msfs(&self, opts: &MsfsOptions) -> Result<MsfsReport, ModelError> {
+        match self.msfs_resumable(opts, None, None, &mut |_| Flow::Continue)? {
+            MsfsReportRun::Finished(r) => Ok(*r),
+            MsfsReportRun::Suspended(_) => unreachable!("the hook never suspends"),
+        }
+    }
+
+    /// [`Model::msfs`] with checkpoints and resume (see
+    /// [`crate::msfs::certified_msfs_resumable`]): `checkpoint` is asked before each centre
+    /// box, `resume` is a state saved by a run of the same model and options.
+    pub fn msfs_resumable(
+        &self,
+        opts: &MsfsOptions,
+        resume: Option<MsfsState>,
+        interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+        checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
+    ) -> Result<MsfsReportRun, ModelError> {
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(
@@ -750,14 +827,25 @@ impl Model {
                 center_boxes: 0,
                 reason: Some(DET_ZERO_REASON.into()),
             };
-            return Ok(self.msfs_report(
+            return Ok(MsfsReportRun::Finished(Box::new(self.msfs_report(
                 MsfsResult::Certified(result),
                 opts.ball_in_region,
                 opts.threads,
                 start,
-            ));
+            ))));
         }
-        let r = certified_msfs(&self.workspace, self.cubic.clone(), &self.region, opts)?;
+        let r = match certified_msfs_resumable(
+            &self.workspace,
+            self.cubic.clone(),
+            &self.region,
+            opts,
+            resume,
+            interrupt,
+            checkpoint,
+        )? {
+            MsfsRun::Finished(r) => r,
+            MsfsRun::Suspended(st) => return Ok(MsfsReportRun::Suspended(st)),
+        };
         let feasible = r.center.is_some();
         // No centre proved: a proved infeasibility (hi = −∞), or a bracket [0, hi] when a
         // budget stopped the search or every admissible radius is below tol.
@@ -790,12 +878,12 @@ impl Model {
             center_boxes: r.boxes,
             reason,
         };
-        Ok(self.msfs_report(
+        Ok(MsfsReportRun::Finished(Box::new(self.msfs_report(
             MsfsResult::Certified(result),
             opts.ball_in_region,
             opts.threads,
             start,
-        ))
+        ))))
     }
 
     /// The paper's Alg. A + B + C (greedy; radius known to about eps).

@@ -48,15 +48,25 @@ pub const HANG_GUARD: std::time::Duration = std::time::Duration::from_secs(120);
 
 /// Runs `gough args` in the temporary directory; fails the test when it has not ended within
 /// [`HANG_GUARD`] (a hang, not a slow run) or when it panicked.
-pub fn gough_guarded(args: &[&str]) -> Output {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gough"))
+pub fn gough_guarded<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> Output {
+    wait_guarded(spawn_gough(args), args)
+}
+
+/// Starts `gough args` in the temporary directory, output piped.
+pub fn spawn_gough<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_gough"))
         .args(args)
         .current_dir(std::env::temp_dir())
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("the gough binary runs");
+        .expect("the gough binary runs")
+}
+
+/// Waits for `child` (started with `args`) within [`HANG_GUARD`]; fails the test on a hang or
+/// a panic.
+pub fn wait_guarded<S: std::fmt::Debug>(mut child: std::process::Child, args: &[S]) -> Output {
     let start = std::time::Instant::now();
     while child.try_wait().expect("wait").is_none() {
         if start.elapsed() > HANG_GUARD {

@@ -18,5 +18,8 @@ pub use free::{
 };
 pub use greedy::{alg_b, alg_c, GreedyBall};
 pub use grid::{BoxGrid, MAX_QUERY_CELLS};
-pub use search::{maximize, maximize_with, BallProblem, MaxBall, SearchOptions};
+pub use search::{
+    maximize, maximize_resumable, maximize_with, BallProblem, HeapItem, MaxBall, SearchOptions,
+    SearchRun, SearchState,
+};
 pub use witness::{corner_sign_change, zero_on_segment, Witnesses, SEGMENT_GROWTH};

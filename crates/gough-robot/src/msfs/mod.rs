@@ -19,4 +19,7 @@ mod paper;
 mod problem;
 
 pub use paper::{paper_msfs, PaperMsfs};
-pub use problem::{certified_msfs, Active, Msfs, MsfsError, MsfsOptions, Problem};
+pub use problem::{
+    certified_msfs, certified_msfs_resumable, Active, Msfs, MsfsError, MsfsOptions, MsfsRun,
+    MsfsState, Problem, ProblemState,
+};

@@ -4,12 +4,12 @@ use super::certify::{c3, has_proved_zero, project, zero_toward, NoZeroTest};
 use crate::cubic::DetCubic;
 use crate::predicates::Workspace;
 use gough_core::ball::{
-    dist_range, free_radius, maximize_with, start_boxes, BallProblem, BallProver, BoxGrid,
-    SearchOptions, Witnesses,
+    dist_range, free_radius, maximize_resumable, start_boxes, BallProblem, BallProver, BoxGrid,
+    ProofStats, SearchOptions, SearchRun, SearchState, Witnesses,
 };
 use gough_core::{
-    iv, pave, point, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status, Test,
-    Verdict,
+    iv, pave, point, Flow, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status,
+    Test, Verdict,
 };
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering as AtomicOrdering};
 use std::sync::Arc;
@@ -50,6 +50,39 @@ pub enum MsfsError {
     NoWorkspace,
     #[error("internal paving failed: {0}")]
     Pave(String),
+    /// The interrupt flag was set while the singular-set cover was computed (nothing to save).
+    #[error("interrupted while the singular-set cover was computed")]
+    Interrupted,
+}
+
+/// What a certified MSFS search changed in its [`Problem`]: with the search's own state, the
+/// state a resumed search starts from (the singular-set cover is recomputed, deterministically).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProblemState {
+    /// Witnesses added by the search, in order (after those of the cover).
+    #[serde(with = "gough_core::state::boxes")]
+    pub witnesses: Vec<IntervalBox>,
+    /// Ball proofs attempted, succeeded, and the boxes they took.
+    pub proofs: u64,
+    pub proved: u64,
+    pub proof_boxes: u64,
+    /// Cover boxes the proofs started from.
+    pub started: u64,
+}
+
+/// A certified MSFS search between two centre boxes.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct MsfsState {
+    pub search: SearchState,
+    pub problem: ProblemState,
+}
+
+/// Result of [`certified_msfs_resumable`].
+#[derive(Clone, Debug)]
+pub enum MsfsRun {
+    Finished(Msfs),
+    /// The checkpoint hook asked to stop: the state to resume from.
+    Suspended(MsfsState),
 }
 
 /// Options of [`certified_msfs`].
@@ -230,6 +263,8 @@ pub struct Problem<'a> {
     work: Arc<AtomicU64>,
     /// Boxes the ball proofs started from, so far.
     started: u64,
+    /// Witnesses that came with the cover (the search adds the others).
+    seeded: usize,
     scratch: Vec<usize>,
 }
 
@@ -259,6 +294,18 @@ impl<'a> Problem<'a> {
         region: &IntervalBox,
         opts: MsfsOptions,
     ) -> Result<Self, MsfsError> {
+        Self::new_interruptible(ws, orientation_cubic, region, opts, None)
+    }
+
+    /// [`Problem::new`] whose cover paving ends with [`MsfsError::Interrupted`] when
+    /// `interrupt` is set (instead of going on with a coarser cover, as `cancel` does).
+    pub fn new_interruptible(
+        ws: &'a Workspace,
+        orientation_cubic: DetCubic,
+        region: &IntervalBox,
+        opts: MsfsOptions,
+        interrupt: Option<Arc<AtomicBool>>,
+    ) -> Result<Self, MsfsError> {
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(MsfsError::Tol(opts.tol));
         }
@@ -273,7 +320,8 @@ impl<'a> Problem<'a> {
             ws,
             cubic: &orientation_cubic,
         };
-        let mut sink = CoverSink(Vec::new(), opts.cancel.clone(), opts.max_memory);
+        let stop_flag = interrupt.clone().or_else(|| opts.cancel.clone());
+        let mut sink = CoverSink(Vec::new(), stop_flag, opts.max_memory);
         let popts = PaveOptions {
             eps,
             order: Order::DepthFirst,
@@ -284,6 +332,9 @@ impl<'a> Problem<'a> {
         if let Some(d) = d {
             pave(&d, &SepFromTest(&test), &popts, &mut sink)
                 .map_err(|e| MsfsError::Pave(e.to_string()))?;
+        }
+        if interrupt.is_some_and(|f| f.load(AtomicOrdering::Relaxed)) {
+            return Err(MsfsError::Interrupted);
         }
         let mut cover = BoxGrid::new(eps * CELLS_PER_EPS);
         let mut witnesses = Witnesses::near(eps * CELLS_PER_EPS, bound);
@@ -302,12 +353,41 @@ impl<'a> Problem<'a> {
             opts,
             relevant: !sink.0.is_empty(),
             cover,
-            witnesses,
             prover: BallProver::new(PROOF_BUDGET, PROOF_REL_WIDTH),
             work: Arc::new(AtomicU64::new(0)),
             started: 0,
+            seeded: witnesses.len(),
+            witnesses,
             scratch: Vec::new(),
         })
+    }
+
+    /// What the search changed so far.
+    #[must_use]
+    pub fn state(&self) -> ProblemState {
+        let s = self.prover.stats;
+        ProblemState {
+            witnesses: self.witnesses.boxes()[self.seeded..].to_vec(),
+            proofs: s.proofs,
+            proved: s.proved,
+            proof_boxes: s.boxes,
+            started: self.started,
+        }
+    }
+
+    /// Puts back what a search changed (into a problem just built from the same inputs).
+    pub fn restore(&mut self, st: &ProblemState) {
+        self.witnesses.extend(st.witnesses.iter().copied());
+        self.prover.stats = ProofStats {
+            proofs: st.proofs,
+            proved: st.proved,
+            boxes: st.proof_boxes,
+        };
+        self.started = st.started;
+        self.work.store(
+            self.prover.stats.boxes + self.started,
+            AtomicOrdering::Relaxed,
+        );
     }
 
     /// Interval enclosure of `min(g_W, [dist to ∂R])` over centres `c`.
@@ -458,8 +538,33 @@ pub fn certified_msfs(
     region: &IntervalBox,
     opts: &MsfsOptions,
 ) -> Result<Msfs, MsfsError> {
+    match certified_msfs_resumable(ws, cubic, region, opts, None, None, &mut |_| Flow::Continue)? {
+        MsfsRun::Finished(m) => Ok(m),
+        MsfsRun::Suspended(_) => unreachable!("the hook never suspends"),
+    }
+}
+
+/// [`certified_msfs`] that calls `checkpoint(state)` before each centre box (`state()` copies
+/// the search's state: call it only when a checkpoint is due), and may continue a search from
+/// a state saved by a run with the same inputs (`resume`): the result is then the
+/// uninterrupted run's. `interrupt` set during the singular-set cover ends the run with
+/// [`MsfsError::Interrupted`] (the cover is not part of any state); during the search it is
+/// the hook's to look at.
+pub fn certified_msfs_resumable(
+    ws: &Workspace,
+    cubic: DetCubic,
+    region: &IntervalBox,
+    opts: &MsfsOptions,
+    resume: Option<MsfsState>,
+    interrupt: Option<Arc<AtomicBool>>,
+    checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
+) -> Result<MsfsRun, MsfsError> {
     let start = Instant::now();
-    let mut p = Problem::new(ws, cubic, region, opts.clone())?;
+    let mut p = Problem::new_interruptible(ws, cubic, region, opts.clone(), interrupt)?;
+    let search_resume = resume.map(|st| {
+        p.restore(&st.problem);
+        st.search
+    });
     let cancel = opts.cancel.clone();
     let (work, max_work) = (Arc::clone(&p.work), opts.max_proof_boxes);
     let stop = move || {
@@ -468,7 +573,7 @@ pub fn certified_msfs(
             .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
             || work.load(AtomicOrdering::Relaxed) > max_work
     };
-    let m = maximize_with(
+    let run = maximize_resumable(
         &mut p,
         region,
         &SearchOptions {
@@ -478,7 +583,23 @@ pub fn certified_msfs(
             cap: radius_cap(ws, region, opts.ball_in_region),
             stop: Some(&stop),
         },
+        search_resume,
+        &mut |p: &Problem, search: &dyn Fn() -> SearchState| {
+            checkpoint(&|| MsfsState {
+                search: search(),
+                problem: p.state(),
+            })
+        },
     );
+    let m = match run {
+        SearchRun::Finished(m) => m,
+        SearchRun::Suspended(search) => {
+            return Ok(MsfsRun::Suspended(MsfsState {
+                search,
+                problem: p.state(),
+            }))
+        }
+    };
     let center = m.center.as_ref().map(|c| [c[0], c[1], c[2]]);
     let active = match center {
         Some(c) => p.actives(
@@ -489,7 +610,7 @@ pub fn certified_msfs(
         ),
         None => Vec::new(),
     };
-    Ok(Msfs {
+    Ok(MsfsRun::Finished(Msfs {
         center,
         lo: m.lo,
         hi: m.hi,
@@ -499,5 +620,5 @@ pub fn certified_msfs(
         boxes: m.boxes,
         singular_relevant: p.relevant,
         singular_cover: p.cover.len(),
-    })
+    }))
 }
