@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use clap::Args;
 use gough_robot::model::region_of;
-use gough_robot::{parse_region, Model, Orientation, Robot};
+use gough_robot::{parse_region, Model, Orientation, OrientationSet, Robot, SetMode};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -95,6 +95,7 @@ pub fn exit_code_for(e: &anyhow::Error) -> u8 {
         c.is::<BadInput>()
             || c.is::<gough_robot::RobotError>()
             || c.is::<gough_robot::OrientationError>()
+            || c.is::<gough_robot::OrientationSetError>()
             || c.is::<gough_robot::RegionError>()
             || c.is::<gough_core::PaveError>()
             || c.is::<gough_robot::msfs::MsfsError>()
@@ -126,6 +127,25 @@ pub struct ModelArgs {
     /// Orientation as Euler angles phi,theta,psi in degrees: Q = Rz(psi)·Ry(theta)·Rx(phi).
     #[arg(long, value_name = "PHI,THETA,PSI", allow_hyphen_values = true)]
     pub euler: Option<String>,
+    /// An orientation set: Euler ranges in degrees (same convention as --euler); `a:a` is one
+    /// angle. workspace: total or inclusive (--mode); singularity: the sign of det J over box ×
+    /// set.
+    #[arg(long, value_name = "PHI0:PHI1,THETA0:THETA1,PSI0:PSI1", allow_hyphen_values = true,
+          conflicts_with_all = ["rotation_matrix", "quaternion", "euler", "tilt_max"])]
+    pub euler_range: Option<String>,
+    /// An orientation set: every tilt up to ALPHA degrees in every direction, with the torsion
+    /// range of --torsion: { Rz(a)·Ry(t)·Rz(s − a) : a ∈ [0, 360), t ∈ [0, ALPHA], s ∈ [T0, T1] }.
+    #[arg(long, value_name = "ALPHA", allow_hyphen_values = true,
+          conflicts_with_all = ["rotation_matrix", "quaternion", "euler"])]
+    pub tilt_max: Option<f64>,
+    /// Torsion range T0:T1 (degrees) of --tilt-max (default 0:0).
+    #[arg(
+        long,
+        value_name = "T0:T1",
+        allow_hyphen_values = true,
+        requires = "tilt_max"
+    )]
+    pub torsion: Option<String>,
     /// Euler convention name (only `zyx`, the one above).
     #[arg(long, default_value = "zyx", value_name = "NAME")]
     pub euler_convention: String,
@@ -139,10 +159,54 @@ pub struct ModelArgs {
 impl ModelArgs {
     /// The robot, orientation and region these options name.
     pub fn load(&self) -> Result<Model> {
+        self.load_with_mode(None)
+    }
+
+    /// The orientation set of `--euler-range` or `--tilt-max [--torsion]`, if any.
+    pub fn orientation_set(&self) -> Result<Option<OrientationSet>> {
+        if let Some(r) = &self.euler_range {
+            return Ok(Some(
+                OrientationSet::parse_euler_range(r).context("--euler-range")?,
+            ));
+        }
+        if let Some(alpha) = self.tilt_max {
+            let torsion = match &self.torsion {
+                Some(t) => OrientationSet::parse_torsion(t).context("--torsion")?,
+                None => [0.0, 0.0],
+            };
+            return Ok(Some(
+                OrientationSet::tilt_torsion(alpha, torsion).context("--tilt-max")?,
+            ));
+        }
+        Ok(None)
+    }
+
+    /// As [`ModelArgs::load`], with the workspace mode over an orientation set (`None`: total;
+    /// refused without a set).
+    pub fn load_with_mode(&self, mode: Option<SetMode>) -> Result<Model> {
         let robot = match &self.robot {
             Some(p) => Robot::from_file(p)?,
             None => Robot::table4(),
         };
+        let set = self.orientation_set()?;
+        if set.is_none() && mode.is_some() {
+            return Err(bad(
+                "--mode applies to an orientation set: give --euler-range or --tilt-max",
+            ));
+        }
+        if let Some(set) = set {
+            let region = match &self.region {
+                Some(r) => Some(parse_region(r).context("--region")?),
+                None => None,
+            };
+            let what = if self.region.is_none() {
+                "default region"
+            } else {
+                "--region"
+            };
+            return Model::with_orientation_set(robot, set, mode.unwrap_or(SetMode::Total), region)
+                .context(what);
+        }
         let orientation = if let Some(m) = &self.rotation_matrix {
             Orientation::parse_matrix(m).context("--rotation-matrix")?
         } else if let Some(q) = &self.quaternion {
@@ -170,6 +234,26 @@ impl ModelArgs {
             "--region"
         })
     }
+}
+
+/// `--mode` of a workspace over an orientation set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ModeArg {
+    /// Positions reachable with every orientation of the set.
+    Total,
+    /// Positions reachable with some orientation of the set.
+    Inclusive,
+}
+
+/// The model of a paving command, with `--mode` (workspace only).
+pub fn load_paving_model(m: &ModelArgs, mode: Option<ModeArg>, workspace: bool) -> Result<Model> {
+    if mode.is_some() && !workspace {
+        return Err(bad("--mode applies to `gough workspace` only"));
+    }
+    m.load_with_mode(mode.map(|a| match a {
+        ModeArg::Total => SetMode::Total,
+        ModeArg::Inclusive => SetMode::Inclusive,
+    }))
 }
 
 /// A progress bar on stderr, hidden when stderr is not a terminal or with `quiet`.

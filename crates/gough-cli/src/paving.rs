@@ -65,6 +65,10 @@ pub struct PaveArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// workspace over --euler-range / --tilt-max: total (every orientation of the set,
+    /// default) or inclusive (some orientation).
+    #[arg(long, value_enum)]
+    pub mode: Option<crate::common::ModeArg>,
 }
 
 /// The paving target of `kind` with `--method` (default: the best method).
@@ -153,7 +157,7 @@ pub fn summary_line(r: &PavingReport) -> String {
         "{} [{set}] robot {} | {} | region {} | eps {} mm | method {}: inner {} outer {} boundary {} pending {} | volume in [{:.6e}, {:.6e}] mm^3 | {:.3} s{}",
         r.command,
         r.robot.name,
-        r.orientation.label,
+        r.orientation.label.clone() + &r.mode.map_or(String::new(), |m| format!(" | mode {}", m.name())),
         output::region_text(&r.region),
         r.eps,
         r.method,
@@ -169,7 +173,7 @@ pub fn summary_line(r: &PavingReport) -> String {
 }
 
 pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
-    let m = a.model.load()?;
+    let m = crate::common::load_paving_model(&a.model, a.mode, kind == Kind::Workspace)?;
     check_eps("--eps", a.eps)?;
     let time_limit = time_limit(a.time_limit)?;
     let opts = PavingOptions {

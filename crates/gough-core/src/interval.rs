@@ -93,6 +93,48 @@ pub fn sin_cos_deg(deg: f64) -> (Interval, Interval) {
     }
 }
 
+/// Certified enclosures of `{(sin θ, cos θ) : θ ∈ [lo, hi]}` for an angle range in degrees.
+///
+/// The hull of the enclosures at both ends, widened to ±1 where an extremum lies inside: the
+/// extrema of sin and cos are at the multiples of 90°, and whether `90k ∈ [lo, hi]` is decided
+/// exactly (`90k` is an exact f64 for `|k| < 2⁵²/90`). A range wider than 360°, or with a bound
+/// beyond 10¹⁵ degrees, gives `[−1, 1]` for both.
+#[must_use]
+pub fn sin_cos_deg_range(lo: f64, hi: f64) -> (Interval, Interval) {
+    assert!(
+        lo.is_finite() && hi.is_finite() && lo <= hi,
+        "sin_cos_deg_range: finite lo <= hi"
+    );
+    let unit = iv(-1.0, 1.0);
+    if hi - lo >= 360.0 || lo.abs() > 1e15 || hi.abs() > 1e15 {
+        return (unit, unit);
+    }
+    let (s0, c0) = sin_cos_deg(lo);
+    if lo == hi {
+        return (s0, c0);
+    }
+    let (s1, c1) = sin_cos_deg(hi);
+    let (mut s, mut c) = (s0.convex_hull(s1), c0.convex_hull(c1));
+    // The smallest k with 90k >= lo, corrected after the rounded division.
+    let mut k = (lo / 90.0).ceil();
+    while 90.0 * k < lo {
+        k += 1.0;
+    }
+    while 90.0 * (k - 1.0) >= lo {
+        k -= 1.0;
+    }
+    while 90.0 * k <= hi {
+        match (k as i64).rem_euclid(4) {
+            0 => c = c.convex_hull(point(1.0)),
+            1 => s = s.convex_hull(point(1.0)),
+            2 => c = c.convex_hull(point(-1.0)),
+            _ => s = s.convex_hull(point(-1.0)),
+        }
+        k += 1.0;
+    }
+    (s.intersection(unit), c.intersection(unit))
+}
+
 /// Terms of the Taylor series of sin and cos summed by [`sin_cos_deg`] (after the octant
 /// reduction, `|x| ≤ π/4`). The first omitted term, bounded by `(π/4)²⁴/24! < 1e-26`, is added
 /// as the remainder: far below one ulp of the result, so the enclosures stay about an ulp wide.
@@ -143,6 +185,28 @@ mod tests {
     }
 
     #[test]
+    fn sin_cos_range_extrema() {
+        let (s, c) = sin_cos_deg_range(-5.0, 5.0);
+        assert_eq!(c.sup(), 1.0);
+        assert!(c.inf() > 0.996 && c.inf() < 0.9962);
+        assert!(s.inf() < -0.087 && s.sup() > 0.087 && s.sup() < 0.0872);
+        let (s, c) = sin_cos_deg_range(80.0, 100.0);
+        assert_eq!(s.sup(), 1.0);
+        assert!(c.inf() < -0.17 && c.sup() > 0.17);
+        let (s, _) = sin_cos_deg_range(-450.0, -450.0);
+        assert!(s.contains(-1.0) && s.wid() < 1e-15);
+        // 270° is an exact multiple: the range reaching it touches −1.
+        let (s, c) = sin_cos_deg_range(200.0, 270.0);
+        assert_eq!(s.inf(), -1.0);
+        assert!(c.contains(0.0) && c.sup() < 1e-15);
+        let (s, c) = sin_cos_deg_range(0.0, 360.0);
+        assert_eq!((s, c), (iv(-1.0, 1.0), iv(-1.0, 1.0)));
+        // Just below 90: no widening to 1.
+        let (s, _) = sin_cos_deg_range(10.0, 89.0);
+        assert!(s.sup() < 0.99985);
+    }
+
+    #[test]
     fn sin_cos_known_angles() {
         let (s, c) = sin_cos_deg(90.0);
         assert!(s.contains(1.0) && c.contains(0.0) && s.wid() < 1e-15 && c.wid() < 1e-15);
@@ -172,6 +236,24 @@ mod tests {
             prop_assert!(s.inf() <= x.sin() + 1e-15 && x.sin() - 1e-15 <= s.sup());
             prop_assert!(c.inf() <= x.cos() + 1e-15 && x.cos() - 1e-15 <= c.sup());
             prop_assert!(s.wid() < 1e-14 && c.wid() < 1e-14);
+        }
+
+        #[test]
+        fn sin_cos_range_contain_sampled_angles(
+            lo in -800.0f64..800.0, w in prop_oneof![0.0f64..1.0, 0.0f64..100.0, 0.0f64..400.0],
+            t in prop::collection::vec(0.0f64..=1.0, 16),
+        ) {
+            let hi = lo + w;
+            let (s, c) = sin_cos_deg_range(lo, hi);
+            for (j, f) in t.iter().chain([0.0, 1.0].iter()).enumerate() {
+                let a = (lo + f * w).clamp(lo, hi);
+                let x = (a % 360.0).to_radians();
+                // 1e-15: the f64 sample's own error (libm, and the conversion to radians).
+                prop_assert!(s.inf() <= x.sin() + 1e-15 && x.sin() - 1e-15 <= s.sup(), "{j} sin {a} {s:?}");
+                prop_assert!(c.inf() <= x.cos() + 1e-15 && x.cos() - 1e-15 <= c.sup(), "{j} cos {a} {c:?}");
+            }
+            // The point enclosure is also inside (same code path at the ends).
+            prop_assert!(sin_cos_deg(lo).0.subset(s) && sin_cos_deg(hi).1.subset(c));
         }
 
         #[test]

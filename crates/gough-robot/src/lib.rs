@@ -16,6 +16,7 @@
 //! | certified MSFS: radius bracket, global over the region | [`Model::msfs`] ([`msfs::certified_msfs`]) | — (the paper's is greedy) |
 //! | the paper's MSFS: Alg. A + Alg. B/C | [`Model::paper_msfs`] ([`msfs::paper_msfs`]) | Tables I–III, Eq. (6) |
 //! | a region proved to contain the upper workspace component | [`default_region`] | — |
+//! | total / inclusive orientation workspaces, det J sign over box × orientation set | [`Model::with_orientation_set`], [`set_predicates`] | — (Merlet) |
 //!
 //! The paper's robot (Table IV) at identity, with a certified radius bracket:
 //!
@@ -42,8 +43,10 @@ pub mod kin;
 pub mod model;
 pub mod msfs;
 pub mod orientation;
+pub mod orientation_set;
 pub mod predicates;
 pub mod robot;
+pub mod set_predicates;
 
 pub use cubic::{DetCubic, DetMethod};
 pub use kin::Scalar;
@@ -54,7 +57,9 @@ pub use model::{
 };
 pub use msfs::{Active, MsfsOptions};
 pub use orientation::{Orientation, OrientationError};
+pub use orientation_set::{OrientationSet, OrientationSetError};
 pub use predicates::{
     default_region, parse_region, RegionError, Singularity, Workspace, WorkspaceMethod,
 };
 pub use robot::{Leg, Robot, RobotError};
+pub use set_predicates::SetMode;

@@ -13,14 +13,17 @@ use crate::cubic::{DetCubic, DetMethod};
 use crate::exact::det_identically_zero;
 use crate::msfs::{certified_msfs, paper_msfs, Active, MsfsError, MsfsOptions};
 use crate::orientation::Orientation;
+use crate::orientation_set::OrientationSet;
 use crate::predicates::{default_region, RegionError, Singularity, Workspace, WorkspaceMethod};
 use crate::robot::Robot;
+use crate::set_predicates::{SetMode, SetSingularity, SetTree, SetWorkspaceSep};
 use gough_core::{
     pave, point, resolve_threads, Counts, IntervalBox, Order, PaveError, PaveOptions, PaveSummary,
     SepFromTest, Separator, Sink, Status, WORK_ITEM_BYTES,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
@@ -55,7 +58,21 @@ pub struct Model {
     /// det J ≡ 0 at the identity although not provable at this orientation: a hint that the
     /// robot is architecturally singular.
     arch_hint: bool,
+    /// An orientation set instead of one orientation (`orientation` then encloses the set).
+    set: Option<SetModel>,
 }
+
+/// The orientation set of a [`Model`], its mode and its tree of sub-boxes.
+#[derive(Clone, Debug)]
+struct SetModel {
+    set: OrientationSet,
+    mode: SetMode,
+    tree: Arc<SetTree>,
+}
+
+/// The message of analyses not available over an orientation set yet.
+pub const SET_UNSUPPORTED: &str = "over an orientation set, only the workspace (total or \
+                                   inclusive) and singularity pavings are available so far";
 
 /// The reason given when det J vanishes identically at the orientation.
 pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
@@ -156,6 +173,9 @@ pub fn default_max_memory() -> u64 {
         .map_or(4 << 30, |b| b / 2)
 }
 
+/// Depth of the cover of an orientation set whose default regions are hulled (64 sub-boxes).
+pub const SET_REGION_DEPTH: u32 = 6;
+
 /// Default stop width of the pavings (mm).
 pub const DEFAULT_EPS: f64 = 2.0;
 /// Default box budget of the pavings.
@@ -231,6 +251,12 @@ pub struct PavingReport {
     /// Why the paving is degenerate, e.g. det J ≡ 0: the region is one Boundary box.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
+    /// The orientation set, when the paving is over one (`orientation` then encloses it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation_set: Option<OrientationSet>,
+    /// `"total"` or `"inclusive"`: the workspace over the set (workspace pavings over a set).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mode: Option<SetMode>,
 }
 
 /// One output box of a paving, as written to files.
@@ -565,7 +591,66 @@ impl Model {
             region_is_default,
             det_zero,
             arch_hint,
+            set: None,
         })
+    }
+
+    /// A model over an orientation set: workspace pavings give the total or inclusive
+    /// orientation workspace (`mode`), singularity pavings the sign of det J over box × set.
+    /// `region` `None` means the hull of the default regions of the set's sub-boxes at depth
+    /// [`SET_REGION_DEPTH`]: each contains `W(Q) ∩ {z ≥ max_i c_i,z(Q)}` for every Q of its
+    /// sub-box (interval centres), so the hull contains the upper component of the inclusive
+    /// workspace, hence of the total one.
+    pub fn with_orientation_set(
+        robot: Robot,
+        set: OrientationSet,
+        mode: SetMode,
+        region: Option<IntervalBox>,
+    ) -> Result<Self, ModelError> {
+        let tree = Arc::new(SetTree::new(&robot, set));
+        let region_is_default = region.is_none();
+        let region = match region {
+            Some(r) => Some(r),
+            None => {
+                let mut hull: Option<IntervalBox> = None;
+                for n in tree.cover(SET_REGION_DEPTH) {
+                    let ws = Workspace::new(&robot, &set.enclose(&n.angles));
+                    match default_region(&ws) {
+                        Ok(r) => hull = Some(hull.map_or(r, |h| h.hull(&r))),
+                        Err(RegionError::EmptyWorkspace) => {}
+                        Err(e) => return Err(e.into()),
+                    }
+                }
+                Some(hull.ok_or(RegionError::EmptyWorkspace)?)
+            }
+        };
+        // The enclosure of the whole set (thin for a degenerate set, so that the exact
+        // det J ≡ 0 test applies there as for one orientation).
+        let orientation = set.enclose(&set.angles());
+        let mut m = Self::new(robot, orientation, region)?;
+        m.region_is_default = region_is_default;
+        m.set = Some(SetModel { set, mode, tree });
+        Ok(m)
+    }
+
+    /// The orientation set and its mode, for a model built by [`Model::with_orientation_set`].
+    #[must_use]
+    pub fn orientation_set(&self) -> Option<(&OrientationSet, SetMode)> {
+        self.set.as_ref().map(|s| (&s.set, s.mode))
+    }
+
+    /// Nodes of the orientation set's tree built so far (0 without a set).
+    #[must_use]
+    pub fn set_nodes(&self) -> u64 {
+        self.set.as_ref().map_or(0, |s| s.tree.nodes())
+    }
+
+    fn refuse_set(&self) -> Result<(), ModelError> {
+        if self.set.is_some() {
+            Err(ModelError::Option(SET_UNSUPPORTED.into()))
+        } else {
+            Ok(())
+        }
     }
 
     /// det J is proved to vanish identically at this orientation (see [`crate::exact`]).
@@ -604,6 +689,15 @@ impl Model {
     /// The separator a paving of `target` uses.
     #[must_use]
     pub fn separator(&self, target: PavingTarget) -> Box<dyn Separator + '_> {
+        if let Some(s) = &self.set {
+            return match target {
+                PavingTarget::Workspace(_) => Box::new(SetWorkspaceSep::new(&s.tree, s.mode)),
+                PavingTarget::Singularity(method) => Box::new(SepFromTest(SetSingularity {
+                    tree: &s.tree,
+                    method,
+                })),
+            };
+        }
         match target {
             PavingTarget::Workspace(m) => self.workspace.separator(m),
             PavingTarget::Singularity(m) => Box::new(SepFromTest(self.singularity(m))),
@@ -628,6 +722,25 @@ impl Model {
         sink: &mut dyn Sink,
     ) -> Result<PavingReport, ModelError> {
         positive("eps", opts.eps)?;
+        if self.set.is_some() {
+            match opts.target {
+                PavingTarget::Workspace(WorkspaceMethod::Plain) => {
+                    return Err(ModelError::Option(
+                        "over an orientation set the workspace is paved with the contract \
+                         method only (--method plain is not available)"
+                            .into(),
+                    ))
+                }
+                PavingTarget::Singularity(DetMethod::Paper) => {
+                    return Err(ModelError::Option(
+                        "over an orientation set det J is enclosed by its cubic (bernstein, \
+                         centered or natural), not the paper's 6x6 determinant"
+                            .into(),
+                    ))
+                }
+                _ => {}
+            }
+        }
         let degenerate = matches!(opts.target, PavingTarget::Singularity(_)) && self.det_zero;
         let mut memory_stop = false;
         let s = if degenerate {
@@ -697,6 +810,12 @@ impl Model {
                     && matches!(opts.target, PavingTarget::Singularity(_)))
                 .then(|| ARCH_HINT.to_string())
             },
+            orientation_set: self.set.as_ref().map(|s| s.set),
+            mode: self
+                .set
+                .as_ref()
+                .filter(|_| matches!(opts.target, PavingTarget::Workspace(_)))
+                .map(|s| s.mode),
         })
     }
 
@@ -743,6 +862,7 @@ impl Model {
 
     /// The certified MSFS over centres in the region (see [`crate::msfs`]).
     pub fn msfs(&self, opts: &MsfsOptions) -> Result<MsfsReport, ModelError> {
+        self.refuse_set()?;
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(
@@ -817,6 +937,7 @@ impl Model {
 
     /// The paper's Alg. A + B + C (greedy; radius known to about eps).
     pub fn paper_msfs(&self, opts: &PaperOptions) -> Result<MsfsReport, ModelError> {
+        self.refuse_set()?;
         let start = Instant::now();
         positive("eps", opts.eps)?;
         let sing = self.singularity(opts.det_method);

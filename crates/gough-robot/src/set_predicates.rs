@@ -1,0 +1,620 @@
+//! Certified predicates over an orientation set: the total and inclusive orientation
+//! workspaces (separators on position boxes) and the sign of det J over box × set (a test).
+//!
+//! The set's angle box is refined lazily into a binary tree of sub-boxes ([`SetTree`]); each
+//! node keeps the interval shell centres `c_i = a_i − Q b_i` over its sub-box (from the interval
+//! enclosure of Q), `(∂Q/∂θ_k) b_i` over it, and the thin centres at its midpoint and its eight
+//! corner angles (actual orientations of the set). With `W(Q)` the workspace at Q, a node N
+//! gives, per leg i and position box `[p]`, three kinds of shell separators:
+//! - the shell with the interval centre and the shell in mean-value form (thin centre at the
+//!   midpoint, squared ranges shifted by the enclosure of `∇_θ ρ_i² · (θ − θ_mid)`, see
+//!   `mean_value_shell`): what they prove inside lies in `⋂_{Q ∈ N} shell_i(Q)`, what they
+//!   prove outside misses `⋃_{Q ∈ N} shell_i(Q)`;
+//! - the shell at the midpoint or at one corner (picked by an f64 heuristic): a separator of
+//!   `shell_i(Q₀)` for that one orientation.
+//!
+//! **Total** `T = ⋂_Q W(Q) = ⋂_i ⋂_Q shell_i(Q)`, leg by leg: for one leg and node N,
+//! `T_i(N) = ⋂_{Q ∈ N} shell_i(Q) = T_i(N₁) ∩ T_i(N₂)` and `T_i(N) ⊆ shell_i(Q₀)` for Q₀ in N,
+//! so all these are separators of `T_i(N)`, combined by the intersection rule (`x_in` = their
+//! hull over a cover or, for separators of the same set, their intersection; `x_out` = the
+//! intersection). Inner: `[p] ⊆ W(Q)` for every Q of a cover; Outer: `[p] ∩ W(Q₀) = ∅` for one
+//! orientation Q₀ of the set (a midpoint or a corner), or for all Q of a node.
+//!
+//! **Inclusive** `I = ⋃_Q W(Q) = U(N₁) ∪ U(N₂)` with `U(N) = ⋃_{Q ∈ N} W(Q)`: the six interval
+//! (or mean-value) separators intersected are a separator of `U(N)` (inside:
+//! `⊆ ⋂_{Q ∈ N} W(Q) ⊆ U(N)`), the six at a midpoint or corner one of `W(Q₀) ⊆ U(N)` (only its
+//! inside part is used), and the children combine by the union rule (`x_in` = intersection,
+//! `x_out` = hull). Inner: `[p] ⊆ W(Q₀)` for one orientation of the set; Outer:
+//! `[p] ∩ W(Q_k) = ∅` for every sub-box of a cover.
+//!
+//! The cover is adaptive, breadth-first: a node is split only while the position box leaves it
+//! undecided, its centres' spread is larger than [`REFINE_RATIO`] × the box's largest edge
+//! (finer orientation boxes would not help a box that wide), its depth is below [`MAX_DEPTH`]
+//! and the box's budget of [`NODE_BUDGET`] splits per leg (total) or per box (inclusive) is not
+//! spent. A degenerate set never splits and uses only the interval-centre and midpoint shells
+//! (both the constant-orientation shell): it gives exactly the constant-orientation separator.
+
+use crate::cubic::{DetCubic, DetMethod};
+use crate::orientation_set::{AngleBox, OrientationSet};
+use crate::predicates::Workspace;
+use crate::robot::Robot;
+use gough_core::{sq_ranges, Interval, IntervalBox, SepShell, Separator, Test, Verdict};
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
+
+/// A node is split only while its centres' spread exceeds this fraction of the position box's
+/// largest edge.
+pub const REFINE_RATIO: f64 = 4.0;
+/// Deepest node of the tree (each level halves one angle).
+pub const MAX_DEPTH: u32 = 27;
+/// Node evaluations per position box (per leg for the total workspace).
+pub const NODE_BUDGET: u32 = 4;
+
+/// One sub-box of the set, with what the predicates need of it.
+pub struct Node {
+    pub angles: AngleBox,
+    pub depth: u32,
+    /// One rotation (a degenerate set or a point sub-box).
+    pub thin: bool,
+    /// Interval shell centres over the sub-box.
+    pub centers: [[Interval; 3]; 6],
+    /// Thin shell centres at the midpoint angles.
+    pub mid_centers: [[Interval; 3]; 6],
+    /// Per leg, the largest edge of the centre enclosure (mm).
+    pub spread: [f64; 6],
+    /// Thin shell centres at witness orientations of the sub-box: its eight corners and, for
+    /// a tilt-and-torsion set, 16 azimuths at the largest tilt and either torsion bound.
+    pub corner_centers: Vec<[[Interval; 3]; 6]>,
+    /// Per leg and angle, `(∂Q/∂θ_k) b_i` over the sub-box (mm per degree).
+    pub dq_b: [[[Interval; 3]; 3]; 6],
+    /// `θ − θ_mid` over the sub-box (degrees, outward).
+    pub offsets: [Interval; 3],
+    /// det J over the sub-box, built on first use.
+    cubic: OnceLock<Box<DetCubic>>,
+    children: OnceLock<Option<Box<[Node; 2]>>>,
+}
+
+/// The lazily refined tree of sub-boxes of an orientation set (shared by the worker threads;
+/// nodes are built once, on first use, so results do not depend on the thread count).
+pub struct SetTree {
+    pub set: OrientationSet,
+    pub robot: Robot,
+    root: Node,
+    nodes: AtomicU64,
+}
+
+impl std::fmt::Debug for SetTree {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SetTree")
+            .field("set", &self.set)
+            .field("nodes", &self.nodes())
+            .finish_non_exhaustive()
+    }
+}
+
+impl SetTree {
+    #[must_use]
+    pub fn new(robot: &Robot, set: OrientationSet) -> Self {
+        let root = Self::make(robot, &set, set.angles(), 0);
+        Self {
+            set,
+            robot: robot.clone(),
+            root,
+            nodes: AtomicU64::new(1),
+        }
+    }
+
+    fn make(robot: &Robot, set: &OrientationSet, angles: AngleBox, depth: u32) -> Node {
+        let ws = Workspace::new(robot, &set.enclose(&angles));
+        let m = OrientationSet::mid(&angles);
+        let mid = Workspace::new(robot, &set.at(m));
+        let mut witnesses: Vec<[f64; 3]> = (0..8)
+            .map(|j| std::array::from_fn(|k| angles[k][(j >> k) & 1]))
+            .collect();
+        if matches!(set, OrientationSet::TiltTorsion { .. }) && angles[0][0] < angles[0][1] {
+            let [lo, hi] = angles[0];
+            for k in 1..16 {
+                let a = (lo + (hi - lo) * f64::from(k) / 16.0).clamp(lo, hi);
+                witnesses.push([a, angles[1][1], angles[2][0]]);
+                witnesses.push([a, angles[1][1], angles[2][1]]);
+            }
+        }
+        let corner_centers = witnesses
+            .iter()
+            .map(|a| Workspace::new(robot, &set.at(*a)).centers)
+            .collect();
+        let d = set.enclose_derivatives(&angles);
+        let dq_b = std::array::from_fn(|i| {
+            let b = robot.legs[i].platform;
+            d.map(|dk| crate::kin::rotate(&dk, b.map(gough_core::point)))
+        });
+        let offsets = std::array::from_fn(|k| {
+            gough_core::iv(angles[k][0], angles[k][1]) - gough_core::point(m[k])
+        });
+        Node {
+            thin: set.is_degenerate() || OrientationSet::is_point(&angles),
+            corner_centers,
+            dq_b,
+            offsets,
+            angles,
+            depth,
+            centers: ws.centers,
+            mid_centers: mid.centers,
+            spread: ws
+                .centers
+                .map(|c| c.iter().map(|e| e.wid()).fold(0.0, f64::max)),
+            cubic: OnceLock::new(),
+            children: OnceLock::new(),
+        }
+    }
+
+    #[must_use]
+    pub fn root(&self) -> &Node {
+        &self.root
+    }
+
+    /// Nodes built so far.
+    #[must_use]
+    pub fn nodes(&self) -> u64 {
+        self.nodes.load(Ordering::Relaxed)
+    }
+
+    /// The two halves of a node (built on first use), `None` for a leaf.
+    pub fn children<'a>(&self, n: &'a Node) -> Option<&'a [Node; 2]> {
+        n.children
+            .get_or_init(|| {
+                if n.depth >= MAX_DEPTH {
+                    return None;
+                }
+                let (l, h) = self.set.bisect(&n.angles)?;
+                self.nodes.fetch_add(2, Ordering::Relaxed);
+                Some(Box::new([
+                    Self::make(&self.robot, &self.set, l, n.depth + 1),
+                    Self::make(&self.robot, &self.set, h, n.depth + 1),
+                ]))
+            })
+            .as_deref()
+    }
+
+    /// det J over the node's sub-box.
+    pub fn cubic<'a>(&self, n: &'a Node) -> &'a DetCubic {
+        n.cubic
+            .get_or_init(|| Box::new(DetCubic::new(&self.robot, &self.set.enclose(&n.angles))))
+    }
+
+    /// The cover of the set by the nodes at `depth` (fewer where a node cannot split).
+    pub fn cover(&self, depth: u32) -> Vec<&Node> {
+        let mut out = Vec::new();
+        let mut stack = vec![&self.root];
+        while let Some(n) = stack.pop() {
+            match (n.depth < depth).then(|| self.children(n)).flatten() {
+                Some([a, b]) => {
+                    stack.push(b);
+                    stack.push(a);
+                }
+                None => out.push(n),
+            }
+        }
+        out
+    }
+}
+
+/// Which workspace over the set.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum SetMode {
+    /// Positions in W(Q) for every Q of the set (Merlet's total orientation workspace).
+    Total,
+    /// Positions in W(Q) for some Q of the set (the inclusive orientation workspace).
+    Inclusive,
+}
+
+impl SetMode {
+    /// Parses `total | inclusive`.
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "total" => Some(Self::Total),
+            "inclusive" => Some(Self::Inclusive),
+            _ => None,
+        }
+    }
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Total => "total",
+            Self::Inclusive => "inclusive",
+        }
+    }
+}
+
+/// The separator of the total or inclusive orientation workspace on position boxes.
+pub struct SetWorkspaceSep<'a> {
+    pub tree: &'a SetTree,
+    pub mode: SetMode,
+    /// Per leg, `(outer, inner)` squared stroke ranges (outward / inward rounded).
+    ranges: [(Interval, Interval); 6],
+    ratio: f64,
+    budget: u32,
+}
+
+impl<'a> SetWorkspaceSep<'a> {
+    #[must_use]
+    pub fn new(tree: &'a SetTree, mode: SetMode) -> Self {
+        let ranges = std::array::from_fn(|i| {
+            let [lo, hi] = tree.robot.legs[i].stroke;
+            sq_ranges(lo, hi)
+        });
+        Self {
+            tree,
+            mode,
+            ranges,
+            ratio: REFINE_RATIO,
+            budget: NODE_BUDGET,
+        }
+    }
+
+    /// The shell of leg i over `x × n` in mean-value form, a separator on x.
+    ///
+    /// `ρ_i²(p, θ) = |p − c_i(θ_mid)|² + ∇_θ ρ_i²(p, ξ)·(θ − θ_mid)` for some ξ of the sub-box
+    /// (mean-value theorem), and `∂ρ_i²/∂θ_k = 2 l_i · (∂Q/∂θ_k) b_i ∈ G_k` over `x × n`
+    /// (`l_i = p − c_i ∈ x − C_i`). With `R = Σ_k G_k (Θ_k − θ_mid,k)`, for every p ∈ x and θ of
+    /// the sub-box `ρ_i² − |p − c_i(θ_mid)|² ∈ R`, so the shell about the *thin* centre
+    /// `c_i(θ_mid)` with the squared ranges shifted by −R (outward for the outer range, inward
+    /// for the inner one) proves "inside for every θ" and "outside for every θ" — and, with a
+    /// thin centre, contracts as sharply as at one orientation.
+    fn mean_value_shell(&self, x: &IntervalBox, i: usize, n: &Node) -> SepShell {
+        let mut l = [gough_core::point(0.0); 3];
+        for (k, lk) in l.iter_mut().enumerate() {
+            *lk = x.get(k) - n.centers[i][k];
+        }
+        let mut r = gough_core::point(0.0);
+        for k in 0..3 {
+            let d = n.dq_b[i][k];
+            let g = gough_core::point(2.0) * (l[0] * d[0] + l[1] * d[1] + l[2] * d[2]);
+            r += g * n.offsets[k];
+        }
+        let (outer, inner) = self.ranges[i];
+        let p = gough_core::point;
+        let outer = if r.is_empty() || r.is_entire() {
+            gough_core::iv(0.0, f64::INFINITY)
+        } else {
+            let lo = (p(outer.inf()) - p(r.sup())).inf();
+            let hi = (p(outer.sup()) - p(r.inf())).sup();
+            gough_core::iv(lo, hi)
+        };
+        let inner = if inner.is_empty() || r.is_empty() || !r.is_common_interval() {
+            Interval::EMPTY
+        } else {
+            let lo = (p(inner.inf()) - p(r.inf())).sup();
+            let hi = (p(inner.sup()) - p(r.sup())).inf();
+            if lo <= hi {
+                gough_core::iv(lo, hi)
+            } else {
+                Interval::EMPTY
+            }
+        };
+        SepShell {
+            dims: [0, 1, 2],
+            center: n.mid_centers[i],
+            outer,
+            inner,
+        }
+    }
+
+    /// f64 heuristic: the corner of n whose leg-i shell the box's midpoint violates most (or
+    /// fits least), a candidate witness orientation for an Outer claim.
+    fn worst_corner(&self, x: &IntervalBox, i: usize, n: &Node) -> usize {
+        let m = x.midpoint();
+        let [lo, hi] = self.tree.robot.legs[i].stroke;
+        let viol = |c: &[Interval; 3]| {
+            let d = ((m[0] - c[0].mid()).powi(2)
+                + (m[1] - c[1].mid()).powi(2)
+                + (m[2] - c[2].mid()).powi(2))
+            .sqrt();
+            (d - hi).max(lo - d)
+        };
+        (0..n.corner_centers.len())
+            .max_by(|&a, &b| {
+                viol(&n.corner_centers[a][i]).total_cmp(&viol(&n.corner_centers[b][i]))
+            })
+            .unwrap_or(0)
+    }
+
+    /// f64 heuristic: the corner of n at which the box's midpoint has the most slack over the
+    /// six legs, a candidate witness orientation for an Inner claim (inclusive).
+    fn best_corner(&self, x: &IntervalBox, n: &Node) -> usize {
+        let m = x.midpoint();
+        let slack = |cs: &[[Interval; 3]; 6]| {
+            (0..6)
+                .map(|i| {
+                    let [lo, hi] = self.tree.robot.legs[i].stroke;
+                    let c = cs[i];
+                    let d = ((m[0] - c[0].mid()).powi(2)
+                        + (m[1] - c[1].mid()).powi(2)
+                        + (m[2] - c[2].mid()).powi(2))
+                    .sqrt();
+                    (hi - d).min(d - lo)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        (0..n.corner_centers.len())
+            .max_by(|&a, &b| slack(&n.corner_centers[a]).total_cmp(&slack(&n.corner_centers[b])))
+            .unwrap_or(0)
+    }
+
+    fn shell(&self, i: usize, center: [Interval; 3]) -> SepShell {
+        SepShell {
+            dims: [0, 1, 2],
+            center,
+            outer: self.ranges[i].0,
+            inner: self.ranges[i].1,
+        }
+    }
+
+    /// Refines the cover of the set breadth-first for the box x: `visit(n, part of the
+    /// parent)` says what node n leaves of the box. `None` when a node decided the whole box;
+    /// else the parts left by the nodes of the final cover (decided nodes leave none).
+    fn cover_parts(
+        &self,
+        mut visit: impl FnMut(&'a Node, &IntervalBox) -> Step,
+        x: &IntervalBox,
+    ) -> Option<Vec<IntervalBox>> {
+        let mut budget = self.budget;
+        let mut cover: VecDeque<(&'a Node, IntervalBox)> = VecDeque::new();
+        let mut done: Vec<IntervalBox> = Vec::new();
+        let mut push = |st: Step, n: &'a Node, cover: &mut VecDeque<(&'a Node, IntervalBox)>| {
+            match st {
+                Step::Decisive => return true,
+                Step::Decided => {}
+                Step::Refine(b) => cover.push_back((n, b)),
+                Step::Keep(b) => done.push(b),
+            }
+            false
+        };
+        let root = &self.tree.root;
+        if push(visit(root, x), root, &mut cover) {
+            return None;
+        }
+        while budget > 0 {
+            let Some((n, e)) = cover.pop_front() else {
+                break;
+            };
+            let Some([a, b]) = self.tree.children(n) else {
+                push(Step::Keep(e), n, &mut cover);
+                continue;
+            };
+            budget -= 1;
+            if push(visit(a, &e), a, &mut cover) || push(visit(b, &e), b, &mut cover) {
+                return None;
+            }
+        }
+        done.extend(cover.into_iter().map(|(_, e)| e));
+        Some(done)
+    }
+
+    /// A separator of `T_i = ⋂_{Q ∈ set} shell_i(Q)`, refining the cover breadth-first.
+    ///
+    /// Each node n of the current cover carries `E_n` with `x \ E_n ⊆ T_i(n)`: its own x_in
+    /// intersected with its parent's `E` (`T_i(parent) ⊆ T_i(n)`). The result's x_in is the hull
+    /// of the `E_n` over the cover (intersection rule), its x_out the intersection of every
+    /// x_out met (each node's and each midpoint's: `T_i ⊆ T_i(n) ⊆ shell_i(Q_mid)`).
+    fn leg_total(&self, x: &IntervalBox, i: usize) -> Sep {
+        let empty = IntervalBox::empty(x.dim());
+        let mut x_out = *x;
+        let xout = &mut x_out;
+        let visit = |n: &'a Node, parent: &IntervalBox| -> Step {
+            let (a, o) = self.shell(i, n.centers[i]).separate(x);
+            *xout = xout.intersection(&o);
+            if xout.is_empty() {
+                return Step::Decisive;
+            }
+            let e = a.intersection(parent);
+            if e.is_empty() {
+                return Step::Decided;
+            }
+            let (_, mo) = self.shell(i, n.mid_centers[i]).separate(x);
+            *xout = xout.intersection(&mo);
+            if xout.is_empty() {
+                return Step::Decisive;
+            }
+            if !n.thin {
+                // T_i ⊆ shell_i(Q_corner) too.
+                let j = self.worst_corner(x, i, n);
+                let (_, co) = self.shell(i, n.corner_centers[j][i]).separate(x);
+                *xout = xout.intersection(&co);
+                if xout.is_empty() {
+                    return Step::Decisive;
+                }
+            }
+            let e = if !n.thin {
+                let (a, o) = self.mean_value_shell(x, i, n).separate(x);
+                *xout = xout.intersection(&o);
+                if xout.is_empty() {
+                    return Step::Decisive;
+                }
+                let e = e.intersection(&a);
+                if e.is_empty() {
+                    return Step::Decided;
+                }
+                e
+            } else {
+                e
+            };
+            let spread = n.spread[i];
+            if n.depth < MAX_DEPTH && spread > self.ratio * x.max_width() {
+                Step::Refine(e)
+            } else {
+                Step::Keep(e)
+            }
+        };
+        match self.cover_parts(visit, x) {
+            None => (*x, empty),
+            Some(parts) => (parts.iter().fold(empty, |h, e| h.hull(e)), x_out),
+        }
+    }
+
+    /// The six shells at one set of centres, intersected (early exit when one proves outside).
+    fn all_legs(&self, x: &IntervalBox, centers: &[[Interval; 3]; 6]) -> Sep {
+        let mut xin = IntervalBox::empty(x.dim());
+        let mut xout = *x;
+        for (i, c) in centers.iter().enumerate() {
+            let (a, o) = self.shell(i, *c).separate(x);
+            if o.is_empty() {
+                return (*x, o);
+            }
+            xin = xin.hull(&a);
+            xout = xout.intersection(&o);
+        }
+        (xin, xout)
+    }
+
+    /// A separator of `I = ⋃_{Q ∈ set} W(Q)`, refining the cover breadth-first.
+    ///
+    /// Each node n of the current cover carries `G_n` with `x \ G_n` outside `U(n)`: its own
+    /// x_out intersected with its parent's `G` (`U(n) ⊆ U(parent)`). The result's x_out is the
+    /// hull of the `G_n` over the cover (union rule), its x_in the intersection of every x_in
+    /// met (each node's and each midpoint's: `W(Q_mid) ⊆ U(n) ⊆ I`).
+    fn inclusive(&self, x: &IntervalBox) -> Sep {
+        let empty = IntervalBox::empty(x.dim());
+        let mut x_in = *x;
+        let xin = &mut x_in;
+        let visit = |n: &'a Node, parent: &IntervalBox| -> Step {
+            let (a, o) = self.all_legs(x, &n.centers);
+            *xin = xin.intersection(&a);
+            if xin.is_empty() {
+                return Step::Decisive;
+            }
+            let g = o.intersection(parent);
+            if g.is_empty() {
+                return Step::Decided;
+            }
+            let (mi, _) = self.all_legs(x, &n.mid_centers);
+            *xin = xin.intersection(&mi);
+            if xin.is_empty() {
+                return Step::Decisive;
+            }
+            if !n.thin {
+                // W(Q_corner) ⊆ I too.
+                let j = self.best_corner(x, n);
+                let (ci, _) = self.all_legs(x, &n.corner_centers[j]);
+                *xin = xin.intersection(&ci);
+                if xin.is_empty() {
+                    return Step::Decisive;
+                }
+            }
+            let spread = n.spread.iter().copied().fold(0.0, f64::max);
+            let g = if !n.thin {
+                let seps: Vec<SepShell> = (0..6).map(|i| self.mean_value_shell(x, i, n)).collect();
+                let (a, o) = gough_core::SepInter(seps).separate(x);
+                *xin = xin.intersection(&a);
+                if xin.is_empty() {
+                    return Step::Decisive;
+                }
+                let g = g.intersection(&o);
+                if g.is_empty() {
+                    return Step::Decided;
+                }
+                g
+            } else {
+                g
+            };
+            if n.depth < MAX_DEPTH && spread > self.ratio * x.max_width() {
+                Step::Refine(g)
+            } else {
+                Step::Keep(g)
+            }
+        };
+        match self.cover_parts(visit, x) {
+            None => (empty, *x),
+            Some(parts) => (x_in, parts.iter().fold(empty, |h, g| h.hull(g))),
+        }
+    }
+}
+
+type Sep = (IntervalBox, IntervalBox);
+
+/// What one node says about a position box.
+enum Step {
+    /// The whole box is decided (total: outside; inclusive: inside).
+    Decisive,
+    /// Decided for this node (nothing left of the box for it).
+    Decided,
+    /// Undecided, worth splitting: the part left.
+    Refine(IntervalBox),
+    /// Undecided, not to be split: the part left.
+    Keep(IntervalBox),
+}
+
+impl Separator for SetWorkspaceSep<'_> {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        match self.mode {
+            SetMode::Total => {
+                // T = ⋂_i T_i: the intersection rule over the legs, as for one orientation.
+                let mut xin = IntervalBox::empty(x.dim());
+                let mut xout = *x;
+                for i in 0..6 {
+                    let (a, o) = self.leg_total(x, i);
+                    if o.is_empty() {
+                        return (*x, o);
+                    }
+                    xin = xin.hull(&a);
+                    xout = xout.intersection(&o);
+                }
+                (xin, xout)
+            }
+            SetMode::Inclusive => self.inclusive(x),
+        }
+    }
+}
+
+/// The sign of det J over box × set: Inner when det J > 0 on all of it, Outer when det J < 0.
+pub struct SetSingularity<'a> {
+    pub tree: &'a SetTree,
+    /// `Bernstein`, `Centered` or `Natural` (the 6×6 interval determinant is not offered).
+    pub method: DetMethod,
+}
+
+/// Node evaluations per position box of [`SetSingularity`].
+pub const SING_NODE_BUDGET: u32 = 32;
+/// Deepest node [`SetSingularity`] uses (each node holds a det J cubic).
+pub const SING_MAX_DEPTH: u32 = 12;
+
+impl SetSingularity<'_> {
+    /// The sign of det J on `x × n`: `Some(true)` positive, `Some(false)` negative.
+    fn sign(&self, x: &IntervalBox, n: &Node, budget: &mut u32) -> Option<bool> {
+        let c = self.tree.cubic(n);
+        let e = match self.method {
+            DetMethod::Natural => c.enclose_natural(x),
+            DetMethod::Centered => c.enclose_centered(x),
+            _ => c.enclose_bernstein(x),
+        };
+        if e.inf() > 0.0 {
+            return Some(true);
+        }
+        if e.sup() < 0.0 {
+            return Some(false);
+        }
+        if *budget == 0 || n.depth >= SING_MAX_DEPTH {
+            return None;
+        }
+        let [a, b] = self.tree.children(n)?;
+        *budget -= 1;
+        let sa = self.sign(x, a, budget)?;
+        let sb = self.sign(x, b, budget)?;
+        (sa == sb).then_some(sa)
+    }
+}
+
+impl Test for SetSingularity<'_> {
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        let mut budget = SING_NODE_BUDGET;
+        match self.sign(x, &self.tree.root, &mut budget) {
+            Some(true) => Verdict::Inner,
+            Some(false) => Verdict::Outer,
+            None => Verdict::Boundary,
+        }
+    }
+}
