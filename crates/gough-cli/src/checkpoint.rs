@@ -99,6 +99,9 @@ impl Inputs {
             .set("--quaternion", &a.quaternion)
             .set("--euler", &a.euler)
             .set("--euler-convention", &a.euler_convention)
+            .set("--euler-range", &a.euler_range)
+            .set("--tilt-max", a.tilt_max)
+            .set("--torsion", &a.torsion)
             .set("--region", &a.region)
             .set("region", gough_robot::model::region_of(m.region()));
         i
