@@ -2,7 +2,7 @@
 //! must end promptly with a true answer (the hang guard only catches runs that never end).
 
 mod support;
-use support::{code, gough_guarded, read_json, stdout};
+use support::{code, gough_guarded, gough_json, read_json, stdout};
 
 /// Base joints on a circle, platform joints the same hexagon scaled by 1/2: singular at every
 /// pose (similar planar hexagons).
@@ -73,18 +73,9 @@ fn fichter_torsion_msfs_answers_at_once() {
 
 #[test]
 fn fichter_torsion_singularity_is_the_whole_region() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("s.json");
-    let o = gough_guarded(&[
-        "singularity",
-        "--quiet",
-        "--euler",
-        "0,0,90",
-        "-o",
-        f.to_str().unwrap(),
-    ]);
+    let (o, v) = gough_json(&["singularity", "--quiet", "--euler", "0,0,90"]);
     assert_eq!(code(&o), 0);
-    let v = read_json(&f);
+    let v = v.expect("JSON written");
     assert_eq!(v["counts"]["boundary"], 1);
     assert_eq!(v["counts"]["inner"], 0);
     assert_eq!(v["counts"]["outer"], 0);
@@ -161,20 +152,16 @@ fn a_budget_is_not_a_no() {
 
 #[test]
 fn msfs_time_limit_gives_a_valid_bracket() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("t.json");
-    let o = gough_guarded(&[
+    let (o, v) = gough_json(&[
         "msfs",
         "--quiet",
         "--euler",
         "30,-40,30",
         "--time-limit",
         "0.001",
-        "-o",
-        f.to_str().unwrap(),
     ]);
     assert!(matches!(code(&o), 0 | 3));
-    let v = read_json(&f);
+    let v = v.expect("JSON written");
     let (lo, hi) = (
         v["radius"]["lo"].as_f64().unwrap(),
         v["radius"]["hi"].as_f64().unwrap(),
@@ -439,9 +426,7 @@ fn the_paper_method_refuses_a_guess_off_the_region_and_respects_the_bound() {
     ]);
     assert_eq!(code(&o), 2);
     assert!(support::stderr(&o).contains("guess box does not meet the region"));
-    let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("p.json");
-    let o = gough_guarded(&[
+    let (o, v) = gough_json(&[
         "msfs",
         "--quiet",
         "--method",
@@ -450,11 +435,9 @@ fn the_paper_method_refuses_a_guess_off_the_region_and_respects_the_bound() {
         "8",
         "--guess",
         "-200:-100,-200:-100,300:400",
-        "-o",
-        f.to_str().unwrap(),
     ]);
     assert_eq!(code(&o), 0);
-    let v = read_json(&f);
+    let v = v.expect("JSON written");
     assert!(v["paper_radius"].as_f64().unwrap() <= 25.0, "{v}");
 }
 
@@ -467,9 +450,7 @@ fn output_flags_without_output_warn() {
 
 #[test]
 fn a_memory_budget_stops_with_pending_boxes_not_an_abort() {
-    let dir = tempfile::tempdir().unwrap();
-    let f = dir.path().join("w.json");
-    let o = gough_guarded(&[
+    let (o, v) = gough_json(&[
         "workspace",
         "--quiet",
         "--eps",
@@ -478,11 +459,9 @@ fn a_memory_budget_stops_with_pending_boxes_not_an_abort() {
         "200000000",
         "--max-memory",
         "60",
-        "-o",
-        f.to_str().unwrap(),
     ]);
     assert_eq!(code(&o), 3, "{}", support::stderr(&o));
-    let v = read_json(&f);
+    let v = v.expect("JSON written");
     assert_eq!(v["converged"], false);
     assert!(v["counts"]["pending"].as_u64().unwrap() > 0);
     assert!(v["note"].as_str().unwrap().contains("memory budget"));
@@ -492,7 +471,9 @@ fn a_memory_budget_stops_with_pending_boxes_not_an_abort() {
     );
     assert!(0.0 < lo && lo <= hi);
     // Views refuse what does not fit, before building it.
-    for cmd in [&[
+    let dir = tempfile::tempdir().unwrap();
+    let html = dir.path().join("r.html");
+    let o = gough_guarded(&[
         "report",
         "--quiet",
         "--eps",
@@ -500,28 +481,22 @@ fn a_memory_budget_stops_with_pending_boxes_not_an_abort() {
         "--max-memory",
         "100",
         "-o",
-    ][..]]
-    {
-        let mut args = cmd.to_vec();
-        let html = dir.path().join("r.html");
-        args.push(html.to_str().unwrap());
-        let o = gough_guarded(&args);
-        assert_eq!(code(&o), 2);
-        assert!(
-            support::stderr(&o).contains("memory budget"),
-            "{}",
-            support::stderr(&o)
-        );
-        assert!(!html.exists());
-    }
+        html.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2);
+    assert!(
+        support::stderr(&o).contains("memory budget"),
+        "{}",
+        support::stderr(&o)
+    );
+    assert!(!html.exists());
 }
 
 #[test]
 fn an_architecturally_singular_robot_at_an_interval_orientation_ends_on_its_budget() {
     let dir = tempfile::tempdir().unwrap();
     let robot = robot_file(&dir, SIMILAR_HEXAGONS);
-    let f = dir.path().join("s.json");
-    let o = gough_guarded(&[
+    let (o, v) = gough_json(&[
         "singularity",
         "--quiet",
         "--robot",
@@ -530,11 +505,9 @@ fn an_architecturally_singular_robot_at_an_interval_orientation_ends_on_its_budg
         "10,5,0",
         "--max-boxes",
         "20000",
-        "-o",
-        f.to_str().unwrap(),
     ]);
     assert_eq!(code(&o), 3);
-    let v = read_json(&f);
+    let v = v.expect("JSON written");
     assert!(
         v["note"]
             .as_str()

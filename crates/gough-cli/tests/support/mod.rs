@@ -83,3 +83,15 @@ pub fn wait_guarded<S: std::fmt::Debug>(mut child: std::process::Child, args: &[
     );
     out
 }
+
+/// Runs `gough args -o FILE` under the hang guard with FILE in a fresh temporary directory;
+/// returns the run and the JSON it wrote (`None` when it wrote none).
+pub fn gough_json(args: &[&str]) -> (Output, Option<Value>) {
+    let dir = tempfile::tempdir().expect("temporary directory");
+    let f = dir.path().join("out.json");
+    let mut all: Vec<&str> = args.to_vec();
+    all.extend(["-o", f.to_str().expect("UTF-8 path")]);
+    let o = gough_guarded(&all);
+    let v = f.exists().then(|| read_json(&f));
+    (o, v)
+}
