@@ -4,35 +4,13 @@
 mod support;
 use support::{code, gough_guarded, gough_json, read_json, stdout};
 
-/// Base joints on a circle, platform joints the same hexagon scaled by 1/2: singular at every
-/// pose (similar planar hexagons).
-const SIMILAR_HEXAGONS: &str = r#"
-name = "similar-hexagons"
-[[legs]]
-base = [100.0, 0.0, 0.0]
-platform = [50.0, 0.0, 0.0]
-stroke = [400, 600]
-[[legs]]
-base = [64.27876096865394, 76.60444431189781, 0.0]
-platform = [32.13938048432697, 38.302222155948904, 0.0]
-stroke = [400, 600]
-[[legs]]
-base = [-49.99999999999998, 86.60254037844388, 0.0]
-platform = [-24.99999999999999, 43.30127018922194, 0.0]
-stroke = [400, 600]
-[[legs]]
-base = [-98.4807753012208, 17.364817766693026, 0.0]
-platform = [-49.2403876506104, 8.682408883346513, 0.0]
-stroke = [400, 600]
-[[legs]]
-base = [-50.00000000000004, -86.60254037844383, 0.0]
-platform = [-25.00000000000002, -43.30127018922192, 0.0]
-stroke = [400, 600]
-[[legs]]
-base = [34.2020143325669, -93.96926207859083, 0.0]
-platform = [17.10100716628345, -46.984631039295415, 0.0]
-stroke = [400, 600]
-"#;
+/// An architecturally singular robot: base and platform similar planar hexagons.
+fn similar_hexagons() -> String {
+    repo("robots/similar-hexagons.toml")
+        .to_str()
+        .unwrap()
+        .to_string()
+}
 
 fn robot_file(dir: &tempfile::TempDir, text: &str) -> String {
     let p = dir.path().join("robot.toml");
@@ -90,8 +68,7 @@ fn fichter_torsion_singularity_is_the_whole_region() {
 
 #[test]
 fn architecturally_singular_robot_is_recognised() {
-    let dir = tempfile::tempdir().unwrap();
-    let robot = robot_file(&dir, SIMILAR_HEXAGONS);
+    let robot = similar_hexagons();
     let o = gough_guarded(&["msfs", "--quiet", "--robot", &robot]);
     assert_eq!(code(&o), 0);
     assert!(stdout(&o).contains("no feasible centre: det J vanishes identically"));
@@ -494,8 +471,7 @@ fn a_memory_budget_stops_with_pending_boxes_not_an_abort() {
 
 #[test]
 fn an_architecturally_singular_robot_at_an_interval_orientation_ends_on_its_budget() {
-    let dir = tempfile::tempdir().unwrap();
-    let robot = robot_file(&dir, SIMILAR_HEXAGONS);
+    let robot = similar_hexagons();
     let (o, v) = gough_json(&[
         "singularity",
         "--quiet",
