@@ -5,6 +5,8 @@
 //! (see the README's benchmark section).
 
 use gough_core::{Counts, Discard, Order};
+use gough_robot::orientation_set::OrientationSet;
+use gough_robot::set_predicates::SetMode;
 use gough_robot::{
     parse_region, DetMethod, Model, MsfsOptions, Orientation, PaperOptions, PavingOptions,
     PavingTarget, Robot, WorkspaceMethod,
@@ -59,6 +61,14 @@ const CASES: &[(&str, &str)] = &[
         "msfs-30--40-30",
         "certified MSFS, euler 30,-40,30 (singularity active), tol 1e-6",
     ),
+    (
+        "set-total-eps2",
+        "total orientation workspace, phi,theta,psi in [-5,5], box A, eps 2",
+    ),
+    (
+        "set-inclusive-eps2",
+        "inclusive orientation workspace, same set, box A, eps 2",
+    ),
     ("paper-identity", "paper's Alg. A+B+C, identity, eps 2"),
     ("paper-10-5-0", "paper's Alg. A+B+C, euler 10,5,0, eps 2"),
 ];
@@ -95,6 +105,29 @@ fn paving(
         max_boxes: None,
         threads,
         ..PavingOptions::new(target)
+    };
+    let t = Instant::now();
+    let s = model.pave(&opts, &mut Discard).expect("pave");
+    (
+        s.counts,
+        s.processed,
+        t.elapsed().as_secs_f64(),
+        (s.volume.inner, s.volume.inner_plus_boundary),
+    )
+}
+
+/// The ±5° Euler set of the orientation-set benchmarks.
+const SET_5: &str = "-5:5,-5:5,-5:5";
+
+fn set_paving(region: &str, eps: f64, mode: SetMode) -> (Counts, u64, f64, (f64, f64)) {
+    let region = parse_region(region).expect("region");
+    let set = OrientationSet::parse_euler_range(SET_5).expect("set");
+    let model =
+        Model::with_orientation_set(Robot::table4(), set, mode, Some(region)).expect("model");
+    let opts = PavingOptions {
+        eps,
+        max_boxes: None,
+        ..PavingOptions::new(PavingTarget::Workspace(WorkspaceMethod::Contract))
     };
     let t = Instant::now();
     let s = model.pave(&opts, &mut Discard).expect("pave");
@@ -148,6 +181,8 @@ fn run_case(name: &str) -> String {
         "ws-b-eps1" => pav(paving(b, 1.0, bfs, 0, Some(c), None)),
         "sing-eps2" => pav(paving(s, 2.0, bfs, 0, None, Some(DetMethod::Bernstein))),
         "sing-eps2-centered" => pav(paving(s, 2.0, bfs, 0, None, Some(DetMethod::Centered))),
+        "set-total-eps2" => pav(set_paving(a, 2.0, SetMode::Total)),
+        "set-inclusive-eps2" => pav(set_paving(a, 2.0, SetMode::Inclusive)),
         m if m.starts_with("msfs-") || m.starts_with("paper-") => {
             let euler = match m.split_once('-').map(|x| x.1) {
                 Some("identity") => [0.0, 0.0, 0.0],
@@ -258,6 +293,29 @@ fn main() {
     }
     if let Some(b) = get("sing-eps2", "boundary") {
         println!("  singularity cover, eps 2: {b} boxes vs minimal 65536 ({:.2}x; Codac natural: 786432)", b / 65536.0);
+    }
+    // Orientation sets against one orientation, same box and eps, this run.
+    if let Some(t1) = get("ws-a-eps2", "seconds") {
+        for c in ["set-total-eps2", "set-inclusive-eps2"] {
+            if let Some(t) = get(c, "seconds") {
+                println!(
+                    "  {c}: {:.2}x the identity time on box A, eps 2 (target for total: within 10x)",
+                    t / t1
+                );
+            }
+        }
+    }
+    let rel = |case: &str| {
+        rows.iter().find(|r| r["case"] == case).and_then(|r| {
+            let v = r["volume"].as_array()?;
+            let (lo, hi) = (v[0].as_f64()?, v[1].as_f64()?);
+            Some((lo, hi, (hi - lo) / hi))
+        })
+    };
+    for c in ["ws-a-eps2", "set-total-eps2", "set-inclusive-eps2"] {
+        if let Some((lo, hi, w)) = rel(c) {
+            println!("  volume bracket {c}: [{lo:.0}, {hi:.0}] mm^3, relative width {w:.4}");
+        }
     }
     if let (Some(t1), Some(t2)) = (
         get("ws-a-eps1-1thread", "seconds"),

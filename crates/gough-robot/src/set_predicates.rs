@@ -50,6 +50,12 @@ pub const REFINE_RATIO: f64 = 4.0;
 pub const MAX_DEPTH: u32 = 27;
 /// Node evaluations per position box (per leg for the total workspace).
 pub const NODE_BUDGET: u32 = 4;
+/// Compass-search steps of the inclusive workspace's witness orientation (a heuristic).
+const WITNESS_STEPS: usize = 24;
+/// Angle-box contractions per position box of the inclusive workspace's outside proof.
+const EXCLUDE_BUDGET: u32 = 64;
+/// An angle box is split when a contraction keeps more than this fraction of its size.
+const CONTRACT_GAIN: f64 = 0.9;
 
 /// One sub-box of the set, with what the predicates need of it.
 pub struct Node {
@@ -471,6 +477,152 @@ impl<'a> SetWorkspaceSep<'a> {
         (xin, xout)
     }
 
+    /// f64 heuristic: the smallest stroke slack of the six legs at position `m` and angles `a`.
+    fn slack_at(&self, m: &[f64], a: [f64; 3]) -> f64 {
+        let q = self.tree.set.matrix_f64(a);
+        self.tree
+            .robot
+            .legs
+            .iter()
+            .map(|leg| {
+                let l: [f64; 3] = std::array::from_fn(|r| {
+                    m[r] + q[r][0] * leg.platform[0]
+                        + q[r][1] * leg.platform[1]
+                        + q[r][2] * leg.platform[2]
+                        - leg.base[r]
+                });
+                let d = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+                (leg.stroke[1] - d).min(d - leg.stroke[0])
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// f64 heuristic: angles of the set at which position `m` has the most stroke slack (and
+    /// that slack), by a compass search from the best of the set's midpoint and corners.
+    fn best_angles(&self, m: &[f64]) -> ([f64; 3], f64) {
+        let b = self.tree.set.angles();
+        let mut best = OrientationSet::mid(&b);
+        let mut f = self.slack_at(m, best);
+        for j in 0..8 {
+            let a = std::array::from_fn(|k| b[k][(j >> k) & 1]);
+            let v = self.slack_at(m, a);
+            if v > f {
+                (best, f) = (a, v);
+            }
+        }
+        let mut step: [f64; 3] = std::array::from_fn(|k| 0.25 * (b[k][1] - b[k][0]));
+        for _ in 0..WITNESS_STEPS {
+            let mut moved = false;
+            for k in 0..3 {
+                for dir in [-1.0, 1.0] {
+                    let mut a = best;
+                    a[k] = (a[k] + dir * step[k]).clamp(b[k][0], b[k][1]);
+                    let v = self.slack_at(m, a);
+                    if v > f {
+                        (best, f, moved) = (a, v, true);
+                    }
+                }
+            }
+            if !moved {
+                step = step.map(|s| 0.5 * s);
+            }
+        }
+        (best, f)
+    }
+
+    /// Contracts the angle box `b` to the angles at which leg constraints can all hold for
+    /// some position of `x` (mean-value form of each `ρ_i²` in the angles, Gauss–Seidel on
+    /// `F_i + Σ_k G_ik δ_k ∈ [ρmin², ρmax²]`, δ = θ − θ_mid). `false`: no angle of `b` is left,
+    /// i.e. `x ∩ W(Q) = ∅` for every Q of `b`.
+    fn contract_angles(&self, x: &IntervalBox, b: &mut AngleBox) -> bool {
+        use gough_core::point as p;
+        let set = &self.tree.set;
+        let robot = &self.tree.robot;
+        let ws = Workspace::new(robot, &set.enclose(b));
+        let m = OrientationSet::mid(b);
+        let mid = Workspace::new(robot, &set.at(m));
+        let d = set.enclose_derivatives(b);
+        let mut delta: [Interval; 3] =
+            std::array::from_fn(|k| gough_core::iv(b[k][0], b[k][1]) - p(m[k]));
+        for i in 0..6 {
+            let (outer, _) = self.ranges[i];
+            let mut f = p(0.0);
+            let mut lvec = [p(0.0); 3];
+            for r in 0..3 {
+                f += (x.get(r) - mid.centers[i][r]).sqr();
+                lvec[r] = x.get(r) - ws.centers[i][r];
+            }
+            // Natural form: the squared leg length over x × b.
+            let nat = lvec.iter().fold(p(0.0), |s, l| s + l.sqr());
+            if nat.intersection(outer).is_empty() {
+                return false;
+            }
+            let bi = robot.legs[i].platform.map(p);
+            let g: [Interval; 3] = std::array::from_fn(|k| {
+                let dqb = crate::kin::rotate(&d[k], bi);
+                p(2.0) * (lvec[0] * dqb[0] + lvec[1] * dqb[1] + lvec[2] * dqb[2])
+            });
+            for k in 0..3 {
+                let mut rest = f;
+                for j in (0..3).filter(|&j| j != k) {
+                    rest += g[j] * delta[j];
+                }
+                if (rest + g[k] * delta[k]).intersection(outer).is_empty() {
+                    return false;
+                }
+                if g[k].contains(0.0) || !g[k].is_common_interval() {
+                    continue;
+                }
+                let dk = (outer - rest) / g[k];
+                delta[k] = delta[k].intersection(dk);
+                if delta[k].is_empty() {
+                    return false;
+                }
+            }
+        }
+        for k in 0..3 {
+            let t = p(m[k]) + delta[k];
+            let (lo, hi) = (b[k][0].max(t.inf()), b[k][1].min(t.sup()));
+            if lo > hi {
+                return false;
+            }
+            b[k] = [lo, hi];
+        }
+        true
+    }
+
+    /// Proves `x ∩ I = ∅`: a branch and bound over the set's angles in which every sub-box is
+    /// emptied by [`Self::contract_angles`] within `budget` contractions.
+    fn excluded(&self, x: &IntervalBox, budget: u32) -> bool {
+        let set = &self.tree.set;
+        let mut left = budget;
+        let mut stack = vec![set.angles()];
+        while let Some(mut b) = stack.pop() {
+            loop {
+                if left == 0 {
+                    return false;
+                }
+                left -= 1;
+                let before: f64 = b.iter().map(|r| r[1] - r[0]).sum();
+                if !self.contract_angles(x, &mut b) {
+                    break;
+                }
+                let after: f64 = b.iter().map(|r| r[1] - r[0]).sum();
+                if after > CONTRACT_GAIN * before {
+                    match set.bisect(&b) {
+                        Some((l, h)) => {
+                            stack.push(h);
+                            stack.push(l);
+                        }
+                        None => return false,
+                    }
+                    break;
+                }
+            }
+        }
+        true
+    }
+
     /// A separator of `I = ⋃_{Q ∈ set} W(Q)`, refining the cover breadth-first.
     ///
     /// Each node n of the current cover carries `G_n` with `x \ G_n` outside `U(n)`: its own
@@ -480,6 +632,17 @@ impl<'a> SetWorkspaceSep<'a> {
     fn inclusive(&self, x: &IntervalBox) -> Sep {
         let empty = IntervalBox::empty(x.dim());
         let mut x_in = *x;
+        let mut slack = 0.0;
+        if !self.tree.root.thin {
+            // W(Q*) ⊆ I at the orientation Q* of the set that suits the box's midpoint best.
+            let (a, s) = self.best_angles(&x.midpoint());
+            slack = s;
+            let centers = Workspace::new(&self.tree.robot, &self.tree.set.at(a)).centers;
+            x_in = self.all_legs(x, &centers).0;
+            if x_in.is_empty() {
+                return (empty, *x);
+            }
+        }
         let xin = &mut x_in;
         let visit = |n: &'a Node, parent: &IntervalBox| -> Step {
             let (a, o) = self.all_legs(x, &n.centers);
@@ -529,12 +692,26 @@ impl<'a> SetWorkspaceSep<'a> {
         };
         match self.cover_parts(visit, x) {
             None => (empty, *x),
+            // The midpoint seems outside every W(Q): try to prove the whole box outside.
+            // (slack is 1-Lipschitz in the position: below minus the half-diagonal, the
+            // whole box seems outside.)
+            Some(_) if slack < -half_diagonal(x) && self.excluded(x, EXCLUDE_BUDGET) => (*x, empty),
             Some(parts) => (x_in, parts.iter().fold(empty, |h, g| h.hull(g))),
         }
     }
 }
 
 type Sep = (IntervalBox, IntervalBox);
+
+/// Half the diagonal of a box (f64, for heuristics).
+fn half_diagonal(x: &IntervalBox) -> f64 {
+    0.5 * x
+        .edges()
+        .iter()
+        .map(|e| e.wid() * e.wid())
+        .sum::<f64>()
+        .sqrt()
+}
 
 /// What one node says about a position box.
 enum Step {
