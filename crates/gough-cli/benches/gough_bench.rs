@@ -221,8 +221,8 @@ fn main() {
     let exe = std::env::current_exe().expect("exe");
     let mut rows = Vec::new();
     println!(
-        "{:<20} {:>9} {:>12} {:>10} {:>9}  {}",
-        "case", "seconds", "boxes/s", "boundary", "peak MB", "what"
+        "{:<20} {:>9} {:>12} {:>10} {:>9}  what",
+        "case", "seconds", "boxes/s", "boundary", "peak MB"
     );
     for (name, what) in CASES {
         if !filter.is_empty() && !filter.iter().any(|f| name.contains(f.as_str())) {

@@ -157,8 +157,8 @@ fn sin_cos_small_deg(t: f64) -> (Interval, Interval) {
         ts = -(ts * x2) / point((2.0 * kk + 2.0) * (2.0 * kk + 3.0));
         tc = -(tc * x2) / point((2.0 * kk + 1.0) * (2.0 * kk + 2.0));
         if k + 1 < TAYLOR_TERMS {
-            s = s + ts;
-            c = c + tc;
+            s += ts;
+            c += tc;
         }
     }
     // |x| < 1: the terms decrease, so each alternating remainder is bounded by its first term.

@@ -180,7 +180,7 @@ impl Contractor for CtcSqDist {
         for k in 0..n {
             u[k] = x.get(self.dims[k]) - self.center[k];
             s[k] = u[k].sqr();
-            total = total + s[k];
+            total += s[k];
         }
         // Forward pass decides most boxes: wholly inside one range, or outside all.
         if self.ranges.iter().any(|y| total.subset(*y)) {
@@ -198,7 +198,7 @@ impl Contractor for CtcSqDist {
                 let mut others = crate::point(0.0);
                 for (j, sj) in s.iter().enumerate().take(n) {
                     if j != k {
-                        others = others + *sj;
+                        others += *sj;
                     }
                 }
                 let uk = sqr_rev(add_rev(t, s[k], others), u[k]);

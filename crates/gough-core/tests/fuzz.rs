@@ -207,7 +207,7 @@ proptest! {
             // Interiors avoid b.
             let qi = q.intersection(&b);
             prop_assert!(qi.is_empty() || qi.edges().iter().any(|e| e.wid() == 0.0));
-            total = total + q.volume();
+            total += q.volume();
         }
         for (k, q) in pieces.iter().enumerate() {
             for r in &pieces[k + 1..] {

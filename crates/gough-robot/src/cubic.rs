@@ -354,7 +354,7 @@ impl DetCubic {
                 for k in 0..4 - i - j {
                     let c = self.c[ix(i, j, k)];
                     if c != ZERO {
-                        acc = acc + c * pw(x, i) * pw(y, j) * pw(z, k);
+                        acc += c * pw(x, i) * pw(y, j) * pw(z, k);
                     }
                 }
             }
@@ -389,7 +389,7 @@ impl DetCubic {
                         continue;
                     }
                     let c = p[ix(i, j, k)];
-                    acc = acc + c * (pow_sym(rad[0], i) * pow_sym(rad[1], j) * pow_sym(rad[2], k));
+                    acc += c * (pow_sym(rad[0], i) * pow_sym(rad[1], j) * pow_sym(rad[2], k));
                 }
             }
         }

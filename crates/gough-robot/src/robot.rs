@@ -279,11 +279,7 @@ mod tests {
             Robot::from_toml_str("name = \"a\"\nlegs = []"),
             Err(RobotError::LegCount(0))
         ));
-        let five = TABLE4_TOML
-            .rsplitn(2, "[[legs]]")
-            .nth(1)
-            .unwrap()
-            .to_string();
+        let five = TABLE4_TOML.rsplit_once("[[legs]]").unwrap().0.to_string();
         assert!(matches!(
             Robot::from_toml_str(&five),
             Err(RobotError::LegCount(5))

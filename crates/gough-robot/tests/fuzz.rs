@@ -380,7 +380,8 @@ fn check_model(m: &Model, rng: &mut Rng) -> Result<(), String> {
     };
     let start = Instant::now();
     let res = m.msfs(&opts);
-    if !(tol.is_finite() && tol > 0.0) && !matches!(res, Err(ModelError::Option(_))) {
+    let tol_ok = tol.is_finite() && tol > 0.0;
+    if !tol_ok && !matches!(res, Err(ModelError::Option(_))) {
         return Err(format!("msfs accepted tol {tol}"));
     }
     if start.elapsed() > HANG {
