@@ -24,8 +24,12 @@
 //! (or mean-value) separators intersected are a separator of `U(N)` (inside:
 //! `⊆ ⋂_{Q ∈ N} W(Q) ⊆ U(N)`), the six at a midpoint or corner one of `W(Q₀) ⊆ U(N)` (only its
 //! inside part is used), and the children combine by the union rule (`x_in` = intersection,
-//! `x_out` = hull). Inner: `[p] ⊆ W(Q₀)` for one orientation of the set; Outer:
-//! `[p] ∩ W(Q_k) = ∅` for every sub-box of a cover.
+//! `x_out` = hull). Inner: `[p] ⊆ W(Q₀)` for one orientation of the set (a midpoint, a corner,
+//! or the orientation an f64 compass search finds best for the box's midpoint); Outer:
+//! `[p] ∩ W(Q_k) = ∅` for every sub-box of a cover, or, when the midpoint seems outside by more
+//! than the half-diagonal, for every angle box of a branch and bound in which each box is
+//! contracted to the angles where all six legs may fit some point of `[p]` (Gauss–Seidel on
+//! the mean-value form `ρ_i² ∈ F_i + Σ_k G_ik (θ_k − θ_mid,k)`) until nothing is left.
 //!
 //! The cover is adaptive, breadth-first: a node is split only while the position box leaves it
 //! undecided, its centres' spread is larger than [`REFINE_RATIO`] × the box's largest edge
@@ -477,35 +481,30 @@ impl<'a> SetWorkspaceSep<'a> {
         (xin, xout)
     }
 
-    /// f64 heuristic: the smallest stroke slack of the six legs at position `m` and angles `a`.
-    fn slack_at(&self, m: &[f64], a: [f64; 3]) -> f64 {
+    /// f64 heuristic: the stroke slack of each leg at position `m` and angles `a`.
+    fn slacks_at(&self, m: &[f64], a: [f64; 3]) -> [f64; 6] {
         let q = self.tree.set.matrix_f64(a);
-        self.tree
-            .robot
-            .legs
-            .iter()
-            .map(|leg| {
-                let l: [f64; 3] = std::array::from_fn(|r| {
-                    m[r] + q[r][0] * leg.platform[0]
-                        + q[r][1] * leg.platform[1]
-                        + q[r][2] * leg.platform[2]
-                        - leg.base[r]
-                });
-                let d = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
-                (leg.stroke[1] - d).min(d - leg.stroke[0])
-            })
-            .fold(f64::INFINITY, f64::min)
+        self.tree.robot.legs.each_ref().map(|leg| {
+            let l: [f64; 3] = std::array::from_fn(|r| {
+                m[r] + q[r][0] * leg.platform[0]
+                    + q[r][1] * leg.platform[1]
+                    + q[r][2] * leg.platform[2]
+                    - leg.base[r]
+            });
+            let d = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+            (leg.stroke[1] - d).min(d - leg.stroke[0])
+        })
     }
 
-    /// f64 heuristic: angles of the set at which position `m` has the most stroke slack (and
-    /// that slack), by a compass search from the best of the set's midpoint and corners.
-    fn best_angles(&self, m: &[f64]) -> ([f64; 3], f64) {
+    /// f64 heuristic: angles of the set that maximise `score` (and its value), by a compass
+    /// search from the best of the set's midpoint and corners.
+    fn compass(&self, score: impl Fn([f64; 3]) -> f64) -> ([f64; 3], f64) {
         let b = self.tree.set.angles();
         let mut best = OrientationSet::mid(&b);
-        let mut f = self.slack_at(m, best);
+        let mut f = score(best);
         for j in 0..8 {
             let a = std::array::from_fn(|k| b[k][(j >> k) & 1]);
-            let v = self.slack_at(m, a);
+            let v = score(a);
             if v > f {
                 (best, f) = (a, v);
             }
@@ -517,7 +516,7 @@ impl<'a> SetWorkspaceSep<'a> {
                 for dir in [-1.0, 1.0] {
                     let mut a = best;
                     a[k] = (a[k] + dir * step[k]).clamp(b[k][0], b[k][1]);
-                    let v = self.slack_at(m, a);
+                    let v = score(a);
                     if v > f {
                         (best, f, moved) = (a, v, true);
                     }
@@ -530,63 +529,109 @@ impl<'a> SetWorkspaceSep<'a> {
         (best, f)
     }
 
-    /// Contracts the angle box `b` to the angles at which leg constraints can all hold for
-    /// some position of `x` (mean-value form of each `ρ_i²` in the angles, Gauss–Seidel on
-    /// `F_i + Σ_k G_ik δ_k ∈ [ρmin², ρmax²]`, δ = θ − θ_mid). `false`: no angle of `b` is left,
-    /// i.e. `x ∩ W(Q) = ∅` for every Q of `b`.
-    fn contract_angles(&self, x: &IntervalBox, b: &mut AngleBox) -> bool {
+    /// f64 heuristic: angles at which position `m` has the most stroke slack over the six
+    /// legs, and that slack.
+    fn best_angles(&self, m: &[f64]) -> ([f64; 3], f64) {
+        self.compass(|a| {
+            self.slacks_at(m, a)
+                .into_iter()
+                .fold(f64::INFINITY, f64::min)
+        })
+    }
+
+    /// The mean-value enclosure in the angles of `ρ_i²` over `x × b`: `(F, G, δ)` with
+    /// `ρ_i²(p, θ) ∈ F + Σ_k G_k δ_k` for p ∈ x, θ ∈ b, δ = θ − θ_mid (F: `|p − c_i(θ_mid)|²`
+    /// over x; G_k: `2 l_i · (∂Q/∂θ_k) b_i` over x × b), and the natural enclosure.
+    fn leg_forms(
+        &self,
+        x: &IntervalBox,
+        b: &AngleBox,
+        i: usize,
+    ) -> (Interval, [Interval; 3], [Interval; 3], Interval) {
         use gough_core::point as p;
         let set = &self.tree.set;
         let robot = &self.tree.robot;
-        let ws = Workspace::new(robot, &set.enclose(b));
+        let q = set.enclose(b);
         let m = OrientationSet::mid(b);
-        let mid = Workspace::new(robot, &set.at(m));
+        let qm = set.at(m);
         let d = set.enclose_derivatives(b);
-        let mut delta: [Interval; 3] =
-            std::array::from_fn(|k| gough_core::iv(b[k][0], b[k][1]) - p(m[k]));
-        for i in 0..6 {
-            let (outer, _) = self.ranges[i];
-            let mut f = p(0.0);
-            let mut lvec = [p(0.0); 3];
-            for r in 0..3 {
-                f += (x.get(r) - mid.centers[i][r]).sqr();
-                lvec[r] = x.get(r) - ws.centers[i][r];
+        let leg = &robot.legs[i];
+        let bi = leg.platform.map(p);
+        let ai = leg.base.map(p);
+        let (qb, qmb) = (crate::kin::rotate(&q.q, bi), crate::kin::rotate(&qm.q, bi));
+        let mut f = p(0.0);
+        let mut nat = p(0.0);
+        let mut lvec = [p(0.0); 3];
+        for r in 0..3 {
+            f += (x.get(r) - (ai[r] - qmb[r])).sqr();
+            lvec[r] = x.get(r) - (ai[r] - qb[r]);
+            nat += lvec[r].sqr();
+        }
+        let g: [Interval; 3] = std::array::from_fn(|k| {
+            let dqb = crate::kin::rotate(&d[k], bi);
+            p(2.0) * (lvec[0] * dqb[0] + lvec[1] * dqb[1] + lvec[2] * dqb[2])
+        });
+        let delta = std::array::from_fn(|k| gough_core::iv(b[k][0], b[k][1]) - p(m[k]));
+        (f, g, delta, nat)
+    }
+
+    /// Gauss–Seidel on `F + Σ_k G_k δ_k ∈ target` over δ; `false` when no δ is left.
+    fn contract_delta(
+        f: Interval,
+        g: &[Interval; 3],
+        delta: &mut [Interval; 3],
+        target: Interval,
+    ) -> bool {
+        for k in 0..3 {
+            let mut rest = f;
+            for j in (0..3).filter(|&j| j != k) {
+                rest += g[j] * delta[j];
             }
-            // Natural form: the squared leg length over x × b.
-            let nat = lvec.iter().fold(p(0.0), |s, l| s + l.sqr());
-            if nat.intersection(outer).is_empty() {
+            if (rest + g[k] * delta[k]).intersection(target).is_empty() {
                 return false;
             }
-            let bi = robot.legs[i].platform.map(p);
-            let g: [Interval; 3] = std::array::from_fn(|k| {
-                let dqb = crate::kin::rotate(&d[k], bi);
-                p(2.0) * (lvec[0] * dqb[0] + lvec[1] * dqb[1] + lvec[2] * dqb[2])
-            });
-            for k in 0..3 {
-                let mut rest = f;
-                for j in (0..3).filter(|&j| j != k) {
-                    rest += g[j] * delta[j];
-                }
-                if (rest + g[k] * delta[k]).intersection(outer).is_empty() {
-                    return false;
-                }
-                if g[k].contains(0.0) || !g[k].is_common_interval() {
-                    continue;
-                }
-                let dk = (outer - rest) / g[k];
-                delta[k] = delta[k].intersection(dk);
-                if delta[k].is_empty() {
-                    return false;
-                }
+            if g[k].contains(0.0) || !g[k].is_common_interval() {
+                continue;
+            }
+            delta[k] = delta[k].intersection((target - rest) / g[k]);
+            if delta[k].is_empty() {
+                return false;
             }
         }
+        true
+    }
+
+    /// The angle box `b` cut to `θ_mid + δ` (outward); `None` when empty.
+    fn cut(b: &AngleBox, delta: &[Interval; 3]) -> Option<AngleBox> {
+        let m = OrientationSet::mid(b);
+        let mut out = *b;
         for k in 0..3 {
-            let t = p(m[k]) + delta[k];
+            let t = gough_core::point(m[k]) + delta[k];
             let (lo, hi) = (b[k][0].max(t.inf()), b[k][1].min(t.sup()));
             if lo > hi {
+                return None;
+            }
+            out[k] = [lo, hi];
+        }
+        Some(out)
+    }
+
+    /// Contracts the angle box `b` to the angles at which the six leg constraints can all
+    /// hold for some position of `x` (the mean-value form of each `ρ_i²` in the angles,
+    /// Gauss–Seidel on `F_i + Σ_k G_ik δ_k ∈ [ρmin², ρmax²]`). `false`: no angle of `b` is
+    /// left, i.e. `x ∩ W(Q) = ∅` for every Q of `b`.
+    fn contract_angles(&self, x: &IntervalBox, b: &mut AngleBox) -> bool {
+        for i in 0..6 {
+            let outer = self.ranges[i].0;
+            let (f, g, mut delta, nat) = self.leg_forms(x, b, i);
+            if nat.intersection(outer).is_empty() || !Self::contract_delta(f, &g, &mut delta, outer)
+            {
                 return false;
             }
-            b[k] = [lo, hi];
+            match Self::cut(b, &delta) {
+                Some(c) => *b = c,
+                None => return false,
+            }
         }
         true
     }
