@@ -1,4 +1,5 @@
-"""total_workspace.json: a bracket of the volume of the *total* orientation workspace of Table IV,
+"""total_workspace.json: brackets of the volumes of the *total* and *inclusive* orientation
+workspaces of Table IV. Total: 
 T = { p : p in W(Q) for every Q = Rz(psi) Ry(theta) Rx(phi), phi, theta, psi in [-5, 5] deg },
 inside the box x, y in [-150, 150], z in [400, 560] (mm).
 
@@ -15,7 +16,14 @@ evaluated at the cell centre p:
   * `estimate`: cells whose centre has s >= 0 (a midpoint-rule estimate at the grid
     orientations, slightly above vol(T)).
 The bracket [lower, upper] is rigorous up to the f64 rounding of the margins (far below the
-stated `discretisation_error`, one cell volume). Run from the repository root:
+stated `discretisation_error`, one cell volume).
+
+Inclusive, I = { p : p in W(Q) for some Q of the box }, with s_I(p) = max over grid orientations
+of the smallest stroke slack over the legs at p:
+  * a cell holds a point of I only if s_I(centre) >= -h*sqrt(3)/2 - (orientation margin): the
+    best orientation of the box is within the margin of a grid one. Those cells: `upper`.
+  * a cell whose centre has s_I >= h*sqrt(3)/2 lies in W(Q) at one grid Q, hence in I: `lower`.
+Run from the repository root:
     python3 scripts/reference/ref_total_workspace.py
 """
 import json
@@ -67,6 +75,49 @@ def slack(points, centres, rmin, rmax):
     return out
 
 
+def best_slack(points, centres, rmin, rmax, chunk=20000):
+    """max over the centre sets of the min over legs of the stroke slack."""
+    out = np.full(len(points), -np.inf)
+    for s0 in range(0, len(points), chunk):
+        p = points[s0:s0 + chunk]
+        for m in range(centres.shape[0]):
+            d = np.sqrt(((p[:, None, :] - centres[m][None, :, :]) ** 2).sum(axis=2))
+            v = np.minimum(rmax[None, :] - d, d - rmin[None, :]).min(axis=1)
+            np.maximum(out[s0:s0 + chunk], v, out=out[s0:s0 + chunk])
+    return out
+
+
+def inclusive_case(a, b, rmin, rmax, box, h=4.0, n=9, half=5.0):
+    t0 = time.time()
+    axes = [np.arange(lo + h / 2, hi, h) for lo, hi in box]
+    gx, gy, gz = np.meshgrid(*axes, indexing="ij")
+    pts = np.stack([gx.ravel(), gy.ravel(), gz.ravel()], axis=1)
+    ang = np.linspace(-half, half, n)
+    d = ang[1] - ang[0]
+    grid = np.array(np.meshgrid(ang, ang, ang, indexing="ij")).reshape(3, -1).T
+    q = rot(grid[:, 0], grid[:, 1], grid[:, 2])
+    centres = a[None, :, :] - np.einsum("mrc,ic->mir", q, b)
+    r_cell = h * math.sqrt(3) / 2
+    r_orient = np.linalg.norm(b, axis=1).max() * math.pi / 180 * 1.5 * d
+    s = best_slack(pts, centres, rmin, rmax)
+    cell = h ** 3
+    return {
+        "robot": "table4",
+        "mode": "inclusive",
+        "euler_range": f"{-half:g}:{half:g},{-half:g}:{half:g},{-half:g}:{half:g}",
+        "box": [c for lh in box for c in lh],
+        "cell_mm": h,
+        "orientation_grid": f"{n}^3, spacing {d:g} deg, corners included",
+        "orientation_margin_mm": r_orient,
+        "cell_margin_mm": r_cell,
+        "lower": float((s >= r_cell).sum() * cell),
+        "upper": float((s >= -r_cell - r_orient).sum() * cell),
+        "estimate": float((s >= 0).sum() * cell),
+        "discretisation_error": cell,
+        "seconds": round(time.time() - t0, 1),
+    }
+
+
 def main(h=2.0, n=17, half=5.0):
     t0 = time.time()
     a, b, rmin, rmax = load_robot(os.path.join(ROOT, "robots", "table4.toml"))
@@ -94,6 +145,7 @@ def main(h=2.0, n=17, half=5.0):
     estimate = float((s >= 0).sum() * cell)
     case = {
         "robot": "table4",
+        "mode": "total",
         "euler_range": f"{-half:g}:{half:g},{-half:g}:{half:g},{-half:g}:{half:g}",
         "box": [c for lh in box for c in lh],
         "cell_mm": h,
@@ -109,13 +161,13 @@ def main(h=2.0, n=17, half=5.0):
     }
     doc = {
         "units": "mm^3",
-        "method": "position cells x dense Euler grid with Lipschitz margins: [lower, upper] brackets vol(T); see ref_total_workspace.py",
-        "cases": [case],
+        "method": "position cells x dense Euler grid with Lipschitz margins: [lower, upper] brackets vol(T) (total) or vol(I) (inclusive); see ref_total_workspace.py",
+        "cases": [case, inclusive_case(a, b, rmin, rmax, box)],
     }
     with open(OUT, "w") as f:
         json.dump(doc, f, indent=1)
         f.write("\n")
-    print(json.dumps(case, indent=1))
+    print(json.dumps(doc, indent=1))
 
 
 if __name__ == "__main__":

@@ -322,6 +322,7 @@ fn total_volume_bracket_is_consistent_with_the_reference() {
     // reference's upper estimate plus that error.
     let r = reference("total_workspace.json");
     let case = &r["cases"][0];
+    assert_eq!(case["mode"], "total");
     let v = |k: &str| case[k].as_f64().unwrap();
     let (lower, upper, err) = (v("lower"), v("upper"), v("discretisation_error"));
     let set = euler(case["euler_range"].as_str().unwrap());
@@ -343,4 +344,24 @@ fn total_volume_bracket_is_consistent_with_the_reference() {
         0.97 * c.inner <= est && est <= 1.03 * c.inner_plus_boundary,
         "{c:?} vs {est}"
     );
+}
+
+#[test]
+fn inclusive_volume_bracket_is_consistent_with_the_reference() {
+    // data/reference/total_workspace.json, the inclusive case: cells proved to lie in W(Q) at
+    // one grid orientation (`lower`) and cells that may meet I (`upper`, with the orientation
+    // grid's Lipschitz margin). Both brackets contain vol(I): they must overlap.
+    let r = reference("total_workspace.json");
+    let case = &r["cases"][1];
+    assert_eq!(case["mode"], "inclusive");
+    let v = |k: &str| case[k].as_f64().unwrap();
+    let (lower, upper, err) = (v("lower"), v("upper"), v("discretisation_error"));
+    let set = euler(case["euler_range"].as_str().unwrap());
+    let p = set_paving(set, SetMode::Inclusive, 4.0, false);
+    let c = p.report.volume;
+    assert!(c.inner <= upper + err, "{c:?} vs reference upper {upper}");
+    assert!(lower - err <= c.inner_plus_boundary, "{c:?} vs reference lower {lower}");
+    // Every constant-orientation workspace is inside I: the identity's inner volume too.
+    let id = set_paving(euler("0:0,0:0,0:0"), SetMode::Inclusive, 4.0, false);
+    assert!(id.report.volume.inner <= c.inner_plus_boundary);
 }
