@@ -7,7 +7,8 @@
 use gough_core::{IntervalBox, Order, Sink, Status};
 use gough_robot::{
     parse_region, DetMethod, Model, ModelError, MsfsOptions, MsfsReport, MsfsResult, Orientation,
-    PaperOptions, PavedBox, Paving, PavingOptions, PavingTarget, Robot, WorkspaceMethod,
+    OrientationSet, PaperOptions, PavedBox, Paving, PavingOptions, PavingTarget, Robot, SetMode,
+    WorkspaceMethod,
 };
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -246,6 +247,78 @@ impl PyOrientation {
     }
 }
 
+/// A set of platform orientations (angles in degrees).
+///
+/// ``OrientationSet.euler_range((phi0, phi1), (theta0, theta1), (psi0, psi1))``: every
+/// ``Q = Rz(psi)·Ry(theta)·Rx(phi)`` with the angles in their ranges (``(a, a)`` is one
+/// angle). ``OrientationSet.tilt_torsion(alpha, torsion=(t0, t1))``: every
+/// ``Rz(a)·Ry(t)·Rz(s − a)``, azimuth ``a`` in [0, 360), tilt ``t`` in [0, alpha], torsion
+/// ``s`` in [t0, t1]. Pass it as ``orientation_set=`` to ``gough.workspace`` (with ``mode``
+/// ``"total"`` or ``"inclusive"``), ``gough.singularity`` and ``gough.msfs``.
+#[pyclass(module = "gough", name = "OrientationSet", frozen)]
+#[derive(Clone)]
+struct PyOrientationSet {
+    inner: OrientationSet,
+}
+
+#[pymethods]
+impl PyOrientationSet {
+    /// Euler ranges in degrees, each ``(lo, hi)`` with lo ≤ hi, finite, at most 360° wide.
+    #[staticmethod]
+    fn euler_range(phi: (f64, f64), theta: (f64, f64), psi: (f64, f64)) -> PyResult<Self> {
+        OrientationSet::euler_range([phi.0, phi.1], [theta.0, theta.1], [psi.0, psi.1])
+            .map(|inner| Self { inner })
+            .map_err(|e| value_error(&e))
+    }
+
+    /// Every tilt up to ``alpha`` degrees in every direction, torsion in ``torsion``.
+    #[staticmethod]
+    #[pyo3(signature = (alpha, torsion = (0.0, 0.0)))]
+    fn tilt_torsion(alpha: f64, torsion: (f64, f64)) -> PyResult<Self> {
+        OrientationSet::tilt_torsion(alpha, [torsion.0, torsion.1])
+            .map(|inner| Self { inner })
+            .map_err(|e| value_error(&e))
+    }
+
+    /// ``"euler-range"`` or ``"tilt-torsion"``.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind()
+    }
+
+    /// E.g. ``euler-range zyx (phi=-5:5, theta=-5:5, psi=0:0) deg``.
+    #[getter]
+    fn label(&self) -> String {
+        self.inner.label()
+    }
+
+    /// The set holds one rotation only.
+    #[getter]
+    fn is_degenerate(&self) -> bool {
+        self.inner.is_degenerate()
+    }
+
+    /// The JSON form of the CLI's ``orientation_set`` key, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let j = serde_json::to_string(&self.inner)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        py.import("json")?.call_method1("loads", (j,))
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .downcast::<Self>()
+            .is_ok_and(|o| o.get().inner == self.inner)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "OrientationSet({})",
+            py_repr(py, self.inner.label())?
+        ))
+    }
+}
+
 /// Python's `repr` of a value.
 fn py_repr<'py, T: IntoPyObject<'py>>(py: Python<'py>, v: T) -> PyResult<String> {
     Ok(v.into_bound_py_any(py)?.repr()?.to_cow()?.into_owned())
@@ -319,6 +392,45 @@ fn model_arg(
 ) -> PyResult<Model> {
     let region = region_arg(region, "region")?;
     Model::new(robot_arg(robot), orientation_arg(orientation), region).map_err(model_error)
+}
+
+/// The model of one orientation, or of an orientation set with its workspace `mode`
+/// (`None`: total; refused without a set, as the CLI's `--mode`).
+fn set_model_arg(
+    robot: Option<&Bound<'_, PyRobot>>,
+    orientation: Option<&Bound<'_, PyOrientation>>,
+    orientation_set: Option<&Bound<'_, PyOrientationSet>>,
+    mode: Option<&str>,
+    region: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Model> {
+    let mode = mode
+        .map(|m| {
+            SetMode::parse(m).ok_or_else(|| {
+                PyValueError::new_err(format!("unknown mode {m:?} (total | inclusive)"))
+            })
+        })
+        .transpose()?;
+    let Some(set) = orientation_set else {
+        if mode.is_some() {
+            return Err(PyValueError::new_err(
+                "mode applies to an orientation set: give orientation_set",
+            ));
+        }
+        return model_arg(robot, orientation, region);
+    };
+    if orientation.is_some() {
+        return Err(PyValueError::new_err(
+            "give either orientation or orientation_set, not both",
+        ));
+    }
+    let region = region_arg(region, "region")?;
+    Model::with_orientation_set(
+        robot_arg(robot),
+        set.get().inner,
+        mode.unwrap_or(SetMode::Total),
+        region,
+    )
+    .map_err(model_error)
 }
 
 fn order_arg(order: &str) -> PyResult<Order> {
@@ -581,6 +693,20 @@ impl PyPaving {
         }
     }
 
+    /// The orientation set (``None`` for one orientation).
+    #[getter]
+    fn orientation_set(&self) -> Option<PyOrientationSet> {
+        self.paving
+            .report
+            .orientation_set
+            .map(|inner| PyOrientationSet { inner })
+    }
+    /// ``"total"`` or ``"inclusive"`` for a workspace over a set, else ``None``.
+    #[getter]
+    fn mode(&self) -> Option<&'static str> {
+        self.paving.report.mode.map(SetMode::name)
+    }
+
     /// The JSON document the CLI writes with ``--output FILE`` (same keys, same layout).
     fn to_json(&self) -> PyResult<String> {
         let err = |e: serde_json::Error| PyRuntimeError::new_err(e.to_string());
@@ -652,6 +778,7 @@ fn run_paving(
     target: PavingTarget,
     robot: Option<&Bound<'_, PyRobot>>,
     orientation: Option<&Bound<'_, PyOrientation>>,
+    set: (Option<&Bound<'_, PyOrientationSet>>, Option<&str>),
     region: Option<&Bound<'_, PyAny>>,
     eps: f64,
     order: &str,
@@ -660,7 +787,7 @@ fn run_paving(
     threads: i64,
     include_outer: bool,
 ) -> PyResult<PyPaving> {
-    let model = model_arg(robot, orientation, region)?;
+    let model = set_model_arg(robot, orientation, set.0, set.1, region)?;
     let opts = PavingOptions {
         target,
         eps,
@@ -687,7 +814,7 @@ fn run_paving(
 /// runs out the undecided boxes are returned as pending. ``threads``: 0 = all cores.
 /// Ctrl-C interrupts the run with ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "contract", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false))]
+#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "contract", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false, orientation_set = None, mode = None))]
 #[allow(clippy::too_many_arguments)]
 fn workspace(
     py: Python<'_>,
@@ -701,6 +828,8 @@ fn workspace(
     max_boxes: Option<i64>,
     time_limit: Option<f64>,
     include_outer: bool,
+    orientation_set: Option<&Bound<'_, PyOrientationSet>>,
+    mode: Option<&str>,
 ) -> PyResult<PyPaving> {
     let m = WorkspaceMethod::parse(method).ok_or_else(|| {
         PyValueError::new_err(format!(
@@ -712,6 +841,7 @@ fn workspace(
         PavingTarget::Workspace(m),
         robot,
         orientation,
+        (orientation_set, mode),
         region,
         eps,
         order,
@@ -730,7 +860,7 @@ fn workspace(
 /// naive 6x6 interval determinant). The other arguments are those of ``gough.workspace``.
 /// Ctrl-C interrupts the run with ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "bernstein", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false))]
+#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "bernstein", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false, orientation_set = None))]
 #[allow(clippy::too_many_arguments)]
 fn singularity(
     py: Python<'_>,
@@ -744,6 +874,7 @@ fn singularity(
     max_boxes: Option<i64>,
     time_limit: Option<f64>,
     include_outer: bool,
+    orientation_set: Option<&Bound<'_, PyOrientationSet>>,
 ) -> PyResult<PyPaving> {
     let m = DetMethod::parse(method).ok_or_else(|| {
         PyValueError::new_err(format!(
@@ -755,6 +886,7 @@ fn singularity(
         PavingTarget::Singularity(m),
         robot,
         orientation,
+        (orientation_set, None),
         region,
         eps,
         order,
@@ -956,7 +1088,7 @@ impl PyMsfs {
 /// so far (``converged`` false), and Ctrl-C interrupts it promptly with ``KeyboardInterrupt``.
 /// The paper's method is not interruptible (Ctrl-C is raised once it finishes).
 #[pyfunction]
-#[pyo3(signature = (robot = None, orientation = None, region = None, tol = 1e-6, method = "certified", eps = gough_robot::model::DEFAULT_EPS, guess = None, det_method = "bernstein", ball_in_region = false, max_boxes = None, threads = 0, time_limit = None))]
+#[pyo3(signature = (robot = None, orientation = None, region = None, tol = 1e-6, method = "certified", eps = gough_robot::model::DEFAULT_EPS, guess = None, det_method = "bernstein", ball_in_region = false, max_boxes = None, threads = 0, time_limit = None, orientation_set = None))]
 #[allow(clippy::too_many_arguments)]
 fn msfs(
     py: Python<'_>,
@@ -972,8 +1104,9 @@ fn msfs(
     max_boxes: Option<i64>,
     threads: i64,
     time_limit: Option<f64>,
+    orientation_set: Option<&Bound<'_, PyOrientationSet>>,
 ) -> PyResult<PyMsfs> {
-    let model = model_arg(robot, orientation, region)?;
+    let model = set_model_arg(robot, orientation, orientation_set, None, region)?;
     let threads = threads_arg(threads)?;
     let stop = Arc::new(AtomicBool::new(false));
     let report = match method {
@@ -1027,6 +1160,7 @@ fn default_region(
 fn _gough(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
     m.add_class::<PyOrientation>()?;
+    m.add_class::<PyOrientationSet>()?;
     m.add_class::<PyPaving>()?;
     m.add_class::<PyMsfs>()?;
     m.add_function(wrap_pyfunction!(workspace, m)?)?;

@@ -78,6 +78,30 @@ class Orientation:
     def enclosure(self) -> npt.NDArray[np.float64]:
         """The interval enclosure of Q, (3, 3, 2) float64: lower and upper bounds."""
 
+class OrientationSet:
+    """A set of platform orientations (angles in degrees)."""
+
+    @staticmethod
+    def euler_range(
+        phi: Tuple[float, float], theta: Tuple[float, float], psi: Tuple[float, float]
+    ) -> OrientationSet:
+        """Every ``Rz(psi)·Ry(theta)·Rx(phi)`` with the angles in their ``(lo, hi)`` ranges."""
+    @staticmethod
+    def tilt_torsion(alpha: float, torsion: Tuple[float, float] = (0.0, 0.0)) -> OrientationSet:
+        """Every ``Rz(a)·Ry(t)·Rz(s − a)``: a in [0, 360), t in [0, alpha], s in ``torsion``."""
+    @property
+    def kind(self) -> str:
+        """``"euler-range"`` or ``"tilt-torsion"``."""
+    @property
+    def label(self) -> str:
+        """E.g. ``euler-range zyx (phi=-5:5, theta=-5:5, psi=0:0) deg``."""
+    @property
+    def is_degenerate(self) -> bool:
+        """The set holds one rotation only."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The JSON form of the CLI's ``orientation_set`` key."""
+    def __eq__(self, other: object) -> bool: ...
+
 class Paving:
     """A paving: boxes, their classes and the run's summary."""
 
@@ -134,7 +158,13 @@ class Paving:
         """The robot."""
     @property
     def orientation(self) -> Orientation:
-        """The orientation."""
+        """The orientation (for a set: the enclosure of the whole set)."""
+    @property
+    def orientation_set(self) -> Optional[OrientationSet]:
+        """The orientation set, ``None`` for one orientation."""
+    @property
+    def mode(self) -> Optional[str]:
+        """``"total"`` or ``"inclusive"`` for a workspace over a set, else ``None``."""
     def to_json(self) -> str:
         """The JSON document of the CLI's ``--output FILE``."""
     def to_dict(self) -> Dict[str, Any]:
@@ -226,8 +256,12 @@ def workspace(
     max_boxes: Optional[int] = 10_000_000,
     time_limit: Optional[float] = None,
     include_outer: bool = False,
+    orientation_set: Optional[OrientationSet] = None,
+    mode: Optional[str] = None,
 ) -> Paving:
-    """Paves the constant-orientation workspace over a region (Ctrl-C interrupts)."""
+    """Paves the constant-orientation workspace over a region, or with ``orientation_set``
+    the total (``mode="total"``, default) or inclusive orientation workspace (Ctrl-C
+    interrupts)."""
 
 def singularity(
     robot: Optional[Robot] = None,
@@ -240,8 +274,10 @@ def singularity(
     max_boxes: Optional[int] = 10_000_000,
     time_limit: Optional[float] = None,
     include_outer: bool = False,
+    orientation_set: Optional[OrientationSet] = None,
 ) -> Paving:
-    """Paves the sign of det J over a region; boundary boxes cover det J = 0 (Ctrl-C interrupts)."""
+    """Paves the sign of det J over a region (over box × set with ``orientation_set``);
+    boundary boxes cover det J = 0 (Ctrl-C interrupts)."""
 
 def msfs(
     robot: Optional[Robot] = None,
@@ -256,8 +292,10 @@ def msfs(
     max_boxes: Optional[int] = None,
     threads: int = 0,
     time_limit: Optional[float] = None,
+    orientation_set: Optional[OrientationSet] = None,
 ) -> MsfsResult:
-    """The maximal singularity-free sphere; the certified search is interruptible (Ctrl-C)."""
+    """The maximal singularity-free sphere (for every orientation of ``orientation_set`` at
+    once when given); the certified search is interruptible (Ctrl-C)."""
 
 def default_region(
     robot: Optional[Robot] = None, orientation: Optional[Orientation] = None
