@@ -1,8 +1,8 @@
 //! Benchmarks (not tests): `cargo bench -p gough-cli`.
 //!
 //! Each case runs in its own child process so that its peak memory (VmHWM) is its own.
-//! Prints a table and the ratios against the peers measured on the same kind of machine
-//! (see the README's benchmark section).
+//! Prints a table; with `--with-codac`, also runs Codac's `sivia` on the same box and eps in the
+//! same invocation and prints the ratios of that run (see the README's benchmark section).
 
 use gough_core::{Counts, Discard, Order};
 use gough_robot::orientation_set::OrientationSet;
@@ -207,6 +207,34 @@ fn run_case(name: &str) -> String {
     )
 }
 
+/// Runs `scripts/peers/codac_sivia.py` at `eps` on box A in a venv with codac 2.1.2 (created
+/// under target/ on first use); its JSON line.
+fn codac(eps: f64) -> serde_json::Value {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let venv = root.join("target/peer-venv");
+    let python = venv.join("bin/python");
+    if !python.exists() {
+        let ok = Command::new("python3")
+            .args(["-m", "venv"])
+            .arg(&venv)
+            .status()
+            .is_ok_and(|s| s.success())
+            && Command::new(&python)
+                .args(["-m", "pip", "install", "--quiet", "codac==2.1.2"])
+                .status()
+                .is_ok_and(|s| s.success());
+        assert!(ok, "could not install codac==2.1.2 in {}", venv.display());
+    }
+    let out = Command::new(&python)
+        .arg(root.join("scripts/peers/codac_sivia.py"))
+        .arg(format!("--eps={eps}"))
+        .arg("--box=-150:150,-150:150,400:560")
+        .output()
+        .expect("codac");
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|_| panic!("codac run failed: {}", String::from_utf8_lossy(&out.stderr)))
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--case") {
@@ -260,35 +288,32 @@ fn main() {
             .find(|r| r["case"] == case)
             .and_then(|r| r[k].as_f64())
     };
-    println!("\nRatios against the peers (Codac 2.1.2 and a Python Alg. A, measured on this kind of 2-core machine):");
-    let ratio = |label: &str, peer: f64, case: &str| {
-        if let Some(t) = get(case, "seconds") {
-            println!("  {label}: {:.0}x faster ({peer} s vs {t:.3} s)", peer / t);
+    if args.iter().any(|a| a == "--with-codac") {
+        println!("\nCodac sivia, run now (same box, same eps, same machine):");
+        for (case, eps) in [("ws-a-eps2", 2.0), ("ws-a-eps1", 1.0)] {
+            let Some(t) = get(case, "seconds") else {
+                continue;
+            };
+            let c = codac(eps);
+            let num = |k: &str| c[k].as_f64().unwrap_or(f64::NAN);
+            let b = get(case, "boundary").unwrap_or(f64::NAN);
+            let m = get(case, "peak_mb").unwrap_or(f64::NAN);
+            println!(
+                "  eps {eps}: Codac {:.3} s, {} boundary, {:.0} MB; gough {t:.3} s, {b} boundary, {m:.1} MB: {:.0}x faster, {:.2}x the boundary boxes, {:.1}x less memory",
+                num("seconds"),
+                c["boundary"],
+                num("peak_mb"),
+                num("seconds") / t,
+                b / num("boundary"),
+                num("peak_mb") / m
+            );
         }
-    };
-    ratio("Codac sivia, box A, eps 2 (37 s)", 37.0, "ws-a-eps2");
-    ratio("Codac separators, box A, eps 2 (78 s)", 78.0, "ws-a-eps2");
-    ratio("Codac sivia, box A, eps 1 (146 s)", 146.0, "ws-a-eps1");
-    ratio(
-        "Python Alg. A, box A, eps 1 (92 s)",
-        92.0,
-        "ws-a-eps1-plain",
-    );
-    if let Some(b) = get("ws-a-eps2", "boundary") {
-        println!(
-            "  boundary boxes, box A, eps 2: {b} vs Codac sivia 171061 ({:.2}x)",
-            b / 171061.0
-        );
-    }
-    if let Some(b) = get("ws-a-eps1", "boundary") {
-        println!(
-            "  boundary boxes, box A, eps 1: {b} vs Codac sivia 682258 ({:.2}x)",
-            b / 682258.0
-        );
+    } else {
+        println!("\n(--with-codac also runs Codac's sivia now, for ratios measured in this run)");
     }
     for c in ["ws-a-eps1", "ws-a-eps1-dfs"] {
         if let Some(m) = get(c, "peak_mb") {
-            println!("  peak memory {c}: {m:.1} MB (Codac sivia 1040 MB, target < 100 MB)");
+            println!("  peak memory {c}: {m:.1} MB (target < 100 MB)");
         }
     }
     if let Some(b) = get("sing-eps2", "boundary") {
