@@ -539,26 +539,21 @@ impl<'a> SetWorkspaceSep<'a> {
         })
     }
 
-    /// The mean-value enclosure in the angles of `ρ_i²` over `x × b`: `(F, G, δ)` with
-    /// `ρ_i²(p, θ) ∈ F + Σ_k G_k δ_k` for p ∈ x, θ ∈ b, δ = θ − θ_mid (F: `|p − c_i(θ_mid)|²`
-    /// over x; G_k: `2 l_i · (∂Q/∂θ_k) b_i` over x × b), and the natural enclosure.
+    /// The mean-value enclosure in the angles of `ρ_i²` over `x × b`, from the angle box's
+    /// [`AngleForms`]: `(F, G, natural)` with `ρ_i²(p, θ) ∈ F + Σ_k G_k δ_k` for p ∈ x, θ ∈ b,
+    /// δ = θ − θ_mid (F: `|p − c_i(θ_mid)|²` over x; G_k: `2 l_i · (∂Q/∂θ_k) b_i` over x × b),
+    /// and the natural enclosure of `ρ_i²` over x × b.
     fn leg_forms(
         &self,
         x: &IntervalBox,
-        b: &AngleBox,
+        a: &AngleForms,
         i: usize,
-    ) -> (Interval, [Interval; 3], [Interval; 3], Interval) {
+    ) -> (Interval, [Interval; 3], Interval) {
         use gough_core::point as p;
-        let set = &self.tree.set;
-        let robot = &self.tree.robot;
-        let q = set.enclose(b);
-        let m = OrientationSet::mid(b);
-        let qm = set.at(m);
-        let d = set.enclose_derivatives(b);
-        let leg = &robot.legs[i];
+        let leg = &self.tree.robot.legs[i];
         let bi = leg.platform.map(p);
         let ai = leg.base.map(p);
-        let (qb, qmb) = (crate::kin::rotate(&q.q, bi), crate::kin::rotate(&qm.q, bi));
+        let (qb, qmb) = (crate::kin::rotate(&a.q, bi), crate::kin::rotate(&a.qm, bi));
         let mut f = p(0.0);
         let mut nat = p(0.0);
         let mut lvec = [p(0.0); 3];
@@ -568,11 +563,10 @@ impl<'a> SetWorkspaceSep<'a> {
             nat += lvec[r].sqr();
         }
         let g: [Interval; 3] = std::array::from_fn(|k| {
-            let dqb = crate::kin::rotate(&d[k], bi);
+            let dqb = crate::kin::rotate(&a.d[k], bi);
             p(2.0) * (lvec[0] * dqb[0] + lvec[1] * dqb[1] + lvec[2] * dqb[2])
         });
-        let delta = std::array::from_fn(|k| gough_core::iv(b[k][0], b[k][1]) - p(m[k]));
-        (f, g, delta, nat)
+        (f, g, nat)
     }
 
     /// Gauss–Seidel on `F + Σ_k G_k δ_k ∈ target` over δ; `false` when no δ is left.
@@ -621,19 +615,25 @@ impl<'a> SetWorkspaceSep<'a> {
     /// Gauss–Seidel on `F_i + Σ_k G_ik δ_k ∈ [ρmin², ρmax²]`). `false`: no angle of `b` is
     /// left, i.e. `x ∩ W(Q) = ∅` for every Q of `b`.
     fn contract_angles(&self, x: &IntervalBox, b: &mut AngleBox) -> bool {
+        // One enclosure of Q, Q(θ_mid) and ∂Q/∂θ over b serves the six legs (valid over every
+        // sub-box of b, so δ can shrink leg after leg).
+        let a = AngleForms::new(&self.tree.set, b);
+        let mut delta = a.delta;
         for i in 0..6 {
             let outer = self.ranges[i].0;
-            let (f, g, mut delta, nat) = self.leg_forms(x, b, i);
+            let (f, g, nat) = self.leg_forms(x, &a, i);
             if nat.intersection(outer).is_empty() || !Self::contract_delta(f, &g, &mut delta, outer)
             {
                 return false;
             }
-            match Self::cut(b, &delta) {
-                Some(c) => *b = c,
-                None => return false,
-            }
         }
-        true
+        match Self::cut(b, &delta) {
+            Some(c) => {
+                *b = c;
+                true
+            }
+            None => false,
+        }
     }
 
     /// Proves `x ∩ I = ∅`: a branch and bound over the set's angles in which every sub-box is
@@ -747,6 +747,29 @@ impl<'a> SetWorkspaceSep<'a> {
 }
 
 type Sep = (IntervalBox, IntervalBox);
+
+/// What the mean-value forms in the angles need of an angle box b: enclosures of Q over b,
+/// of Q at b's midpoint and of `∂Q/∂θ_k` over b, and `δ = b − θ_mid`.
+struct AngleForms {
+    q: crate::kin::M3<Interval>,
+    qm: crate::kin::M3<Interval>,
+    d: [crate::kin::M3<Interval>; 3],
+    delta: [Interval; 3],
+}
+
+impl AngleForms {
+    fn new(set: &OrientationSet, b: &AngleBox) -> Self {
+        let m = OrientationSet::mid(b);
+        Self {
+            q: set.enclose(b).q,
+            qm: set.at(m).q,
+            d: set.enclose_derivatives(b),
+            delta: std::array::from_fn(|k| {
+                gough_core::iv(b[k][0], b[k][1]) - gough_core::point(m[k])
+            }),
+        }
+    }
+}
 
 /// Half the diagonal of a box (f64, for heuristics).
 fn half_diagonal(x: &IntervalBox) -> f64 {
