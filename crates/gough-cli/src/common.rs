@@ -250,15 +250,23 @@ pub enum ModeArg {
     Inclusive,
 }
 
+impl ModeArg {
+    /// The library's mode.
+    #[must_use]
+    pub fn set_mode(self) -> SetMode {
+        match self {
+            ModeArg::Total => SetMode::Total,
+            ModeArg::Inclusive => SetMode::Inclusive,
+        }
+    }
+}
+
 /// The model of a paving command, with `--mode` (workspace only).
 pub fn load_paving_model(m: &ModelArgs, mode: Option<ModeArg>, workspace: bool) -> Result<Model> {
     if mode.is_some() && !workspace {
         return Err(bad("--mode applies to `gough workspace` only"));
     }
-    m.load_with_mode(mode.map(|a| match a {
-        ModeArg::Total => SetMode::Total,
-        ModeArg::Inclusive => SetMode::Inclusive,
-    }))
+    m.load_with_mode(mode.map(ModeArg::set_mode))
 }
 
 /// A progress bar on stderr, hidden when stderr is not a terminal or with `quiet`.

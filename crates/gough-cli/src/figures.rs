@@ -1,10 +1,10 @@
 //! `gough figures`: analogues of the paper's Figs. 3–6.
 
-use crate::common::ModelArgs;
+use crate::common::{ModeArg, ModelArgs};
 use crate::views::{Scene, ViewArgs};
 use anyhow::{Context, Result};
 use clap::Args;
-use gough_viz::{Axis, Plane};
+use gough_viz::{slices_png_row, Axis, Plane};
 use std::path::PathBuf;
 
 #[derive(Args, Clone, Debug)]
@@ -33,9 +33,22 @@ fn view(
     eps: f64,
     msfs: bool,
 ) -> ViewArgs {
+    set_view(a, euler, None, region, eps, msfs)
+}
+
+/// As [`view`], over the Euler ranges `euler_range` (with `mode`) when given.
+fn set_view(
+    a: &FiguresArgs,
+    euler: Option<&str>,
+    euler_range: Option<(&str, ModeArg)>,
+    region: Option<&str>,
+    eps: f64,
+    msfs: bool,
+) -> ViewArgs {
     ViewArgs {
         model: ModelArgs {
             euler: euler.map(String::from),
+            euler_range: euler_range.map(|(r, _)| r.to_string()),
             region: region.map(String::from),
             euler_convention: "zyx".into(),
             ..ModelArgs::default()
@@ -48,6 +61,8 @@ fn view(
         threads: a.threads,
         max_memory: None,
         quiet: a.quiet,
+        mode: euler_range.map(|(_, m)| m),
+        sing_max_boxes: None,
     }
 }
 
@@ -123,6 +138,42 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
         out(&zoom, "fig6-msfs-tilted-section-b", z(c[2]))?;
         out(&zoom, "fig6-msfs-tilted-section-c", z(c[2] + r / 2.0))?;
     }
+    // Orientation sets: the total workspace T, the workspace at the identity W(I) and the
+    // inclusive workspace I over phi, theta, psi in [-5, 5] degrees, section z = 520, side by
+    // side with the same axes: T ⊆ W(I) ⊆ I. A slab around the plane keeps the run short.
+    let (range, slab, plane) = ("-5:5,-5:5,-5:5", "-200:200,-200:200,518:522", z(520.0));
+    let eps = a.eps * 2.0;
+    let mut panels = Vec::new();
+    for (set, title) in [
+        (
+            Some(ModeArg::Total),
+            "T: total, every Q with phi, theta, psi in [-5°, 5°]",
+        ),
+        (None, "W(I): identity orientation"),
+        (
+            Some(ModeArg::Inclusive),
+            "I: inclusive, some Q with phi, theta, psi in [-5°, 5°]",
+        ),
+    ] {
+        let mut v = set_view(&a, None, set.map(|m| (range, m)), Some(slab), eps, false);
+        v.no_singularity = true;
+        let scene = v.compute()?;
+        panels.push((scene, title));
+    }
+    let specs: Vec<_> = panels
+        .iter()
+        .map(|(s, title)| {
+            let mut spec = s.spec(plane, &[], &[]);
+            spec.title = format!("{title}, z = 520 mm");
+            spec.width = 700;
+            spec.height = 700;
+            spec
+        })
+        .collect();
+    let png = a.out_dir.join("fig-set-total-inclusive-z520.png");
+    crate::common::atomically(&png, |tmp| Ok(slices_png_row(&specs, tmp)?))?;
+    outln!("wrote {}", png.display())?;
+    written.push(png);
     outln!("{} figures in {}", written.len(), a.out_dir.display())?;
     Ok(crate::exit::OK)
 }

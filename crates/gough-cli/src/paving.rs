@@ -119,7 +119,8 @@ pub fn time_limit(t: Option<f64>) -> Result<Option<Duration>> {
     }
 }
 
-/// Paves the model's region in memory (no Outer boxes), with a progress bar.
+/// Paves the model's region in memory (no Outer boxes), with a progress bar and a box budget
+/// (`None`: the default budget; boxes left undecided by it are Pending).
 pub fn pave_collect(
     m: &Model,
     kind: Kind,
@@ -127,12 +128,15 @@ pub fn pave_collect(
     threads: usize,
     max_memory: u64,
     quiet: bool,
+    max_boxes: Option<u64>,
 ) -> Result<Paving> {
+    let defaults = PavingOptions::new(target(kind, None)?);
     let opts = PavingOptions {
         eps,
         threads,
         max_memory: Some(max_memory),
-        ..PavingOptions::new(target(kind, None)?)
+        max_boxes: max_boxes.or(defaults.max_boxes),
+        ..defaults
     };
     let pb = progress_bar(quiet, opts.target.command());
     let mut sink = output::ProgressSink(pb.clone());

@@ -1,11 +1,13 @@
 //! `gough plot`, `gough export`, `gough report` and `gough figures`.
 
-use crate::common::{atomically, bad, ModelArgs};
+use crate::common::{atomically, bad, ModeArg, ModelArgs};
 use crate::paving::{check_eps, pave_collect, Kind};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_core::Status;
-use gough_robot::{Model, MsfsReport, MsfsResult, PavedBox, Paving};
+use gough_robot::{
+    Model, ModelError, MsfsReport, MsfsResult, OrientationSet, PavedBox, Paving, SetMode,
+};
 use gough_viz::{slice_png, slice_svg, Axis, Ball, Plane, SliceSpec};
 use std::path::{Path, PathBuf};
 
@@ -70,7 +72,19 @@ pub struct ViewArgs {
     /// No progress bars.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Over --euler-range / --tilt-max: the total (every orientation of the set, default) or
+    /// the inclusive (some orientation) workspace.
+    #[arg(long, value_enum)]
+    pub mode: Option<ModeArg>,
+    /// Box budget of the singularity paving (then the undecided boxes are Pending and not
+    /// drawn); default: 10000000, over an orientation set 262144 (the sign of det J over a
+    /// set is decided on small sets only).
+    #[arg(long, value_name = "N")]
+    pub sing_max_boxes: Option<u64>,
 }
+
+/// Default box budget of the singularity paving of the views over an orientation set.
+pub const SET_SING_MAX_BOXES: u64 = 1 << 18;
 
 /// Everything a picture needs.
 pub struct Scene {
@@ -78,6 +92,26 @@ pub struct Scene {
     pub ws: Paving,
     pub sing: Option<Paving>,
     pub msfs: Option<MsfsReport>,
+    /// What the views could not show (e.g. no MSFS over an orientation set yet), said once on
+    /// stderr and kept for the report.
+    pub notes: Vec<String>,
+}
+
+/// The MSFS is refused because it is not available over an orientation set (yet).
+fn msfs_unavailable(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        matches!(c.downcast_ref::<ModelError>(),
+                 Some(ModelError::Option(m)) if m == gough_robot::model::SET_UNSUPPORTED)
+    })
+}
+
+/// E.g. `total orientation workspace over euler-range zyx (phi=-5:5, ...) deg`, for a model over
+/// an orientation set.
+#[must_use]
+pub fn set_label(model: &Model) -> Option<String> {
+    model
+        .orientation_set()
+        .map(|(set, mode)| format!("{} orientation workspace over {}", mode.name(), set.label()))
 }
 
 impl ViewArgs {
@@ -92,34 +126,69 @@ impl ViewArgs {
         if let Some(v) = self.sing_eps {
             check_eps("--sing-eps", v)?;
         }
-        let model = self.model.load()?;
+        if self.sing_max_boxes == Some(0) {
+            return Err(bad("--sing-max-boxes must be at least 1"));
+        }
+        let model = crate::common::load_paving_model(&self.model, self.mode, true)?;
         let threads = crate::common::threads(self.threads);
         let budget = crate::common::max_memory(self.max_memory)?;
-        let ws = pave_collect(&model, Kind::Workspace, eps, threads, budget, self.quiet)?;
+        let mut notes = Vec::new();
+        let ws = pave_collect(
+            &model,
+            Kind::Workspace,
+            eps,
+            threads,
+            budget,
+            self.quiet,
+            None,
+        )?;
         let sing = if self.no_singularity {
             None
         } else {
-            Some(pave_collect(
+            let max_boxes = self
+                .sing_max_boxes
+                .or_else(|| model.orientation_set().map(|_| SET_SING_MAX_BOXES));
+            let p = pave_collect(
                 &model,
                 Kind::Singularity,
                 self.sing_eps.unwrap_or(eps),
                 threads,
                 budget,
                 self.quiet,
-            )?)
+                max_boxes,
+            )?;
+            if !p.report.converged {
+                notes.push(format!(
+                    "the singularity paving stopped on its budget of {} boxes (--sing-max-boxes): \
+                     {} boxes where the sign of det J is undecided are not drawn; the singular \
+                     boxes shown are those that reached eps",
+                    max_boxes.unwrap_or(gough_robot::model::DEFAULT_MAX_BOXES),
+                    p.report.counts.pending
+                ));
+            }
+            Some(p)
         };
         let msfs = if self.no_msfs {
             None
         } else {
-            Some(crate::msfs::certified(
-                &model, self.tol, threads, self.quiet,
-            )?)
+            match crate::msfs::certified(&model, self.tol, threads, self.quiet) {
+                Ok(r) => Some(r),
+                Err(e) if msfs_unavailable(&e) => {
+                    notes.push(format!("no MSFS ball: {e}"));
+                    None
+                }
+                Err(e) => return Err(e),
+            }
         };
+        for n in &notes {
+            eprintln!("note: {n}");
+        }
         Ok(Scene {
             model,
             ws,
             sing,
             msfs,
+            notes,
         })
     }
 }
@@ -157,13 +226,19 @@ impl Scene {
         format!(
             "{} | {} | {} = {} mm",
             self.model.robot().name,
-            self.model.orientation().label,
+            self.orientation_text(),
             plane.axis.name(),
             plane.value
         )
     }
 
-    fn spec<'a>(
+    /// The orientation's label, or for a set e.g. `total orientation workspace over
+    /// euler-range zyx (phi=-5:5, ...) deg`.
+    pub fn orientation_text(&self) -> String {
+        set_label(&self.model).unwrap_or_else(|| self.model.orientation().label.clone())
+    }
+
+    pub fn spec<'a>(
         &'a self,
         plane: Plane,
         balls: &'a [Ball],
@@ -172,6 +247,11 @@ impl Scene {
         let mut s = SliceSpec::new(self.title(&plane), plane, &self.ws.boxes);
         if let Some(p) = &self.sing {
             s.singular = &p.boxes;
+        }
+        if let Some((_, mode)) = self.model.orientation_set() {
+            s.labels.inner = format!("inner ({} workspace)", mode.name());
+            s.labels.boundary = format!("boundary ({})", mode.name());
+            s.labels.singular = "singular (over the set)".into();
         }
         s.balls = balls;
         s.points = points;
@@ -240,7 +320,16 @@ impl Scene {
         let r = &self.ws.report;
         let msfs = self.msfs.as_ref().map(msfs_section);
         Ok(gough_report::ReportData {
-            title: format!("gough report: {}, {}", r.robot.name, r.orientation.label),
+            title: format!(
+                "gough report: {}, {}",
+                r.robot.name,
+                self.orientation_text()
+            ),
+            orientation_set: self
+                .model
+                .orientation_set()
+                .map(|(set, mode)| report_set(set, mode)),
+            notes: self.notes.clone(),
             robot: Some(gough_report::Robot {
                 name: r.robot.name.clone(),
                 legs: r
@@ -271,6 +360,27 @@ impl Scene {
             slices,
             ..gough_report::ReportData::default()
         })
+    }
+}
+
+/// The report's orientation set.
+fn report_set(set: &OrientationSet, mode: SetMode) -> gough_report::OrientationSet {
+    let ranges: Vec<(&str, [f64; 2])> = match set {
+        OrientationSet::EulerRange { ranges: r } => {
+            vec![("phi", r.phi), ("theta", r.theta), ("psi", r.psi)]
+        }
+        OrientationSet::TiltTorsion { ranges: r } => {
+            vec![("tilt", r.tilt), ("torsion", r.torsion)]
+        }
+    };
+    gough_report::OrientationSet {
+        kind: set.kind().into(),
+        label: set.label(),
+        ranges: ranges
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect(),
+        mode: Some(mode.name().into()),
     }
 }
 
@@ -397,6 +507,9 @@ pub struct ExportArgs {
 pub fn export(a: ExportArgs) -> Result<u8> {
     let scene = a.view.compute()?;
     ensure_dir(&a.out_dir)?;
+    if let Some(l) = set_label(&scene.model) {
+        outln!("workspace: the {l}")?;
+    }
     let ext = match a.format {
         MeshFormat::Vtk => "vtk",
         MeshFormat::Ply => "ply",

@@ -200,6 +200,7 @@ fn figures_regenerates_every_image() {
         "fig5-msfs-identity-x-centre.png",
         "fig6-msfs-identity-section-b.png",
         "fig6-msfs-tilted-section-b.png",
+        "fig-set-total-inclusive-z520.png",
     ] {
         assert!(
             names.iter().any(|n| n == want),

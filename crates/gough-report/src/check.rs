@@ -90,6 +90,19 @@ impl ReportData {
                 }
             }
         }
+        if let Some(set) = &self.orientation_set {
+            for (name, r) in &set.ranges {
+                intervals(r, || format!("orientation_set.ranges.{name}"))?;
+            }
+            if let Some(m) = &set.mode {
+                if m != "total" && m != "inclusive" {
+                    return Err(invalid(
+                        "orientation_set.mode",
+                        format!("expected \"total\" or \"inclusive\", found {m:?}"),
+                    ));
+                }
+            }
+        }
         if let Some(r) = &self.region {
             intervals(r, || "region".into())?;
         }

@@ -33,6 +33,7 @@
 //! robot        {name, legs: [{base: [x,y,z], platform: [x,y,z], stroke: [lo,hi]}; 6]}
 //! orientation  {label, matrix: [[r11,r12,r13], [r21,..], [r31,..]],      (rows)
 //!               matrix_enclosure: [[[lo,hi]; 3]; 3]}
+//! orientation_set  {kind, label, ranges: {name: [lo,hi]}, mode} | null   (degrees)
 //! region       [x0,x1,y0,y1,z0,z1]                                    (mm)
 //! workspace    {eps, method, counts: {inner, outer, boundary, pending},
 //!               volume: {inner, inner_plus_boundary}, elapsed_s,
@@ -42,6 +43,7 @@
 //!               touching_points: [[x,y,z]], converged, tol, eps, note, elapsed_s} | null
 //! slices       [{title, svg: "<svg ...>...</svg>"}]
 //! timings      {workspace_s, singularity_s, msfs_s}
+//! notes        [string]
 //! ```
 //!
 //! A box is `[x0,x1,y0,y1,z0,z1]` in mm. The `msfs` section also accepts
@@ -73,8 +75,8 @@ pub use crate::{
     error::ReportError,
     page::{render_html, write_html, THREE_LICENSE, VIEWER_JS},
     schema::{
-        Bounds, Counts, Leg, Msfs, Orientation, Paving, Point, Radius, ReportData, Robot, Slice,
-        Timings, Volume, SCHEMA,
+        Bounds, Counts, Leg, Msfs, Orientation, OrientationSet, Paving, Point, Radius, ReportData,
+        Robot, Slice, Timings, Volume, SCHEMA,
     },
 };
 

@@ -188,8 +188,13 @@ fn subtitle(d: &ReportData) -> String {
     if let Some(r) = &d.robot {
         parts.push(format!("robot {}", r.name));
     }
-    if let Some(o) = &d.orientation {
-        parts.push(format!("orientation {}", o.label));
+    match (&d.orientation_set, &d.orientation) {
+        (Some(set), _) => parts.push(match &set.mode {
+            Some(m) => format!("{m} workspace over {}", set.label),
+            None => format!("orientation set {}", set.label),
+        }),
+        (None, Some(o)) => parts.push(format!("orientation {}", o.label)),
+        (None, None) => {}
     }
     if let Some(w) = &d.workspace {
         parts.push(format!("workspace ε = {} mm", num(w.eps)));
@@ -322,6 +327,22 @@ fn summary_rows(d: &ReportData) -> Vec<(&'static str, String)> {
         rows.push(("Robot", cell));
     }
 
+    if let Some(set) = &d.orientation_set {
+        let mut cell = esc(&set.label);
+        match set.mode.as_deref() {
+            Some("total") => cell.push_str(
+                " <span class=\"n\">total workspace: the positions reachable with every \
+                 orientation of the set (⋂<sub>Q</sub> W(Q))</span>",
+            ),
+            Some("inclusive") => cell.push_str(
+                " <span class=\"n\">inclusive workspace: the positions reachable with some \
+                 orientation of the set (⋃<sub>Q</sub> W(Q))</span>",
+            ),
+            _ => {}
+        }
+        rows.push(("Orientation set", cell));
+    }
+
     if let Some(o) = &d.orientation {
         let mut cell = esc(&o.label);
         cell.push_str(" <span class=\"matrix\">");
@@ -330,7 +351,14 @@ fn summary_rows(d: &ReportData) -> Vec<(&'static str, String)> {
             cell.push_str("<br>");
         }
         cell.push_str("</span>");
-        rows.push(("Orientation", cell));
+        rows.push((
+            if d.orientation_set.is_some() {
+                "Orientation (midpoint of the set's enclosure)"
+            } else {
+                "Orientation"
+            },
+            cell,
+        ));
     }
 
     if let Some(b) = &d.region {
@@ -383,6 +411,9 @@ fn summary_rows(d: &ReportData) -> Vec<(&'static str, String)> {
         if let Some(cell) = timings_line(t) {
             rows.push(("Timings", esc(&cell)));
         }
+    }
+    for n in &d.notes {
+        rows.push(("Note", esc(n)));
     }
     rows
 }

@@ -29,8 +29,12 @@ pub struct ReportData {
     pub title: String,
     /// The robot (six legs).
     pub robot: Option<Robot>,
-    /// The platform orientation of the analysis.
+    /// The platform orientation of the analysis (over an orientation set: an enclosure of
+    /// the set).
     pub orientation: Option<Orientation>,
+    /// The orientation set, when the analysis is over one, and the workspace shown.
+    #[serde(default)]
+    pub orientation_set: Option<OrientationSet>,
     /// The search region `[x0, x1, y0, y1, z0, z1]` (mm).
     pub region: Option<Bounds>,
     /// The workspace paving.
@@ -44,6 +48,9 @@ pub struct ReportData {
     pub slices: Vec<Slice>,
     /// Wall-clock times of the computations.
     pub timings: Option<Timings>,
+    /// Remarks on the results, e.g. what could not be computed.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 fn schema_id() -> String {
@@ -62,12 +69,14 @@ impl Default for ReportData {
             title: default_title(),
             robot: None,
             orientation: None,
+            orientation_set: None,
             region: None,
             workspace: None,
             singularity: None,
             msfs: None,
             slices: Vec::new(),
             timings: None,
+            notes: Vec::new(),
         }
     }
 }
@@ -104,6 +113,23 @@ pub struct Orientation {
     pub matrix: [[f64; 3]; 3],
     /// Each entry of the matrix as an enclosing interval `[lo, hi]`, rows.
     pub matrix_enclosure: Option<[[[f64; 2]; 3]; 3]>,
+}
+
+/// A set of platform orientations.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct OrientationSet {
+    /// `euler-range` or `tilt-torsion`.
+    pub kind: String,
+    /// E.g. `euler-range zyx (phi=-5:5, theta=-5:5, psi=-5:5) deg`.
+    pub label: String,
+    /// The angle ranges `[lo, hi]` (degrees) by name: `phi`, `theta`, `psi` (euler-range) or
+    /// `tilt`, `torsion` (tilt-torsion).
+    #[serde(default)]
+    pub ranges: std::collections::BTreeMap<String, [f64; 2]>,
+    /// The workspace shown: `total` (positions reachable with every orientation of the set)
+    /// or `inclusive` (with some orientation).
+    pub mode: Option<String>,
 }
 
 /// One paving (workspace or singularity) and its boxes.

@@ -476,3 +476,48 @@ fn number_formatting() {
     assert_eq!(count(1_234), "1\u{202f}234");
     assert_eq!(count(0), "0");
 }
+
+#[test]
+fn names_the_orientation_set_and_its_mode_and_shows_the_notes() {
+    let mut data = full();
+    data.orientation_set = Some(crate::OrientationSet {
+        kind: "euler-range".into(),
+        label: "euler-range zyx (phi=-5:5, theta=-5:5, psi=-5:5) deg".into(),
+        ranges: [
+            ("phi", [-5.0, 5.0]),
+            ("theta", [-5.0, 5.0]),
+            ("psi", [-5.0, 5.0]),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect(),
+        mode: Some("inclusive".into()),
+    });
+    data.notes = vec!["no MSFS ball <here>".into()];
+    let html = render_html(&data).unwrap();
+    assert_eq!(embedded(&html), data);
+    assert!(html.contains("<th scope=\"row\">Orientation set</th>"));
+    assert!(html.contains("inclusive workspace over euler-range zyx (phi=-5:5"));
+    assert!(html.contains("some orientation of the set"));
+    assert!(html.contains("<th scope=\"row\">Note</th><td>no MSFS ball &lt;here&gt;</td>"));
+    // Without a set, neither row.
+    let plain = render_html(&full()).unwrap();
+    assert!(!plain.contains("Orientation set") && !plain.contains(">Note<"));
+    // A mode other than total / inclusive, an empty range: refused with their paths.
+    let e = from_edited_json(&data, |v| v["orientation_set"]["mode"] = "some".into()).unwrap_err();
+    assert!(e.to_string().contains("orientation_set.mode"), "{e}");
+    let e = from_edited_json(&data, |v| {
+        v["orientation_set"]["ranges"]["psi"] = serde_json::json!([5.0, -5.0]);
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("orientation_set.ranges.psi"), "{e}");
+    // Unknown keys are refused there too; absent sections read as none.
+    assert!(from_edited_json(&data, |v| v["orientation_set"]["x"] = 1.into()).is_err());
+    let read = from_edited_json(&data, |v| {
+        let o = v.as_object_mut().unwrap();
+        o.remove("orientation_set");
+        o.remove("notes");
+    })
+    .unwrap();
+    assert!(read.orientation_set.is_none() && read.notes.is_empty());
+}

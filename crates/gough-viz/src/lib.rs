@@ -74,4 +74,4 @@ pub mod vtk;
 
 pub use error::VizError;
 pub use geom::{class_code, class_from_code, Ball, PolyMesh};
-pub use slice::{slice_png, slice_svg, Axis, Plane, SliceSpec};
+pub use slice::{slice_png, slice_svg, slices_png_row, Axis, Labels, Plane, SliceSpec};

@@ -93,6 +93,31 @@ pub struct SliceSpec<'a> {
     pub width: u32,
     /// Image height in pixels, `200..=16384`.
     pub height: u32,
+    /// Legend labels of the layers.
+    pub labels: Labels,
+}
+
+/// Legend labels of the layers of a slice.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Labels {
+    pub outer: String,
+    pub inner: String,
+    pub boundary: String,
+    pub pending: String,
+    pub singular: String,
+}
+
+impl Default for Labels {
+    /// `outer`, `inner`, `boundary`, `pending`, `singular`.
+    fn default() -> Self {
+        Self {
+            outer: "outer".into(),
+            inner: "inner".into(),
+            boundary: "boundary".into(),
+            pending: "pending".into(),
+            singular: "singular".into(),
+        }
+    }
 }
 
 impl<'a> SliceSpec<'a> {
@@ -114,6 +139,7 @@ impl<'a> SliceSpec<'a> {
             draw_outer: false,
             width: 900,
             height: 800,
+            labels: Labels::default(),
         }
     }
 }
@@ -140,6 +166,60 @@ pub fn slice_png(spec: &SliceSpec, path: &Path) -> Result<(), VizError> {
         render(&root, &scene, &spec.title)?;
         root.present().map_err(plot)?;
     }
+    write_png(path, w, h, &buf)
+}
+
+/// Renders slices side by side, one panel each (every panel `width × height` of the first
+/// spec), with the same axes range in every panel (the hull of all of them), as an RGB PNG.
+pub fn slices_png_row(specs: &[SliceSpec], path: &Path) -> Result<(), VizError> {
+    let first = specs
+        .first()
+        .ok_or_else(|| VizError::Input("no slice to draw".into()))?;
+    let n = u32::try_from(specs.len())
+        .ok()
+        .filter(|&n| n <= 16)
+        .ok_or_else(|| VizError::Input("at most 16 panels".into()))?;
+    let (pw, h) = (first.width, first.height);
+    let mut scenes = specs
+        .iter()
+        .map(|s| {
+            Scene::build(&SliceSpec {
+                width: pw,
+                height: h,
+                ..s.clone()
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut hull = Hull([
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ]);
+    for s in &scenes {
+        if !s.hull.is_empty() {
+            hull.add(s.hull.0);
+        }
+    }
+    let titled = specs.iter().any(|s| !s.title.is_empty());
+    for s in &mut scenes {
+        s.range = fit_range(&hull, pw, h, titled);
+    }
+    let w = pw * n;
+    let mut buf = vec![0u8; w as usize * h as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot)?;
+        let panels = root.split_evenly((1, n as usize));
+        for ((area, scene), spec) in panels.iter().zip(&scenes).zip(specs) {
+            render(area, scene, &spec.title)?;
+        }
+        root.present().map_err(plot)?;
+    }
+    write_png(path, w, h, &buf)
+}
+
+fn write_png(path: &Path, w: u32, h: u32, buf: &[u8]) -> Result<(), VizError> {
     let file = File::create(path).map_err(|e| VizError::write(path, e))?;
     let mut enc = png::Encoder::new(BufWriter::new(file), w, h);
     enc.set_color(png::ColorType::Rgb);
@@ -149,7 +229,7 @@ pub fn slice_png(spec: &SliceSpec, path: &Path) -> Result<(), VizError> {
         e => VizError::Plot(e.to_string()),
     };
     let mut writer = enc.write_header().map_err(png_err)?;
-    writer.write_image_data(&buf).map_err(png_err)?;
+    writer.write_image_data(buf).map_err(png_err)?;
     writer.finish().map_err(png_err)
 }
 
@@ -167,7 +247,7 @@ const CAPTION: u32 = 22;
 
 /// Boxes of one colour, as `[u_lo, u_hi, v_lo, v_hi]`.
 struct Layer {
-    label: &'static str,
+    label: String,
     color: RGBColor,
     rects: Vec<[f64; 4]>,
     in_legend: bool,
@@ -178,6 +258,8 @@ struct Scene {
     u: Axis,
     v: Axis,
     range: [f64; 4],
+    /// Hull of everything drawn (`[u_lo, u_hi, v_lo, v_hi]`; empty when nothing is).
+    hull: Hull,
     layers: Vec<Layer>,
     circles: Vec<Vec<(f64, f64)>>,
     dots: Vec<(f64, f64)>,
@@ -236,12 +318,13 @@ impl Scene {
             f64::NEG_INFINITY,
         ]);
 
+        let lb = &spec.labels;
         let mut layers = vec![
-            layer("outer", OUTER, spec.draw_outer),
-            layer("inner", INNER, true),
-            layer("boundary", BOUNDARY, true),
-            layer("pending", PENDING, false),
-            layer("singular", SINGULAR, false),
+            layer(&lb.outer, OUTER, spec.draw_outer),
+            layer(&lb.inner, INNER, true),
+            layer(&lb.boundary, BOUNDARY, true),
+            layer(&lb.pending, PENDING, false),
+            layer(&lb.singular, SINGULAR, false),
         ];
         for (k, (b, s, _)) in spec.workspace.iter().enumerate() {
             let bd = bounds3(b, k)?;
@@ -314,6 +397,7 @@ impl Scene {
             u,
             v,
             range: fit_range(&hull, spec.width, spec.height, !spec.title.is_empty()),
+            hull,
             layers,
             circles,
             dots,
@@ -323,9 +407,9 @@ impl Scene {
     }
 }
 
-fn layer(label: &'static str, color: RGBColor, in_legend: bool) -> Layer {
+fn layer(label: &str, color: RGBColor, in_legend: bool) -> Layer {
     Layer {
-        label,
+        label: label.to_string(),
         color,
         rects: Vec::new(),
         in_legend,
@@ -378,7 +462,17 @@ fn render<DB: DrawingBackend>(
         .x_label_area_size(X_LABELS)
         .y_label_area_size(Y_LABELS);
     if !title.is_empty() {
-        builder.caption(title, (FAMILY, CAPTION));
+        // A long title gets a smaller font, down to 11 px, to fit the width.
+        let room = root.dim_in_pixel().0.saturating_sub(2 * MARGIN);
+        let mut size = CAPTION;
+        while size > 11
+            && root
+                .estimate_text_size(title, &(FAMILY, size).into_text_style(root))
+                .is_ok_and(|(w, _)| w > room)
+        {
+            size -= 1;
+        }
+        builder.caption(title, (FAMILY, size));
     }
     let mut chart = builder.build_cartesian_2d(u0..u1, v0..v1).map_err(plot)?;
     chart
@@ -391,11 +485,14 @@ fn render<DB: DrawingBackend>(
         .draw()
         .map_err(plot)?;
 
+    // Backend coordinates are absolute; `root.draw` takes them relative to the area (a panel).
+    let (bx, by) = root.get_base_pixel();
     for l in &scene.layers {
         let style = l.color.filled();
         for r in &l.rects {
             let (x0, y0) = chart.backend_coord(&(r[0], r[3]));
             let (x1, y1) = chart.backend_coord(&(r[1], r[2]));
+            let (x0, y0, x1, y1) = (x0 - bx, y0 - by, x1 - bx, y1 - by);
             let (x1, y1) = (x1.max(x0 + 1), y1.max(y0 + 1));
             root.draw(&Rectangle::new([(x0, y0), (x1, y1)], style))
                 .map_err(plot)?;
@@ -405,7 +502,7 @@ fn render<DB: DrawingBackend>(
             chart
                 .draw_series(std::iter::empty::<Rectangle<(f64, f64)>>())
                 .map_err(plot)?
-                .label(l.label)
+                .label(l.label.as_str())
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], c.filled()));
         }
     }
