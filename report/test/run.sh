@@ -4,8 +4,9 @@
 #   report/test/run.sh [report.html [screenshot.png]]
 #
 # Without a report: checks that the checked-in bundle matches report/src,
-# builds two reports of the Table IV robot with `gough report` (full, and
-# without the singularity and the MSFS) and tests both.
+# builds three reports of the Table IV robot with `gough report` (full,
+# without the singularity and the MSFS, and over an orientation set) and
+# tests them.
 # Installs what it needs when missing: the npm packages (npm ci in report/)
 # and Debian's chromium (apt-get). The screenshot defaults to
 # target/gough-report/screenshot.png (plus screenshot-view.png, the 3D view).
@@ -46,7 +47,10 @@ echo "== building the reports in $out (gough report, Table IV robot)"
 (cd "$root" && cargo build --release -p gough-cli)
 "$root/target/release/gough" report --eps 6 --quiet -o "$out/gough-report.html"
 "$root/target/release/gough" report --eps 6 --quiet --no-singularity --no-msfs -o "$out/gough-report-bare.html"
+"$root/target/release/gough" report --eps 6 --quiet --euler-range=-5:5,-5:5,-5:5 -o "$out/gough-report-set.html" 2>/dev/null
 echo "== browser test: full report"
 node "$here/browser.mjs" "$out/gough-report.html" "$shot"
 echo "== browser test: report without singularity and msfs"
 node "$here/browser.mjs" "$out/gough-report-bare.html" "$out/screenshot-bare.png"
+echo "== browser test: report over an orientation set (total workspace, no MSFS ball)"
+node "$here/browser.mjs" "$out/gough-report-set.html" "$out/screenshot-set.png"
