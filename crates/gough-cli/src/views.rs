@@ -436,6 +436,10 @@ pub struct PlotArgs {
     /// Image formats to write.
     #[arg(long, value_enum, default_value_t = ImageFormat::Both)]
     pub format: ImageFormat,
+    /// Write the one slice (one --plane) to FILE instead, SVG or PNG by its extension
+    /// (.svg / .png); --out-dir and --format do not apply.
+    #[arg(long, short, value_name = "FILE", conflicts_with_all = ["out_dir", "format"])]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -469,6 +473,31 @@ fn ensure_dir(d: &Path) -> Result<()> {
 }
 
 pub fn plot(a: PlotArgs) -> Result<u8> {
+    if let Some(out) = &a.output {
+        // Checked before the long computation.
+        let svg = match out.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("svg") => true,
+            Some(e) if e.eq_ignore_ascii_case("png") => false,
+            _ => {
+                return Err(bad(format!(
+                    "--output {}: the file name must end in .svg or .png",
+                    out.display()
+                )))
+            }
+        };
+        if a.planes.len() != 1 {
+            return Err(bad("--output writes one slice: give exactly one --plane"));
+        }
+        let (scene, planes) = scene_and_planes(&a.view, &a.planes, 2.0)?;
+        let (s, p) = if svg {
+            (Some(out.as_path()), None)
+        } else {
+            (None, Some(out.as_path()))
+        };
+        scene.slice(planes[0], s, p)?;
+        outln!("wrote {}", out.display())?;
+        return Ok(crate::exit::OK);
+    }
     let (scene, planes) = scene_and_planes(&a.view, &a.planes, 2.0)?;
     ensure_dir(&a.out_dir)?;
     for p in &planes {

@@ -104,6 +104,33 @@ fn plot_over_a_set_names_the_set_and_says_once_that_there_is_no_ball() {
     assert!(!svg.contains(">MSFS<"));
     // The singularity paving stopped on its budget: said once too.
     assert_eq!(err.matches("--sing-max-boxes").count(), 1, "{err}");
+    // One slice to a named file.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("p.svg");
+    ok(&[
+        "plot",
+        SET,
+        REGION,
+        "--eps",
+        "8",
+        "--quiet",
+        "--no-singularity",
+        "--plane",
+        "z=520",
+        "--output",
+        f.to_str().unwrap(),
+    ]);
+    let one = std::fs::read_to_string(&f).unwrap();
+    assert!(one.contains(&format!("total orientation workspace over {LABEL}")));
+    for bad in [
+        vec!["--output", "p.txt", "--plane", "z=520"],
+        vec!["--output", "p.svg"],
+    ] {
+        let mut args = vec!["plot", SET, "--quiet"];
+        args.extend(bad);
+        let o = gough(&args);
+        assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
+    }
     // A tilt-and-torsion set.
     let (svg, _) = plot_svg(&["--tilt-max", "3", "--torsion", "0:10", "--no-msfs"]);
     assert!(

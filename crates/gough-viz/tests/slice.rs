@@ -219,3 +219,47 @@ fn many_boxes_stay_fast() {
     assert!(t.elapsed().as_secs_f64() < 20.0, "{:?}", t.elapsed());
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn panels_side_by_side_share_their_size_and_labels_name_the_layers() {
+    use gough_viz::{slices_png_row, Labels};
+    let a = [(
+        IntervalBox::from_bounds(&[(0.0, 1.0), (0.0, 1.0), (0.0, 1.0)]).unwrap(),
+        Status::Inner,
+        0,
+    )];
+    let b = [(
+        IntervalBox::from_bounds(&[(5.0, 9.0), (0.0, 1.0), (0.0, 1.0)]).unwrap(),
+        Status::Boundary,
+        0,
+    )];
+    let plane = Plane {
+        axis: Axis::Z,
+        value: 0.5,
+    };
+    let mut s1 = SliceSpec::new("left", plane, &a);
+    s1.width = 300;
+    s1.height = 250;
+    s1.labels = Labels {
+        inner: "inner (total workspace)".into(),
+        ..Labels::default()
+    };
+    let s2 = SliceSpec::new("right", plane, &b);
+    let svg = slice_svg(&s1).unwrap();
+    assert!(
+        has_text(&svg, "inner (total workspace)"),
+        "the legend uses the label"
+    );
+    assert!(!has_text(&svg, "inner"));
+    let dir = temp_dir("row");
+    let path = dir.join("row.png");
+    slices_png_row(&[s1, s2], &path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    // IHDR: width then height, big-endian; every panel has the first one's size.
+    let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+    let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+    assert_eq!((w, h), (600, 250));
+    assert!(slices_png_row(&[], &path).is_err());
+    let _ = std::fs::remove_dir_all(&dir);
+}
