@@ -24,8 +24,12 @@
 //! (or mean-value) separators intersected are a separator of `U(N)` (inside:
 //! `⊆ ⋂_{Q ∈ N} W(Q) ⊆ U(N)`), the six at a midpoint or corner one of `W(Q₀) ⊆ U(N)` (only its
 //! inside part is used), and the children combine by the union rule (`x_in` = intersection,
-//! `x_out` = hull). Inner: `[p] ⊆ W(Q₀)` for one orientation of the set; Outer:
-//! `[p] ∩ W(Q_k) = ∅` for every sub-box of a cover.
+//! `x_out` = hull). Inner: `[p] ⊆ W(Q₀)` for one orientation of the set (a midpoint, a corner,
+//! or the orientation an f64 compass search finds best for the box's midpoint); Outer:
+//! `[p] ∩ W(Q_k) = ∅` for every sub-box of a cover, or, when the midpoint seems outside by more
+//! than the half-diagonal, for every angle box of a branch and bound in which each box is
+//! contracted to the angles where all six legs may fit some point of `[p]` (Gauss–Seidel on
+//! the mean-value form `ρ_i² ∈ F_i + Σ_k G_ik (θ_k − θ_mid,k)`) until nothing is left.
 //!
 //! The cover is adaptive, breadth-first: a node is split only while the position box leaves it
 //! undecided, its centres' spread is larger than [`REFINE_RATIO`] × the box's largest edge
@@ -50,6 +54,12 @@ pub const REFINE_RATIO: f64 = 4.0;
 pub const MAX_DEPTH: u32 = 27;
 /// Node evaluations per position box (per leg for the total workspace).
 pub const NODE_BUDGET: u32 = 4;
+/// Compass-search steps of the inclusive workspace's witness orientation (a heuristic).
+const WITNESS_STEPS: usize = 24;
+/// Angle-box contractions per position box of the inclusive workspace's outside proof.
+const EXCLUDE_BUDGET: u32 = 64;
+/// An angle box is split when a contraction keeps more than this fraction of its size.
+const CONTRACT_GAIN: f64 = 0.9;
 
 /// One sub-box of the set, with what the predicates need of it.
 pub struct Node {
@@ -471,6 +481,193 @@ impl<'a> SetWorkspaceSep<'a> {
         (xin, xout)
     }
 
+    /// f64 heuristic: the stroke slack of each leg at position `m` and angles `a`.
+    fn slacks_at(&self, m: &[f64], a: [f64; 3]) -> [f64; 6] {
+        let q = self.tree.set.matrix_f64(a);
+        self.tree.robot.legs.each_ref().map(|leg| {
+            let l: [f64; 3] = std::array::from_fn(|r| {
+                m[r] + q[r][0] * leg.platform[0]
+                    + q[r][1] * leg.platform[1]
+                    + q[r][2] * leg.platform[2]
+                    - leg.base[r]
+            });
+            let d = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+            (leg.stroke[1] - d).min(d - leg.stroke[0])
+        })
+    }
+
+    /// f64 heuristic: angles of the set that maximise `score` (and its value), by a compass
+    /// search from the best of the set's midpoint and corners.
+    fn compass(&self, score: impl Fn([f64; 3]) -> f64) -> ([f64; 3], f64) {
+        let b = self.tree.set.angles();
+        let mut best = OrientationSet::mid(&b);
+        let mut f = score(best);
+        for j in 0..8 {
+            let a = std::array::from_fn(|k| b[k][(j >> k) & 1]);
+            let v = score(a);
+            if v > f {
+                (best, f) = (a, v);
+            }
+        }
+        let mut step: [f64; 3] = std::array::from_fn(|k| 0.25 * (b[k][1] - b[k][0]));
+        for _ in 0..WITNESS_STEPS {
+            let mut moved = false;
+            for k in 0..3 {
+                for dir in [-1.0, 1.0] {
+                    let mut a = best;
+                    a[k] = (a[k] + dir * step[k]).clamp(b[k][0], b[k][1]);
+                    let v = score(a);
+                    if v > f {
+                        (best, f, moved) = (a, v, true);
+                    }
+                }
+            }
+            if !moved {
+                step = step.map(|s| 0.5 * s);
+            }
+        }
+        (best, f)
+    }
+
+    /// f64 heuristic: angles at which position `m` has the most stroke slack over the six
+    /// legs, and that slack.
+    fn best_angles(&self, m: &[f64]) -> ([f64; 3], f64) {
+        self.compass(|a| {
+            self.slacks_at(m, a)
+                .into_iter()
+                .fold(f64::INFINITY, f64::min)
+        })
+    }
+
+    /// The mean-value enclosure in the angles of `ρ_i²` over `x × b`: `(F, G, δ)` with
+    /// `ρ_i²(p, θ) ∈ F + Σ_k G_k δ_k` for p ∈ x, θ ∈ b, δ = θ − θ_mid (F: `|p − c_i(θ_mid)|²`
+    /// over x; G_k: `2 l_i · (∂Q/∂θ_k) b_i` over x × b), and the natural enclosure.
+    fn leg_forms(
+        &self,
+        x: &IntervalBox,
+        b: &AngleBox,
+        i: usize,
+    ) -> (Interval, [Interval; 3], [Interval; 3], Interval) {
+        use gough_core::point as p;
+        let set = &self.tree.set;
+        let robot = &self.tree.robot;
+        let q = set.enclose(b);
+        let m = OrientationSet::mid(b);
+        let qm = set.at(m);
+        let d = set.enclose_derivatives(b);
+        let leg = &robot.legs[i];
+        let bi = leg.platform.map(p);
+        let ai = leg.base.map(p);
+        let (qb, qmb) = (crate::kin::rotate(&q.q, bi), crate::kin::rotate(&qm.q, bi));
+        let mut f = p(0.0);
+        let mut nat = p(0.0);
+        let mut lvec = [p(0.0); 3];
+        for r in 0..3 {
+            f += (x.get(r) - (ai[r] - qmb[r])).sqr();
+            lvec[r] = x.get(r) - (ai[r] - qb[r]);
+            nat += lvec[r].sqr();
+        }
+        let g: [Interval; 3] = std::array::from_fn(|k| {
+            let dqb = crate::kin::rotate(&d[k], bi);
+            p(2.0) * (lvec[0] * dqb[0] + lvec[1] * dqb[1] + lvec[2] * dqb[2])
+        });
+        let delta = std::array::from_fn(|k| gough_core::iv(b[k][0], b[k][1]) - p(m[k]));
+        (f, g, delta, nat)
+    }
+
+    /// Gauss–Seidel on `F + Σ_k G_k δ_k ∈ target` over δ; `false` when no δ is left.
+    fn contract_delta(
+        f: Interval,
+        g: &[Interval; 3],
+        delta: &mut [Interval; 3],
+        target: Interval,
+    ) -> bool {
+        for k in 0..3 {
+            let mut rest = f;
+            for j in (0..3).filter(|&j| j != k) {
+                rest += g[j] * delta[j];
+            }
+            if (rest + g[k] * delta[k]).intersection(target).is_empty() {
+                return false;
+            }
+            if g[k].contains(0.0) || !g[k].is_common_interval() {
+                continue;
+            }
+            delta[k] = delta[k].intersection((target - rest) / g[k]);
+            if delta[k].is_empty() {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// The angle box `b` cut to `θ_mid + δ` (outward); `None` when empty.
+    fn cut(b: &AngleBox, delta: &[Interval; 3]) -> Option<AngleBox> {
+        let m = OrientationSet::mid(b);
+        let mut out = *b;
+        for k in 0..3 {
+            let t = gough_core::point(m[k]) + delta[k];
+            let (lo, hi) = (b[k][0].max(t.inf()), b[k][1].min(t.sup()));
+            if lo > hi {
+                return None;
+            }
+            out[k] = [lo, hi];
+        }
+        Some(out)
+    }
+
+    /// Contracts the angle box `b` to the angles at which the six leg constraints can all
+    /// hold for some position of `x` (the mean-value form of each `ρ_i²` in the angles,
+    /// Gauss–Seidel on `F_i + Σ_k G_ik δ_k ∈ [ρmin², ρmax²]`). `false`: no angle of `b` is
+    /// left, i.e. `x ∩ W(Q) = ∅` for every Q of `b`.
+    fn contract_angles(&self, x: &IntervalBox, b: &mut AngleBox) -> bool {
+        for i in 0..6 {
+            let outer = self.ranges[i].0;
+            let (f, g, mut delta, nat) = self.leg_forms(x, b, i);
+            if nat.intersection(outer).is_empty() || !Self::contract_delta(f, &g, &mut delta, outer)
+            {
+                return false;
+            }
+            match Self::cut(b, &delta) {
+                Some(c) => *b = c,
+                None => return false,
+            }
+        }
+        true
+    }
+
+    /// Proves `x ∩ I = ∅`: a branch and bound over the set's angles in which every sub-box is
+    /// emptied by [`Self::contract_angles`] within `budget` contractions.
+    fn excluded(&self, x: &IntervalBox, budget: u32) -> bool {
+        let set = &self.tree.set;
+        let mut left = budget;
+        let mut stack = vec![set.angles()];
+        while let Some(mut b) = stack.pop() {
+            loop {
+                if left == 0 {
+                    return false;
+                }
+                left -= 1;
+                let before: f64 = b.iter().map(|r| r[1] - r[0]).sum();
+                if !self.contract_angles(x, &mut b) {
+                    break;
+                }
+                let after: f64 = b.iter().map(|r| r[1] - r[0]).sum();
+                if after > CONTRACT_GAIN * before {
+                    match set.bisect(&b) {
+                        Some((l, h)) => {
+                            stack.push(h);
+                            stack.push(l);
+                        }
+                        None => return false,
+                    }
+                    break;
+                }
+            }
+        }
+        true
+    }
+
     /// A separator of `I = ⋃_{Q ∈ set} W(Q)`, refining the cover breadth-first.
     ///
     /// Each node n of the current cover carries `G_n` with `x \ G_n` outside `U(n)`: its own
@@ -480,6 +677,17 @@ impl<'a> SetWorkspaceSep<'a> {
     fn inclusive(&self, x: &IntervalBox) -> Sep {
         let empty = IntervalBox::empty(x.dim());
         let mut x_in = *x;
+        let mut slack = 0.0;
+        if !self.tree.root.thin {
+            // W(Q*) ⊆ I at the orientation Q* of the set that suits the box's midpoint best.
+            let (a, s) = self.best_angles(&x.midpoint());
+            slack = s;
+            let centers = Workspace::new(&self.tree.robot, &self.tree.set.at(a)).centers;
+            x_in = self.all_legs(x, &centers).0;
+            if x_in.is_empty() {
+                return (empty, *x);
+            }
+        }
         let xin = &mut x_in;
         let visit = |n: &'a Node, parent: &IntervalBox| -> Step {
             let (a, o) = self.all_legs(x, &n.centers);
@@ -529,12 +737,26 @@ impl<'a> SetWorkspaceSep<'a> {
         };
         match self.cover_parts(visit, x) {
             None => (empty, *x),
+            // The midpoint seems outside every W(Q): try to prove the whole box outside.
+            // (slack is 1-Lipschitz in the position: below minus the half-diagonal, the
+            // whole box seems outside.)
+            Some(_) if slack < -half_diagonal(x) && self.excluded(x, EXCLUDE_BUDGET) => (*x, empty),
             Some(parts) => (x_in, parts.iter().fold(empty, |h, g| h.hull(g))),
         }
     }
 }
 
 type Sep = (IntervalBox, IntervalBox);
+
+/// Half the diagonal of a box (f64, for heuristics).
+fn half_diagonal(x: &IntervalBox) -> f64 {
+    0.5 * x
+        .edges()
+        .iter()
+        .map(|e| e.wid() * e.wid())
+        .sum::<f64>()
+        .sqrt()
+}
 
 /// What one node says about a position box.
 enum Step {
