@@ -360,7 +360,10 @@ fn inclusive_volume_bracket_is_consistent_with_the_reference() {
     let p = set_paving(set, SetMode::Inclusive, 4.0, false);
     let c = p.report.volume;
     assert!(c.inner <= upper + err, "{c:?} vs reference upper {upper}");
-    assert!(lower - err <= c.inner_plus_boundary, "{c:?} vs reference lower {lower}");
+    assert!(
+        lower - err <= c.inner_plus_boundary,
+        "{c:?} vs reference lower {lower}"
+    );
     // Every constant-orientation workspace is inside I: the identity's inner volume too.
     let id = set_paving(euler("0:0,0:0,0:0"), SetMode::Inclusive, 4.0, false);
     assert!(id.report.volume.inner <= c.inner_plus_boundary);
