@@ -17,6 +17,7 @@
 //! | the paper's MSFS: Alg. A + Alg. B/C | [`Model::paper_msfs`] ([`msfs::paper_msfs`]) | Tables I–III, Eq. (6) |
 //! | a region proved to contain the upper workspace component | [`default_region`] | — |
 //! | total / inclusive orientation workspaces, det J sign over box × orientation set | [`Model::with_orientation_set`], [`set_predicates`] | — (Merlet) |
+//! | certified orientation workspace at a point (largest singularity-free box or cone of orientations) | [`orientation_workspace`] | — (Jiang–Gosselin) |
 //!
 //! The paper's robot (Table IV) at identity, with a certified radius bracket:
 //!
@@ -44,6 +45,7 @@ pub mod model;
 pub mod msfs;
 pub mod orientation;
 pub mod orientation_set;
+pub mod orientation_ws;
 pub mod predicates;
 pub mod robot;
 pub mod set_predicates;
@@ -58,6 +60,10 @@ pub use model::{
 pub use msfs::{Active, MsfsOptions};
 pub use orientation::{Orientation, OrientationError};
 pub use orientation_set::{OrientationSet, OrientationSetError};
+pub use orientation_ws::{
+    orientation_paving, orientation_workspace, OrientationWsError, OrientationWsOptions,
+    OrientationWsReport, Shape,
+};
 pub use predicates::{
     default_region, parse_region, RegionError, Singularity, Workspace, WorkspaceMethod,
 };
