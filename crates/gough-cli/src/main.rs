@@ -12,6 +12,7 @@ mod checkpoint;
 mod common;
 mod figures;
 mod msfs;
+mod orientation;
 mod output;
 mod paving;
 mod views;
@@ -51,6 +52,9 @@ enum Cmd {
     Singularity(paving::PaveArgs),
     /// Maximal singularity-free sphere: certified bracket (default) or the paper's Alg. B/C.
     Msfs(msfs::MsfsArgs),
+    /// Orientation workspace at a point: the largest box or cone of orientations that keeps the
+    /// pose in the workspace and non-singular (certified bracket, degrees).
+    Orientation(orientation::OrientationArgs),
     /// 2D slices (SVG/PNG) of the workspace, singular boxes and MSFS.
     Plot(views::PlotArgs),
     /// 3D export (VTK or PLY) of the boundary covers and the MSFS ball.
@@ -81,6 +85,7 @@ fn main() -> ExitCode {
         Cmd::Workspace(a) => paving::run(a, paving::Kind::Workspace),
         Cmd::Singularity(a) => paving::run(a, paving::Kind::Singularity),
         Cmd::Msfs(a) => msfs::run(a),
+        Cmd::Orientation(a) => orientation::run(a),
         Cmd::Plot(a) => views::plot(a),
         Cmd::Export(a) => views::export(a),
         Cmd::Report(a) => views::report(a),

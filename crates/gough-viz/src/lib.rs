@@ -11,6 +11,7 @@
 //! |---|---|---|
 //! | SVG slice (a string) | [`slice_svg`] with a [`SliceSpec`] | the boxes meeting a plane `x`, `y` or `z = value`, by class; singular boxes; ball cross-sections; points; axes in mm, legend, title |
 //! | PNG slice (a file) | [`slice_png`] | the same picture as an RGB image |
+//! | 2D cell plot (SVG string, PNG file) | [`plane_svg`], [`plane_png`] with a [`PlaneSpec`] | classified polygons (inside / outside / singular / boundary) in any two named coordinates, overlay curves, legend |
 //! | VTK legacy ASCII (ParaView) | [`vtk::write_vtk`], [`vtk::write_vtk_ball`], [`vtk::write_vtk_points`] | boxes as hexahedra with cell data `class` and `depth`; balls as triangulated spheres; points as vertices |
 //! | ASCII PLY | [`ply::write_ply_boxes`], [`ply::write_ply_ball`] | boxes as quads with face properties `class` and `depth`; balls as triangulated spheres |
 //! | readers | [`vtk::read_vtk`], [`vtk::read_vtk_polydata`], [`ply::read_ply_boxes`], [`ply::read_ply_mesh`] | what the writers wrote, bounds exactly as written |
@@ -68,10 +69,12 @@ mod error;
 mod fileio;
 mod font;
 mod geom;
+pub mod plane;
 pub mod ply;
 pub mod slice;
 pub mod vtk;
 
 pub use error::VizError;
 pub use geom::{class_code, class_from_code, Ball, PolyMesh};
+pub use plane::{plane_png, plane_svg, Cell, CellClass, Curve, PlaneSpec};
 pub use slice::{slice_png, slice_svg, Axis, Plane, SliceSpec};
