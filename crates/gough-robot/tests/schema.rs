@@ -2,7 +2,7 @@
 //! when a checked-in schema differs from the generated one. Regenerate with
 //! `GOUGH_WRITE_SCHEMA=1 cargo test --release -p gough-robot --test schema`.
 
-use gough_robot::{MsfsReport, Paving};
+use gough_robot::{MsfsReport, OrientationWsReport, Paving};
 use std::path::PathBuf;
 
 fn check(name: &str, schema: schemars::Schema) {
@@ -37,4 +37,12 @@ fn paving_schema_is_current() {
 #[test]
 fn msfs_schema_is_current() {
     check("msfs.schema.json", schemars::schema_for!(MsfsReport));
+}
+
+#[test]
+fn orientation_schema_is_current() {
+    check(
+        "orientation.schema.json",
+        schemars::schema_for!(OrientationWsReport),
+    );
 }

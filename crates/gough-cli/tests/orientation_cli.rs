@@ -1,0 +1,200 @@
+//! `gough orientation` end to end: JSON keys, the typed result, plots, infeasible points and
+//! bad input.
+
+use gough_robot::OrientationWsReport;
+use serde_json::Value;
+
+mod support;
+use support::{code, gough, read_json, stderr, stdout};
+
+fn run_json(args: &[&str]) -> (Value, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("o.json");
+    let mut a = vec!["orientation", "--quiet", "-o", file.to_str().unwrap()];
+    a.extend_from_slice(args);
+    let o = gough(&a);
+    assert_eq!(code(&o), 0, "{args:?}: {}", stderr(&o));
+    let v = read_json(&file);
+    let typed: OrientationWsReport =
+        serde_json::from_value(v.clone()).expect("the file reads back as the typed result");
+    assert_eq!(typed.command, "orientation");
+    (v, stdout(&o))
+}
+
+#[test]
+fn box_json_keys_and_text() {
+    let (v, text) = run_json(&["--at", "0,0,520"]);
+    for k in [
+        "schema_version",
+        "command",
+        "robot",
+        "point",
+        "shape",
+        "feasible",
+        "alpha",
+        "cap",
+        "capped",
+        "tol",
+        "converged",
+        "binding",
+        "det_sign",
+        "boxes",
+        "elapsed_s",
+    ] {
+        assert!(v.get(k).is_some(), "missing key {k}");
+    }
+    assert_eq!(v["shape"], serde_json::json!({"kind": "box", "psi": 0.0}));
+    assert_eq!(v["feasible"], true);
+    assert_eq!(v["capped"], false);
+    assert_eq!(v["cap"], 90.0);
+    let (lo, hi) = (
+        v["alpha"]["lo"].as_f64().unwrap(),
+        v["alpha"]["hi"].as_f64().unwrap(),
+    );
+    assert!(0.0 < lo && lo <= hi && hi - lo <= 1e-6);
+    let b = &v["binding"];
+    assert!(b["limit"]["kind"].as_str().unwrap().starts_with("rho_"));
+    assert!(b["constraint"].as_str().unwrap().starts_with("leg "));
+    assert_eq!(b["euler"].as_array().unwrap().len(), 3);
+    assert!(b.get("tilt_torsion").is_none());
+    assert!(text.starts_with("orientation robot table4 | point (0, 0, 520) mm | box"));
+    assert!(text.contains("alpha in [") && text.contains("limit: leg "));
+}
+
+#[test]
+fn cone_json_names_azimuth_tilt_and_torsion() {
+    let (v, text) = run_json(&[
+        "--at=30,-20,530",
+        "--shape",
+        "cone",
+        "--torsion=-5:5",
+        "--tol",
+        "1e-4",
+    ]);
+    assert_eq!(v["shape"]["kind"], "cone");
+    assert_eq!(v["shape"]["torsion"], serde_json::json!([-5.0, 5.0]));
+    assert_eq!(v["cap"], 180.0);
+    let t = &v["binding"]["tilt_torsion"];
+    let tilt = t["tilt"].as_f64().unwrap();
+    assert_eq!(tilt, v["alpha"]["hi"].as_f64().unwrap());
+    let s = t["torsion"].as_f64().unwrap();
+    assert!((-5.0..=5.0).contains(&s));
+    assert!(t["azimuth"].as_f64().is_some());
+    assert!(text.contains("azimuth") && text.contains("torsion -5:5"));
+}
+
+#[test]
+fn infeasible_points_are_answered_with_a_reason() {
+    // Fichter's torsion singularity.
+    let (v, text) = run_json(&["--at", "0,0,520", "--psi", "90"]);
+    assert_eq!(v["feasible"], false);
+    assert!(v.get("alpha").is_none());
+    assert!(v["reason"].as_str().unwrap().contains("identically"));
+    assert!(text.contains("not feasible"));
+    // Outside the workspace.
+    let (v, _) = run_json(&["--at", "0,0,300", "--shape", "cone"]);
+    assert_eq!(v["feasible"], false);
+    assert!(v["reason"]
+        .as_str()
+        .unwrap()
+        .contains("outside the workspace"));
+}
+
+#[test]
+fn plot_writes_svg_and_png() {
+    let dir = tempfile::tempdir().unwrap();
+    for (shape, name) in [("box", "p.svg"), ("cone", "p.png"), ("cone", "c.svg")] {
+        let f = dir.path().join(name);
+        let o = gough(&[
+            "orientation",
+            "--quiet",
+            "--at",
+            "0,0,520",
+            "--shape",
+            shape,
+            "--tol",
+            "1e-3",
+            "--plot",
+            f.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        let bytes = std::fs::read(&f).unwrap();
+        if name.ends_with(".svg") {
+            let s = String::from_utf8(bytes).unwrap();
+            assert!(s.starts_with("<svg"));
+            for w in ["inside", "outside", "boundary", "alpha_lo"] {
+                assert!(s.contains(w), "{name}: {w}");
+            }
+            if shape == "cone" {
+                assert!(s.contains("torsion 0 deg") && s.contains("tilt * cos(azimuth)"));
+            } else {
+                assert!(s.contains("phi [deg]") && s.contains("psi = 0 deg"));
+            }
+        } else {
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        }
+    }
+}
+
+#[test]
+fn bad_input_exits_2_with_a_message() {
+    let cases: [(&[&str], &str); 8] = [
+        (&["--at", "1,2"], "--at must be three"),
+        (&["--at", "1,2,x"], "not a finite number"),
+        (
+            &["--at", "0,0,520", "--shape", "foo"],
+            "invalid value 'foo'",
+        ),
+        (
+            &["--at", "0,0,520", "--shape", "cone", "--psi", "3"],
+            "--psi applies to --shape box",
+        ),
+        (
+            &["--at", "0,0,520", "--torsion", "0:5"],
+            "--torsion applies to --shape cone",
+        ),
+        (
+            &["--at", "0,0,520", "--tol", "0"],
+            "--tol must be a positive",
+        ),
+        (
+            &["--at", "0,0,520", "--shape", "cone", "--torsion", "5:1"],
+            "inverted",
+        ),
+        (&["--at", "0,0,520", "--plot", "x.pdf"], ".svg or .png"),
+    ];
+    for (args, msg) in cases {
+        let mut a = vec!["orientation"];
+        a.extend_from_slice(args);
+        let o = gough(&a);
+        assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(msg), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn a_budget_exits_3_with_the_bracket_so_far() {
+    let (dir, f) = {
+        let d = tempfile::tempdir().unwrap();
+        let f = d.path().join("b.json");
+        (d, f)
+    };
+    let o = gough(&[
+        "orientation",
+        "--quiet",
+        "--at",
+        "0,0,520",
+        "--shape",
+        "cone",
+        "--max-boxes",
+        "10",
+        "-o",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    let v = read_json(&f);
+    assert_eq!(v["converged"], false);
+    assert!(v["alpha"]["lo"].as_f64().unwrap() <= v["alpha"]["hi"].as_f64().unwrap());
+    assert!(stdout(&o).contains("NOT CONVERGED"));
+    drop(dir);
+}
