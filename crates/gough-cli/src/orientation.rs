@@ -38,6 +38,10 @@ pub struct OrientationArgs {
     /// Stop when α_hi − α_lo ≤ tol (degrees).
     #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true)]
     pub tol: f64,
+    /// Largest α searched (degrees; default and maximum 90 for the box, 180 for the cone). With
+    /// no violation up to it the answer is `alpha = [cap, cap]`, `capped: true`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub cap: Option<f64>,
     /// Budget of angle boxes (then the bracket so far, exit code 3).
     #[arg(long, default_value_t = DEFAULT_MAX_BOXES)]
     pub max_boxes: u64,
@@ -119,6 +123,7 @@ fn options(a: &OrientationArgs, shape: Shape) -> Result<OrientationWsOptions> {
         tol: a.tol,
         max_boxes: a.max_boxes,
         time_limit: crate::paving::time_limit(a.time_limit)?,
+        cap: a.cap,
     })
 }
 

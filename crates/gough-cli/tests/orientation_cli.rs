@@ -84,6 +84,15 @@ fn cone_json_names_azimuth_tilt_and_torsion() {
 }
 
 #[test]
+fn capped_search_says_so() {
+    let (v, text) = run_json(&["--at", "0,0,520", "--cap", "2.5"]);
+    assert_eq!(v["capped"], true);
+    assert_eq!(v["alpha"], serde_json::json!({"lo": 2.5, "hi": 2.5}));
+    assert!(v.get("binding").is_none());
+    assert!(text.contains("capped at 2.5 deg"));
+}
+
+#[test]
 fn infeasible_points_are_answered_with_a_reason() {
     // Fichter's torsion singularity.
     let (v, text) = run_json(&["--at", "0,0,520", "--psi", "90"]);
@@ -138,7 +147,8 @@ fn plot_writes_svg_and_png() {
 
 #[test]
 fn bad_input_exits_2_with_a_message() {
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 9] = [
+        (&["--at", "0,0,520", "--cap", "100"], "cap of alpha"),
         (&["--at", "1,2"], "--at must be three"),
         (&["--at", "1,2,x"], "not a finite number"),
         (

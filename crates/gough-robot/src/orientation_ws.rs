@@ -12,7 +12,7 @@
 //! - **cone** with torsion [T0, T1]: θ = (a, t, s), `Q = Rz(a)·Ry(t)·Rz(s − a)`, `ν(θ) = t`;
 //!   shape(α) = `OrientationSet::tilt_torsion(α, [T0, T1])`, θ₀ = (0, 0, (T0 + T1)/2).
 //!
-//! With D the domain `{ν ≤ cap}` ([`BOX_CAP`], [`CONE_CAP`]) and `F ⊆ D` the infeasible angles,
+//! With D the domain `{ν ≤ cap}` (at most [`BOX_CAP`], [`CONE_CAP`]) and `F ⊆ D` the infeasible angles,
 //! the answer is `α* = min(cap, inf { ν(θ) : θ ∈ F })`: every θ with `ν(θ) < α*` is feasible.
 //!
 //! # Certificate (branch and bound over angle sub-boxes B of D, best-first on `ν_lo(B)`)
@@ -87,22 +87,20 @@ impl Shape {
         }
     }
 
-    /// The cap of α (degrees).
+    /// The largest cap of α (degrees).
     #[must_use]
-    pub fn cap(&self) -> f64 {
+    pub fn max_cap(&self) -> f64 {
         match self {
             Self::Box { .. } => BOX_CAP,
             Self::Cone { .. } => CONE_CAP,
         }
     }
 
-    /// The orientation set of the whole search domain (α = cap).
-    pub fn domain(&self) -> Result<OrientationSet, OrientationWsError> {
+    /// The orientation set of the search domain, shape(cap).
+    pub fn domain(&self, cap: f64) -> Result<OrientationSet, OrientationWsError> {
         Ok(match *self {
-            Self::Box { psi } => {
-                OrientationSet::euler_range([-BOX_CAP, BOX_CAP], [-BOX_CAP, BOX_CAP], [psi, psi])?
-            }
-            Self::Cone { torsion } => OrientationSet::tilt_torsion(CONE_CAP, torsion)?,
+            Self::Box { psi } => OrientationSet::euler_range([-cap, cap], [-cap, cap], [psi, psi])?,
+            Self::Cone { torsion } => OrientationSet::tilt_torsion(cap, torsion)?,
         })
     }
 
@@ -159,6 +157,8 @@ pub struct OrientationWsOptions {
     pub max_boxes: u64,
     /// Time budget (then the bracket so far).
     pub time_limit: Option<Duration>,
+    /// Largest α searched (degrees); `None`: [`BOX_CAP`] or [`CONE_CAP`].
+    pub cap: Option<f64>,
 }
 
 impl OrientationWsOptions {
@@ -170,6 +170,7 @@ impl OrientationWsOptions {
             tol: DEFAULT_TOL,
             max_boxes: DEFAULT_MAX_BOXES,
             time_limit: None,
+            cap: None,
         }
     }
 }
@@ -388,8 +389,13 @@ fn meet(a: Interval, b: Interval) -> Interval {
 }
 
 impl<'a> Ctx<'a> {
-    fn new(robot: &'a Robot, shape: Shape, p: [f64; 3]) -> Result<Self, OrientationWsError> {
-        let set = shape.domain()?;
+    fn new(
+        robot: &'a Robot,
+        shape: Shape,
+        cap: f64,
+        p: [f64; 3],
+    ) -> Result<Self, OrientationWsError> {
+        let set = shape.domain(cap)?;
         let pi = p.map(point);
         let both: [(Interval, Interval); 6] = std::array::from_fn(|i| {
             let [lo, hi] = robot.legs[i].stroke;
@@ -669,7 +675,7 @@ fn check_shape(s: &Shape) -> Result<(), OrientationWsError> {
         Shape::Box { psi } if !psi.is_finite() => Err(OrientationWsError::Option(format!(
             "psi must be a finite angle in degrees, got {psi}"
         ))),
-        _ => s.domain().map(|_| ()),
+        _ => s.domain(s.max_cap()).map(|_| ()),
     }
 }
 
@@ -698,8 +704,15 @@ pub fn orientation_workspace(
         )));
     }
     let shape = opts.shape;
-    let cap = shape.cap();
-    let mut ctx = Ctx::new(robot, shape, p)?;
+    let cap = opts.cap.unwrap_or(shape.max_cap());
+    if !(cap.is_finite() && cap > 0.0 && cap <= shape.max_cap()) {
+        return Err(OrientationWsError::Option(format!(
+            "the cap of alpha must be in (0, {}] degrees for the {} shape, got {cap}",
+            shape.max_cap(),
+            shape.name()
+        )));
+    }
+    let mut ctx = Ctx::new(robot, shape, cap, p)?;
     let mut report = OrientationWsReport {
         schema_version: crate::SCHEMA_VERSION,
         command: "orientation".into(),
@@ -897,7 +910,7 @@ pub fn orientation_paving(
             "the slice half-width and eps must be positive, got {half} and {eps}"
         )));
     }
-    let mut ctx = Ctx::new(robot, shape, p)?;
+    let mut ctx = Ctx::new(robot, shape, shape.max_cap(), p)?;
     let c = shape.centre();
     let oc = ctx.set.at(c);
     let (uc, lc) = ctx.legs(&oc.q);

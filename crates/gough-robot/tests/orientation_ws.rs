@@ -70,8 +70,9 @@ fn eval(r: &Robot, p: [f64; 3], q: &M) -> ([f64; 6], f64) {
         det *= j[col][col];
         for row in col + 1..6 {
             let f = j[row][col] / j[col][col];
-            for k in col..6 {
-                j[row][k] -= f * j[col][k];
+            let pivot = j[col];
+            for (x, y) in j[row][col..].iter_mut().zip(&pivot[col..]) {
+                *x -= f * y;
             }
         }
     }
@@ -301,5 +302,32 @@ fn reference_values_lie_in_the_certified_brackets() {
             r.det_sign,
             Some(c["det_sign_at_centre"].as_i64().unwrap() as i8)
         );
+    }
+}
+
+#[test]
+fn no_violation_up_to_the_cap_is_capped() {
+    for shape in [
+        Shape::Box { psi: 0.0 },
+        Shape::Cone {
+            torsion: [0.0, 0.0],
+        },
+    ] {
+        let mut o = OrientationWsOptions::new(shape);
+        o.cap = Some(3.0);
+        let r = orientation_workspace(&Robot::table4(), [0.0, 0.0, 520.0], &o).unwrap();
+        assert!(
+            r.feasible && r.capped && r.converged && r.binding.is_none(),
+            "{r:?}"
+        );
+        assert_eq!(r.cap, 3.0);
+        let a = r.alpha.unwrap();
+        assert_eq!((a.lo, a.hi), (3.0, 3.0));
+        o.cap = Some(if matches!(shape, Shape::Box { .. }) {
+            91.0
+        } else {
+            0.0
+        });
+        assert!(orientation_workspace(&Robot::table4(), [0.0, 0.0, 520.0], &o).is_err());
     }
 }
