@@ -54,7 +54,7 @@ pub const CONE_CAP: f64 = 180.0;
 /// Default bracket width (degrees).
 pub const DEFAULT_TOL: f64 = 1e-6;
 /// Default budget of angle boxes.
-pub const DEFAULT_MAX_BOXES: u64 = 2_000_000;
+pub const DEFAULT_MAX_BOXES: u64 = 200_000;
 
 /// Errors of the orientation-workspace search.
 #[derive(Debug, Error, Clone, PartialEq)]

@@ -331,3 +331,72 @@ fn no_violation_up_to_the_cap_is_capped() {
         assert!(orientation_workspace(&Robot::table4(), [0.0, 0.0, 520.0], &o).is_err());
     }
 }
+
+#[test]
+fn hostile_inputs_never_panic() {
+    let mut rng = Rng::new(11);
+    let pick = |rng: &mut Rng, v: &[f64]| v[(rng.next_u64() % v.len() as u64) as usize];
+    let odd = [
+        0.0,
+        -0.0,
+        1e-300,
+        1e9,
+        -1e9,
+        2e9,
+        f64::NAN,
+        f64::INFINITY,
+        90.0,
+        180.0,
+        360.0,
+        500.0,
+    ];
+    for _ in 0..96 {
+        let p = [0, 1, 2].map(|k| {
+            if rng.unit() < 0.2 {
+                pick(&mut rng, &odd)
+            } else if k == 2 {
+                rng.range(400.0, 600.0)
+            } else {
+                rng.range(-150.0, 150.0)
+            }
+        });
+        let shape = if rng.unit() < 0.5 {
+            Shape::Box {
+                psi: if rng.unit() < 0.2 {
+                    pick(&mut rng, &odd)
+                } else {
+                    rng.range(-180.0, 180.0)
+                },
+            }
+        } else {
+            let t0 = rng.range(-200.0, 200.0);
+            let t1 = if rng.unit() < 0.2 {
+                pick(&mut rng, &odd)
+            } else {
+                t0 + rng.range(0.0, 40.0)
+            };
+            Shape::Cone { torsion: [t0, t1] }
+        };
+        let mut o = OrientationWsOptions::new(shape);
+        o.tol = if rng.unit() < 0.1 {
+            pick(&mut rng, &odd)
+        } else {
+            10f64.powf(rng.range(-9.0, 0.0))
+        };
+        o.max_boxes = 300;
+        if rng.unit() < 0.2 {
+            o.cap = Some(pick(&mut rng, &odd));
+        }
+        if let Ok(r) = orientation_workspace(&Robot::table4(), p, &o) {
+            if let Some(a) = r.alpha {
+                assert!(
+                    0.0 <= a.lo && a.lo <= a.hi && a.hi <= r.cap,
+                    "{p:?} {shape:?} {a:?}"
+                );
+            } else {
+                assert!(!r.feasible && r.reason.is_some());
+            }
+            assert!(r.boxes <= 300);
+        }
+    }
+}
