@@ -12,8 +12,9 @@
 //! - **cone** with torsion [T0, T1]: θ = (a, t, s), `Q = Rz(a)·Ry(t)·Rz(s − a)`, `ν(θ) = t`;
 //!   shape(α) = `OrientationSet::tilt_torsion(α, [T0, T1])`, θ₀ = (0, 0, (T0 + T1)/2).
 //!
-//! With D the domain `{ν ≤ cap}` (at most [`BOX_CAP`], [`CONE_CAP`]) and `F ⊆ D` the infeasible angles,
-//! the answer is `α* = min(cap, inf { ν(θ) : θ ∈ F })`: every θ with `ν(θ) < α*` is feasible.
+//! With D the domain `{ν ≤ cap}` (cap at most [`BOX_CAP`], [`CONE_CAP`]) and `F ⊆ D` the
+//! infeasible angles, the answer is `α* = min(cap, inf { ν(θ) : θ ∈ F })`: every θ with
+//! `ν(θ) < α*` is feasible.
 //!
 //! # Certificate (branch and bound over angle sub-boxes B of D, best-first on `ν_lo(B)`)
 //!
@@ -26,8 +27,9 @@
 //! - **Upper bound** U: θ ∈ F proved at one orientation (thin enclosure `set.at(θ)`): a leg with
 //!   `ρ_i²` outside the outward-rounded stroke range, or `σ·det J < 0`; then `α* ≤ ν(θ)`. A box
 //!   proved inside F gives its least-norm point. An f64 heuristic chooses the θ to try.
-//! - **Lower bound** L = least `ν_lo` of the boxes left: every θ with `ν(θ) < L` lies in a
-//!   discarded box, so it is feasible. Boxes with `ν_lo ≥ U` cannot lower U and are dropped.
+//! - **Lower bound** L = least `ν_lo` of the boxes left undecided. Boxes with `ν_lo ≥ U` cannot
+//!   lower U and are dropped; a box proved inside F has `ν_lo ≥ U`. So a θ with `ν(θ) < L ≤ U`
+//!   lies in a discarded box, and is feasible.
 //!
 //! So `α* ∈ [L, U]`, and the search ends when `U − L ≤ tol`, or, with no violation found, when
 //! every box is discarded (then α* = cap, `capped`). A budget ends it with a wider bracket.
