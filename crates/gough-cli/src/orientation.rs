@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 pub enum ShapeArg {
     /// (phi, theta) in [−α, α]² at --psi (Q = Rz(psi)·Ry(theta)·Rx(phi)).
     Box,
-    /// Every tilt up to α in every direction, torsion in --torsion.
+    /// every tilt up to α in every direction, torsion in --torsion.
     Cone,
 }
 
@@ -51,7 +51,8 @@ pub struct OrientationArgs {
     /// Write the JSON result to FILE (`-` for stdout).
     #[arg(long, short)]
     pub output: Option<PathBuf>,
-    /// Draw the certified angle paving around α (SVG or PNG, by extension).
+    /// Draw the certified angle paving around α (SVG or PNG, by extension): box (phi, theta) at
+    /// psi; cone (azimuth, tilt) at torsion T0 in polar coordinates.
     #[arg(long, value_name = "FILE.svg|png")]
     pub plot: Option<PathBuf>,
     /// No progress indicator.
@@ -91,7 +92,7 @@ fn shape(a: &OrientationArgs) -> Result<Shape> {
             if !psi.is_finite() {
                 return Err(bad(format!("--psi must be a finite angle, got {psi}")));
             }
-            Ok(Shape::Box { psi })
+            Ok(Shape::Box { psi: psi + 0.0 })
         }
         ShapeArg::Cone => {
             if a.psi.is_some() {
@@ -100,6 +101,7 @@ fn shape(a: &OrientationArgs) -> Result<Shape> {
                 ));
             }
             let torsion = match &a.torsion {
+                // `parse_torsion` normalises −0.
                 Some(t) => OrientationSet::parse_torsion(t).context("--torsion")?,
                 None => [0.0, 0.0],
             };

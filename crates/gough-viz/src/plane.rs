@@ -1,10 +1,10 @@
 //! Generic 2D plots of classified cells (polygons) with named axes and overlay curves, as SVG
 //! strings and PNG files (e.g. a certified paving of two angles).
 //!
-//! Cells are drawn in the order given, filled by class: inside (green), outside (light grey),
-//! singular (red), boundary (orange); each class present gets a legend entry. Curves are drawn
-//! on top as polylines with their label in the legend. The axes cover the given range, or the
-//! hull of the cells and curves, with an equal scale on both axes.
+//! Cells are drawn class by class: outside (light grey), inside (green), singular (red),
+//! boundary (orange), each filled and outlined in its colour; each class present gets a legend
+//! entry. Curves are drawn on top as polylines with their label in the legend. The axes cover
+//! the given range, or the hull of the cells and curves, with an equal scale on both axes.
 
 use crate::error::VizError;
 use crate::font::{self, FAMILY};
@@ -246,6 +246,14 @@ fn render<DB: DrawingBackend>(
             continue;
         }
         let color = class.color();
+        // An outline in the fill colour closes the seams between neighbouring cells.
+        chart
+            .draw_series(cells.iter().map(|c| {
+                let mut v: Vec<(f64, f64)> = c.polygon.iter().map(|p| (p[0], p[1])).collect();
+                v.push(v[0]);
+                PathElement::new(v, color.stroke_width(1))
+            }))
+            .map_err(plot)?;
         chart
             .draw_series(cells.iter().map(|c| {
                 Polygon::new(
