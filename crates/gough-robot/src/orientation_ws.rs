@@ -357,6 +357,88 @@ fn cone_derivatives(b: &AngleBox) -> [M3<Interval>; 3] {
     ]
 }
 
+/// Right preconditioning of an interval 6×6 matrix `A`: `C ≈ mid(A)⁻¹` (f64, taken as exact),
+/// `B ⊇ A·C`, and `det C` enclosed; then `det A = det(A·C) / det C ∈ det6(B) / det C` for every
+/// real `A` of the enclosure. `B` is near the identity, so its expansion loses far less to
+/// cancellation than that of `A` near a singularity. Replacing row i of A by r replaces row i
+/// of A·C by r·C.
+struct Precond {
+    c: [[Interval; 6]; 6],
+    b: [[Interval; 6]; 6],
+    det_c: Interval,
+}
+
+impl Precond {
+    fn new(a: &[[Interval; 6]; 6]) -> Option<Self> {
+        let m = a.map(|r| r.map(|e| e.mid()));
+        let inv = invert6(&m)?;
+        let c = inv.map(|r| r.map(point));
+        let det_c = kin::det6(&c);
+        if !(det_c.inf() > 0.0 || det_c.sup() < 0.0) {
+            return None;
+        }
+        let b = std::array::from_fn(|i| Self::times(&c, &a[i]));
+        Some(Self { c, b, det_c })
+    }
+
+    /// `r·C`.
+    fn times(c: &[[Interval; 6]; 6], r: &[Interval; 6]) -> [Interval; 6] {
+        std::array::from_fn(|col| {
+            let mut acc = point(0.0);
+            for (k, rk) in r.iter().enumerate() {
+                acc += *rk * c[k][col];
+            }
+            acc
+        })
+    }
+
+    fn det(&self) -> Interval {
+        kin::det6(&self.b) / self.det_c
+    }
+
+    /// det of A with row i replaced by r.
+    fn det_with_row(&self, i: usize, r: &[Interval; 6]) -> Interval {
+        let mut b = self.b;
+        b[i] = Self::times(&self.c, r);
+        kin::det6(&b) / self.det_c
+    }
+}
+
+/// f64 inverse by Gauss–Jordan with partial pivoting (a heuristic preconditioner).
+fn invert6(m: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
+    let mut a = *m;
+    let mut inv = [[0.0; 6]; 6];
+    for (i, r) in inv.iter_mut().enumerate() {
+        r[i] = 1.0;
+    }
+    for col in 0..6 {
+        let p = (col..6).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+        if !(a[p][col].abs() > 0.0) || !a[p][col].is_finite() {
+            return None;
+        }
+        a.swap(p, col);
+        inv.swap(p, col);
+        let d = a[col][col];
+        for k in 0..6 {
+            a[col][k] /= d;
+            inv[col][k] /= d;
+        }
+        for r in 0..6 {
+            if r != col {
+                let f = a[r][col];
+                if f != 0.0 {
+                    let (ac, ic) = (a[col], inv[col]);
+                    for k in 0..6 {
+                        a[r][k] -= f * ac[k];
+                        inv[r][k] -= f * ic[k];
+                    }
+                }
+            }
+        }
+    }
+    inv.iter().flatten().all(|v| v.is_finite()).then_some(inv)
+}
+
 /// The robot at p, with the shape's set and σ.
 struct Ctx<'a> {
     robot: &'a Robot,
@@ -509,19 +591,29 @@ impl<'a> Ctx<'a> {
         if !all_in && !full {
             return Verdict::Unknown(smear);
         }
-        let mut det = self.det(&u, &l);
+        let j: [[Interval; 6]; 6] = std::array::from_fn(|i| row(u[i], l[i], self.pa[i]));
+        let mut det = kin::det6(&j);
+        let pre = if thin { None } else { Precond::new(&j) };
+        if let Some(pc) = &pre {
+            det = meet(det, pc.det());
+        }
         if self.det_verdict(det).is_none() {
             if let Some(du) = &du {
                 let mut mv = self.det(&um, &lm);
-                let j: [[Interval; 6]; 6] = std::array::from_fn(|i| row(u[i], l[i], self.pa[i]));
                 for &k in &vary {
                     let mut g = point(0.0);
                     for i in 0..6 {
-                        let mut jj = j;
                         let dk = du[k][i];
                         let c = kin::cross(dk, self.pa[i]);
-                        jj[i] = [dk[0], dk[1], dk[2], c[0], c[1], c[2]];
-                        g += kin::det6(&jj);
+                        let r = [dk[0], dk[1], dk[2], c[0], c[1], c[2]];
+                        g += match &pre {
+                            Some(pc) => pc.det_with_row(i, &r),
+                            None => {
+                                let mut jj = j;
+                                jj[i] = r;
+                                kin::det6(&jj)
+                            }
+                        };
                     }
                     if all_in {
                         smear[k] = mag(g) * off[k].wid();
