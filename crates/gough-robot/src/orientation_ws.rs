@@ -23,7 +23,8 @@
 //!   natural interval form over `Q(B)`, and the mean-value form
 //!   `f(θ) ∈ f(θ_m) + Σ_k ∂_k f(B)·(B_k − θ_m,k)` with `∂_k ρ_i² = 2 l_i·(∂Q/∂θ_k b_i)` and
 //!   `∂_k det J = Σ_i det(J with row i replaced by [∂_k u_i, ∂_k u_i × (p − a_i)])`
-//!   (`u_i = Q b_i`, row i of J is `[l_i, u_i × (p − a_i)]`).
+//!   (`u_i = Q b_i`, row i of J is `[l_i, u_i × (p − a_i)]`). Each 6×6 interval determinant
+//!   is also enclosed as `det(J·C)/det C` for an f64 matrix C ≈ mid(J)⁻¹ (exact as given).
 //! - **Upper bound** U: θ ∈ F proved at one orientation (thin enclosure `set.at(θ)`): a leg with
 //!   `ρ_i²` outside the outward-rounded stroke range, or `σ·det J < 0`; then `α* ≤ ν(θ)`. A box
 //!   proved inside F gives its least-norm point. An f64 heuristic chooses the θ to try.
@@ -413,7 +414,7 @@ fn invert6(m: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
     }
     for col in 0..6 {
         let p = (col..6).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
-        if !(a[p][col].abs() > 0.0) || !a[p][col].is_finite() {
+        if a[p][col] == 0.0 || !a[p][col].is_finite() {
             return None;
         }
         a.swap(p, col);
