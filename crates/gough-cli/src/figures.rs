@@ -174,6 +174,25 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
     crate::common::atomically(&png, |tmp| Ok(slices_png_row(&specs, tmp)?))?;
     outln!("wrote {}", png.display())?;
     written.push(png);
+    // The orientation workspace at the point (0, 0, 520): the largest Euler box (phi, theta) at
+    // psi 0 and the largest tilt cone at torsion 0 kept in the workspace and non-singular.
+    for (name, shape) in [
+        (
+            "fig-orientation-box-0-0-520",
+            gough_robot::Shape::Box { psi: 0.0 },
+        ),
+        (
+            "fig-orientation-cone-0-0-520",
+            gough_robot::Shape::Cone {
+                torsion: [0.0, 0.0],
+            },
+        ),
+    ] {
+        let png = a.out_dir.join(format!("{name}.png"));
+        crate::orientation::figure([0.0, 0.0, 520.0], shape, &png)?;
+        outln!("wrote {}", png.display())?;
+        written.push(png);
+    }
     outln!("{} figures in {}", written.len(), a.out_dir.display())?;
     Ok(crate::exit::OK)
 }

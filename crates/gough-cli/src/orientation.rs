@@ -185,6 +185,15 @@ pub fn run(a: OrientationArgs) -> Result<u8> {
     })
 }
 
+/// The figure of `gough figures`: the certified orientation workspace of Table IV at `p` in
+/// `shape` (default options), drawn to `path`.
+pub fn figure(p: [f64; 3], shape: Shape, path: &Path) -> Result<()> {
+    let opts = OrientationWsOptions::new(shape);
+    let robot = Robot::table4();
+    let report = orientation_workspace(&robot, p, &opts).map_err(|e| bad(e.to_string()))?;
+    draw(&robot, &report, path)
+}
+
 fn shape_text(s: &Shape) -> String {
     match s {
         Shape::Box { psi } => format!("box (phi, theta) in [-a, a]^2 at psi {psi} deg"),
