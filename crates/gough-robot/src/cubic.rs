@@ -256,6 +256,88 @@ impl DetCubic {
         }
     }
 
+    /// The cubic with these coefficients: `c[16 i + 4 j + k]` encloses the coefficient of
+    /// `x^i y^j z^k` (`i + j + k ≤ 3`, the others 0).
+    #[must_use]
+    pub fn from_coefficients(c: [Interval; 64]) -> Self {
+        Self::from_coeffs(c)
+    }
+
+    /// Enclosures of `∂/∂θ_k` of the coefficients of det J over a set of orientations, given
+    /// enclosures `q` of Q and `dq[k]` of `∂Q/∂θ_k` over it: the expansion of [`DetCubic::new`]
+    /// in forward-mode differentiation (value and three partial derivatives per entry). For
+    /// every θ of the set and every coefficient m, `∂c_m/∂θ_k(θ)` lies in coefficient m of the
+    /// k-th cubic returned.
+    #[must_use]
+    pub fn orientation_derivatives(
+        robot: &Robot,
+        q: &M3<Interval>,
+        dq: &[M3<Interval>; 3],
+    ) -> [Self; 3] {
+        let u = kin::platform_points(robot, q);
+        let du: [[[Interval; 3]; 3]; 6] = std::array::from_fn(|i| {
+            let b = robot.legs[i].platform.map(point);
+            dq.map(|d| kin::rotate(&d, b))
+        });
+        let c = |v: f64| Dual::cst(point(v));
+        let rows: [[[Dual; 4]; 6]; 6] = std::array::from_fn(|i| {
+            let a = robot.legs[i].base.map(point);
+            let ui: [Dual; 3] = std::array::from_fn(|r| Dual {
+                v: u[i][r],
+                d: [du[i][0][r], du[i][1][r], du[i][2][r]],
+            });
+            let w: [Dual; 3] = std::array::from_fn(|r| ui[r] - Dual::cst(a[r]));
+            let (o, l) = (c(0.0), c(1.0));
+            [
+                [w[0], l, o, o],
+                [w[1], o, l, o],
+                [w[2], o, o, l],
+                [ui[1] * w[2] - ui[2] * w[1], o, -ui[2], ui[1]],
+                [ui[2] * w[0] - ui[0] * w[2], ui[2], o, -ui[0]],
+                [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], o],
+            ]
+        });
+        let full = expand(&rows);
+        [0, 1, 2].map(|k| Self::from_coeffs(full.map(|e| e.d[k])))
+    }
+
+    /// Enclosures of the second partial derivatives `∂²/∂θ_k∂θ_l` of the coefficients of
+    /// det J over a set of orientations, given enclosures over it of Q, `∂Q/∂θ_k` and
+    /// `∂²Q/∂θ_k∂θ_l` (pairs in the order (0,0), (0,1), (0,2), (1,1), (1,2), (2,2)), by
+    /// second-order forward differentiation of the expansion of [`DetCubic::new`].
+    #[must_use]
+    pub fn orientation_hessian(
+        robot: &Robot,
+        q: &M3<Interval>,
+        dq: &[M3<Interval>; 3],
+        d2q: &[M3<Interval>; 6],
+    ) -> [Self; 6] {
+        let u = kin::platform_points(robot, q);
+        let rows: [[[HDual; 4]; 6]; 6] = std::array::from_fn(|i| {
+            let b = robot.legs[i].platform.map(point);
+            let du = dq.map(|d| kin::rotate(&d, b));
+            let d2u = d2q.map(|d| kin::rotate(&d, b));
+            let a = robot.legs[i].base.map(point);
+            let ui: [HDual; 3] = std::array::from_fn(|r| HDual {
+                v: u[i][r],
+                d: [du[0][r], du[1][r], du[2][r]],
+                h: std::array::from_fn(|m| d2u[m][r]),
+            });
+            let w: [HDual; 3] = std::array::from_fn(|r| ui[r] - HDual::cst(a[r]));
+            let (o, l) = (HDual::cst(ZERO), HDual::cst(point(1.0)));
+            [
+                [w[0], l, o, o],
+                [w[1], o, l, o],
+                [w[2], o, o, l],
+                [ui[1] * w[2] - ui[2] * w[1], o, -ui[2], ui[1]],
+                [ui[2] * w[0] - ui[0] * w[2], ui[2], o, -ui[0]],
+                [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], o],
+            ]
+        });
+        let full = expand(&rows);
+        std::array::from_fn(|m| Self::from_coeffs(full.map(|e| e.h[m])))
+    }
+
     /// The partial derivative along `axis` (a quadratic, same representation).
     #[must_use]
     pub fn derivative(&self, axis: usize) -> Self {
@@ -458,6 +540,208 @@ impl DetCubic {
     #[must_use]
     pub fn enclose_bernstein(&self, b: &IntervalBox) -> Interval {
         self.bernstein_range(b)
+    }
+}
+
+/// A value with its three partial derivatives (forward-mode differentiation over intervals).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Dual {
+    v: Interval,
+    d: [Interval; 3],
+}
+
+impl Dual {
+    fn cst(v: Interval) -> Self {
+        Self { v, d: [ZERO; 3] }
+    }
+    fn is_zero(&self) -> bool {
+        self.v == ZERO && self.d.iter().all(|e| *e == ZERO)
+    }
+}
+
+impl std::ops::Add for Dual {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            v: self.v + o.v,
+            d: [0, 1, 2].map(|k| self.d[k] + o.d[k]),
+        }
+    }
+}
+
+impl std::ops::Sub for Dual {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self {
+            v: self.v - o.v,
+            d: [0, 1, 2].map(|k| self.d[k] - o.d[k]),
+        }
+    }
+}
+
+impl std::ops::Neg for Dual {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self {
+            v: -self.v,
+            d: self.d.map(|e| -e),
+        }
+    }
+}
+
+impl std::ops::Mul for Dual {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self {
+            v: self.v * o.v,
+            d: [0, 1, 2].map(|k| self.v * o.d[k] + self.d[k] * o.v),
+        }
+    }
+}
+
+/// Numbers the expansion of det J can run over.
+trait Ring:
+    Copy + std::ops::Add<Output = Self> + std::ops::Sub<Output = Self> + std::ops::Mul<Output = Self>
+{
+    fn from_interval(v: Interval) -> Self;
+    fn is_zero(&self) -> bool;
+}
+
+impl Ring for Dual {
+    fn from_interval(v: Interval) -> Self {
+        Dual::cst(v)
+    }
+    fn is_zero(&self) -> bool {
+        Dual::is_zero(self)
+    }
+}
+
+impl Ring for HDual {
+    fn from_interval(v: Interval) -> Self {
+        HDual::cst(v)
+    }
+    fn is_zero(&self) -> bool {
+        self.v == ZERO && self.d.iter().chain(&self.h).all(|e| *e == ZERO)
+    }
+}
+
+/// [`mul_affine`] over [`Ring`] coefficients.
+fn mul_affine_ring<T: Ring>(p: &[T; 64], a: &[T; 4]) -> [T; 64] {
+    let mut r = [T::from_interval(ZERO); 64];
+    for i in 0..4 {
+        for j in 0..4 - i {
+            for k in 0..4 - i - j {
+                let c = p[ix(i, j, k)];
+                if c.is_zero() {
+                    continue;
+                }
+                r[ix(i, j, k)] = r[ix(i, j, k)] + c * a[0];
+                if i + j + k < 3 {
+                    r[ix(i + 1, j, k)] = r[ix(i + 1, j, k)] + c * a[1];
+                    r[ix(i, j + 1, k)] = r[ix(i, j + 1, k)] + c * a[2];
+                    r[ix(i, j, k + 1)] = r[ix(i, j, k + 1)] + c * a[3];
+                }
+            }
+        }
+    }
+    r
+}
+
+/// The expansion of [`DetCubic::new`] over column subsets, over [`Ring`] entries.
+fn expand<T: Ring>(rows: &[[[T; 4]; 6]; 6]) -> [T; 64] {
+    let zero = [T::from_interval(ZERO); 64];
+    let mut d: Vec<Option<[T; 64]>> = vec![None; 64];
+    let mut unit = zero;
+    unit[0] = T::from_interval(point(1.0));
+    d[0] = Some(unit);
+    for (r, row) in rows.iter().enumerate() {
+        for mask in 0usize..64 {
+            if mask.count_ones() as usize != r {
+                continue;
+            }
+            let Some(cur) = d[mask] else { continue };
+            for (j, a) in row.iter().enumerate() {
+                if mask & (1 << j) != 0 {
+                    continue;
+                }
+                let t = mul_affine_ring(&cur, a);
+                let neg = (mask >> (j + 1)).count_ones() % 2 == 1;
+                let slot = d[mask | (1 << j)].get_or_insert(zero);
+                for (s, v) in slot.iter_mut().zip(t.iter()) {
+                    *s = if neg { *s - *v } else { *s + *v };
+                }
+            }
+        }
+    }
+    d[63].expect("full mask reached")
+}
+
+/// A value with its first and second partial derivatives in three variables (second pairs
+/// in the order (0,0), (0,1), (0,2), (1,1), (1,2), (2,2)).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct HDual {
+    v: Interval,
+    d: [Interval; 3],
+    h: [Interval; 6],
+}
+
+/// The variable pairs of [`HDual::h`].
+const PAIRS: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+
+impl HDual {
+    fn cst(v: Interval) -> Self {
+        Self {
+            v,
+            d: [ZERO; 3],
+            h: [ZERO; 6],
+        }
+    }
+}
+
+impl std::ops::Add for HDual {
+    type Output = Self;
+    fn add(self, o: Self) -> Self {
+        Self {
+            v: self.v + o.v,
+            d: std::array::from_fn(|k| self.d[k] + o.d[k]),
+            h: std::array::from_fn(|m| self.h[m] + o.h[m]),
+        }
+    }
+}
+
+impl std::ops::Sub for HDual {
+    type Output = Self;
+    fn sub(self, o: Self) -> Self {
+        Self {
+            v: self.v - o.v,
+            d: std::array::from_fn(|k| self.d[k] - o.d[k]),
+            h: std::array::from_fn(|m| self.h[m] - o.h[m]),
+        }
+    }
+}
+
+impl std::ops::Neg for HDual {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Self {
+            v: -self.v,
+            d: self.d.map(|e| -e),
+            h: self.h.map(|e| -e),
+        }
+    }
+}
+
+impl std::ops::Mul for HDual {
+    type Output = Self;
+    fn mul(self, o: Self) -> Self {
+        Self {
+            v: self.v * o.v,
+            d: std::array::from_fn(|k| self.v * o.d[k] + self.d[k] * o.v),
+            h: std::array::from_fn(|m| {
+                let (k, l) = PAIRS[m];
+                self.v * o.h[m] + self.h[m] * o.v + self.d[k] * o.d[l] + self.d[l] * o.d[k]
+            }),
+        }
     }
 }
 

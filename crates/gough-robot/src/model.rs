@@ -12,7 +12,8 @@
 use crate::cubic::{DetCubic, DetMethod};
 use crate::exact::det_identically_zero;
 use crate::msfs::{
-    certified_msfs_resumable, paper_msfs, Active, MsfsError, MsfsOptions, MsfsRun, MsfsState,
+    certified_msfs_resumable, certified_set_msfs, euler_angles, identically_singular, paper_msfs,
+    Active, Msfs, MsfsError, MsfsOptions, MsfsRun, MsfsState,
 };
 use crate::orientation::Orientation;
 use crate::orientation_set::OrientationSet;
@@ -75,7 +76,16 @@ struct SetModel {
 
 /// The message of analyses not available over an orientation set yet.
 pub const SET_UNSUPPORTED: &str = "over an orientation set, only the workspace (total or \
-                                   inclusive) and singularity pavings are available so far";
+                                   inclusive) and singularity pavings and the certified MSFS \
+                                   are available so far";
+
+/// The message of the paper's MSFS over an orientation set.
+pub const SET_PAPER_UNSUPPORTED: &str = "the paper's MSFS (--method paper) is not available over \
+                                         an orientation set: use the certified method";
+
+/// The message of checkpoints of an MSFS over an orientation set.
+pub const SET_CHECKPOINT_UNSUPPORTED: &str = "checkpoints (--checkpoint, --resume) of an MSFS \
+                                              over an orientation set are not available yet";
 
 /// The reason given when det J vanishes identically at the orientation.
 pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
@@ -435,6 +445,9 @@ pub struct MsfsReport {
     /// Worker threads that ran.
     pub threads: usize,
     pub elapsed_s: f64,
+    /// The orientation set, when the MSFS is over one (`orientation` then encloses it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation_set: Option<OrientationSet>,
 }
 
 impl MsfsReport {
@@ -670,14 +683,6 @@ impl Model {
     #[must_use]
     pub fn set_nodes(&self) -> u64 {
         self.set.as_ref().map_or(0, |s| s.tree.nodes())
-    }
-
-    fn refuse_set(&self) -> Result<(), ModelError> {
-        if self.set.is_some() {
-            Err(ModelError::Option(SET_UNSUPPORTED.into()))
-        } else {
-            Ok(())
-        }
     }
 
     /// det J is proved to vanish identically at this orientation (see [`crate::exact`]).
@@ -918,6 +923,7 @@ impl Model {
             ball_in_region,
             threads: resolve_threads(threads),
             elapsed_s: start.elapsed().as_secs_f64(),
+            orientation_set: self.set.as_ref().map(|s| s.set),
         }
     }
 
@@ -939,12 +945,19 @@ impl Model {
         interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
-        self.refuse_set()?;
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(
                 "tol must be a positive number of mm, got {}",
                 opts.tol
+            )));
+        }
+        if let Some(s) = &self.set {
+            if resume.is_some() {
+                return Err(ModelError::Option(SET_CHECKPOINT_UNSUPPORTED.into()));
+            }
+            return Ok(MsfsReportRun::Finished(Box::new(
+                self.set_msfs(s, opts, start)?,
             )));
         }
         if self.det_zero {
@@ -982,6 +995,63 @@ impl Model {
             MsfsRun::Finished(r) => r,
             MsfsRun::Suspended(st) => return Ok(MsfsReportRun::Suspended(st)),
         };
+        let result = self.certified_result(r, opts);
+        Ok(MsfsReportRun::Finished(Box::new(self.msfs_report(
+            MsfsResult::Certified(result),
+            opts.ball_in_region,
+            opts.threads,
+            start,
+        ))))
+    }
+
+    /// The certified MSFS over the orientation set (see [`crate::msfs::set`]).
+    fn set_msfs(
+        &self,
+        s: &SetModel,
+        opts: &MsfsOptions,
+        start: Instant,
+    ) -> Result<MsfsReport, ModelError> {
+        if let Some(a) = identically_singular(&self.robot, &s.set) {
+            let e = euler_angles(&s.set, a);
+            let result = CertifiedResult {
+                feasible: false,
+                center: None,
+                radius: None,
+                radius_upper_bound: None,
+                tol: opts.tol,
+                converged: true,
+                active: Vec::new(),
+                touching_points: Vec::new(),
+                constraints: Vec::new(),
+                singular_relevant: true,
+                singular_cover_boxes: 0,
+                center_boxes: 0,
+                reason: Some(format!(
+                    "det J vanishes identically at orientation (phi={}, theta={}, psi={}) deg \
+                     of the set (every pose is singular there: Fichter's torsion singularity \
+                     or an architecturally singular robot)",
+                    e[0], e[1], e[2]
+                )),
+            };
+            return Ok(self.msfs_report(
+                MsfsResult::Certified(result),
+                opts.ball_in_region,
+                opts.threads,
+                start,
+            ));
+        }
+        let r = certified_set_msfs(&s.tree, &self.workspace, &self.region, opts)?;
+        let result = self.certified_result(r, opts);
+        Ok(self.msfs_report(
+            MsfsResult::Certified(result),
+            opts.ball_in_region,
+            opts.threads,
+            start,
+        ))
+    }
+
+    /// The report's part of a certified search.
+    fn certified_result(&self, r: Msfs, opts: &MsfsOptions) -> CertifiedResult {
         let feasible = r.center.is_some();
         // No centre proved: a proved infeasibility (hi = −∞), or a bracket [0, hi] when a
         // budget stopped the search or every admissible radius is below tol.
@@ -996,7 +1066,7 @@ impl Model {
                 r.hi
             )),
         };
-        let result = CertifiedResult {
+        CertifiedResult {
             feasible,
             center: r.center,
             radius: bracket.then_some(Radius {
@@ -1014,18 +1084,14 @@ impl Model {
             singular_cover_boxes: r.singular_cover,
             center_boxes: r.boxes,
             reason,
-        };
-        Ok(MsfsReportRun::Finished(Box::new(self.msfs_report(
-            MsfsResult::Certified(result),
-            opts.ball_in_region,
-            opts.threads,
-            start,
-        ))))
+        }
     }
 
     /// The paper's Alg. A + B + C (greedy; radius known to about eps).
     pub fn paper_msfs(&self, opts: &PaperOptions) -> Result<MsfsReport, ModelError> {
-        self.refuse_set()?;
+        if self.set.is_some() {
+            return Err(ModelError::Option(SET_PAPER_UNSUPPORTED.into()));
+        }
         let start = Instant::now();
         positive("eps", opts.eps)?;
         let sing = self.singularity(opts.det_method);

@@ -324,6 +324,85 @@ impl OrientationSet {
         }
     }
 
+    /// Enclosures of the second partial derivatives `∂²Q/∂θ_k∂θ_l` (per degree²) over the
+    /// sub-box `b`, pairs in the order (0,0), (0,1), (0,2), (1,1), (1,2), (2,2). Q is written
+    /// as a product of three axis rotations whose angles are linear in the set's angles
+    /// (Euler: Rz(psi)·Ry(theta)·Rx(phi); tilt-and-torsion: Rz(a)·Ry(t)·Rz(s − a)).
+    #[must_use]
+    pub fn enclose_second_derivatives(&self, b: &AngleBox) -> [M3<Interval>; 6] {
+        let (o, l) = (point(0.0), point(1.0));
+        let rad = Interval::PI / point(180.0);
+        let rad2 = rad * rad;
+        // (axis, coefficients of the factor's angle in the set's angles).
+        let factors: [(usize, [f64; 3]); 3] = match self {
+            Self::EulerRange { .. } => [
+                (2, [0.0, 0.0, 1.0]),
+                (1, [0.0, 1.0, 0.0]),
+                (0, [1.0, 0.0, 0.0]),
+            ],
+            Self::TiltTorsion { .. } => [
+                (2, [1.0, 0.0, 0.0]),
+                (1, [0.0, 1.0, 0.0]),
+                (2, [-1.0, 0.0, 1.0]),
+            ],
+        };
+        // Each factor's rotation and its first and second derivatives (radians).
+        let mats: [[M3<Interval>; 3]; 3] = factors.map(|(axis, coef)| {
+            let mut lo = point(0.0);
+            let mut hi = point(0.0);
+            for k in 0..3 {
+                if coef[k] > 0.0 {
+                    lo += point(coef[k]) * point(b[k][0]);
+                    hi += point(coef[k]) * point(b[k][1]);
+                } else if coef[k] < 0.0 {
+                    lo += point(coef[k]) * point(b[k][1]);
+                    hi += point(coef[k]) * point(b[k][0]);
+                }
+            }
+            let (s, c) = sin_cos_deg_range(lo.inf(), hi.sup());
+            match axis {
+                0 => [
+                    [[l, o, o], [o, c, -s], [o, s, c]],
+                    [[o, o, o], [o, -s, -c], [o, c, -s]],
+                    [[o, o, o], [o, -c, s], [o, -s, -c]],
+                ],
+                1 => [
+                    [[c, o, s], [o, l, o], [-s, o, c]],
+                    [[-s, o, c], [o, o, o], [-c, o, -s]],
+                    [[-c, o, -s], [o, o, o], [s, o, -c]],
+                ],
+                _ => [
+                    [[c, -s, o], [s, c, o], [o, o, l]],
+                    [[-s, -c, o], [c, -s, o], [o, o, o]],
+                    [[-c, s, o], [-s, -c, o], [o, o, o]],
+                ],
+            }
+        });
+        let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+        pairs.map(|(k, q)| {
+            let mut acc: M3<Interval> = [[o; 3]; 3];
+            for m in 0..3 {
+                for n in 0..3 {
+                    let w = factors[m].1[k] * factors[n].1[q];
+                    if w == 0.0 {
+                        continue;
+                    }
+                    let pick = |f: usize| -> usize { usize::from(f == m) + usize::from(f == n) };
+                    let prod = mat_mul(
+                        &mats[0][pick(0)],
+                        &mat_mul(&mats[1][pick(1)], &mats[2][pick(2)]),
+                    );
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            acc[r][c] += point(w) * prod[r][c];
+                        }
+                    }
+                }
+            }
+            acc.map(|row| row.map(|e| e * rad2))
+        })
+    }
+
     /// The thin enclosure of the rotation at angles `a` (a point of the set when `a` is in it).
     #[must_use]
     pub fn at(&self, a: [f64; 3]) -> Orientation {

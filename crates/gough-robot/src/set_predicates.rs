@@ -72,7 +72,22 @@ pub struct Node {
     pub offsets: [Interval; 3],
     /// det J over the sub-box, built on first use.
     cubic: OnceLock<Box<DetCubic>>,
+    /// det J over the sub-box in mean-value form, built on first use.
+    mean_value: OnceLock<Box<MeanValueDet>>,
     children: OnceLock<Option<Box<[Node; 2]>>>,
+}
+
+/// det J over a node's sub-box N in second-order Taylor form: with `δ = Θ − θ_mid`,
+/// coefficient m of `det` is `c_m(θ_mid) + Σ_k ∂_k c_m(θ_mid) δ_k + ½ Σ_kl H_kl,m δ_k δ_l`,
+/// value and gradient at the thin midpoint rotation ([`DetCubic::orientation_derivatives`]),
+/// `H_kl,m ∋ ∂²c_m/∂θ_k∂θ_l` over N ([`DetCubic::orientation_hessian`]). By Taylor's theorem
+/// with the Lagrange remainder it encloses `c_m(θ)` for every θ of N, so `det` encloses
+/// det J(p, Q) for every Q of N; only the remainder carries the dependency of the interval
+/// expansion (third-order in N's width, where [`SetTree::cubic`] is first-order). `grad` are
+/// its partial derivatives in p.
+pub struct MeanValueDet {
+    pub det: DetCubic,
+    pub grad: [DetCubic; 3],
 }
 
 /// The lazily refined tree of sub-boxes of an orientation set (shared by the worker threads;
@@ -145,6 +160,7 @@ impl SetTree {
                 .centers
                 .map(|c| c.iter().map(|e| e.wid()).fold(0.0, f64::max)),
             cubic: OnceLock::new(),
+            mean_value: OnceLock::new(),
             children: OnceLock::new(),
         }
     }
@@ -181,6 +197,53 @@ impl SetTree {
     pub fn cubic<'a>(&self, n: &'a Node) -> &'a DetCubic {
         n.cubic
             .get_or_init(|| Box::new(DetCubic::new(&self.robot, &self.set.enclose(&n.angles))))
+    }
+
+    /// det J over the node's sub-box in mean-value form (see [`MeanValueDet`]).
+    pub fn mean_value_det<'a>(&self, n: &'a Node) -> &'a MeanValueDet {
+        n.mean_value.get_or_init(|| {
+            let mid = OrientationSet::mid(&n.angles);
+            let thin_q = self.set.at(mid);
+            let value = DetCubic::new(&self.robot, &thin_q);
+            let det = if n.thin {
+                value
+            } else {
+                let point_box = mid.map(|v| [v, v]);
+                let dq_mid = self.set.enclose_derivatives(&point_box);
+                let g = DetCubic::orientation_derivatives(&self.robot, &thin_q.q, &dq_mid);
+                let q = self.set.enclose(&n.angles).q;
+                let dq = self.set.enclose_derivatives(&n.angles);
+                let d2q = self.set.enclose_second_derivatives(&n.angles);
+                let h = DetCubic::orientation_hessian(&self.robot, &q, &dq, &d2q);
+                let off = n.offsets;
+                let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+                let weights: [Interval; 6] = pairs.map(|(k, l)| {
+                    if k == l {
+                        off[k].sqr() * gough_core::point(0.5)
+                    } else {
+                        off[k] * off[l]
+                    }
+                });
+                let mut c = [gough_core::point(0.0); 64];
+                for (m, cm) in c.iter_mut().enumerate() {
+                    let (i, j, k) = (m / 16, (m / 4) % 4, m % 4);
+                    if i + j + k > 3 {
+                        continue;
+                    }
+                    let mut v = value.coeff(i, j, k);
+                    for (gk, o) in g.iter().zip(&off) {
+                        v += gk.coeff(i, j, k) * *o;
+                    }
+                    for (hp, w) in h.iter().zip(&weights) {
+                        v += hp.coeff(i, j, k) * *w;
+                    }
+                    *cm = v;
+                }
+                DetCubic::from_coefficients(c)
+            };
+            let grad = [0, 1, 2].map(|k| det.derivative(k));
+            Box::new(MeanValueDet { det, grad })
+        })
     }
 
     /// The cover of the set by the nodes at `depth` (fewer where a node cannot split).

@@ -12,14 +12,17 @@
 //!   `dist(c, Z)` from proved zeros (boxes where det J has opposite certified signs).
 //!
 //! `problem`: the certified [`Problem`] and [`certified_msfs`]; `certify`: zeros of det J and
-//! the per-box test of the ball proof; `paper`: the paper's Alg. A + B + C ([`paper_msfs`]).
+//! the per-box test of the ball proof; `paper`: the paper's Alg. A + B + C ([`paper_msfs`]);
+//! [`set`]: the certified MSFS over an orientation set ([`certified_set_msfs`]).
 
 mod certify;
 mod paper;
 mod problem;
+pub mod set;
 
 pub use paper::{paper_msfs, PaperMsfs};
 pub use problem::{
     certified_msfs, certified_msfs_resumable, Active, Msfs, MsfsError, MsfsOptions, MsfsRun,
     MsfsState, Problem, ProblemState,
 };
+pub use set::{certified_set_msfs, euler_angles, identically_singular, SetProblem};

@@ -18,25 +18,25 @@ use thiserror::Error;
 
 /// The cover paving stops at width `max(bound / COVER_EPS_DIV, COVER_EPS_MIN)` (bound: the
 /// robot's largest ball radius).
-const COVER_EPS_DIV: f64 = 8.0;
-const COVER_EPS_MIN: f64 = 1e-3;
+pub(super) const COVER_EPS_DIV: f64 = 8.0;
+pub(super) const COVER_EPS_MIN: f64 = 1e-3;
 /// Default budget of boxes over all ball proofs.
 pub const DEFAULT_MAX_PROOF_BOXES: u64 = 20_000_000;
 /// Box budget of the cover paving.
-const COVER_MAX_BOXES: u64 = 20_000_000;
+pub(super) const COVER_MAX_BOXES: u64 = 20_000_000;
 /// Grid cells of the cover and of the witnesses are this many cover widths.
-const CELLS_PER_EPS: f64 = 2.0;
+pub(super) const CELLS_PER_EPS: f64 = 2.0;
 /// Undecided boxes one ball proof may meet.
-const PROOF_BUDGET: u32 = 200_000;
+pub(super) const PROOF_BUDGET: u32 = 200_000;
 /// Ball proofs stop at boxes narrower than this times `1 + max_k |c_k|`.
-const PROOF_REL_WIDTH: f64 = 1e-13;
+pub(super) const PROOF_REL_WIDTH: f64 = 1e-13;
 /// The first radius tried is `tol / TRY_BELOW` under the proved upper bound.
-const TRY_BELOW: f64 = 4.0;
+pub(super) const TRY_BELOW: f64 = 4.0;
 /// A constraint is reported active within `ACTIVE_SLACK · max(hi − lo, tol) + ACTIVE_ABS`.
-const ACTIVE_SLACK: f64 = 4.0;
-const ACTIVE_ABS: f64 = 1e-9;
+pub(super) const ACTIVE_SLACK: f64 = 4.0;
+pub(super) const ACTIVE_ABS: f64 = 1e-9;
 /// The singularity is reported active also within this times `1 + r`.
-const SING_ACTIVE_REL: f64 = 1e-6;
+pub(super) const SING_ACTIVE_REL: f64 = 1e-6;
 
 /// Errors of the MSFS search.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -128,16 +128,37 @@ impl Default for MsfsOptions {
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Active {
     /// Leg `leg` (1-based) at its minimal length.
-    RhoMin { leg: usize, point: [f64; 3] },
+    RhoMin {
+        leg: usize,
+        point: [f64; 3],
+        /// Over an orientation set: the orientation at which it touches, Euler angles
+        /// `[phi, theta, psi]` in degrees (`Q = Rz(psi)·Ry(theta)·Rx(phi)`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orientation: Option<[f64; 3]>,
+    },
     /// Leg `leg` (1-based) at its maximal length.
-    RhoMax { leg: usize, point: [f64; 3] },
+    RhoMax {
+        leg: usize,
+        point: [f64; 3],
+        /// Over an orientation set: the orientation at which it touches (as for `RhoMin`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orientation: Option<[f64; 3]>,
+    },
     /// The singular surface det J = 0 (the point is a proved-zero box centre).
-    Singularity { point: [f64; 3] },
+    Singularity {
+        point: [f64; 3],
+        /// Over an orientation set: the orientation whose det J = 0 touches (as for `RhoMin`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orientation: Option<[f64; 3]>,
+    },
     /// A face of the region (ball-in-region mode); axis 0..3, `upper` face or lower.
     Region {
         axis: usize,
         upper: bool,
         point: [f64; 3],
+        /// Always absent (a face does not depend on the orientation).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orientation: Option<[f64; 3]>,
     },
 }
 
@@ -164,8 +185,18 @@ impl Active {
         match self {
             Active::RhoMin { point, .. }
             | Active::RhoMax { point, .. }
-            | Active::Singularity { point }
+            | Active::Singularity { point, .. }
             | Active::Region { point, .. } => *point,
+        }
+    }
+    /// The orientation at which it touches (over an orientation set), Euler angles in degrees.
+    #[must_use]
+    pub fn orientation(&self) -> Option<[f64; 3]> {
+        match self {
+            Active::RhoMin { orientation, .. }
+            | Active::RhoMax { orientation, .. }
+            | Active::Singularity { orientation, .. }
+            | Active::Region { orientation, .. } => *orientation,
         }
     }
 }
@@ -237,7 +268,7 @@ impl Sink for CoverSink {
 
 /// A proved upper bound of every admissible radius: the half-stroke bound, and with
 /// `ball_in_region` half the region's narrowest edge (both rounded up).
-fn radius_cap(ws: &Workspace, region: &IntervalBox, ball_in_region: bool) -> f64 {
+pub(super) fn radius_cap(ws: &Workspace, region: &IntervalBox, ball_in_region: bool) -> f64 {
     let mut cap = ws.robot.max_ball_bound();
     if ball_in_region {
         for e in region.edges() {
@@ -419,12 +450,14 @@ impl<'a> Problem<'a> {
                 out.push(Active::RhoMin {
                     leg: i + 1,
                     point: [0, 1, 2].map(|k| ci[k] + v[k] / d * lo),
+                    orientation: None,
                 });
             }
             if (hi - d - r).abs() <= slack {
                 out.push(Active::RhoMax {
                     leg: i + 1,
                     point: [0, 1, 2].map(|k| ci[k] + v[k] / d * hi),
+                    orientation: None,
                 });
             }
         }
@@ -433,7 +466,10 @@ impl<'a> Problem<'a> {
                 let d =
                     ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2) + (q[2] - c[2]).powi(2)).sqrt();
                 if (d - r).abs() <= slack.max(SING_ACTIVE_REL * (1.0 + r)) {
-                    out.push(Active::Singularity { point: q });
+                    out.push(Active::Singularity {
+                        point: q,
+                        orientation: None,
+                    });
                 }
             }
         }
@@ -451,6 +487,7 @@ impl<'a> Problem<'a> {
                             axis: k,
                             upper,
                             point,
+                            orientation: None,
                         });
                     }
                 }

@@ -1,0 +1,1014 @@
+//! The certified MSFS over an orientation set S.
+//!
+//! With `W(Q)` the workspace and `Z(Q) = { p : det J(p, Q) = 0 }` at one orientation, the ball
+//! `B(c, r)` is admissible over S when `B(c, r) ⊆ T = ⋂_{Q ∈ S} W(Q)` and
+//! `B(c, r) ∩ Z_S = ∅`, `Z_S = ⋃_{Q ∈ S} Z(Q)`. So `r_S(c) = min(g_T(c), dist(c, Z_S))` with
+//! `g_T(c) = min_{Q ∈ S} g_{W(Q)}(c)`, and `r*_S = max_{c ∈ R} r_S(c)`.
+//!
+//! - **Upper bounds**: for any `Q₀ ∈ S`, `r_S(c) ≤ g_{W(Q₀)}(c)` and `r_S(c) ≤ dist(c, Z(Q₀))`.
+//!   Per leg and stroke end an f64 search picks the worst `Q₀` at the centre box's midpoint;
+//!   the bound itself is the interval closed form at the thin enclosure of that one rotation.
+//!   Zeros of det J are proved at thin rotations of S (`Z(Q₀) ⊆ Z_S`).
+//! - **Lower bound of g_T(c)**: per leg, branch and bound over sub-boxes N of the set's
+//!   angles, with `ρ_i²(θ) = |c − c_i(θ)|²` enclosed over N in mean-value form (expanded at
+//!   the midpoint, or at a face where `∂ρ_i²/∂θ_k` has a certified sign), intersected with the
+//!   interval-centre form.
+//! - **det J ≠ 0 on B(c, t) × S** (with `B(c, t) ⊆ T` proved): the ball proof of
+//!   [`BallProver`] over position boxes X; X is excluded when, for every node N of a cover of
+//!   S, det J has a certified sign on X × N or some component of `(q − c) × ∇_p det J(q, θ)`
+//!   has one (det J over X × N from [`SetTree::mean_value_det`]). Sound: if Z_S met B(c, t),
+//!   let q be a point of Z_S closest to c, q ∈ Z(θ*); as `Z(θ*) ⊆ Z_S`, q is also a point of
+//!   Z(θ*) closest to c, so `(q − c) × ∇_p det J(q, θ*) = 0` (Lagrange), and (q, θ*) lies in
+//!   some X × N, which then could not have been excluded.
+//! - The proofs start from a cover of `Z_S ∩ T` near R: a box misses it when the total
+//!   workspace separator proves it outside T or det J has a certified sign on box × S.
+//! - det J ≡ 0 at an exactly representable rotation of S (bounds and multiples of 90° of the
+//!   angles; Fichter's psi = 90°) is detected with [`crate::exact`]: no ball is admissible.
+
+use super::certify::{c3, has_proved_zero, project, zero_toward};
+use super::problem::{
+    grown, radius_cap, Active, CoverSink, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK,
+    CELLS_PER_EPS, COVER_EPS_DIV, COVER_EPS_MIN, COVER_MAX_BOXES, PROOF_BUDGET, PROOF_REL_WIDTH,
+    SING_ACTIVE_REL, TRY_BELOW,
+};
+use crate::cubic::DetCubic;
+use crate::exact::det_identically_zero;
+use crate::kin::M3;
+use crate::orientation_set::{AngleBox, OrientationSet};
+use crate::predicates::Workspace;
+use crate::robot::Robot;
+use crate::set_predicates::{Node, SetMode, SetTree, SetWorkspaceSep};
+use gough_core::ball::{
+    dist_range, free_radius, maximize_with, start_boxes, BallProblem, BallProver, BoxGrid,
+    BoxVerdict, FreeTest, SearchOptions, Witnesses,
+};
+use gough_core::{
+    iv, pave, point, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Separator, Test,
+    Verdict,
+};
+use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Angle sub-boxes one lower bound of `g_T(c)` may evaluate.
+const ANGLE_NODE_BUDGET: u32 = 20_000;
+/// Orientation nodes one position box of the cover or of a ball proof may split.
+const DET_NODE_BUDGET: u32 = 64;
+/// Deepest orientation node the det J tests use.
+const DET_MAX_DEPTH: u32 = 18;
+/// Sweeps of the f64 coordinate search for a worst orientation.
+const SWEEPS: usize = 30;
+/// Samples of the 1D search along one angle.
+const LINE_SAMPLES: usize = 24;
+
+/// The stroke end of a leg constraint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum End {
+    Min,
+    Max,
+}
+
+/// Constraint j = 2 i + (0: ρ_min, 1: ρ_max).
+fn end_of(j: usize) -> End {
+    if j % 2 == 0 {
+        End::Min
+    } else {
+        End::Max
+    }
+}
+
+/// The Euler angles `[phi, theta, psi]` (degrees, `Q = Rz(psi)·Ry(theta)·Rx(phi)`) of the
+/// rotation at angles `a` of the set (for a tilt-and-torsion set, converted from its matrix).
+#[must_use]
+pub fn euler_angles(set: &OrientationSet, a: [f64; 3]) -> [f64; 3] {
+    match set {
+        OrientationSet::EulerRange { .. } => a,
+        OrientationSet::TiltTorsion { .. } => {
+            let q = set.matrix_f64(a);
+            let theta = (-q[2][0]).clamp(-1.0, 1.0).asin();
+            let (phi, psi) = if q[2][0].abs() < 1.0 - 1e-12 {
+                (q[2][1].atan2(q[2][2]), q[1][0].atan2(q[0][0]))
+            } else {
+                // Gimbal lock: psi = 0 by convention.
+                ((-q[1][2]).atan2(q[1][1]), 0.0)
+            };
+            [phi, theta, psi].map(|v| v.to_degrees() + 0.0)
+        }
+    }
+}
+
+/// Candidate values of one angle for the exact det J ≡ 0 test: its bounds and the multiples
+/// of 90° inside.
+fn exact_candidates(r: [f64; 2]) -> Vec<f64> {
+    let mut v = vec![r[0], r[1]];
+    let mut k = (r[0] / 90.0).ceil();
+    while k * 90.0 <= r[1] {
+        v.push(k * 90.0);
+        k += 1.0;
+    }
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}
+
+/// An orientation of the set (its angles) at which det J ≡ 0 is proved exactly, if any among
+/// the candidates (per angle: bounds and multiples of 90°; for a tilt-and-torsion set also
+/// tilt 0 with the torsion candidates). Only rotations with exactly representable entries
+/// can be tested.
+#[must_use]
+pub fn identically_singular(robot: &Robot, set: &OrientationSet) -> Option<[f64; 3]> {
+    let b = set.angles();
+    let c: [Vec<f64>; 3] = std::array::from_fn(|k| exact_candidates(b[k]));
+    let mut tried: Vec<[f64; 3]> = Vec::new();
+    let mut cands: Vec<[f64; 3]> = Vec::new();
+    if matches!(set, OrientationSet::TiltTorsion { .. }) {
+        for &s in &c[2] {
+            cands.push([0.0, 0.0, s]);
+        }
+    }
+    for &x in &c[0] {
+        for &y in &c[1] {
+            for &z in &c[2] {
+                cands.push([x, y, z]);
+            }
+        }
+    }
+    for a in cands {
+        if tried.contains(&a) {
+            continue;
+        }
+        tried.push(a);
+        if det_identically_zero(robot, &set.at(a)) == Some(true) {
+            return Some(a);
+        }
+    }
+    None
+}
+
+/// Trigonometric degree of the rotation in each angle of the set (Euler: 1, 1, 1; azimuth of
+/// a tilt-and-torsion set: 2).
+fn degrees(set: &OrientationSet) -> [usize; 3] {
+    match set {
+        OrientationSet::EulerRange { .. } => [1, 1, 1],
+        OrientationSet::TiltTorsion { .. } => [2, 1, 1],
+    }
+}
+
+/// f64 heuristic: angles of the set maximising `f` (a trigonometric polynomial of degree
+/// `deg[k]` in each angle): the best of `starts`, then coordinate sweeps, each an exact fit of
+/// the 1D trigonometric polynomial, sampled and refined by Newton inside the range.
+fn maximise(
+    b: &AngleBox,
+    deg: [usize; 3],
+    starts: &[[f64; 3]],
+    f: &dyn Fn([f64; 3]) -> f64,
+) -> ([f64; 3], f64) {
+    let mut best = starts[0];
+    let mut fb = f(best);
+    for s in &starts[1..] {
+        let v = f(*s);
+        if v > fb {
+            (best, fb) = (*s, v);
+        }
+    }
+    for _ in 0..SWEEPS {
+        let before = fb;
+        for k in 0..3 {
+            let [lo, hi] = b[k];
+            if hi <= lo {
+                continue;
+            }
+            // Fit f along angle k: equispaced samples over the full turn.
+            let n = 2 * deg[k] + 1;
+            let mut coef = [0.0f64; 5];
+            let mut samples = [0.0f64; 5];
+            for (j, s) in samples.iter_mut().enumerate().take(n) {
+                let mut a = best;
+                a[k] = 360.0 * j as f64 / n as f64;
+                *s = f(a);
+            }
+            let xs: Vec<f64> = (0..n)
+                .map(|j| (360.0 * j as f64 / n as f64).to_radians())
+                .collect();
+            coef[0] = samples[..n].iter().sum::<f64>() / n as f64;
+            for m in 1..=deg[k] {
+                let (mut c, mut s) = (0.0, 0.0);
+                for j in 0..n {
+                    c += samples[j] * (m as f64 * xs[j]).cos();
+                    s += samples[j] * (m as f64 * xs[j]).sin();
+                }
+                coef[2 * m - 1] = 2.0 * c / n as f64;
+                coef[2 * m] = 2.0 * s / n as f64;
+            }
+            let g = |x: f64, d: u32| -> f64 {
+                // d-th derivative (in radians) of the fitted polynomial.
+                let mut v = if d == 0 { coef[0] } else { 0.0 };
+                for m in 1..=deg[k] {
+                    let mf = m as f64;
+                    let (c, s) = ((mf * x).cos(), (mf * x).sin());
+                    let p = mf.powi(d as i32);
+                    let (a1, b1) = (coef[2 * m - 1], coef[2 * m]);
+                    v += p * match d % 4 {
+                        0 => a1 * c + b1 * s,
+                        1 => -a1 * s + b1 * c,
+                        2 => -a1 * c - b1 * s,
+                        _ => a1 * s - b1 * c,
+                    };
+                }
+                v
+            };
+            let (rlo, rhi) = (lo.to_radians(), hi.to_radians());
+            let mut xb = best[k].to_radians();
+            let mut gb = g(xb, 0);
+            for j in 0..=LINE_SAMPLES {
+                let x = rlo + (rhi - rlo) * j as f64 / LINE_SAMPLES as f64;
+                let v = g(x, 0);
+                if v > gb {
+                    (xb, gb) = (x, v);
+                }
+            }
+            for _ in 0..8 {
+                let (d1, d2) = (g(xb, 1), g(xb, 2));
+                if !(d2 < 0.0) {
+                    break;
+                }
+                let x = (xb - d1 / d2).clamp(rlo, rhi);
+                let v = g(x, 0);
+                if v >= gb {
+                    (xb, gb) = (x, v);
+                } else {
+                    break;
+                }
+            }
+            let mut a = best;
+            a[k] = xb.to_degrees().clamp(lo, hi);
+            let v = f(a);
+            if v > fb {
+                (best, fb) = (a, v);
+            }
+        }
+        if fb - before <= 1e-15 * fb.abs().max(1.0) {
+            break;
+        }
+    }
+    (best, fb)
+}
+
+/// The certified MSFS problem over an orientation set.
+pub struct SetProblem<'a> {
+    tree: &'a SetTree,
+    set: OrientationSet,
+    robot: &'a Robot,
+    region: IntervalBox,
+    opts: MsfsOptions,
+    /// Shell centres over the whole set (interval).
+    root_centers: [[Interval; 3]; 6],
+    /// `Z_S ∩ T` may meet the admissible balls.
+    relevant: bool,
+    cover: BoxGrid,
+    witnesses: Witnesses,
+    prover: BallProver,
+    /// Thin det J cubics at reference rotations of the set (zeros are proved with them).
+    refs: Vec<([f64; 3], DetCubic)>,
+    /// Start angles of the f64 searches: corners, midpoint (and, for a tilt-and-torsion set,
+    /// azimuths at the largest tilt), then the last worst angles per constraint.
+    starts: Vec<[f64; 3]>,
+    warm: [[f64; 3]; 12],
+    work: Arc<AtomicU64>,
+    scratch: Vec<usize>,
+    dbg: [u64; 4],
+}
+
+/// Cover test: Inner when the box misses `Z_S ∩ T`.
+struct CoverTest<'a> {
+    sep: SetWorkspaceSep<'a>,
+    tree: &'a SetTree,
+}
+
+impl Test for CoverTest<'_> {
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        let (_, out) = self.sep.separate(x);
+        if out.is_empty() {
+            return Verdict::Inner;
+        }
+        let mut budget = DET_NODE_BUDGET;
+        if det_sign(self.tree, x, self.tree.root(), &mut budget).is_some() {
+            Verdict::Inner
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+/// The sign of det J on `x × n` (true: positive), refining the node within `budget`.
+fn det_sign(tree: &SetTree, x: &IntervalBox, n: &Node, budget: &mut u32) -> Option<bool> {
+    let e = tree.mean_value_det(n).det.bernstein_range(x);
+    if e.inf() > 0.0 {
+        return Some(true);
+    }
+    if e.sup() < 0.0 {
+        return Some(false);
+    }
+    if *budget == 0 || n.depth >= DET_MAX_DEPTH {
+        return None;
+    }
+    let [a, b] = tree.children(n)?;
+    *budget -= 1;
+    let sa = det_sign(tree, x, a, budget)?;
+    let sb = det_sign(tree, x, b, budget)?;
+    (sa == sb).then_some(sa)
+}
+
+/// The per-box test of "det J(·, Q) has no zero in B(c, t) for any Q of S".
+struct SetNoZeroTest<'a> {
+    tree: &'a SetTree,
+    refs: &'a [([f64; 3], DetCubic)],
+    c: [f64; 3],
+    /// Orientation nodes evaluated.
+    evals: u64,
+}
+
+impl SetNoZeroTest<'_> {
+    /// Every Q of `n`: det J has a certified sign on x, or x holds no point closest to c of
+    /// `Z(Q)` (a component of `(q − c) × ∇_p det J(q, Q)` has a certified sign).
+    fn excluded(&mut self, x: &IntervalBox, n: &Node, budget: &mut u32) -> bool {
+        self.evals += 1;
+        let mv = self.tree.mean_value_det(n);
+        let e = mv.det.bernstein_range(x);
+        if e.inf() > 0.0 || e.sup() < 0.0 {
+            return true;
+        }
+        let g = [0, 1, 2].map(|k| mv.grad[k].bernstein_range(x));
+        let v = [0, 1, 2].map(|k| x.get(k) - point(self.c[k]));
+        let cross = [
+            v[1] * g[2] - v[2] * g[1],
+            v[2] * g[0] - v[0] * g[2],
+            v[0] * g[1] - v[1] * g[0],
+        ];
+        if cross.iter().any(|x| !x.contains(0.0)) {
+            return true;
+        }
+        if *budget == 0 || n.depth >= DET_MAX_DEPTH {
+            return false;
+        }
+        let Some([a, b]) = self.tree.children(n) else {
+            return false;
+        };
+        *budget -= 1;
+        self.excluded(x, a, budget) && self.excluded(x, b, budget)
+    }
+}
+
+/// The reference cubic whose zero set looks closest to `c` (f64 first-order estimate).
+fn nearest_ref(refs: &[([f64; 3], DetCubic)], c: [f64; 3]) -> Option<usize> {
+    let est = |cu: &DetCubic| {
+        let f = cu.eval_f64(c);
+        let g = cu.grad_f64(c);
+        let gn = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        if gn > 0.0 && f.is_finite() {
+            f.abs() / gn
+        } else {
+            f64::INFINITY
+        }
+    };
+    (0..refs.len()).min_by(|&a, &b| est(&refs[a].1).total_cmp(&est(&refs[b].1)))
+}
+
+impl FreeTest for SetNoZeroTest<'_> {
+    fn test(&mut self, b: &IntervalBox, inside: bool) -> BoxVerdict {
+        let mut budget = DET_NODE_BUDGET;
+        if self.excluded(b, self.tree.root(), &mut budget) {
+            return BoxVerdict::Excluded;
+        }
+        if inside && self.refs.iter().any(|(_, cu)| has_proved_zero(cu, b)) {
+            BoxVerdict::Zero
+        } else {
+            BoxVerdict::Undecided
+        }
+    }
+
+    fn zero_near(&mut self, b: &IntervalBox) -> Option<IntervalBox> {
+        let m = c3(b);
+        let r = nearest_ref(self.refs, m)?;
+        zero_toward(&self.refs[r].1, m, 0.0)
+    }
+}
+
+/// One angle sub-box of the lower-bound search with its per-constraint lower bounds.
+struct AngleItem {
+    key: f64,
+    angles: AngleBox,
+    lb: [f64; 12],
+    split: [usize; 12],
+    open: u16,
+}
+impl PartialEq for AngleItem {
+    fn eq(&self, o: &Self) -> bool {
+        self.key == o.key
+    }
+}
+impl Eq for AngleItem {}
+impl PartialOrd for AngleItem {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for AngleItem {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        // Smallest key first.
+        o.key.total_cmp(&self.key)
+    }
+}
+
+/// No split direction (the bound is exact up to rounding).
+const NO_SPLIT: usize = 3;
+
+impl<'a> SetProblem<'a> {
+    /// Builds the problem; paves `Z_S ∩ T` near the region once. `ws` encloses the workspace
+    /// over the whole set (its bounding box bounds the domain of the cover).
+    pub fn new(
+        tree: &'a SetTree,
+        ws: &Workspace,
+        region: &IntervalBox,
+        opts: MsfsOptions,
+    ) -> Result<Self, MsfsError> {
+        if !(opts.tol.is_finite() && opts.tol > 0.0) {
+            return Err(MsfsError::Tol(opts.tol));
+        }
+        if region.dim() != 3 || region.is_empty() {
+            return Err(MsfsError::Region);
+        }
+        let set = tree.set;
+        let robot = &tree.robot;
+        let bound = robot.max_ball_bound();
+        let b = set.angles();
+        let mut starts: Vec<[f64; 3]> = (0..8)
+            .map(|j| std::array::from_fn(|k| b[k][(j >> k) & 1]))
+            .collect();
+        starts.push(OrientationSet::mid(&b));
+        if matches!(set, OrientationSet::TiltTorsion { .. }) {
+            for k in 0..8 {
+                let a = 45.0 * f64::from(k);
+                for s in [b[2][0], OrientationSet::mid(&b)[2], b[2][1]] {
+                    starts.push([a, b[1][1], s]);
+                }
+            }
+        }
+        starts.dedup();
+        let mut refs: Vec<([f64; 3], DetCubic)> = Vec::new();
+        for a in &starts {
+            if refs.iter().all(|(r, _)| r != a) {
+                refs.push((*a, DetCubic::new(robot, &set.at(*a))));
+            }
+        }
+        let d = grown(ws, region, bound)?;
+        let eps = (bound / COVER_EPS_DIV).max(COVER_EPS_MIN);
+        let test = CoverTest {
+            sep: SetWorkspaceSep::new(tree, SetMode::Total),
+            tree,
+        };
+        let mut sink = CoverSink(Vec::new(), opts.cancel.clone(), opts.max_memory);
+        let popts = PaveOptions {
+            eps,
+            order: Order::DepthFirst,
+            max_boxes: Some(COVER_MAX_BOXES),
+            time_budget: opts.time_limit,
+            threads: opts.threads,
+        };
+        if let Some(d) = d {
+            pave(&d, &SepFromTest(&test), &popts, &mut sink)
+                .map_err(|e| MsfsError::Pave(e.to_string()))?;
+        }
+        let mut cover = BoxGrid::new(eps * CELLS_PER_EPS);
+        let mut witnesses = Witnesses::near(eps * CELLS_PER_EPS, bound);
+        for bx in &sink.0 {
+            cover.insert(*bx);
+            if refs.iter().any(|(_, cu)| has_proved_zero(cu, bx)) {
+                witnesses.insert(*bx);
+            }
+        }
+        let root_centers = Workspace::new(robot, &set.enclose(&b)).centers;
+        let warm = [OrientationSet::mid(&b); 12];
+        Ok(Self {
+            tree,
+            set,
+            robot,
+            region: *region,
+            opts,
+            root_centers,
+            relevant: !sink.0.is_empty(),
+            cover,
+            witnesses,
+            prover: BallProver::new(PROOF_BUDGET, PROOF_REL_WIDTH),
+            refs,
+            starts,
+            warm,
+            work: Arc::new(AtomicU64::new(0)),
+            scratch: Vec::new(),
+            dbg: [0; 4],
+        })
+    }
+
+    /// f64: `v · Q(θ) b_i` with `v = c − a_i` (`ρ_i² = |v|² + |b_i|² + 2 v·Q b_i`).
+    fn lever(&self, i: usize, c: [f64; 3], a: [f64; 3]) -> f64 {
+        let q = self.set.matrix_f64(a);
+        let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+        (0..3)
+            .map(|r| (c[r] - base[r]) * (q[r][0] * b[0] + q[r][1] * b[1] + q[r][2] * b[2]))
+            .sum()
+    }
+
+    /// f64 heuristic: the angles of the worst orientation of constraint j at the point c.
+    fn worst(&mut self, j: usize, c: [f64; 3]) -> [f64; 3] {
+        let i = j / 2;
+        let sign = if end_of(j) == End::Max { 1.0 } else { -1.0 };
+        let mut starts = self.starts.clone();
+        starts.push(self.warm[j]);
+        let f = |a: [f64; 3]| sign * self.lever(i, c, a);
+        let (a, _) = maximise(&self.set.angles(), degrees(&self.set), &starts, &f);
+        self.warm[j] = a;
+        a
+    }
+
+    /// f64: the slack of constraint j at c and angles a.
+    fn slack_f64(&self, j: usize, c: [f64; 3], a: [f64; 3]) -> f64 {
+        let i = j / 2;
+        let q = self.set.matrix_f64(a);
+        let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+        let l: [f64; 3] = std::array::from_fn(|r| {
+            c[r] - base[r] + q[r][0] * b[0] + q[r][1] * b[1] + q[r][2] * b[2]
+        });
+        let d = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        let [lo, hi] = self.robot.legs[i].stroke;
+        match end_of(j) {
+            End::Min => d - lo,
+            End::Max => hi - d,
+        }
+    }
+
+    /// Interval shell centre of leg i at the thin rotation of angles a.
+    fn thin_center(&self, i: usize, q: &M3<Interval>) -> [Interval; 3] {
+        let b = self.robot.legs[i].platform.map(point);
+        let u = crate::kin::rotate(q, b);
+        let base = self.robot.legs[i].base;
+        [0, 1, 2].map(|k| point(base[k]) - u[k])
+    }
+
+    /// Enclosure of `min(g over the whole set, [faces])` over centres `c` from the interval
+    /// centres over the set (both ends valid; the upper end is loose).
+    fn cheap(&self, c: &IntervalBox) -> Interval {
+        let mut g = point(f64::MAX);
+        for (i, ci) in self.root_centers.iter().enumerate() {
+            let cb = IntervalBox::new(ci).expect("3D");
+            let d = dist_range(c, &cb);
+            let [lo, hi] = self.robot.legs[i].stroke;
+            g = g.min((d - point(lo)).min(point(hi) - d));
+        }
+        g.min(self.faces(c))
+    }
+
+    /// Distance to the region's faces (ball-in-region), else +∞.
+    fn faces(&self, c: &IntervalBox) -> Interval {
+        let mut g = point(f64::MAX);
+        if self.opts.ball_in_region {
+            for (x, r) in c.edges().iter().zip(self.region.edges()) {
+                g = g.min((*x - point(r.inf())).min(point(r.sup()) - *x));
+            }
+        }
+        g
+    }
+
+    /// A proved upper bound of `g_T` over centres `c` (one thin worst orientation per
+    /// constraint, chosen at the midpoint), and the angles chosen.
+    fn upper_gt(&mut self, c: &IntervalBox) -> (f64, [[f64; 3]; 12]) {
+        let m = c3(c);
+        let angles: [[f64; 3]; 12] = std::array::from_fn(|j| self.worst(j, m));
+        let est: [f64; 12] = std::array::from_fn(|j| self.slack_f64(j, m, angles[j]));
+        let lowest = est.iter().copied().fold(f64::INFINITY, f64::min);
+        let half = 0.5
+            * c.edges()
+                .iter()
+                .map(|e| e.wid() * e.wid())
+                .sum::<f64>()
+                .sqrt();
+        let mut cache: Vec<([f64; 3], M3<Interval>)> = Vec::new();
+        let mut up = f64::INFINITY;
+        for j in 0..12 {
+            if !(est[j] <= lowest + 2.0 * half + 1e-6 * (1.0 + lowest.abs())) {
+                continue;
+            }
+            let q = match cache.iter().find(|(a, _)| *a == angles[j]) {
+                Some((_, q)) => *q,
+                None => {
+                    let q = self.set.at(angles[j]).q;
+                    cache.push((angles[j], q));
+                    q
+                }
+            };
+            let i = j / 2;
+            let cc = IntervalBox::new(&self.thin_center(i, &q)).expect("3D");
+            let d = dist_range(c, &cc);
+            let [lo, hi] = self.robot.legs[i].stroke;
+            let u = match end_of(j) {
+                End::Min => (d - point(lo)).sup(),
+                End::Max => (point(hi) - point(d.inf())).sup(),
+            };
+            up = up.min(u);
+        }
+        (up, angles)
+    }
+
+    /// Lower bounds of the 12 constraints' slacks at c over the angle box `a` (entries not in
+    /// `open` are +∞), and per constraint the angle to split (or [`NO_SPLIT`]).
+    fn angle_node(&self, c: [f64; 3], a: &AngleBox, open: u16) -> ([f64; 12], [usize; 12]) {
+        let q = self.set.enclose(a).q;
+        let dq = self.set.enclose_derivatives(a);
+        let mid = OrientationSet::mid(a);
+        let mut lb = [f64::INFINITY; 12];
+        let mut split = [NO_SPLIT; 12];
+        let mut thin: [Option<M3<Interval>>; 27] = [None; 27];
+        let theta = [0, 1, 2].map(|k| iv(a[k][0], a[k][1]));
+        for i in 0..6 {
+            if open & (0b11 << (2 * i)) == 0 {
+                continue;
+            }
+            let b = self.robot.legs[i].platform.map(point);
+            let base = self.robot.legs[i].base;
+            let u = crate::kin::rotate(&q, b);
+            let l: [Interval; 3] = [0, 1, 2].map(|k| point(c[k]) - point(base[k]) + u[k]);
+            let nat = l[0].sqr() + l[1].sqr() + l[2].sqr();
+            let g: [Interval; 3] = [0, 1, 2].map(|k| {
+                let d = crate::kin::rotate(&dq[k], b);
+                point(2.0) * (l[0] * d[0] + l[1] * d[1] + l[2] * d[2])
+            });
+            let [rlo, rhi] = self.robot.legs[i].stroke;
+            for end in [End::Min, End::Max] {
+                let j = 2 * i + usize::from(end == End::Max);
+                if open & (1 << j) == 0 {
+                    continue;
+                }
+                // Expansion point: a face where the slope has a certified sign, else the
+                // midpoint.
+                let mut code = 0usize;
+                let mut star = mid;
+                let mut free = [false; 3];
+                for k in 0..3 {
+                    let up_side = match end {
+                        End::Max => g[k].inf() >= 0.0,
+                        End::Min => g[k].sup() <= 0.0,
+                    };
+                    let down_side = match end {
+                        End::Max => g[k].sup() <= 0.0,
+                        End::Min => g[k].inf() >= 0.0,
+                    };
+                    let digit = if a[k][0] == a[k][1] {
+                        star[k] = a[k][0];
+                        0
+                    } else if up_side {
+                        star[k] = a[k][1];
+                        2
+                    } else if down_side {
+                        star[k] = a[k][0];
+                        0
+                    } else {
+                        free[k] = true;
+                        1
+                    };
+                    code = code * 3 + digit;
+                }
+                let qs = *thin[code].get_or_insert_with(|| self.set.at(star).q);
+                let us = crate::kin::rotate(&qs, b);
+                let ls: [Interval; 3] = [0, 1, 2].map(|k| point(c[k]) - point(base[k]) + us[k]);
+                let mut h = ls[0].sqr() + ls[1].sqr() + ls[2].sqr();
+                let mut widest = (NO_SPLIT, 0.0);
+                for k in 0..3 {
+                    if free[k] {
+                        let t = g[k] * (theta[k] - point(star[k]));
+                        if t.wid() > widest.1 {
+                            widest = (k, t.wid());
+                        }
+                        h += t;
+                    }
+                }
+                let (v, s) = match end {
+                    End::Max => {
+                        let hu = h.sup().min(nat.sup());
+                        ((point(rhi) - point(hu).sqrt()).inf(), widest.0)
+                    }
+                    End::Min => {
+                        let hl = h.inf().max(nat.inf()).max(0.0);
+                        ((point(hl).sqrt() - point(rlo)).inf(), widest.0)
+                    }
+                };
+                lb[j] = if v.is_nan() { f64::NEG_INFINITY } else { v };
+                split[j] = s;
+            }
+        }
+        (lb, split)
+    }
+
+    /// A proved lower bound of `g_T(c)` (faces excluded): branch and bound over the angles,
+    /// stopping once every constraint is proved above `target` (or on the node budget).
+    fn lower_gt(&mut self, c: [f64; 3], target: f64) -> f64 {
+        let root = self.set.angles();
+        let all: u16 = (1 << 12) - 1;
+        let mut heap = BinaryHeap::new();
+        let mut closed = f64::INFINITY;
+        let mut evals = 0u64;
+        let push = |heap: &mut BinaryHeap<AngleItem>,
+                    closed: &mut f64,
+                    angles: AngleBox,
+                    lb: [f64; 12],
+                    split: [usize; 12],
+                    open: u16| {
+            let mut still = 0u16;
+            let mut key = f64::INFINITY;
+            for j in 0..12 {
+                if open & (1 << j) == 0 {
+                    continue;
+                }
+                if lb[j] >= target {
+                    *closed = closed.min(lb[j]);
+                } else {
+                    still |= 1 << j;
+                    key = key.min(lb[j]);
+                }
+            }
+            if still != 0 {
+                heap.push(AngleItem {
+                    key,
+                    angles,
+                    lb,
+                    split,
+                    open: still,
+                });
+            }
+        };
+        let (lb, split) = self.angle_node(c, &root, all);
+        evals += 1;
+        push(&mut heap, &mut closed, root, lb, split, all);
+        let result = loop {
+            let Some(it) = heap.pop() else {
+                break closed;
+            };
+            // The constraint holding the smallest bound decides the split.
+            let j = (0..12)
+                .filter(|&j| it.open & (1 << j) != 0)
+                .min_by(|&x, &y| it.lb[x].total_cmp(&it.lb[y]))
+                .unwrap_or(0);
+            let k = it.split[j];
+            if k == NO_SPLIT || evals >= u64::from(ANGLE_NODE_BUDGET) {
+                break closed.min(it.key);
+            }
+            let [lo, hi] = it.angles[k];
+            let m = lo + 0.5 * (hi - lo);
+            if !(lo < m && m < hi) {
+                break closed.min(it.key);
+            }
+            for half in [[lo, m], [m, hi]] {
+                let mut a = it.angles;
+                a[k] = half;
+                let (lb, split) = self.angle_node(c, &a, it.open);
+                evals += 1;
+                push(&mut heap, &mut closed, a, lb, split, it.open);
+            }
+        };
+        self.work.fetch_add(evals, AtomicOrdering::Relaxed);
+        result
+    }
+
+    /// det J has a certified sign at the point c for every Q of S.
+    fn sign_at(&self, cb: &IntervalBox) -> bool {
+        let mut budget = DET_NODE_BUDGET;
+        det_sign(self.tree, cb, self.tree.root(), &mut budget).is_some()
+    }
+
+    /// Enclosure at a centre whose ball was not proved: radius 0 is claimed only when c is
+    /// proved in T with a certified det J sign over S there (lower end −1 otherwise).
+    fn unproved(&self, cb: &IntervalBox, l: f64, up: f64) -> Interval {
+        let floor = if l >= 0.0 && self.sign_at(cb) {
+            0.0
+        } else {
+            -1.0
+        };
+        let lo = l.min(floor);
+        iv(lo.min(up), up)
+    }
+
+    /// Active constraints at c for radius r (within `slack`), with their orientations.
+    fn actives(&mut self, c: [f64; 3], r: f64, slack: f64) -> Vec<Active> {
+        let mut out = Vec::new();
+        for j in 0..12 {
+            let a = self.worst(j, c);
+            let s = self.slack_f64(j, c, a);
+            if (s - r).abs() > slack {
+                continue;
+            }
+            let i = j / 2;
+            let q = self.set.matrix_f64(a);
+            let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+            let ci: [f64; 3] = std::array::from_fn(|k| {
+                base[k] - (q[k][0] * b[0] + q[k][1] * b[1] + q[k][2] * b[2])
+            });
+            let v = [0, 1, 2].map(|k| c[k] - ci[k]);
+            let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let [lo, hi] = self.robot.legs[i].stroke;
+            let orientation = Some(euler_angles(&self.set, a));
+            out.push(match end_of(j) {
+                End::Min => Active::RhoMin {
+                    leg: i + 1,
+                    point: [0, 1, 2].map(|k| ci[k] + v[k] / d * lo),
+                    orientation,
+                },
+                End::Max => Active::RhoMax {
+                    leg: i + 1,
+                    point: [0, 1, 2].map(|k| ci[k] + v[k] / d * hi),
+                    orientation,
+                },
+            });
+        }
+        if self.relevant {
+            let mut best: Option<([f64; 3], f64, [f64; 3])> = None;
+            for (a, cu) in &self.refs {
+                if let Some(q) = project(cu, c, 0.0) {
+                    let d = ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2) + (q[2] - c[2]).powi(2))
+                        .sqrt();
+                    if best.is_none_or(|(_, bd, _)| d < bd) {
+                        best = Some((q, d, *a));
+                    }
+                }
+            }
+            if let Some((q, d, a)) = best {
+                if (d - r).abs() <= slack.max(SING_ACTIVE_REL * (1.0 + r)) {
+                    out.push(Active::Singularity {
+                        point: q,
+                        orientation: Some(euler_angles(&self.set, a)),
+                    });
+                }
+            }
+        }
+        if self.opts.ball_in_region {
+            for (k, e) in self.region.edges().iter().enumerate() {
+                let faces = [
+                    (false, e.inf(), c[k] - e.inf()),
+                    (true, e.sup(), e.sup() - c[k]),
+                ];
+                for (upper, face, gap) in faces {
+                    if (gap - r).abs() <= slack {
+                        let mut point = c;
+                        point[k] = face;
+                        out.push(Active::Region {
+                            axis: k,
+                            upper,
+                            point,
+                            orientation: None,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+}
+
+impl BallProblem for SetProblem<'_> {
+    fn enclose(&mut self, c: &IntervalBox) -> Interval {
+        let g = self.cheap(c);
+        if g.sup() < 0.0 {
+            return g;
+        }
+        let (u, _) = self.upper_gt(c);
+        let mut up = u.min(g.sup());
+        let mut lo = g.inf();
+        if self.relevant {
+            up = up.min(self.witnesses.upper(c).max(0.0));
+            lo = lo.min(0.0);
+        }
+        iv(lo.min(up), up)
+    }
+
+    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
+        let g = self.cheap(cb);
+        if g.sup() < 0.0 {
+            return g;
+        }
+        let c = c3(cb);
+        self.dbg[0] += 1;
+        let (u, _) = self.upper_gt(cb);
+        let mut up = u.min(g.sup());
+        if self.relevant {
+            if let Some(r) = nearest_ref(&self.refs, c) {
+                self.witnesses
+                    .extend(zero_toward(&self.refs[r].1, c, up.max(0.0)));
+            }
+            up = up.min(self.witnesses.upper(cb).max(0.0));
+        }
+        if up <= best.max(0.0) {
+            return self.unproved(cb, g.inf(), up);
+        }
+        let margin = self.opts.tol / TRY_BELOW;
+        self.dbg[1] += 1;
+        let l = self.lower_gt(c, up - margin).min(self.faces(cb).inf());
+        let l = l.max(g.inf());
+        if !self.relevant {
+            return iv(l.min(up), up);
+        }
+        if l <= best.max(0.0) {
+            return self.unproved(cb, l, up);
+        }
+        let up_s = self.witnesses.upper(cb);
+        let mut test = SetNoZeroTest {
+            tree: self.tree,
+            refs: &self.refs,
+            c,
+            evals: 0,
+        };
+        let (cover, prover, scratch) = (&self.cover, &mut self.prover, &mut self.scratch);
+        let mut started = 0u64;
+        let proved = free_radius(
+            &mut self.witnesses,
+            cb,
+            l.min(up_s - margin),
+            best.max(0.0),
+            margin,
+            |t| {
+                let start = start_boxes(cover, &c, t, scratch);
+                started += scratch.len().max(start.len()) as u64;
+                prover.prove(&c, t, start, &mut test)
+            },
+        );
+        let evals = test.evals;
+        self.work
+            .fetch_add(started + evals, AtomicOrdering::Relaxed);
+        let up = up
+            .min(self.witnesses.upper(cb).max(0.0))
+            .max(proved.unwrap_or(0.0));
+        match proved {
+            Some(t) => iv(t, up.max(t)),
+            None => self.unproved(cb, l, up),
+        }
+    }
+}
+
+/// Certified MSFS over the orientation set of `tree` and centres in `region` (see the
+/// module docs); `ws` encloses the workspace over the whole set. A budget ends the search
+/// with the bracket so far (`stopped`).
+pub fn certified_set_msfs(
+    tree: &SetTree,
+    ws: &Workspace,
+    region: &IntervalBox,
+    opts: &MsfsOptions,
+) -> Result<Msfs, MsfsError> {
+    let start = Instant::now();
+    let mut p = SetProblem::new(tree, ws, region, opts.clone())?;
+    let cancel = opts.cancel.clone();
+    let (work, max_work) = (Arc::clone(&p.work), opts.max_proof_boxes);
+    let stop = move || {
+        cancel
+            .as_ref()
+            .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
+            || work.load(AtomicOrdering::Relaxed) > max_work
+    };
+    let m = maximize_with(
+        &mut p,
+        region,
+        &SearchOptions {
+            tol: opts.tol,
+            max_boxes: opts.max_boxes,
+            time_limit: opts.time_limit.map(|t| t.saturating_sub(start.elapsed())),
+            cap: radius_cap(ws, region, opts.ball_in_region),
+            stop: Some(&stop),
+        },
+    );
+    if std::env::var_os("GOUGH_SET_DEBUG").is_some() {
+        eprintln!(
+            "debug: boxes {} work {} points {} lower calls {} t {:?}",
+            m.boxes,
+            p.work.load(AtomicOrdering::Relaxed),
+            p.dbg[0],
+            p.dbg[1],
+            start.elapsed()
+        );
+    }
+    let center = m.center.as_ref().map(|c| [c[0], c[1], c[2]]);
+    let active = match center {
+        Some(c) => p.actives(
+            c,
+            m.lo,
+            (if m.converged { m.hi - m.lo } else { 0.0 }).max(opts.tol) * ACTIVE_SLACK + ACTIVE_ABS,
+        ),
+        None => Vec::new(),
+    };
+    Ok(Msfs {
+        center,
+        lo: m.lo,
+        hi: m.hi,
+        converged: m.converged,
+        stopped: m.stopped,
+        active,
+        boxes: m.boxes,
+        singular_relevant: p.relevant,
+        singular_cover: p.cover.len(),
+    })
+}
