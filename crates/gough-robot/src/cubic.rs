@@ -589,6 +589,7 @@ impl std::ops::Neg for Dual {
     }
 }
 
+#[allow(clippy::suspicious_arithmetic_impl)]
 impl std::ops::Mul for Dual {
     type Output = Self;
     fn mul(self, o: Self) -> Self {
@@ -731,6 +732,7 @@ impl std::ops::Neg for HDual {
     }
 }
 
+#[allow(clippy::suspicious_arithmetic_impl)]
 impl std::ops::Mul for HDual {
     type Output = Self;
     fn mul(self, o: Self) -> Self {

@@ -27,9 +27,8 @@
 
 use super::certify::{c3, has_proved_zero, project, zero_toward};
 use super::problem::{
-    grown, radius_cap, Active, CoverSink, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK,
-    CELLS_PER_EPS, COVER_EPS_DIV, COVER_EPS_MIN, COVER_MAX_BOXES, PROOF_BUDGET, PROOF_REL_WIDTH,
-    SING_ACTIVE_REL, TRY_BELOW,
+    radius_cap, Active, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK, CELLS_PER_EPS,
+    COVER_EPS_DIV, COVER_EPS_MIN, PROOF_REL_WIDTH, SING_ACTIVE_REL, TRY_BELOW,
 };
 use crate::cubic::DetCubic;
 use crate::exact::det_identically_zero;
@@ -37,22 +36,26 @@ use crate::kin::M3;
 use crate::orientation_set::{AngleBox, OrientationSet};
 use crate::predicates::Workspace;
 use crate::robot::Robot;
-use crate::set_predicates::{Node, SetMode, SetTree, SetWorkspaceSep};
+use crate::set_predicates::{Node, SetTree};
 use gough_core::ball::{
-    dist_range, free_radius, maximize_with, start_boxes, BallProblem, BallProver, BoxGrid,
+    ball_cube, dist_range, free_radius, maximize_with, BallProblem, BallProver, BoxGrid,
     BoxVerdict, FreeTest, SearchOptions, Witnesses,
 };
-use gough_core::{
-    iv, pave, point, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Separator, Test,
-    Verdict,
-};
+use gough_core::{iv, point, Interval, IntervalBox};
 use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
 use std::sync::Arc;
 use std::time::Instant;
 
+/// Undecided boxes one ball proof over a set may meet.
+const SET_PROOF_BUDGET: u32 = 20_000;
+/// Orientation nodes one ball proof may evaluate (then every box is left undecided and the
+/// proof ends on its box budget).
+const PROOF_NODE_BUDGET: u64 = 200_000;
+/// Proof boxes an orientation-node evaluation counts for in `max_proof_boxes`.
+const NODE_WORK: u64 = 10;
 /// Angle sub-boxes one lower bound of `g_T(c)` may evaluate.
-const ANGLE_NODE_BUDGET: u32 = 20_000;
+const ANGLE_NODE_BUDGET: u32 = 4_000;
 /// Orientation nodes one position box of the cover or of a ball proof may split.
 const DET_NODE_BUDGET: u32 = 64;
 /// Deepest orientation node the det J tests use.
@@ -83,7 +86,7 @@ fn end_of(j: usize) -> End {
 #[must_use]
 pub fn euler_angles(set: &OrientationSet, a: [f64; 3]) -> [f64; 3] {
     match set {
-        OrientationSet::EulerRange { .. } => a,
+        OrientationSet::EulerRange { .. } => a.map(|v| v + 0.0),
         OrientationSet::TiltTorsion { .. } => {
             let q = set.matrix_f64(a);
             let theta = (-q[2][0]).clamp(-1.0, 1.0).asin();
@@ -230,7 +233,7 @@ fn maximise(
             }
             for _ in 0..8 {
                 let (d1, d2) = (g(xb, 1), g(xb, 2));
-                if !(d2 < 0.0) {
+                if d2.is_nan() || d2 >= 0.0 {
                     break;
                 }
                 let x = (xb - d1 / d2).clamp(rlo, rhi);
@@ -255,6 +258,72 @@ fn maximise(
     (best, fb)
 }
 
+/// f64 heuristic: weights λ on the simplex minimising the f64 value of the bound
+/// `Σ λ_p A_p + Σ_k h_k |Σ λ_p G_p,k|` (a small linear programme): Frank–Wolfe steps on a
+/// smoothed objective, exact-enough line searches by ternary search.
+fn dual_weights(pieces: &[(Interval, [Interval; 3])], y: &[Interval; 3]) -> Option<Vec<f64>> {
+    let n = pieces.len();
+    let h: [f64; 3] = y.map(|e| e.mag());
+    let a: Vec<f64> = pieces.iter().map(|p| p.0.mid()).collect();
+    let g: Vec<[f64; 3]> = pieces.iter().map(|p| p.1.map(|e| e.mid())).collect();
+    let mu = 1e-9;
+    let phi = |lam: &[f64]| -> f64 {
+        let mut v = 0.0;
+        let mut gg = [0.0; 3];
+        for p in 0..n {
+            v += lam[p] * a[p];
+            for k in 0..3 {
+                gg[k] += lam[p] * g[p][k];
+            }
+        }
+        v + (0..3)
+            .map(|k| h[k] * (gg[k] * gg[k] + mu * mu).sqrt())
+            .sum::<f64>()
+    };
+    let best_a = (0..n).min_by(|&x, &z| a[x].total_cmp(&a[z]))?;
+    let mut lam = vec![0.0; n];
+    lam[best_a] = 1.0;
+    let mut val = phi(&lam);
+    for _ in 0..60 {
+        let mut gg = [0.0; 3];
+        for p in 0..n {
+            for k in 0..3 {
+                gg[k] += lam[p] * g[p][k];
+            }
+        }
+        let w: [f64; 3] = std::array::from_fn(|k| h[k] * gg[k] / (gg[k] * gg[k] + mu * mu).sqrt());
+        let s = (0..n)
+            .min_by(|&x, &z| {
+                let dx = a[x] + (0..3).map(|k| w[k] * g[x][k]).sum::<f64>();
+                let dz = a[z] + (0..3).map(|k| w[k] * g[z][k]).sum::<f64>();
+                dx.total_cmp(&dz)
+            })
+            .unwrap_or(0);
+        let step = |t: f64| -> Vec<f64> {
+            let mut l: Vec<f64> = lam.iter().map(|x| x * (1.0 - t)).collect();
+            l[s] += t;
+            l
+        };
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..30 {
+            let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+            if phi(&step(m1)) <= phi(&step(m2)) {
+                hi = m2;
+            } else {
+                lo = m1;
+            }
+        }
+        let t = 0.5 * (lo + hi);
+        let cand = step(t);
+        let v = phi(&cand);
+        if v.is_nan() || v >= val - 1e-15 * val.abs().max(1.0) {
+            break;
+        }
+        (lam, val) = (cand, v);
+    }
+    val.is_finite().then_some(lam)
+}
+
 /// The certified MSFS problem over an orientation set.
 pub struct SetProblem<'a> {
     tree: &'a SetTree,
@@ -274,36 +343,35 @@ pub struct SetProblem<'a> {
     /// Start angles of the f64 searches: corners, midpoint (and, for a tilt-and-torsion set,
     /// azimuths at the largest tilt), then the last worst angles per constraint.
     starts: Vec<[f64; 3]>,
+    /// f64 rotations, their angle derivatives and thin enclosures at the starts.
+    start_q: Vec<M3<f64>>,
+    start_dq: Vec<[M3<f64>; 3]>,
+    start_thin: Vec<M3<Interval>>,
     warm: [[f64; 3]; 12],
     work: Arc<AtomicU64>,
     scratch: Vec<usize>,
-    dbg: [u64; 4],
 }
 
-/// Cover test: Inner when the box misses `Z_S ∩ T`.
-struct CoverTest<'a> {
-    sep: SetWorkspaceSep<'a>,
-    tree: &'a SetTree,
-}
-
-impl Test for CoverTest<'_> {
-    fn test(&self, x: &IntervalBox) -> Verdict {
-        let (_, out) = self.sep.separate(x);
-        if out.is_empty() {
-            return Verdict::Inner;
-        }
-        let mut budget = DET_NODE_BUDGET;
-        if det_sign(self.tree, x, self.tree.root(), &mut budget).is_some() {
-            Verdict::Inner
-        } else {
-            Verdict::Boundary
-        }
+/// An enclosure of det J on `x × n`: the Taylor form of [`SetTree::mean_value_det`]
+/// intersected with the interval expansion of [`SetTree::cubic`] (tight where the node's
+/// rotations are, e.g. at small tilts over any azimuth range).
+fn det_range(tree: &SetTree, x: &IntervalBox, n: &Node) -> Interval {
+    let a = tree.mean_value_det(n).det.bernstein_range(x);
+    if a.inf() > 0.0 || a.sup() < 0.0 {
+        return a;
+    }
+    let b = tree.cubic(n).bernstein_range(x);
+    let e = a.intersection(b);
+    if e.is_empty() {
+        a
+    } else {
+        e
     }
 }
 
 /// The sign of det J on `x × n` (true: positive), refining the node within `budget`.
 fn det_sign(tree: &SetTree, x: &IntervalBox, n: &Node, budget: &mut u32) -> Option<bool> {
-    let e = tree.mean_value_det(n).det.bernstein_range(x);
+    let e = det_range(tree, x, n);
     if e.inf() > 0.0 {
         return Some(true);
     }
@@ -335,7 +403,7 @@ impl SetNoZeroTest<'_> {
     fn excluded(&mut self, x: &IntervalBox, n: &Node, budget: &mut u32) -> bool {
         self.evals += 1;
         let mv = self.tree.mean_value_det(n);
-        let e = mv.det.bernstein_range(x);
+        let e = det_range(self.tree, x, n);
         if e.inf() > 0.0 || e.sup() < 0.0 {
             return true;
         }
@@ -377,6 +445,9 @@ fn nearest_ref(refs: &[([f64; 3], DetCubic)], c: [f64; 3]) -> Option<usize> {
 
 impl FreeTest for SetNoZeroTest<'_> {
     fn test(&mut self, b: &IntervalBox, inside: bool) -> BoxVerdict {
+        if self.evals > PROOF_NODE_BUDGET {
+            return BoxVerdict::Undecided;
+        }
         let mut budget = DET_NODE_BUDGET;
         if self.excluded(b, self.tree.root(), &mut budget) {
             return BoxVerdict::Excluded;
@@ -462,32 +533,20 @@ impl<'a> SetProblem<'a> {
                 refs.push((*a, DetCubic::new(robot, &set.at(*a))));
             }
         }
-        let d = grown(ws, region, bound)?;
+        // The singular set is examined lazily, by the ball proofs (from the ball's cube).
+        let _ = ws;
         let eps = (bound / COVER_EPS_DIV).max(COVER_EPS_MIN);
-        let test = CoverTest {
-            sep: SetWorkspaceSep::new(tree, SetMode::Total),
-            tree,
-        };
-        let mut sink = CoverSink(Vec::new(), opts.cancel.clone(), opts.max_memory);
-        let popts = PaveOptions {
-            eps,
-            order: Order::DepthFirst,
-            max_boxes: Some(COVER_MAX_BOXES),
-            time_budget: opts.time_limit,
-            threads: opts.threads,
-        };
-        if let Some(d) = d {
-            pave(&d, &SepFromTest(&test), &popts, &mut sink)
-                .map_err(|e| MsfsError::Pave(e.to_string()))?;
-        }
-        let mut cover = BoxGrid::new(eps * CELLS_PER_EPS);
-        let mut witnesses = Witnesses::near(eps * CELLS_PER_EPS, bound);
-        for bx in &sink.0 {
-            cover.insert(*bx);
-            if refs.iter().any(|(_, cu)| has_proved_zero(cu, bx)) {
-                witnesses.insert(*bx);
-            }
-        }
+        let cover = BoxGrid::new(eps * CELLS_PER_EPS);
+        let witnesses = Witnesses::near(eps * CELLS_PER_EPS, bound);
+        let start_q: Vec<M3<f64>> = starts.iter().map(|a| set.matrix_f64(*a)).collect();
+        let start_dq: Vec<[M3<f64>; 3]> = starts
+            .iter()
+            .map(|a| {
+                set.enclose_derivatives(&a.map(|v| [v, v]))
+                    .map(|d| d.map(|r| r.map(|e| e.mid())))
+            })
+            .collect();
+        let start_thin: Vec<M3<Interval>> = starts.iter().map(|a| set.at(*a).q).collect();
         let root_centers = Workspace::new(robot, &set.enclose(&b)).centers;
         let warm = [OrientationSet::mid(&b); 12];
         Ok(Self {
@@ -497,16 +556,18 @@ impl<'a> SetProblem<'a> {
             region: *region,
             opts,
             root_centers,
-            relevant: !sink.0.is_empty(),
+            relevant: true,
             cover,
             witnesses,
-            prover: BallProver::new(PROOF_BUDGET, PROOF_REL_WIDTH),
+            prover: BallProver::new(SET_PROOF_BUDGET, PROOF_REL_WIDTH),
             refs,
             starts,
+            start_q,
+            start_dq,
+            start_thin,
             warm,
             work: Arc::new(AtomicU64::new(0)),
             scratch: Vec::new(),
-            dbg: [0; 4],
         })
     }
 
@@ -519,16 +580,53 @@ impl<'a> SetProblem<'a> {
             .sum()
     }
 
-    /// f64 heuristic: the angles of the worst orientation of constraint j at the point c.
+    /// f64 heuristic: the angles of the worst orientation of constraint j at the point c: the
+    /// best start when it satisfies the first-order conditions of a maximum on the angle box
+    /// (and beats the last answer), else coordinate sweeps from it and the last answer.
     fn worst(&mut self, j: usize, c: [f64; 3]) -> [f64; 3] {
         let i = j / 2;
         let sign = if end_of(j) == End::Max { 1.0 } else { -1.0 };
-        let mut starts = self.starts.clone();
-        starts.push(self.warm[j]);
+        let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+        let v: [f64; 3] = std::array::from_fn(|r| c[r] - base[r]);
+        let dot = |q: &M3<f64>| -> f64 {
+            sign * (0..3)
+                .map(|r| v[r] * (q[r][0] * b[0] + q[r][1] * b[1] + q[r][2] * b[2]))
+                .sum::<f64>()
+        };
+        let (s, fs) = (0..self.starts.len())
+            .map(|s| (s, dot(&self.start_q[s])))
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap_or((0, f64::NEG_INFINITY));
+        let range = self.set.angles();
+        let warm = self.warm[j];
+        let fw = sign * self.lever(i, c, warm);
+        if fw <= fs {
+            let a = self.starts[s];
+            let kkt = (0..3).all(|k| {
+                if range[k][1] <= range[k][0] {
+                    return true;
+                }
+                let g = dot(&self.start_dq[s][k]);
+                (a[k] == range[k][1] && g >= 0.0) || (a[k] == range[k][0] && g <= 0.0)
+            });
+            if kkt {
+                self.warm[j] = a;
+                return a;
+            }
+        }
+        let starts = [self.starts[s], warm];
         let f = |a: [f64; 3]| sign * self.lever(i, c, a);
-        let (a, _) = maximise(&self.set.angles(), degrees(&self.set), &starts, &f);
+        let (a, _) = maximise(&range, degrees(&self.set), &starts, &f);
         self.warm[j] = a;
         a
+    }
+
+    /// The thin enclosure of the rotation at angles a (precomputed at the starts).
+    fn thin_q(&self, a: [f64; 3]) -> M3<Interval> {
+        match self.starts.iter().position(|s| *s == a) {
+            Some(k) => self.start_thin[k],
+            None => self.set.at(a).q,
+        }
     }
 
     /// f64: the slack of constraint j at c and angles a.
@@ -579,42 +677,111 @@ impl<'a> SetProblem<'a> {
         g
     }
 
-    /// A proved upper bound of `g_T` over centres `c` (one thin worst orientation per
-    /// constraint, chosen at the midpoint), and the angles chosen.
+    /// A proved upper bound of `g_T` over centres `c`, and the angles chosen per constraint.
+    ///
+    /// Pieces: pairs (constraint j, thin rotation θ of S), θ the f64 worst at the midpoint m
+    /// and the two worst starts (corners); each gives `g_T(c) ≤ f_j(c, θ)`. Per piece, over
+    /// the box (`y = c − m`, `v₀ = m − c_i(θ)`, `r₀ = |v₀|`, `n = v₀/r₀`):
+    /// `ρ_max − |c − c_i| ≤ ρ_max − r₀ − n·y` (Cauchy–Schwarz) and
+    /// `|c − c_i| − ρ_min ≤ r₀ − ρ_min + n·y + |y|²/(2r₀)` (concavity of √). For weights
+    /// `λ ≥ 0`, `min_p L_p ≤ Σ λ_p L_p / Σ λ_p`, whose maximum over the box is explicit: with
+    /// λ near the KKT multipliers the gradients cancel and the bound is second-order tight
+    /// near an optimum (λ from an f64 min-norm search). The plain bound `sup f_j(·, θ)` over
+    /// the box is also taken.
     fn upper_gt(&mut self, c: &IntervalBox) -> (f64, [[f64; 3]; 12]) {
         let m = c3(c);
         let angles: [[f64; 3]; 12] = std::array::from_fn(|j| self.worst(j, m));
         let est: [f64; 12] = std::array::from_fn(|j| self.slack_f64(j, m, angles[j]));
         let lowest = est.iter().copied().fold(f64::INFINITY, f64::min);
-        let half = 0.5
-            * c.edges()
-                .iter()
-                .map(|e| e.wid() * e.wid())
-                .sum::<f64>()
-                .sqrt();
+        let y: [Interval; 3] = [0, 1, 2].map(|k| c.get(k) - point(m[k]));
+        let half: f64 = y.iter().map(|e| e.mag() * e.mag()).sum::<f64>().sqrt();
+        let hd2 = y.iter().fold(point(0.0), |s, e| s + point(e.mag()).sqr());
         let mut cache: Vec<([f64; 3], M3<Interval>)> = Vec::new();
         let mut up = f64::INFINITY;
+        // (A, G) of each piece: f ≤ A + G·y on the box (A includes the |y|² term).
+        let mut pieces: Vec<(Interval, [Interval; 3])> = Vec::new();
         for j in 0..12 {
-            if !(est[j] <= lowest + 2.0 * half + 1e-6 * (1.0 + lowest.abs())) {
+            if est[j].is_nan() || est[j] > lowest + 2.5 * half + 1e-6 * (1.0 + lowest.abs()) {
                 continue;
             }
-            let q = match cache.iter().find(|(a, _)| *a == angles[j]) {
-                Some((_, q)) => *q,
-                None => {
-                    let q = self.set.at(angles[j]).q;
-                    cache.push((angles[j], q));
-                    q
-                }
-            };
             let i = j / 2;
-            let cc = IntervalBox::new(&self.thin_center(i, &q)).expect("3D");
-            let d = dist_range(c, &cc);
+            let sign = if end_of(j) == End::Max { 1.0 } else { -1.0 };
+            let mut cands = vec![angles[j]];
+            if half > 0.0 {
+                let (base, bi) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+                let mut by: Vec<(f64, [f64; 3])> = (0..8.min(self.starts.len()))
+                    .map(|s| {
+                        let q = &self.start_q[s];
+                        let l: f64 = (0..3)
+                            .map(|r| {
+                                (m[r] - base[r])
+                                    * (q[r][0] * bi[0] + q[r][1] * bi[1] + q[r][2] * bi[2])
+                            })
+                            .sum();
+                        (sign * l, self.starts[s])
+                    })
+                    .collect();
+                by.sort_by(|x, z| z.0.total_cmp(&x.0));
+                for (_, a) in by.into_iter().take(2) {
+                    if !cands.contains(&a) {
+                        cands.push(a);
+                    }
+                }
+            }
             let [lo, hi] = self.robot.legs[i].stroke;
-            let u = match end_of(j) {
-                End::Min => (d - point(lo)).sup(),
-                End::Max => (point(hi) - point(d.inf())).sup(),
-            };
-            up = up.min(u);
+            for a in cands {
+                let q = match cache.iter().find(|(b, _)| *b == a) {
+                    Some((_, q)) => *q,
+                    None => {
+                        let q = self.thin_q(a);
+                        cache.push((a, q));
+                        q
+                    }
+                };
+                let c0 = self.thin_center(i, &q);
+                let cc = IntervalBox::new(&c0).expect("3D");
+                let d = dist_range(c, &cc);
+                let u = match end_of(j) {
+                    End::Min => (d - point(lo)).sup(),
+                    End::Max => (point(hi) - point(d.inf())).sup(),
+                };
+                up = up.min(u);
+                if half == 0.0 {
+                    continue;
+                }
+                let v0: [Interval; 3] = [0, 1, 2].map(|k| point(m[k]) - c0[k]);
+                let r0 = (v0[0].sqr() + v0[1].sqr() + v0[2].sqr()).sqrt();
+                if r0.is_empty() || r0.inf() <= 0.0 {
+                    continue;
+                }
+                let n = v0.map(|e| e / r0);
+                pieces.push(match end_of(j) {
+                    End::Max => (point(hi) - r0, n.map(|e| -e)),
+                    End::Min => (r0 - point(lo) + hd2 / (point(2.0) * r0), n),
+                });
+            }
+        }
+        if pieces.len() > 1 {
+            if let Some(lam) = dual_weights(&pieces, &y) {
+                let mut a = point(0.0);
+                let mut g = [point(0.0); 3];
+                let mut sum = point(0.0);
+                for (l, (pa, pg)) in lam.iter().zip(&pieces) {
+                    if *l == 0.0 {
+                        continue;
+                    }
+                    let l = point(*l);
+                    a += l * *pa;
+                    for k in 0..3 {
+                        g[k] += l * pg[k];
+                    }
+                    sum += l;
+                }
+                let b = (a + g[0] * y[0] + g[1] * y[1] + g[2] * y[2]) / sum;
+                if b.sup().is_finite() {
+                    up = up.min(b.sup());
+                }
+            }
         }
         (up, angles)
     }
@@ -724,15 +891,15 @@ impl<'a> SetProblem<'a> {
                     open: u16| {
             let mut still = 0u16;
             let mut key = f64::INFINITY;
-            for j in 0..12 {
+            for (j, &v) in lb.iter().enumerate() {
                 if open & (1 << j) == 0 {
                     continue;
                 }
-                if lb[j] >= target {
-                    *closed = closed.min(lb[j]);
+                if v >= target {
+                    *closed = closed.min(v);
                 } else {
                     still |= 1 << j;
-                    key = key.min(lb[j]);
+                    key = key.min(v);
                 }
             }
             if still != 0 {
@@ -757,13 +924,30 @@ impl<'a> SetProblem<'a> {
                 .filter(|&j| it.open & (1 << j) != 0)
                 .min_by(|&x, &y| it.lb[x].total_cmp(&it.lb[y]))
                 .unwrap_or(0);
-            let k = it.split[j];
+            let mut k = it.split[j];
             if k == NO_SPLIT || evals >= u64::from(ANGLE_NODE_BUDGET) {
                 break closed.min(it.key);
             }
+            // The derivative enclosures widen with every angle's width: split the widest
+            // angle (weighted as `OrientationSet::bisect` does) when it is much wider.
+            let weight = |a: &AngleBox, k: usize| -> f64 {
+                let w = a[k][1] - a[k][0];
+                match (&self.set, k) {
+                    (OrientationSet::TiltTorsion { .. }, 0) => {
+                        w * a[1][1].min(90.0).to_radians().sin()
+                    }
+                    _ => w,
+                }
+            };
+            let wide = (0..3)
+                .max_by(|&x, &y| weight(&it.angles, x).total_cmp(&weight(&it.angles, y)))
+                .unwrap_or(k);
+            if weight(&it.angles, k) < 0.25 * weight(&it.angles, wide) {
+                k = wide;
+            }
             let [lo, hi] = it.angles[k];
             let m = lo + 0.5 * (hi - lo);
-            if !(lo < m && m < hi) {
+            if lo >= m || m >= hi {
                 break closed.min(it.key);
             }
             for half in [[lo, m], [m, hi]] {
@@ -894,7 +1078,6 @@ impl BallProblem for SetProblem<'_> {
             return g;
         }
         let c = c3(cb);
-        self.dbg[0] += 1;
         let (u, _) = self.upper_gt(cb);
         let mut up = u.min(g.sup());
         if self.relevant {
@@ -908,7 +1091,6 @@ impl BallProblem for SetProblem<'_> {
             return self.unproved(cb, g.inf(), up);
         }
         let margin = self.opts.tol / TRY_BELOW;
-        self.dbg[1] += 1;
         let l = self.lower_gt(c, up - margin).min(self.faces(cb).inf());
         let l = l.max(g.inf());
         if !self.relevant {
@@ -933,12 +1115,13 @@ impl BallProblem for SetProblem<'_> {
             best.max(0.0),
             margin,
             |t| {
-                let start = start_boxes(cover, &c, t, scratch);
-                started += scratch.len().max(start.len()) as u64;
-                prover.prove(&c, t, start, &mut test)
+                let _ = (cover, &scratch);
+                started += 1;
+                prover.prove(&c, t, vec![ball_cube(&c, t)], &mut test)
             },
         );
-        let evals = test.evals;
+        // A node evaluation counts as NODE_WORK proof boxes (it costs about as much).
+        let evals = test.evals.saturating_mul(NODE_WORK);
         self.work
             .fetch_add(started + evals, AtomicOrdering::Relaxed);
         let up = up
@@ -981,16 +1164,6 @@ pub fn certified_set_msfs(
             stop: Some(&stop),
         },
     );
-    if std::env::var_os("GOUGH_SET_DEBUG").is_some() {
-        eprintln!(
-            "debug: boxes {} work {} points {} lower calls {} t {:?}",
-            m.boxes,
-            p.work.load(AtomicOrdering::Relaxed),
-            p.dbg[0],
-            p.dbg[1],
-            start.elapsed()
-        );
-    }
     let center = m.center.as_ref().map(|c| [c[0], c[1], c[2]]);
     let active = match center {
         Some(c) => p.actives(
