@@ -187,6 +187,9 @@ fn compute_resumable(m: &Model, a: &MsfsArgs) -> Result<Option<(MsfsReport, Save
 pub fn run(a: MsfsArgs) -> Result<u8> {
     let m = a.model.load()?;
     let (report, saver) = if a.checkpoint.enabled() {
+        if m.orientation_set().is_some() {
+            return Err(bad(gough_robot::model::SET_CHECKPOINT_UNSUPPORTED));
+        }
         if a.method == MsfsMethod::Paper {
             return Err(bad(
                 "--checkpoint and --resume apply to the certified method only (not --method paper)",
@@ -232,6 +235,17 @@ fn fmt_center(c: Option<[f64; 3]>) -> String {
     )
 }
 
+/// An angle in degrees, to 1e-6, without trailing zeros.
+fn fmt_angle(v: f64) -> String {
+    let t = format!("{:.6}", v + 0.0);
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" {
+        "0".into()
+    } else {
+        t.into()
+    }
+}
+
 /// The one-line text summary.
 pub fn summary(r: &MsfsReport) -> String {
     let (robot, orient, t) = (&r.robot.name, &r.orientation.label, r.elapsed_s);
@@ -262,12 +276,30 @@ pub fn summary(r: &MsfsReport) -> String {
         ),
         MsfsResult::Certified(c) => {
             let rad = c.radius.unwrap_or(gough_robot::Radius { lo: f64::NAN, hi: None });
+            // Over a set, each constraint with the orientation at which it touches.
+            let active: Vec<String> = if c.constraints.len() == c.active.len() {
+                c.constraints
+                    .iter()
+                    .map(|a| match a.orientation() {
+                        Some(e) => format!(
+                            "{} at (phi={}, theta={}, psi={}) deg",
+                            a.describe(),
+                            fmt_angle(e[0]),
+                            fmt_angle(e[1]),
+                            fmt_angle(e[2])
+                        ),
+                        None => a.describe(),
+                    })
+                    .collect()
+            } else {
+                c.active.clone()
+            };
             format!(
                 "msfs [certified] robot {robot} | {orient} | centre ({}) | radius in [{:.9}, {:.9}] mm | active: {} | {}{t:.3} s",
                 fmt_center(c.center),
                 rad.lo,
                 rad.hi.unwrap_or(f64::NAN),
-                if c.active.is_empty() { "-".to_string() } else { c.active.join(", ") },
+                if active.is_empty() { "-".to_string() } else { active.join(", ") },
                 if c.converged { "" } else { "NOT CONVERGED (budget reached) | " }
             )
         }

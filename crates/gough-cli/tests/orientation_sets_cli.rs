@@ -185,7 +185,7 @@ fn refused_sets_exit_2_with_a_clear_message() {
             "cubic",
         ),
         (
-            vec!["msfs", "--euler-range", "0:1,0:0,0:0"],
+            vec!["msfs", "--euler-range", "0:1,0:0,0:0", "--method", "paper"],
             "orientation set",
         ),
         (

@@ -307,7 +307,8 @@ fn default_region_contains_the_sets_workspace() {
         .unwrap();
         assert!(grown.subset(m.region()), "{a} vs {}", m.region());
     }
-    assert!(m.msfs(&gough_robot::MsfsOptions::default()).is_err());
+    // The paper's MSFS is not available over a set (the certified one is).
+    assert!(m.paper_msfs(&gough_robot::PaperOptions::default()).is_err());
 }
 
 #[test]

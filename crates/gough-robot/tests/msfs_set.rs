@@ -1,0 +1,360 @@
+//! Certified MSFS over orientation sets: a degenerate set against the single orientation,
+//! monotonicity in the set, the set bracket against single orientations sampled in the set,
+//! an independent f64 check of the certified ball, det J ≡ 0 sets, budgets, and the
+//! independent reference values of data/reference/msfs_set.json.
+
+use gough_robot::msfs::euler_angles;
+use gough_robot::{
+    Active, CertifiedResult, Model, MsfsOptions, MsfsReport, MsfsResult, Orientation,
+    OrientationSet, Robot, SetMode,
+};
+use gough_test_support::{reference, Rng};
+
+const TOL: f64 = 1e-6;
+
+fn euler(s: &str) -> OrientationSet {
+    OrientationSet::parse_euler_range(s).unwrap()
+}
+
+fn certified(r: &MsfsReport) -> &CertifiedResult {
+    match &r.result {
+        MsfsResult::Certified(c) => c,
+        MsfsResult::Paper(_) => panic!("not certified"),
+    }
+}
+
+fn set_msfs(set: OrientationSet, opts: &MsfsOptions) -> MsfsReport {
+    Model::with_orientation_set(Robot::table4(), set, SetMode::Total, None)
+        .unwrap()
+        .msfs(opts)
+        .unwrap()
+}
+
+fn single_msfs(q: [f64; 3]) -> MsfsReport {
+    let o = Orientation::from_euler_deg(q[0], q[1], q[2]).unwrap();
+    Model::new(Robot::table4(), o, None)
+        .unwrap()
+        .msfs(&MsfsOptions::default())
+        .unwrap()
+}
+
+fn bracket(r: &MsfsReport) -> (f64, f64) {
+    let rad = r.radius().expect("a bracket");
+    (rad.lo, rad.hi.expect("hi"))
+}
+
+/// `Rz(psi)·Ry(theta)·Rx(phi)` (degrees), written here independently of the library.
+fn rot(e: [f64; 3]) -> [[f64; 3]; 3] {
+    let (a, b, c) = (e[0].to_radians(), e[1].to_radians(), e[2].to_radians());
+    let (sa, ca, sb, cb, sc, cc) = (a.sin(), a.cos(), b.sin(), b.cos(), c.sin(), c.cos());
+    [
+        [cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa],
+        [sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa],
+        [-sb, cb * sa, cb * ca],
+    ]
+}
+
+/// Leg vectors `l_i = p + Q b_i − a_i` and `u_i = Q b_i`.
+fn legs(robot: &Robot, q: &[[f64; 3]; 3], p: [f64; 3]) -> [([f64; 3], [f64; 3]); 6] {
+    std::array::from_fn(|i| {
+        let (a, b) = (robot.legs[i].base, robot.legs[i].platform);
+        let u: [f64; 3] = std::array::from_fn(|r| (0..3).map(|c| q[r][c] * b[c]).sum());
+        (std::array::from_fn(|r| p[r] + u[r] - a[r]), u)
+    })
+}
+
+/// det of the 6×6 matrix of rows `[l_i, u_i × l_i]` by Gaussian elimination with partial
+/// pivoting (f64).
+fn det_j(robot: &Robot, q: &[[f64; 3]; 3], p: [f64; 3]) -> f64 {
+    let mut m: Vec<[f64; 6]> = legs(robot, q, p)
+        .iter()
+        .map(|(l, u)| {
+            [
+                l[0],
+                l[1],
+                l[2],
+                u[1] * l[2] - u[2] * l[1],
+                u[2] * l[0] - u[0] * l[2],
+                u[0] * l[1] - u[1] * l[0],
+            ]
+        })
+        .collect();
+    let mut det = 1.0;
+    for c in 0..6 {
+        let p = (c..6)
+            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+            .unwrap();
+        if m[p][c] == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            m.swap(p, c);
+            det = -det;
+        }
+        det *= m[c][c];
+        for r in c + 1..6 {
+            let f = m[r][c] / m[c][c];
+            for k in c..6 {
+                m[r][k] -= f * m[c][k];
+            }
+        }
+    }
+    det
+}
+
+#[test]
+fn a_degenerate_set_gives_the_single_orientation_bracket() {
+    for q in [[0.0, 0.0, 0.0], [10.0, 5.0, 0.0]] {
+        let s = format!("{0}:{0},{1}:{1},{2}:{2}", q[0], q[1], q[2]);
+        let a = set_msfs(euler(&s), &MsfsOptions::default());
+        let b = single_msfs(q);
+        let ((la, ha), (lb, hb)) = (bracket(&a), bracket(&b));
+        assert!(a.converged() && b.converged());
+        assert!(la <= hb && lb <= ha, "{s}: [{la}, {ha}] vs [{lb}, {hb}]");
+        assert!((la - lb).abs() <= TOL && (ha - hb).abs() <= TOL, "{s}");
+        assert!(a.orientation_set.is_some() && b.orientation_set.is_none());
+        // Every touching constraint names the one orientation of the set.
+        for c in &certified(&a).constraints {
+            let e = c.orientation().expect("an orientation over a set");
+            assert!(e.iter().zip(&q).all(|(x, y)| x == y), "{c:?}");
+        }
+        // The single-orientation constraints carry none.
+        assert!(certified(&b)
+            .constraints
+            .iter()
+            .all(|c| c.orientation().is_none()));
+    }
+}
+
+#[test]
+fn a_larger_set_never_admits_a_larger_ball() {
+    let sets = [
+        "0:0,0:0,0:0",
+        "-1:1,-1:1,-1:1",
+        "-2:2,-2:2,-2:2",
+        "-5:5,-5:5,-5:5",
+    ];
+    let runs: Vec<(f64, f64)> = sets
+        .iter()
+        .map(|s| {
+            let r = set_msfs(euler(s), &MsfsOptions::default());
+            assert!(r.converged(), "{s}");
+            bracket(&r)
+        })
+        .collect();
+    for k in 1..runs.len() {
+        // S_{k-1} ⊆ S_k: lo(S_k) ≤ hi(S_{k-1}).
+        assert!(
+            runs[k].0 <= runs[k - 1].1,
+            "{} vs {}: {:?} {:?}",
+            sets[k],
+            sets[k - 1],
+            runs[k],
+            runs[k - 1]
+        );
+    }
+    // And strictly smaller here (the set matters): 25 mm at identity, about 15.2 over ±5°.
+    assert!(runs[3].1 < runs[0].0 - 5.0, "{runs:?}");
+}
+
+#[test]
+fn the_set_bracket_is_below_each_orientation_of_the_set() {
+    let set = euler("-5:5,-5:5,20:30");
+    let r = set_msfs(set, &MsfsOptions::default());
+    assert!(r.converged());
+    let (lo, _) = bracket(&r);
+    let mut rng = Rng::new(7);
+    let mut qs = vec![[-5.0, -5.0, 20.0], [5.0, 5.0, 30.0], [0.0, 0.0, 25.0]];
+    for _ in 0..3 {
+        qs.push([
+            rng.range(-5.0, 5.0),
+            rng.range(-5.0, 5.0),
+            rng.range(20.0, 30.0),
+        ]);
+    }
+    for q in qs {
+        let (_, hi) = bracket(&single_msfs(q));
+        assert!(lo <= hi, "{q:?}: set lo {lo} > single hi {hi}");
+    }
+    // The active constraints' orientations lie in the set.
+    let c = certified(&r);
+    assert!(!c.constraints.is_empty());
+    for a in &c.constraints {
+        let e = a.orientation().expect("orientation");
+        assert!((-5.0..=5.0).contains(&e[0]) && (-5.0..=5.0).contains(&e[1]));
+        assert!((20.0..=30.0).contains(&e[2]), "{a:?}");
+    }
+}
+
+#[test]
+fn the_certified_ball_is_free_for_sampled_orientations_f64() {
+    let robot = Robot::table4();
+    for (s, seed) in [("-5:5,-5:5,-5:5", 1u64), ("-5:5,-5:5,20:30", 2)] {
+        let set = euler(s);
+        let r = set_msfs(set, &MsfsOptions::default());
+        let c = r.center().expect("a centre");
+        let (lo, _) = bracket(&r);
+        let b = set.angles();
+        let mut rng = Rng::new(seed);
+        let mut sign = 0.0f64;
+        for k in 0..3000 {
+            let v = if k < 200 {
+                rng.on_sphere()
+            } else {
+                rng.in_ball()
+            };
+            let p: [f64; 3] = std::array::from_fn(|i| c[i] + lo * v[i]);
+            // Corners of the set first (where the legs are worst), then random orientations.
+            let e: [f64; 3] = if k % 3 == 0 {
+                std::array::from_fn(|i| b[i][((k / 3) >> i) & 1])
+            } else {
+                std::array::from_fn(|i| rng.range(b[i][0], b[i][1]))
+            };
+            let q = rot(e);
+            for (i, (l, _)) in legs(&robot, &q, p).iter().enumerate() {
+                let rho = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+                let [rmin, rmax] = robot.legs[i].stroke;
+                assert!(
+                    rho >= rmin - 1e-9 && rho <= rmax + 1e-9,
+                    "{s}: leg {} length {rho} at {p:?}, {e:?}",
+                    i + 1
+                );
+            }
+            let d = det_j(&robot, &q, p);
+            assert!(d != 0.0 && d.is_finite());
+            if sign == 0.0 {
+                sign = d.signum();
+            }
+            assert_eq!(d.signum(), sign, "{s}: det J changes sign at {p:?}, {e:?}");
+        }
+    }
+}
+
+#[test]
+fn a_set_holding_fichters_orientation_is_infeasible_at_once() {
+    let sets = [
+        euler("-2:2,-2:2,85:95"),
+        OrientationSet::tilt_torsion(3.0, [80.0, 100.0]).unwrap(),
+    ];
+    for set in sets {
+        let r = set_msfs(set, &MsfsOptions::default());
+        let c = certified(&r);
+        assert!(!c.feasible && c.converged && c.radius.is_none(), "{set:?}");
+        let reason = c.reason.as_deref().unwrap();
+        assert!(
+            reason.contains("vanishes identically") && reason.contains("psi=90"),
+            "{reason}"
+        );
+        assert_eq!(c.center_boxes, 0);
+    }
+}
+
+#[test]
+fn a_budget_ends_a_set_search_with_a_valid_bracket() {
+    let set = OrientationSet::tilt_torsion(3.0, [20.0, 30.0]).unwrap();
+    let r = set_msfs(
+        set,
+        &MsfsOptions {
+            max_boxes: 20,
+            ..MsfsOptions::default()
+        },
+    );
+    let c = certified(&r);
+    assert!(!c.converged);
+    let (lo, hi) = bracket(&r);
+    assert!(0.0 <= lo && lo <= hi && hi <= 25.0, "[{lo}, {hi}]");
+    // The identity is in the set: no set admits more than its ball.
+    assert!(lo <= 24.999_853_601);
+    // Checkpoints over a set are refused, not ignored.
+    let m = Model::with_orientation_set(Robot::table4(), set, SetMode::Total, None).unwrap();
+    let st = gough_robot::msfs::MsfsState {
+        search: gough_core::ball::SearchState {
+            heap: Vec::new(),
+            best_lo: None,
+            best_center: None,
+            boxes: 0,
+            elapsed_s: 0.0,
+        },
+        problem: gough_robot::msfs::ProblemState {
+            witnesses: Vec::new(),
+            proofs: 0,
+            proved: 0,
+            proof_boxes: 0,
+            started: 0,
+        },
+    };
+    let e = m.msfs_resumable(&MsfsOptions::default(), Some(st), None, &mut |_| {
+        gough_core::Flow::Continue
+    });
+    assert!(e.is_err());
+}
+
+#[test]
+fn tilt_torsion_orientations_are_reported_as_euler_angles() {
+    let set = OrientationSet::tilt_torsion(12.0, [-5.0, 40.0]).unwrap();
+    let mut rng = Rng::new(3);
+    for _ in 0..50 {
+        let a = [
+            rng.range(0.0, 360.0),
+            rng.range(0.0, 12.0),
+            rng.range(-5.0, 40.0),
+        ];
+        let e = euler_angles(&set, a);
+        let (q, r) = (set.matrix_f64(a), rot(e));
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((q[i][j] - r[i][j]).abs() < 1e-12, "{a:?} -> {e:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn reference_radii_lie_in_the_certified_brackets() {
+    let refs = reference("msfs_set.json");
+    let cases = refs["cases"].as_array().expect("cases");
+    assert!(cases.len() >= 3);
+    for case in cases {
+        let id = case["id"].as_str().unwrap();
+        let set = OrientationSet::parse_euler_range(case["euler_range"].as_str().unwrap())
+            .unwrap_or_else(|e| panic!("{id}: {e}"));
+        let r = set_msfs(set, &MsfsOptions::default());
+        let c = certified(&r);
+        if case["det_identically_zero"].as_bool() == Some(true) {
+            assert!(!c.feasible && c.converged, "{id}");
+            continue;
+        }
+        let rstar = case["r_star"].as_f64().unwrap();
+        let err = case["abs_err"].as_f64().unwrap();
+        let (lo, hi) = bracket(&r);
+        assert!(r.converged(), "{id}");
+        assert!(
+            lo - err <= rstar && rstar <= hi + err,
+            "{id}: r* = {rstar} ± {err} outside [{lo}, {hi}]"
+        );
+        // The centres agree too (the optimum is unique in these cases).
+        let cr: Vec<f64> = case["center"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let cc = r.center().unwrap();
+        let dist = (0..3).map(|k| (cc[k] - cr[k]).powi(2)).sum::<f64>().sqrt();
+        assert!(dist < 1e-2, "{id}: centre {cc:?} vs {cr:?}");
+        let kinds: Vec<String> = c
+            .constraints
+            .iter()
+            .map(|a| match a {
+                Active::RhoMin { leg, .. } => format!("leg{leg}_rho_min"),
+                Active::RhoMax { leg, .. } => format!("leg{leg}_rho_max"),
+                Active::Singularity { .. } => "singularity".into(),
+                Active::Region { .. } => "region".into(),
+            })
+            .collect();
+        for a in case["active"].as_array().unwrap() {
+            let a = a.as_str().unwrap();
+            assert!(kinds.iter().any(|k| k == a), "{id}: {a} not in {kinds:?}");
+        }
+    }
+}
