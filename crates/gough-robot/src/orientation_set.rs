@@ -633,6 +633,45 @@ mod tests {
         }
     }
 
+    #[test]
+    fn second_derivatives_enclose_finite_differences() {
+        let sets = [
+            OrientationSet::parse_euler_range("-5:7,3:9,-20:10").unwrap(),
+            OrientationSet::tilt_torsion(12.0, [-5.0, 15.0]).unwrap(),
+        ];
+        let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+        for s in sets {
+            let mut b = s.angles();
+            if let OrientationSet::TiltTorsion { .. } = s {
+                b[0] = [30.0, 50.0];
+            }
+            let d2 = s.enclose_second_derivatives(&b);
+            for t in [0.1, 0.5, 0.9] {
+                let a: [f64; 3] = std::array::from_fn(|k| b[k][0] + t * (b[k][1] - b[k][0]));
+                for (m, &(k, l)) in pairs.iter().enumerate() {
+                    let h = 1e-3;
+                    let at = |dk: f64, dl: f64| {
+                        let mut x = a;
+                        x[k] += dk;
+                        x[l] += dl;
+                        s.matrix_f64(x)
+                    };
+                    let (pp, pm, mp, mm) = (at(h, h), at(h, -h), at(-h, h), at(-h, -h));
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            let fd = (pp[r][c] - pm[r][c] - mp[r][c] + mm[r][c]) / (4.0 * h * h);
+                            let e = d2[m][r][c];
+                            assert!(
+                                e.inf() - 1e-7 <= fd && fd <= e.sup() + 1e-7,
+                                "{s:?} ({k},{l}) {r}{c}: {fd} not in {e:?}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
     fn sample(b: &AngleBox, t: [f64; 3]) -> [f64; 3] {
         std::array::from_fn(|k| (b[k][0] + t[k] * (b[k][1] - b[k][0])).clamp(b[k][0], b[k][1]))
     }

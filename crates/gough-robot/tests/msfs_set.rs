@@ -102,6 +102,86 @@ fn det_j(robot: &Robot, q: &[[f64; 3]; 3], p: [f64; 3]) -> f64 {
     det
 }
 
+/// The second-order Taylor form of det J over orientation nodes (`SetTree::mean_value_det`)
+/// holds det J at sampled positions and orientations of the node (f64 determinant written
+/// here; slack: its rounding, relative to the row-norm product).
+#[test]
+fn det_over_a_node_holds_sampled_determinants() {
+    use gough_robot::set_predicates::SetTree;
+    let robot = Robot::table4();
+    let sets = [
+        euler("-5:5,-5:5,-5:5"),
+        euler("-5:5,-5:5,20:30"),
+        OrientationSet::tilt_torsion(5.0, [20.0, 30.0]).unwrap(),
+    ];
+    let mut rng = Rng::new(11);
+    for set in sets {
+        let tree = SetTree::new(&robot, set);
+        for depth in [0, 2, 4] {
+            for n in tree.cover(depth) {
+                let mv = tree.mean_value_det(n);
+                let c = [
+                    rng.range(-150.0, 150.0),
+                    rng.range(-150.0, 150.0),
+                    rng.range(400.0, 560.0),
+                ];
+                let w = [0.0, 3.0, 30.0][depth as usize / 2];
+                let x = gough_core::IntervalBox::from_bounds(&[
+                    (c[0], c[0] + w),
+                    (c[1], c[1] + w),
+                    (c[2], c[2] + w),
+                ])
+                .unwrap();
+                let e = mv.det.bernstein_range(&x);
+                let g = [0, 1, 2].map(|k| mv.grad[k].bernstein_range(&x));
+                for _ in 0..20 {
+                    let p: [f64; 3] = std::array::from_fn(|k| c[k] + w * rng.unit());
+                    let a: [f64; 3] = std::array::from_fn(|k| {
+                        rng.range(n.angles[k][0], n.angles[k][1])
+                            .clamp(n.angles[k][0], n.angles[k][1])
+                    });
+                    let q = set.matrix_f64(a);
+                    let d = det_j(&robot, &q, p);
+                    let scale: f64 = legs(&robot, &q, p)
+                        .iter()
+                        .map(|(l, u)| {
+                            let m = [
+                                u[1] * l[2] - u[2] * l[1],
+                                u[2] * l[0] - u[0] * l[2],
+                                u[0] * l[1] - u[1] * l[0],
+                            ];
+                            l.iter().chain(&m).map(|v| v * v).sum::<f64>().sqrt()
+                        })
+                        .product();
+                    let slack = 1e-12 * scale;
+                    assert!(
+                        e.inf() - slack <= d && d <= e.sup() + slack,
+                        "{set:?} node {:?}: det {d:e} at {p:?}, {a:?} not in [{:e}, {:e}]",
+                        n.angles,
+                        e.inf(),
+                        e.sup()
+                    );
+                    // The p-gradient, by central differences.
+                    for k in 0..3 {
+                        let h = 1e-3;
+                        let (mut pp, mut pm) = (p, p);
+                        pp[k] += h;
+                        pm[k] -= h;
+                        let fd = (det_j(&robot, &q, pp) - det_j(&robot, &q, pm)) / (2.0 * h);
+                        let gs = 1e-6 * scale / 100.0;
+                        assert!(
+                            g[k].inf() - gs <= fd && fd <= g[k].sup() + gs,
+                            "{set:?} grad {k}: {fd:e} not in [{:e}, {:e}]",
+                            g[k].inf(),
+                            g[k].sup()
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn a_degenerate_set_gives_the_single_orientation_bracket() {
     for q in [[0.0, 0.0, 0.0], [10.0, 5.0, 0.0]] {
