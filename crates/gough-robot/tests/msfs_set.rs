@@ -390,6 +390,43 @@ fn tilt_torsion_orientations_are_reported_as_euler_angles() {
 }
 
 #[test]
+fn the_euler_superset_of_a_tilt_torsion_set_contains_it() {
+    let mut rng = Rng::new(5);
+    for (alpha, t) in [
+        (3.0, [20.0, 30.0]),
+        (12.0, [-5.0, 40.0]),
+        (45.0, [0.0, 0.0]),
+    ] {
+        let set = OrientationSet::tilt_torsion(alpha, t).unwrap();
+        let sup = gough_robot::msfs::set::det_superset(&set);
+        let b = sup.angles();
+        let mut psi_extra: f64 = 0.0;
+        for k in 0..2000 {
+            let tilt = if k % 2 == 0 {
+                alpha
+            } else {
+                rng.range(0.0, alpha)
+            };
+            let a = [rng.range(0.0, 360.0), tilt, rng.range(t[0], t[1])];
+            let e = euler_angles(&set, a);
+            for i in 0..3 {
+                assert!(
+                    b[i][0] <= e[i] && e[i] <= b[i][1],
+                    "{set:?}: {a:?} -> {e:?} outside {b:?}"
+                );
+            }
+            psi_extra = psi_extra.max((e[2] - a[2]).abs());
+        }
+        // The psi margin is needed (and nearly attained).
+        let margin = b[2][1] - t[1];
+        assert!(
+            psi_extra <= margin && psi_extra > 0.5 * margin,
+            "{psi_extra} vs {margin}"
+        );
+    }
+}
+
+#[test]
 fn reference_radii_lie_in_the_certified_brackets() {
     let refs = reference("msfs_set.json");
     let cases = refs["cases"].as_array().expect("cases");

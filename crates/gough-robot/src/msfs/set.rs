@@ -149,6 +149,42 @@ pub fn identically_singular(robot: &Robot, set: &OrientationSet) -> Option<[f64;
     None
 }
 
+/// A set of orientations containing `set` on which det J is enclosed: the set itself for an
+/// Euler box; for a tilt-and-torsion set with `α < 90°` the Euler box
+/// `[−α, α] × [−α, α] × [T0 − δ, T1 + δ]`, `tan δ = (1 − cos α)/(2 cos α)` (its azimuth
+/// parametrisation makes the Taylor form of det J loose).
+///
+/// Why it contains the set: `Rz(a)·Ry(t)·Rz(s − a) = R_k(t)·Rz(s) = Rz(s)·R_k'(t)`, rotations
+/// by t about the horizontal axes `k = (−sin a, cos a, 0)` and `k' = Rz(−s) k`. With
+/// `k' = (x, y, 0)`, the ZYX angles of `R_k'(t)` are `theta' = asin(y sin t)`,
+/// `phi' = atan2(x sin t, cos t)` (both at most t in size) and
+/// `psi' = atan2((1 − cos t) x y, 1 − (1 − cos t) y²)`, `|tan psi'| ≤ (1 − cos t)/(2 cos t)`;
+/// so `Q = Rz(s + psi')·Ry(theta')·Rx(phi')`.
+#[must_use]
+pub fn det_superset(set: &OrientationSet) -> OrientationSet {
+    match set {
+        OrientationSet::EulerRange { .. } => *set,
+        OrientationSet::TiltTorsion { ranges } => {
+            let alpha = ranges.tilt[1];
+            if alpha >= 89.0 {
+                return *set;
+            }
+            // δ rounded up generously (f64 here is only a few ulps off; the margin is 1e-9°
+            // plus a relative 1e-9).
+            let r = alpha.to_radians();
+            let delta = ((1.0 - r.cos()) / (2.0 * r.cos())).atan().to_degrees();
+            let delta = delta * (1.0 + 1e-9) + 1e-9;
+            let a = alpha * (1.0 + 1e-12) + 1e-12;
+            OrientationSet::euler_range(
+                [-a, a],
+                [-a, a],
+                [ranges.torsion[0] - delta, ranges.torsion[1] + delta],
+            )
+            .unwrap_or(*set)
+        }
+    }
+}
+
 /// Trigonometric degree of the rotation in each angle of the set (Euler: 1, 1, 1; azimuth of
 /// a tilt-and-torsion set: 2).
 fn degrees(set: &OrientationSet) -> [usize; 3] {
@@ -496,9 +532,11 @@ impl Ord for AngleItem {
 const NO_SPLIT: usize = 3;
 
 impl<'a> SetProblem<'a> {
-    /// Builds the problem; paves `Z_S ∩ T` near the region once. `ws` encloses the workspace
-    /// over the whole set (its bounding box bounds the domain of the cover).
+    /// Builds the problem over the set `set`; det J is enclosed over the nodes of `tree`, a
+    /// tree over `set` or over a superset of it ([`det_superset`]). `ws` encloses the workspace
+    /// over the whole set.
     pub fn new(
+        set: OrientationSet,
         tree: &'a SetTree,
         ws: &Workspace,
         region: &IntervalBox,
@@ -510,7 +548,6 @@ impl<'a> SetProblem<'a> {
         if region.dim() != 3 || region.is_empty() {
             return Err(MsfsError::Region);
         }
-        let set = tree.set;
         let robot = &tree.robot;
         let bound = robot.max_ball_bound();
         let b = set.angles();
@@ -1144,7 +1181,15 @@ pub fn certified_set_msfs(
     opts: &MsfsOptions,
 ) -> Result<Msfs, MsfsError> {
     let start = Instant::now();
-    let mut p = SetProblem::new(tree, ws, region, opts.clone())?;
+    let sup = det_superset(&tree.set);
+    let own;
+    let det_tree = if sup == tree.set {
+        tree
+    } else {
+        own = SetTree::new(&tree.robot, sup);
+        &own
+    };
+    let mut p = SetProblem::new(tree.set, det_tree, ws, region, opts.clone())?;
     let cancel = opts.cancel.clone();
     let (work, max_work) = (Arc::clone(&p.work), opts.max_proof_boxes);
     let stop = move || {
