@@ -389,7 +389,8 @@ pub struct CertifiedResult {
     pub touching_points: Vec<[f64; 3]>,
     /// The same, typed.
     pub constraints: Vec<Active>,
-    /// det J = 0 meets the workspace near the region.
+    /// det J = 0 meets the workspace near the region (over an orientation set always true:
+    /// the singular set is examined by the ball proofs only, and `singular_cover_boxes` is 0).
     pub singular_relevant: bool,
     pub singular_cover_boxes: usize,
     /// Centre boxes processed.

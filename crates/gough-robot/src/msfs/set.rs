@@ -7,7 +7,9 @@
 //!
 //! - **Upper bounds**: for any `Q₀ ∈ S`, `r_S(c) ≤ g_{W(Q₀)}(c)` and `r_S(c) ≤ dist(c, Z(Q₀))`.
 //!   Per leg and stroke end an f64 search picks the worst `Q₀` at the centre box's midpoint;
-//!   the bound itself is the interval closed form at the thin enclosure of that one rotation.
+//!   the bound itself is the interval closed form at the thin enclosure of that one rotation,
+//!   and over a centre box also a λ-weighted mean of linear upper bounds of such pieces
+//!   (second-order near an optimum, see `upper_gt`).
 //!   Zeros of det J are proved at thin rotations of S (`Z(Q₀) ⊆ Z_S`).
 //! - **Lower bound of g_T(c)**: per leg, branch and bound over sub-boxes N of the set's
 //!   angles, with `ρ_i²(θ) = |c − c_i(θ)|²` enclosed over N in mean-value form (expanded at
@@ -20,8 +22,10 @@
 //!   let q be a point of Z_S closest to c, q ∈ Z(θ*); as `Z(θ*) ⊆ Z_S`, q is also a point of
 //!   Z(θ*) closest to c, so `(q − c) × ∇_p det J(q, θ*) = 0` (Lagrange), and (q, θ*) lies in
 //!   some X × N, which then could not have been excluded.
-//! - The proofs start from a cover of `Z_S ∩ T` near R: a box misses it when the total
-//!   workspace separator proves it outside T or det J has a certified sign on box × S.
+//! - The proofs start from the ball's cube (the singular set is not paved up front: over a
+//!   set that paving is costly, and the proofs look only where a ball is tried). For a
+//!   tilt-and-torsion set det J is enclosed over an Euler box containing it
+//!   ([`det_superset`]): proving det J ≠ 0 over a superset proves it over the set.
 //! - det J ≡ 0 at an exactly representable rotation of S (bounds and multiples of 90° of the
 //!   angles; Fichter's psi = 90°) is detected with [`crate::exact`]: no ball is admissible.
 
@@ -56,7 +60,7 @@ const PROOF_NODE_BUDGET: u64 = 200_000;
 const NODE_WORK: u64 = 10;
 /// Angle sub-boxes one lower bound of `g_T(c)` may evaluate.
 const ANGLE_NODE_BUDGET: u32 = 4_000;
-/// Orientation nodes one position box of the cover or of a ball proof may split.
+/// Orientation nodes one position box of a ball proof (or one point's sign test) may split.
 const DET_NODE_BUDGET: u32 = 64;
 /// Deepest orientation node the det J tests use.
 const DET_MAX_DEPTH: u32 = 18;
@@ -371,6 +375,7 @@ pub struct SetProblem<'a> {
     root_centers: [[Interval; 3]; 6],
     /// `Z_S ∩ T` may meet the admissible balls.
     relevant: bool,
+    /// Stays empty (no cover is paved over a set); reported as `singular_cover`.
     cover: BoxGrid,
     witnesses: Witnesses,
     prover: BallProver,
@@ -385,7 +390,6 @@ pub struct SetProblem<'a> {
     start_thin: Vec<M3<Interval>>,
     warm: [[f64; 3]; 12],
     work: Arc<AtomicU64>,
-    scratch: Vec<usize>,
 }
 
 /// An enclosure of det J on `x × n`: the Taylor form of [`SetTree::mean_value_det`]
@@ -604,7 +608,6 @@ impl<'a> SetProblem<'a> {
             start_thin,
             warm,
             work: Arc::new(AtomicU64::new(0)),
-            scratch: Vec::new(),
         })
     }
 
@@ -1143,7 +1146,7 @@ impl BallProblem for SetProblem<'_> {
             c,
             evals: 0,
         };
-        let (cover, prover, scratch) = (&self.cover, &mut self.prover, &mut self.scratch);
+        let prover = &mut self.prover;
         let mut started = 0u64;
         let proved = free_radius(
             &mut self.witnesses,
@@ -1152,7 +1155,6 @@ impl BallProblem for SetProblem<'_> {
             best.max(0.0),
             margin,
             |t| {
-                let _ = (cover, &scratch);
                 started += 1;
                 prover.prove(&c, t, vec![ball_cube(&c, t)], &mut test)
             },
