@@ -63,12 +63,17 @@ pub struct MsfsArgs {
     pub checkpoint: CheckpointArgs,
 }
 
+/// Time budget of the views' MSFS over an orientation set (tilt-and-torsion sets can take
+/// minutes to reach tol; the views then draw the ball of the bracket so far).
+const VIEW_SET_TIME_LIMIT: std::time::Duration = std::time::Duration::from_secs(60);
+
 /// The certified MSFS with `tol`, with a progress indicator (for reports and figures).
 pub fn certified(m: &Model, tol: f64, threads: usize, quiet: bool) -> Result<MsfsReport> {
     let pb = progress_bar(quiet, "msfs");
     let r = m.msfs(&MsfsOptions {
         tol,
         threads,
+        time_limit: m.orientation_set().map(|_| VIEW_SET_TIME_LIMIT),
         ..MsfsOptions::default()
     })?;
     pb.finish_and_clear();

@@ -5,9 +5,7 @@ use crate::paving::{check_eps, pave_collect, Kind};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_core::Status;
-use gough_robot::{
-    Model, ModelError, MsfsReport, MsfsResult, OrientationSet, PavedBox, Paving, SetMode,
-};
+use gough_robot::{Model, MsfsReport, MsfsResult, OrientationSet, PavedBox, Paving, SetMode};
 use gough_viz::{slice_png, slice_svg, Axis, Ball, Plane, SliceSpec};
 use std::path::{Path, PathBuf};
 
@@ -92,17 +90,9 @@ pub struct Scene {
     pub ws: Paving,
     pub sing: Option<Paving>,
     pub msfs: Option<MsfsReport>,
-    /// What the views could not show (e.g. no MSFS over an orientation set yet), said once on
-    /// stderr and kept for the report.
+    /// What the views could not show as asked (e.g. an MSFS that ended on a budget), said once
+    /// on stderr and kept for the report.
     pub notes: Vec<String>,
-}
-
-/// The MSFS is refused because it is not available over an orientation set (yet).
-fn msfs_unavailable(e: &anyhow::Error) -> bool {
-    e.chain().any(|c| {
-        matches!(c.downcast_ref::<ModelError>(),
-                 Some(ModelError::Option(m)) if m == gough_robot::model::SET_UNSUPPORTED)
-    })
 }
 
 /// E.g. `total orientation workspace over euler-range zyx (phi=-5:5, ...) deg`, for a model over
@@ -171,14 +161,14 @@ impl ViewArgs {
         let msfs = if self.no_msfs {
             None
         } else {
-            match crate::msfs::certified(&model, self.tol, threads, self.quiet) {
-                Ok(r) => Some(r),
-                Err(e) if msfs_unavailable(&e) => {
-                    notes.push(format!("no MSFS ball: {e}"));
-                    None
-                }
-                Err(e) => return Err(e),
+            let r = crate::msfs::certified(&model, self.tol, threads, self.quiet)?;
+            if !r.converged() {
+                notes.push(format!(
+                    "the MSFS search ended on a budget before reaching tol {} mm: the ball drawn has its proved radius",
+                    self.tol
+                ));
             }
+            Some(r)
         };
         for n in &notes {
             eprintln!("note: {n}");

@@ -88,7 +88,7 @@ fn plot_svg(extra: &[&str]) -> (String, String) {
 }
 
 #[test]
-fn plot_over_a_set_names_the_set_and_says_once_that_there_is_no_ball() {
+fn plot_over_a_set_names_the_set_and_draws_the_sets_ball() {
     let (svg, err) = plot_svg(&[SET]);
     assert!(svg.starts_with("<svg") || svg.contains("<svg"));
     assert!(
@@ -99,9 +99,9 @@ fn plot_over_a_set_names_the_set_and_says_once_that_there_is_no_ball() {
         svg.contains("inner (total workspace)"),
         "the legend names the mode"
     );
-    // No MSFS over a set yet: the plot is drawn without the ball, and stderr says so once.
-    assert_eq!(err.matches("no MSFS ball").count(), 1, "{err}");
-    assert!(!svg.contains(">MSFS<"));
+    // The MSFS over the set (converged: no note) is drawn.
+    assert!(!err.contains("MSFS"), "{err}");
+    assert!(svg.contains("MSFS"), "the ball is in the legend");
     // The singularity paving stopped on its budget: said once too.
     assert_eq!(err.matches("--sing-max-boxes").count(), 1, "{err}");
     // One slice to a named file.
@@ -255,9 +255,12 @@ fn report_over_a_set_names_it_and_notes_the_missing_ball() {
     assert_eq!(set.mode.as_deref(), Some("total"));
     assert_eq!(set.ranges["theta"], [-5.0, 5.0]);
     assert!(data.title.contains("total orientation workspace over"));
-    assert!(data.msfs.is_none());
+    // The ball over the set: below the identity's 25 mm half-stroke bound, no note about it.
+    let ball = data.msfs.expect("the MSFS over the set");
+    let r = ball.radius.expect("radius");
+    assert!(0.0 < r.lo && r.lo < 25.0, "{r:?}");
     assert!(
-        data.notes.iter().any(|n| n.contains("no MSFS ball")),
+        data.notes.iter().all(|n| !n.contains("MSFS")),
         "{:?}",
         data.notes
     );

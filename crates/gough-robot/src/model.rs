@@ -74,11 +74,6 @@ struct SetModel {
     tree: Arc<SetTree>,
 }
 
-/// The message of analyses not available over an orientation set yet.
-pub const SET_UNSUPPORTED: &str = "over an orientation set, only the workspace (total or \
-                                   inclusive) and singularity pavings and the certified MSFS \
-                                   are available so far";
-
 /// The message of the paper's MSFS over an orientation set.
 pub const SET_PAPER_UNSUPPORTED: &str = "the paper's MSFS (--method paper) is not available over \
                                          an orientation set: use the certified method";

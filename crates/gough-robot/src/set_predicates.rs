@@ -209,6 +209,23 @@ impl SetTree {
             .get_or_init(|| Box::new(DetCubic::new(&self.robot, &self.set.enclose(&n.angles))))
     }
 
+    /// An enclosure of det J on `x × n`: the Taylor form of [`SetTree::mean_value_det`]
+    /// intersected with the interval expansion of [`SetTree::cubic`] (tight where the node's
+    /// rotations are, e.g. at small tilts over any azimuth range).
+    pub fn det_range(&self, x: &IntervalBox, n: &Node) -> Interval {
+        let a = self.mean_value_det(n).det.bernstein_range(x);
+        if a.inf() > 0.0 || a.sup() < 0.0 {
+            return a;
+        }
+        let b = self.cubic(n).bernstein_range(x);
+        let e = a.intersection(b);
+        if e.is_empty() {
+            a
+        } else {
+            e
+        }
+    }
+
     /// det J over the node's sub-box in mean-value form (see [`MeanValueDet`]).
     pub fn mean_value_det<'a>(&self, n: &'a Node) -> &'a MeanValueDet {
         n.mean_value.get_or_init(|| {
@@ -897,6 +914,10 @@ impl SetSingularity<'_> {
         let e = match self.method {
             DetMethod::Natural => c.enclose_natural(x),
             DetMethod::Centered => c.enclose_centered(x),
+            // Over Euler boxes, also the second-order Taylor form in the angles.
+            _ if matches!(self.tree.set, OrientationSet::EulerRange { .. }) => {
+                self.tree.det_range(x, n)
+            }
             _ => c.enclose_bernstein(x),
         };
         if e.inf() > 0.0 {

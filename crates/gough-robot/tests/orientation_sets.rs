@@ -369,3 +369,32 @@ fn inclusive_volume_bracket_is_consistent_with_the_reference() {
     let id = set_paving(euler("0:0,0:0,0:0"), SetMode::Inclusive, 4.0, false);
     assert!(id.report.volume.inner <= c.inner_plus_boundary);
 }
+
+#[test]
+fn singularity_over_a_five_degree_set_is_mostly_decided_and_checks_in_f64() {
+    // Over phi, theta, psi ∈ [−5°, 5°] the sign of det J is decided with the Taylor form in
+    // the angles; every sampled (point, orientation) of an Inner box has det J > 0, including
+    // the set's corners.
+    let set = euler("-5:5,-5:5,-5:5");
+    let r = IntervalBox::from_bounds(&[(-150.0, 150.0), (-150.0, 150.0), (400.0, 560.0)]).unwrap();
+    let m = Model::with_orientation_set(Robot::table4(), set, SetMode::Total, Some(r)).unwrap();
+    let target = PavingTarget::Singularity(DetMethod::Bernstein);
+    let p = m.paving(&opts(target, 16.0), false, &mut Discard).unwrap();
+    let v = p.report.volume;
+    assert!(v.inner > 0.5 * v.inner_plus_boundary, "{v:?}");
+    let robot = Robot::table4();
+    let mut rng = Rng::new(11);
+    let b = set.angles();
+    for bx in p.of_class(Status::Inner).step_by(7).take(80) {
+        let x = point_in(&mut rng, bx);
+        for j in 0..12 {
+            let a = if j < 8 {
+                std::array::from_fn(|k| b[k][(j >> k) & 1])
+            } else {
+                angles_in(&mut rng, &set)
+            };
+            let jac = gough_robot::kin::jacobian(&robot, &set.matrix_f64(a), x);
+            assert!(gough_robot::kin::det6_lu(&jac) > 0.0, "{x:?} {a:?}");
+        }
+    }
+}

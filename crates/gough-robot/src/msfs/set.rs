@@ -392,26 +392,9 @@ pub struct SetProblem<'a> {
     work: Arc<AtomicU64>,
 }
 
-/// An enclosure of det J on `x × n`: the Taylor form of [`SetTree::mean_value_det`]
-/// intersected with the interval expansion of [`SetTree::cubic`] (tight where the node's
-/// rotations are, e.g. at small tilts over any azimuth range).
-fn det_range(tree: &SetTree, x: &IntervalBox, n: &Node) -> Interval {
-    let a = tree.mean_value_det(n).det.bernstein_range(x);
-    if a.inf() > 0.0 || a.sup() < 0.0 {
-        return a;
-    }
-    let b = tree.cubic(n).bernstein_range(x);
-    let e = a.intersection(b);
-    if e.is_empty() {
-        a
-    } else {
-        e
-    }
-}
-
 /// The sign of det J on `x × n` (true: positive), refining the node within `budget`.
 fn det_sign(tree: &SetTree, x: &IntervalBox, n: &Node, budget: &mut u32) -> Option<bool> {
-    let e = det_range(tree, x, n);
+    let e = tree.det_range(x, n);
     if e.inf() > 0.0 {
         return Some(true);
     }
@@ -443,7 +426,7 @@ impl SetNoZeroTest<'_> {
     fn excluded(&mut self, x: &IntervalBox, n: &Node, budget: &mut u32) -> bool {
         self.evals += 1;
         let mv = self.tree.mean_value_det(n);
-        let e = det_range(self.tree, x, n);
+        let e = self.tree.det_range(x, n);
         if e.inf() > 0.0 || e.sup() < 0.0 {
             return true;
         }
