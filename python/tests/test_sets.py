@@ -55,6 +55,14 @@ def test_total_inside_inclusive():
     assert t.volume[1] >= t.volume[0] > 0
 
 
+def test_msfs_over_a_set_is_below_the_identity_bracket():
+    one = gough.msfs()
+    s = gough.msfs(orientation_set=gough.OrientationSet.euler_range((-1, 1), (-1, 1), (-1, 1)))
+    assert s.feasible
+    assert s.radius[0] <= one.radius[1]
+    assert s.to_dict()["orientation_set"]["kind"] == "euler-range"
+
+
 @pytest.mark.parametrize(
     "call, message",
     [
