@@ -7,6 +7,7 @@
 use gough_core::{Counts, Discard, Order};
 use gough_robot::orientation_set::OrientationSet;
 use gough_robot::set_predicates::SetMode;
+use gough_robot::{orientation_workspace, OrientationWsOptions, Shape};
 use gough_robot::{
     parse_region, DetMethod, Model, MsfsOptions, Orientation, PaperOptions, PavingOptions,
     PavingTarget, Robot, WorkspaceMethod,
@@ -68,6 +69,18 @@ const CASES: &[(&str, &str)] = &[
     (
         "set-inclusive-eps2",
         "inclusive orientation workspace, same set, box A, eps 2",
+    ),
+    (
+        "set-msfs-5",
+        "certified MSFS over phi,theta,psi in [-5,5], default region, tol 1e-6",
+    ),
+    (
+        "orientation-520",
+        "orientation workspace at (0,0,520), box shape, tol 1e-6 deg",
+    ),
+    (
+        "orientation-520-cone",
+        "orientation workspace at (0,0,520), cone shape, tol 1e-6 deg",
     ),
     ("paper-identity", "paper's Alg. A+B+C, identity, eps 2"),
     ("paper-10-5-0", "paper's Alg. A+B+C, euler 10,5,0, eps 2"),
@@ -183,6 +196,43 @@ fn run_case(name: &str) -> String {
         "sing-eps2-centered" => pav(paving(s, 2.0, bfs, 0, None, Some(DetMethod::Centered))),
         "set-total-eps2" => pav(set_paving(a, 2.0, SetMode::Total)),
         "set-inclusive-eps2" => pav(set_paving(a, 2.0, SetMode::Inclusive)),
+        "set-msfs-5" => {
+            let set = OrientationSet::parse_euler_range(SET_5).expect("set");
+            let model = Model::with_orientation_set(Robot::table4(), set, SetMode::Total, None)
+                .expect("model");
+            let t = Instant::now();
+            let r = model.msfs(&MsfsOptions::default()).expect("msfs");
+            let rad = r.radius().expect("feasible");
+            format!(
+                "\"r_lo\":{},\"r_hi\":{},\"seconds\":{}",
+                rad.lo,
+                rad.hi.unwrap_or(f64::NAN),
+                t.elapsed().as_secs_f64()
+            )
+        }
+        o if o.starts_with("orientation-") => {
+            let shape = if o.ends_with("cone") {
+                Shape::Cone {
+                    torsion: [0.0, 0.0],
+                }
+            } else {
+                Shape::Box { psi: 0.0 }
+            };
+            let t = Instant::now();
+            let r = orientation_workspace(
+                &Robot::table4(),
+                [0.0, 0.0, 520.0],
+                &OrientationWsOptions::new(shape),
+            )
+            .expect("orientation");
+            let a = r.alpha.expect("alpha");
+            format!(
+                "\"r_lo\":{},\"r_hi\":{},\"seconds\":{}",
+                a.lo,
+                a.hi,
+                t.elapsed().as_secs_f64()
+            )
+        }
         m if m.starts_with("msfs-") || m.starts_with("paper-") => {
             let euler = match m.split_once('-').map(|x| x.1) {
                 Some("identity") => [0.0, 0.0, 0.0],
@@ -269,7 +319,12 @@ fn main() {
         });
         let num = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
         let extra = if v.get("r_lo").is_some() {
-            format!("r in [{:.9}, {}]", num("r_lo"), v["r_hi"])
+            let unit = if name.starts_with("orientation") {
+                "alpha (deg)"
+            } else {
+                "r (mm)"
+            };
+            format!("{unit} in [{:.9}, {}]", num("r_lo"), v["r_hi"])
         } else {
             String::new()
         };
