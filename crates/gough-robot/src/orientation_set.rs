@@ -124,6 +124,46 @@ fn fmt_range(r: [f64; 2]) -> String {
     format!("{}:{}", r[0], r[1])
 }
 
+/// `∂Q/∂(a, t, s)` (per degree) over a sub-box of the cone, written so that the azimuth
+/// derivative stays O(t): with `Q = T(a, t)·Rz(s)`, `T = Rz(a)·Ry(t)·Rz(−a) = I − v·K(a) +
+/// sin t·S(a)`, `v = 1 − cos t`, `K = [[c², cs, 0], [cs, s², 0], [0, 0, 1]]`,
+/// `S = [[0, 0, c], [0, 0, s], [−c, −s, 0]]` (c, s of a):
+/// `∂_a Q = (−v·K' + sin t·S')·Rz(s)`, `∂_t Q = (−sin t·K + cos t·S)·Rz(s)`,
+/// `∂_s Q = T·Rz'(s)`, with `K' = [[−sin 2a, cos 2a, 0], [cos 2a, sin 2a, 0], [0, 0, 0]]`,
+/// `S' = [[0, 0, −s], [0, 0, c], [s, −c, 0]]`.
+pub fn tilt_torsion_derivatives(b: &AngleBox) -> [M3<Interval>; 3] {
+        let o = point(0.0);
+    let (sa, ca) = sin_cos_deg_range(b[0][0], b[0][1]);
+    let (s2a, c2a) = sin_cos_deg_range(2.0 * b[0][0], 2.0 * b[0][1]);
+    let (st, ct) = sin_cos_deg_range(b[1][0], b[1][1]);
+    let (sh, _) = sin_cos_deg_range(0.5 * b[1][0], 0.5 * b[1][1]);
+    let v = point(2.0) * sh.sqr();
+    let (ss, cs) = sin_cos_deg_range(b[2][0], b[2][1]);
+    let casa = s2a * point(0.5);
+    let k = [[ca.sqr(), casa, o], [casa, sa.sqr(), o], [o, o, point(1.0)]];
+    let sm = [[o, o, ca], [o, o, sa], [-ca, -sa, o]];
+    let kd = [[-s2a, c2a, o], [c2a, s2a, o], [o, o, o]];
+    let sd = [[o, o, -sa], [o, o, ca], [sa, -ca, o]];
+    let rz = [[cs, -ss, o], [ss, cs, o], [o, o, point(1.0)]];
+    let rzd = [[-ss, -cs, o], [cs, -ss, o], [o, o, o]];
+    let comb = |x: Interval, m: &M3<Interval>, y: Interval, n: &M3<Interval>| -> M3<Interval> {
+        std::array::from_fn(|r| std::array::from_fn(|c| x * m[r][c] + y * n[r][c]))
+    };
+    let t: M3<Interval> = std::array::from_fn(|r| {
+        std::array::from_fn(|c| {
+            let id = if r == c { point(1.0) } else { o };
+            id - v * k[r][c] + st * sm[r][c]
+        })
+    });
+    let rad = Interval::PI / point(180.0);
+    let scale = |m: M3<Interval>| m.map(|r| r.map(|e| e * rad));
+    [
+        scale(mat_mul(&comb(-v, &kd, st, &sd), &rz)),
+        scale(mat_mul(&comb(-st, &k, ct, &sm), &rz)),
+        scale(mat_mul(&t, &rzd)),
+    ]
+}
+
 impl OrientationSet {
     /// An Euler box; each range `[lo, hi]` with `lo ≤ hi`, finite, at most 360° wide.
     pub fn euler_range(
@@ -315,11 +355,25 @@ impl OrientationSet {
                 let da2 = mat_mul(&za, &mat_mul(&ry, &dzd));
                 let da: M3<Interval> =
                     std::array::from_fn(|r| std::array::from_fn(|c| da1[r][c] - da2[r][c]));
-                [
+                let plain = [
                     scale(da),
                     scale(mat_mul(&za, &mat_mul(&dry, &zd))),
                     scale(mat_mul(&za, &mat_mul(&ry, &dzd))),
-                ]
+                ];
+                // Two enclosures of the same derivatives: keep their intersection.
+                let tight = tilt_torsion_derivatives(b);
+                std::array::from_fn(|k| {
+                    std::array::from_fn(|r| {
+                        std::array::from_fn(|c| {
+                            let e = plain[k][r][c].intersection(tight[k][r][c]);
+                            if e.is_empty() {
+                                tight[k][r][c]
+                            } else {
+                                e
+                            }
+                        })
+                    })
+                })
             }
         }
     }

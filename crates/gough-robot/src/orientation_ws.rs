@@ -311,53 +311,6 @@ fn mag(x: Interval) -> f64 {
     }
 }
 
-fn mat_mul(a: &M3<Interval>, b: &M3<Interval>) -> M3<Interval> {
-    std::array::from_fn(|r| {
-        std::array::from_fn(|c| a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c])
-    })
-}
-
-/// `∂Q/∂(a, t, s)` (per degree) over a sub-box of the cone, written so that the azimuth
-/// derivative stays O(t): with `Q = T(a, t)·Rz(s)`, `T = Rz(a)·Ry(t)·Rz(−a) = I − v·K(a) +
-/// sin t·S(a)`, `v = 1 − cos t`, `K = [[c², cs, 0], [cs, s², 0], [0, 0, 1]]`,
-/// `S = [[0, 0, c], [0, 0, s], [−c, −s, 0]]` (c, s of a):
-/// `∂_a Q = (−v·K' + sin t·S')·Rz(s)`, `∂_t Q = (−sin t·K + cos t·S)·Rz(s)`,
-/// `∂_s Q = T·Rz'(s)`, with `K' = [[−sin 2a, cos 2a, 0], [cos 2a, sin 2a, 0], [0, 0, 0]]`,
-/// `S' = [[0, 0, −s], [0, 0, c], [s, −c, 0]]`.
-fn cone_derivatives(b: &AngleBox) -> [M3<Interval>; 3] {
-    use gough_core::interval::sin_cos_deg_range;
-    let o = point(0.0);
-    let (sa, ca) = sin_cos_deg_range(b[0][0], b[0][1]);
-    let (s2a, c2a) = sin_cos_deg_range(2.0 * b[0][0], 2.0 * b[0][1]);
-    let (st, ct) = sin_cos_deg_range(b[1][0], b[1][1]);
-    let (sh, _) = sin_cos_deg_range(0.5 * b[1][0], 0.5 * b[1][1]);
-    let v = point(2.0) * sh.sqr();
-    let (ss, cs) = sin_cos_deg_range(b[2][0], b[2][1]);
-    let casa = s2a * point(0.5);
-    let k = [[ca.sqr(), casa, o], [casa, sa.sqr(), o], [o, o, point(1.0)]];
-    let sm = [[o, o, ca], [o, o, sa], [-ca, -sa, o]];
-    let kd = [[-s2a, c2a, o], [c2a, s2a, o], [o, o, o]];
-    let sd = [[o, o, -sa], [o, o, ca], [sa, -ca, o]];
-    let rz = [[cs, -ss, o], [ss, cs, o], [o, o, point(1.0)]];
-    let rzd = [[-ss, -cs, o], [cs, -ss, o], [o, o, o]];
-    let comb = |x: Interval, m: &M3<Interval>, y: Interval, n: &M3<Interval>| -> M3<Interval> {
-        std::array::from_fn(|r| std::array::from_fn(|c| x * m[r][c] + y * n[r][c]))
-    };
-    let t: M3<Interval> = std::array::from_fn(|r| {
-        std::array::from_fn(|c| {
-            let id = if r == c { point(1.0) } else { o };
-            id - v * k[r][c] + st * sm[r][c]
-        })
-    });
-    let rad = Interval::PI / point(180.0);
-    let scale = |m: M3<Interval>| m.map(|r| r.map(|e| e * rad));
-    [
-        scale(mat_mul(&comb(-v, &kd, st, &sd), &rz)),
-        scale(mat_mul(&comb(-st, &k, ct, &sm), &rz)),
-        scale(mat_mul(&t, &rzd)),
-    ]
-}
-
 /// Right preconditioning of an interval 6×6 matrix `A`: `C ≈ mid(A)⁻¹` (f64, taken as exact),
 /// `B ⊇ A·C`, and `det C` enclosed; then `det A = det(A·C) / det C ∈ det6(B) / det C` for every
 /// real `A` of the enclosure. `B` is near the identity, so its expansion loses far less to
@@ -548,7 +501,7 @@ impl<'a> Ctx<'a> {
             let (um, lm) = self.legs(&qm);
             let d = match self.shape {
                 Shape::Box { .. } => self.set.enclose_derivatives(b),
-                Shape::Cone { .. } => cone_derivatives(b),
+                Shape::Cone { .. } => crate::orientation_set::tilt_torsion_derivatives(b),
             };
             let off = std::array::from_fn(|k| iv(b[k][0], b[k][1]) - point(m[k]));
             (um, lm, Some(d), off)
@@ -1087,7 +1040,7 @@ mod tests {
             [[30.0, 50.0], [0.0, 12.0], [-5.0, 15.0]],
             [[200.0, 201.0], [3.0, 3.5], [1.0, 1.0]],
         ] {
-            let d = cone_derivatives(&b);
+            let d = crate::orientation_set::tilt_torsion_derivatives(&b);
             for t in [0.1, 0.5, 0.9] {
                 let a: [f64; 3] = std::array::from_fn(|k| b[k][0] + t * (b[k][1] - b[k][0]));
                 for (k, dk) in d.iter().enumerate() {
