@@ -283,6 +283,27 @@ pub fn progress_bar(quiet: bool, msg: &str) -> ProgressBar {
     pb
 }
 
+/// `v` for a thin `[v, v]`, else `mid±rad` (midpoint and half-width, 6 decimals).
+fn nom([lo, hi]: [f64; 2]) -> String {
+    if lo == hi {
+        format!("{lo}")
+    } else {
+        let x = gough_core::iv(lo, hi);
+        format!("{}±{}", short(x.mid()), short(x.rad()))
+    }
+}
+
+/// `v` with at most 6 decimals, trailing zeros removed.
+fn short(v: f64) -> String {
+    let s = format!("{v:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
 pub fn robot_check(path: &Path) -> Result<u8> {
     let robot = Robot::from_file(path)?;
     outln!("robot {:?}: 6 legs, valid", robot.name)?;
@@ -294,12 +315,30 @@ pub fn robot_check(path: &Path) -> Result<u8> {
         "stroke [mm]"
     )?;
     for (i, l) in robot.legs.iter().enumerate() {
+        let b = l.bounds();
         outln!(
             "{:>4} {:>28} {:>28} {:>18}",
             i + 1,
-            format!("({}, {}, {})", l.base[0], l.base[1], l.base[2]),
-            format!("({}, {}, {})", l.platform[0], l.platform[1], l.platform[2]),
-            format!("[{}, {}]", l.stroke[0], l.stroke[1])
+            format!(
+                "({}, {}, {})",
+                nom(b.base[0]),
+                nom(b.base[1]),
+                nom(b.base[2])
+            ),
+            format!(
+                "({}, {}, {})",
+                nom(b.platform[0]),
+                nom(b.platform[1]),
+                nom(b.platform[2])
+            ),
+            format!("[{}, {}]", nom(b.stroke[0]), nom(b.stroke[1]))
+        )?;
+    }
+    if robot.is_family() {
+        outln!(
+            "a family of robots (manufacturing tolerances): values shown as nominal ± tolerance \
+             (midpoint ± half-width of [lo, hi]); workspace and singularity pavings hold for \
+             every member, the MSFS is not available yet"
         )?;
     }
     outln!(

@@ -97,11 +97,13 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
-/// The MSFS is refused because it is not available over an orientation set (yet).
+/// The MSFS is refused because it is not available over an orientation set or for a family of
+/// robots (tolerances) (yet).
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),
-                 Some(ModelError::Option(m)) if m == gough_robot::model::SET_UNSUPPORTED)
+                 Some(ModelError::Option(m)) if m == gough_robot::model::SET_UNSUPPORTED
+                     || m == gough_robot::model::FAMILY_UNSUPPORTED)
     })
 }
 
@@ -133,6 +135,13 @@ impl ViewArgs {
         let threads = crate::common::threads(self.threads);
         let budget = crate::common::max_memory(self.max_memory)?;
         let mut notes = Vec::new();
+        if model.robot().is_family() {
+            notes.push(
+                "the robot is a family (tolerances): inner and outer boxes hold for every \
+                 member; the legs listed are the nominal values"
+                    .to_string(),
+            );
+        }
         let ws = pave_collect(
             &model,
             Kind::Workspace,

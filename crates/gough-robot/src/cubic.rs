@@ -182,6 +182,51 @@ fn bernstein_f64(c: &[f64; 64], lo: [f64; 3], w: [f64; 3]) -> [f64; 64] {
 /// Longest chain of roundings in [`bernstein_f64`] is 27 (9 per axis); 40 leaves slack.
 const GAMMA: f64 = 40.0 * f64::EPSILON / 2.0 / (1.0 - 40.0 * f64::EPSILON / 2.0);
 
+/// Row `[l_i, u_i × l_i]` of J as six affine polynomials `c0 + cx x + cy y + cz z`, with
+/// `l_i = p + w`, `w = u_i − a_i`.
+fn row(ui: [Interval; 3], a: [Interval; 3]) -> [[Interval; 4]; 6] {
+    let one = point(1.0);
+    let w = [ui[0] - a[0], ui[1] - a[1], ui[2] - a[2]];
+    [
+        [w[0], one, ZERO, ZERO],
+        [w[1], ZERO, one, ZERO],
+        [w[2], ZERO, ZERO, one],
+        [ui[1] * w[2] - ui[2] * w[1], ZERO, -ui[2], ui[1]],
+        [ui[2] * w[0] - ui[0] * w[2], ui[2], ZERO, -ui[0]],
+        [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], ZERO],
+    ]
+}
+
+/// The determinant of six rows of affine polynomials, by expansion over column subsets,
+/// dropping products of degree > 3 (their exact coefficients are 0, see the module doc).
+fn expand(rows: &[[[Interval; 4]; 6]; 6]) -> Poly {
+    let one = point(1.0);
+    let mut d: Vec<Option<Poly>> = vec![None; 64];
+    let mut unit = zero_poly();
+    unit[0] = one;
+    d[0] = Some(unit);
+    for (r, row) in rows.iter().enumerate() {
+        for mask in 0usize..64 {
+            if mask.count_ones() as usize != r {
+                continue;
+            }
+            let Some(cur) = d[mask] else { continue };
+            for (j, a) in row.iter().enumerate() {
+                if mask & (1 << j) != 0 {
+                    continue;
+                }
+                let t = mul_affine(&cur, a);
+                let neg = (mask >> (j + 1)).count_ones() % 2 == 1;
+                let slot = d[mask | (1 << j)].get_or_insert_with(zero_poly);
+                for (s, v) in slot.iter_mut().zip(t.iter()) {
+                    *s = if neg { *s - *v } else { *s + *v };
+                }
+            }
+        }
+    }
+    d[63].unwrap_or_else(zero_poly)
+}
+
 /// det J as a cubic in (x, y, z) with interval coefficients, for one robot and orientation.
 #[derive(Clone, Debug)]
 pub struct DetCubic {
@@ -189,53 +234,141 @@ pub struct DetCubic {
     mid: [f64; 64],
     absmid: [f64; 64],
     rad: [f64; 64],
+    /// For a family of robots: the first-order terms and the remainder (the coefficients
+    /// above are then those of the nominal robot).
+    family: Option<Box<Family>>,
+}
+
+/// The terms of det J over a family beyond the nominal cubic.
+#[derive(Clone, Debug)]
+struct Family {
+    /// `(θ_k − θ⁰_k` over the family, `∂det J/∂θ_k` at the nominal robot).
+    terms: Vec<(Interval, DetCubic)>,
+    /// Encloses the second-order remainder for every member.
+    rest: DetCubic,
 }
 
 impl DetCubic {
     /// Expands det J rigorously (interval arithmetic, degree > 3 terms dropped as exact zeros).
+    /// For a family of robots (parameters θ in a box, nominal θ⁰), by multilinearity in the
+    /// rows: det J(θ) = P⁰ + Σ_k (θ_k − θ⁰_k) ∂_k det J(θ⁰) + R, with P⁰ and the 36 partial
+    /// derivatives as thin cubics and R enclosed by the telescoping second-order terms (see
+    /// [`DetCubic::new`]'s source); the enclosures then bound det J for every member.
     #[must_use]
     pub fn new(robot: &Robot, orientation: &Orientation) -> Self {
         let q = &orientation.q;
         let u = kin::platform_points(robot, q);
-        let one = point(1.0);
-        let rows: [[[Interval; 4]; 6]; 6] = std::array::from_fn(|i| {
-            let a = robot.legs[i].base.map(point);
-            let ui = u[i];
-            let w = [ui[0] - a[0], ui[1] - a[1], ui[2] - a[2]];
-            [
-                [w[0], one, ZERO, ZERO],
-                [w[1], ZERO, one, ZERO],
-                [w[2], ZERO, ZERO, one],
-                [ui[1] * w[2] - ui[2] * w[1], ZERO, -ui[2], ui[1]],
-                [ui[2] * w[0] - ui[0] * w[2], ui[2], ZERO, -ui[0]],
-                [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], ZERO],
-            ]
-        });
-        // Determinant by expansion over column subsets.
-        let mut d: Vec<Option<Poly>> = vec![None; 64];
-        let mut unit = zero_poly();
-        unit[0] = one;
-        d[0] = Some(unit);
-        for (r, row) in rows.iter().enumerate() {
-            for mask in 0usize..64 {
-                if mask.count_ones() as usize != r {
-                    continue;
+        let a: [[Interval; 3]; 6] = std::array::from_fn(|i| kin::base::<Interval>(&robot.legs[i]));
+        let rows = std::array::from_fn(|i| row(u[i], a[i]));
+        if !robot.is_family() {
+            return Self::from_coeffs(expand(&rows));
+        }
+        let u0: [[Interval; 3]; 6] =
+            std::array::from_fn(|i| kin::rotate(q, robot.legs[i].platform.map(point)));
+        let a0: [[Interval; 3]; 6] = std::array::from_fn(|i| robot.legs[i].base.map(point));
+        let rows0: [[[Interval; 4]; 6]; 6] = std::array::from_fn(|i| row(u0[i], a0[i]));
+        let mut terms = Vec::new();
+        let mut delta = Vec::new();
+        let mut rest = zero_poly();
+        let add = |acc: &mut Poly, p: Poly| {
+            for (s, v) in acc.iter_mut().zip(p.iter()) {
+                *s += *v;
+            }
+        };
+        let with_row = |rows: &[[[Interval; 4]; 6]; 6], i: usize, r: [[Interval; 4]; 6]| {
+            let mut m = *rows;
+            m[i] = r;
+            m
+        };
+        for i in 0..6 {
+            let leg = &robot.legs[i];
+            let bounds = leg.bounds();
+            let db: [Interval; 3] = std::array::from_fn(|k| {
+                gough_core::iv(bounds.platform[k][0], bounds.platform[k][1])
+                    - point(leg.platform[k])
+            });
+            let da: [Interval; 3] = std::array::from_fn(|k| {
+                gough_core::iv(bounds.base[k][0], bounds.base[k][1]) - point(leg.base[k])
+            });
+            // First order: ∂row/∂b_k = [g, g × p − g × a⁰] with g = Q e_k, ∂row/∂a_k =
+            // [−e_k, −u⁰ × e_k]; det J is linear in row i, so ∂det/∂θ is one determinant.
+            for k in 0..3 {
+                if db[k] != ZERO {
+                    let g = [q[0][k], q[1][k], q[2][k]];
+                    let ga = kin::cross(g, a0[i]);
+                    let r = [
+                        [g[0], ZERO, ZERO, ZERO],
+                        [g[1], ZERO, ZERO, ZERO],
+                        [g[2], ZERO, ZERO, ZERO],
+                        [-ga[0], ZERO, -g[2], g[1]],
+                        [-ga[1], g[2], ZERO, -g[0]],
+                        [-ga[2], -g[1], g[0], ZERO],
+                    ];
+                    terms.push((db[k], Self::from_coeffs(expand(&with_row(&rows0, i, r)))));
                 }
-                let Some(cur) = d[mask] else { continue };
-                for (j, a) in row.iter().enumerate() {
-                    if mask & (1 << j) != 0 {
-                        continue;
-                    }
-                    let t = mul_affine(&cur, a);
-                    let neg = (mask >> (j + 1)).count_ones() % 2 == 1;
-                    let slot = d[mask | (1 << j)].get_or_insert_with(zero_poly);
-                    for (s, v) in slot.iter_mut().zip(t.iter()) {
-                        *s = if neg { *s - *v } else { *s + *v };
-                    }
+                if da[k] != ZERO {
+                    let mut e = [ZERO; 3];
+                    e[k] = point(-1.0);
+                    let ue = kin::cross(u0[i], e);
+                    let r = [
+                        [e[0], ZERO, ZERO, ZERO],
+                        [e[1], ZERO, ZERO, ZERO],
+                        [e[2], ZERO, ZERO, ZERO],
+                        [ue[0], ZERO, ZERO, ZERO],
+                        [ue[1], ZERO, ZERO, ZERO],
+                        [ue[2], ZERO, ZERO, ZERO],
+                    ];
+                    terms.push((da[k], Self::from_coeffs(expand(&with_row(&rows0, i, r)))));
                 }
             }
+            // Second order, bilinear part of row i: −(Q db) × da.
+            let du = kin::rotate(q, db);
+            let n = kin::cross(du, da);
+            let r = [
+                [ZERO; 4],
+                [ZERO; 4],
+                [ZERO; 4],
+                [-n[0], ZERO, ZERO, ZERO],
+                [-n[1], ZERO, ZERO, ZERO],
+                [-n[2], ZERO, ZERO, ZERO],
+            ];
+            add(&mut rest, expand(&with_row(&rows0, i, r)));
+            // The whole difference row r_i − r⁰_i: [du − da, du × p + du × w + u⁰ × (du − da)].
+            let w: [Interval; 3] = std::array::from_fn(|k| u[i][k] - a[i][k]);
+            let dw: [Interval; 3] = std::array::from_fn(|k| du[k] - da[k]);
+            let (m, m0) = (kin::cross(du, w), kin::cross(u0[i], dw));
+            delta.push([
+                [dw[0], ZERO, ZERO, ZERO],
+                [dw[1], ZERO, ZERO, ZERO],
+                [dw[2], ZERO, ZERO, ZERO],
+                [m[0] + m0[0], ZERO, -du[2], du[1]],
+                [m[1] + m0[1], du[2], ZERO, -du[0]],
+                [m[2] + m0[2], -du[1], du[0], ZERO],
+            ]);
         }
-        Self::from_coeffs(d[63].expect("full mask reached"))
+        // Second order, pairs j < i: det(r_1, …, r_{j−1}, Δr_j, r⁰…, Δr_i, r⁰…).
+        for i in 0..6 {
+            for j in 0..i {
+                let m: [[[Interval; 4]; 6]; 6] = std::array::from_fn(|t| {
+                    if t < j {
+                        rows[t]
+                    } else if t == j {
+                        delta[j]
+                    } else if t == i {
+                        delta[i]
+                    } else {
+                        rows0[t]
+                    }
+                });
+                add(&mut rest, expand(&m));
+            }
+        }
+        let mut c = Self::from_coeffs(expand(&rows0));
+        c.family = Some(Box::new(Family {
+            terms,
+            rest: Self::from_coeffs(rest),
+        }));
+        c
     }
 
     fn from_coeffs(c: Poly) -> Self {
@@ -253,10 +386,12 @@ impl DetCubic {
             mid,
             absmid,
             rad,
+            family: None,
         }
     }
 
-    /// The partial derivative along `axis` (a quadratic, same representation).
+    /// The partial derivative along `axis` (a quadratic, same representation; of the nominal
+    /// robot for a family).
     #[must_use]
     pub fn derivative(&self, axis: usize) -> Self {
         let mut d = zero_poly();
@@ -279,13 +414,14 @@ impl DetCubic {
         Self::from_coeffs(d)
     }
 
-    /// Coefficient of `x^i y^j z^k` (`i + j + k ≤ 3`).
+    /// Coefficient of `x^i y^j z^k` (`i + j + k ≤ 3`; of the nominal robot for a family).
     #[must_use]
     pub fn coeff(&self, i: usize, j: usize, k: usize) -> Interval {
         self.c[ix(i, j, k)]
     }
 
-    /// Evaluation at a point with a generic scalar (midpoint coefficients for `f64`).
+    /// Evaluation at a point with a generic scalar (midpoint coefficients for `f64`; the
+    /// nominal robot for a family).
     pub fn eval<S: Scalar>(&self, p: [S; 3], coef: impl Fn(Interval) -> S) -> S {
         let mut acc = S::cst(0.0);
         for i in (0..4).rev() {
@@ -341,6 +477,26 @@ impl DetCubic {
     /// Natural interval evaluation of the expanded cubic over a box.
     #[must_use]
     pub fn enclose_natural(&self, b: &IntervalBox) -> Interval {
+        self.over_family(b, Self::natural_poly)
+    }
+
+    /// Adds the family terms to `f` of the nominal cubic (`f` itself for one robot).
+    fn over_family(
+        &self,
+        b: &IntervalBox,
+        f: impl Fn(&Self, &IntervalBox) -> Interval,
+    ) -> Interval {
+        let mut acc = f(self, b);
+        if let Some(fam) = &self.family {
+            for (d, p) in &fam.terms {
+                acc += *d * f(p, b);
+            }
+            acc += f(&fam.rest, b);
+        }
+        acc
+    }
+
+    fn natural_poly(&self, b: &IntervalBox) -> Interval {
         let (x, y, z) = (b.get(0), b.get(1), b.get(2));
         let pw = |v: Interval, e: usize| match e {
             0 => point(1.0),
@@ -365,6 +521,10 @@ impl DetCubic {
     /// Centred (Taylor) form at the box midpoint.
     #[must_use]
     pub fn enclose_centered(&self, b: &IntervalBox) -> Interval {
+        self.over_family(b, Self::centered_poly)
+    }
+
+    fn centered_poly(&self, b: &IntervalBox) -> Interval {
         let mut p = self.c;
         let mut rad = [0.0; 3];
         for axis in 0..3 {
@@ -417,6 +577,10 @@ impl DetCubic {
     /// interval arithmetic on overflow.
     #[must_use]
     pub fn bernstein_range(&self, b: &IntervalBox) -> Interval {
+        self.over_family(b, Self::bernstein_range_poly)
+    }
+
+    fn bernstein_range_poly(&self, b: &IntervalBox) -> Interval {
         let mut lo = [0.0; 3];
         let mut w = [0.0; 3];
         let mut alo = [0.0; 3];
@@ -437,7 +601,7 @@ impl DetCubic {
             let h = (v[i] + err).next_up();
             // NaN (0·∞ after an overflow) or ∞: no f64 bound, use intervals.
             if !(l.is_finite() && h.is_finite()) {
-                return self.enclose_bernstein_interval(b);
+                return self.bernstein_interval_poly(b);
             }
             mn = mn.min(l);
             mx = mx.max(h);
@@ -448,6 +612,10 @@ impl DetCubic {
     /// Same enclosure as [`Self::bernstein_range`], fully in interval arithmetic (slower).
     #[must_use]
     pub fn enclose_bernstein_interval(&self, b: &IntervalBox) -> Interval {
+        self.over_family(b, Self::bernstein_interval_poly)
+    }
+
+    fn bernstein_interval_poly(&self, b: &IntervalBox) -> Interval {
         let c = self.bernstein(b);
         let lo = c.iter().map(|v| v.inf()).fold(f64::INFINITY, f64::min);
         let hi = c.iter().map(|v| v.sup()).fold(f64::NEG_INFINITY, f64::max);

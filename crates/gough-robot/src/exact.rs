@@ -63,9 +63,13 @@ fn det(mut a: Vec<Vec<BigInt>>) -> BigInt {
 }
 
 /// `Some(true)`: det J ≡ 0 at this orientation (proved); `Some(false)`: det J ≢ 0 (proved);
-/// `None`: Q is not known exactly (some entry is a proper interval), so no exact test.
+/// `None`: Q is not known exactly (some entry is a proper interval), or the robot is a family
+/// (its values are intervals), so no exact test.
 #[must_use]
 pub fn det_identically_zero(robot: &Robot, orientation: &Orientation) -> Option<bool> {
+    if robot.is_family() {
+        return None;
+    }
     let q: Vec<f64> = orientation
         .q
         .iter()

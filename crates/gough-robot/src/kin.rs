@@ -1,6 +1,6 @@
 //! Kinematics written once, generic over the scalar (`f64` for sampling, `Interval` for proofs).
 
-use crate::robot::Robot;
+use crate::robot::{Leg, Robot};
 use gough_core::{point, Interval};
 use std::ops::{Add, Mul, Neg, Sub};
 
@@ -16,17 +16,26 @@ pub trait Scalar:
 {
     /// The constant `x` (exact).
     fn cst(x: f64) -> Self;
+    /// A robot parameter with nominal value `nominal` and bounds `[lo, hi]`: the nominal value
+    /// for `f64` (heuristics), the enclosure `[lo, hi]` for `Interval` (proofs over a family).
+    fn param(nominal: f64, bounds: [f64; 2]) -> Self;
 }
 
 impl Scalar for f64 {
     fn cst(x: f64) -> Self {
         x
     }
+    fn param(nominal: f64, _: [f64; 2]) -> Self {
+        nominal
+    }
 }
 
 impl Scalar for Interval {
     fn cst(x: f64) -> Self {
         point(x)
+    }
+    fn param(_: f64, [lo, hi]: [f64; 2]) -> Self {
+        gough_core::iv(lo, hi)
     }
 }
 
@@ -54,20 +63,28 @@ pub fn norm2<S: Scalar>(v: V3<S>) -> S {
     v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
 }
 
-fn cst3<S: Scalar>(v: [f64; 3]) -> V3<S> {
-    v.map(S::cst)
+/// `a_i` of a leg (nominal for `f64`, the family's enclosure for `Interval`).
+pub fn base<S: Scalar>(leg: &Leg) -> V3<S> {
+    let b = leg.bounds();
+    [0, 1, 2].map(|k| S::param(leg.base[k], b.base[k]))
+}
+
+/// `b_i` of a leg (nominal for `f64`, the family's enclosure for `Interval`).
+pub fn platform<S: Scalar>(leg: &Leg) -> V3<S> {
+    let b = leg.bounds();
+    [0, 1, 2].map(|k| S::param(leg.platform[k], b.platform[k]))
 }
 
 /// Platform points in the fixed frame relative to the platform origin: `u_i = Q b_i`.
 pub fn platform_points<S: Scalar>(robot: &Robot, q: &M3<S>) -> [V3<S>; 6] {
-    std::array::from_fn(|i| rotate(q, cst3(robot.legs[i].platform)))
+    std::array::from_fn(|i| rotate(q, platform(&robot.legs[i])))
 }
 
 /// Leg vectors (Eq. 2): `l_i = p + Q b_i − a_i`.
 pub fn leg_vectors<S: Scalar>(robot: &Robot, q: &M3<S>, p: V3<S>) -> [V3<S>; 6] {
     let u = platform_points(robot, q);
     std::array::from_fn(|i| {
-        let a = cst3::<S>(robot.legs[i].base);
+        let a = base::<S>(&robot.legs[i]);
         [0, 1, 2].map(|k| p[k] + u[i][k] - a[k])
     })
 }

@@ -77,6 +77,16 @@ struct SetModel {
 pub const SET_UNSUPPORTED: &str = "over an orientation set, only the workspace (total or \
                                    inclusive) and singularity pavings are available so far";
 
+/// The message of analyses not available for a family of robots (tolerances) yet.
+pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the MSFS yet (the robot \
+                                      file has intervals or a [tolerance] table); workspace and \
+                                      singularity pavings hold for every member";
+
+/// The message of orientation sets with a family of robots.
+pub const FAMILY_SET_UNSUPPORTED: &str =
+    "tolerances are not supported over an orientation set yet (the robot file has intervals or \
+     a [tolerance] table)";
+
 /// The reason given when det J vanishes identically at the orientation.
 pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
                                    is singular: Fichter's torsion singularity or an \
@@ -634,6 +644,9 @@ impl Model {
         mode: SetMode,
         region: Option<IntervalBox>,
     ) -> Result<Self, ModelError> {
+        if robot.is_family() {
+            return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
+        }
         let tree = Arc::new(SetTree::new(&robot, set));
         let region_is_default = region.is_none();
         let region = match region {
@@ -675,6 +688,14 @@ impl Model {
     fn refuse_set(&self) -> Result<(), ModelError> {
         if self.set.is_some() {
             Err(ModelError::Option(SET_UNSUPPORTED.into()))
+        } else {
+            Ok(())
+        }
+    }
+
+    fn refuse_family(&self) -> Result<(), ModelError> {
+        if self.robot.is_family() {
+            Err(ModelError::Option(FAMILY_UNSUPPORTED.into()))
         } else {
             Ok(())
         }
@@ -939,6 +960,7 @@ impl Model {
         interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
+        self.refuse_family()?;
         self.refuse_set()?;
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
@@ -1025,6 +1047,7 @@ impl Model {
 
     /// The paper's Alg. A + B + C (greedy; radius known to about eps).
     pub fn paper_msfs(&self, opts: &PaperOptions) -> Result<MsfsReport, ModelError> {
+        self.refuse_family()?;
         self.refuse_set()?;
         let start = Instant::now();
         positive("eps", opts.eps)?;

@@ -5,8 +5,8 @@ use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
-    iv, point, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter,
-    SepShell, Separator, Test, Verdict,
+    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter, SepShell,
+    Separator, Test, Verdict,
 };
 use thiserror::Error;
 
@@ -39,16 +39,18 @@ impl WorkspaceMethod {
 }
 
 /// The constant-orientation workspace `W = { p : ρ_min,i ≤ |p − c_i| ≤ ρ_max,i }`, an
-/// intersection of six spherical shells with centres `c_i = a_i − Q b_i`.
+/// intersection of six spherical shells with centres `c_i = a_i − Q b_i`. For a family of
+/// robots (see [`crate::robot::Leg::bounds`]) Inner proves a box inside the workspace of every
+/// member and Outer outside the workspace of every member.
 #[derive(Clone, Debug)]
 pub struct Workspace {
     pub robot: Robot,
     pub q: M3<Interval>,
     /// Enclosures of the shell centres `c_i`.
     pub centers: [[Interval; 3]; 6],
-    /// Per leg, an interval containing `[ρ_min², ρ_max²]` (for Outer claims).
+    /// Per leg, an interval containing `[ρ_min², ρ_max²]` of every member (for Outer claims).
     pub ranges: [Interval; 6],
-    /// Per leg, an interval contained in `[ρ_min², ρ_max²]` (for Inner claims).
+    /// Per leg, an interval contained in `[ρ_min², ρ_max²]` of every member (for Inner claims).
     pub inner_ranges: [Interval; 6],
 }
 
@@ -57,12 +59,17 @@ impl Workspace {
     pub fn new(robot: &Robot, orientation: &Orientation) -> Self {
         let u = kin::platform_points(robot, &orientation.q);
         let centers = std::array::from_fn(|i| {
-            let a = robot.legs[i].base;
-            [0, 1, 2].map(|k| point(a[k]) - u[i][k])
+            let a = kin::base::<Interval>(&robot.legs[i]);
+            [0, 1, 2].map(|k| a[k] - u[i][k])
         });
+        // Outer range from [inf ρ_min, sup ρ_max] (rounded outward), inner range from
+        // [sup ρ_min, inf ρ_max] (rounded inward): valid for every member of a family.
         let both: [(Interval, Interval); 6] = std::array::from_fn(|i| {
-            let [lo, hi] = robot.legs[i].stroke;
-            sq_ranges(lo, hi)
+            let [lo, hi] = robot.legs[i].stroke_iv();
+            (
+                sq_ranges(lo.inf(), hi.sup()).0,
+                sq_ranges(lo.sup(), hi.inf()).1,
+            )
         });
         Self {
             robot: robot.clone(),
@@ -101,9 +108,11 @@ impl Workspace {
             WorkspaceMethod::Plain => Box::new(SepFromTest(self)),
             WorkspaceMethod::Contract => Box::new(SepInter(
                 (0..6)
-                    .map(|i| {
-                        let [lo, hi] = self.robot.legs[i].stroke;
-                        SepShell::new([0, 1, 2], self.centers[i], lo, hi)
+                    .map(|i| SepShell {
+                        dims: [0, 1, 2],
+                        center: self.centers[i],
+                        outer: self.ranges[i],
+                        inner: self.inner_ranges[i],
                     })
                     .collect(),
             )),
@@ -253,7 +262,7 @@ pub fn parse_region(s: &str) -> Result<IntervalBox, RegionError> {
 fn outer_ball_bounds(ws: &Workspace) -> [(f64, f64); 3] {
     let mut b = [(f64::NEG_INFINITY, f64::INFINITY); 3];
     for (i, c) in ws.centers.iter().enumerate() {
-        let rmax = point(ws.robot.legs[i].stroke[1]);
+        let rmax = ws.robot.legs[i].stroke_iv()[1];
         for k in 0..3 {
             b[k].0 = b[k].0.max((c[k] - rmax).inf());
             b[k].1 = b[k].1.min((c[k] + rmax).sup());

@@ -10,26 +10,292 @@ use thiserror::Error;
 pub const TABLE4_TOML: &str = include_str!("../../../robots/table4.toml");
 
 /// One leg: base joint `a_i` (fixed frame), platform joint `b_i` (moving frame), stroke.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-#[serde(deny_unknown_fields)]
+///
+/// `base`, `platform` and `stroke` are the nominal values (the midpoints of the bounds for a
+/// leg of a family), used by f64 heuristics; certified code reads the enclosures
+/// [`Leg::base_iv`], [`Leg::platform_iv`], [`Leg::stroke_iv`]. In JSON and TOML each value is a
+/// number, or an interval `[lo, hi]` when the leg belongs to a family.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "LegData", into = "LegData")]
 pub struct Leg {
-    /// `a_i`, mm, fixed frame.
-    #[serde(deserialize_with = "exactly")]
+    /// `a_i`, mm, fixed frame (nominal).
     pub base: [f64; 3],
-    /// `b_i`, mm, moving frame.
-    #[serde(deserialize_with = "exactly")]
+    /// `b_i`, mm, moving frame (nominal).
     pub platform: [f64; 3],
-    /// `[rho_min, rho_max]`, mm.
-    #[serde(deserialize_with = "exactly")]
+    /// `[rho_min, rho_max]`, mm (nominal).
     pub stroke: [f64; 2],
+    /// `None`: the values are exact. `Some`: the bounds `[lo, hi]` of every value (a family of
+    /// robots, e.g. manufacturing tolerances); [`Robot::from_legs`] sets the nominal values to
+    /// their midpoints and drops bounds that are all thin.
+    pub bounds: Option<LegBounds>,
 }
 
-/// An array of exactly `N` numbers (a longer or shorter one is refused).
-fn exactly<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
-    let v = Vec::<f64>::deserialize(d)?;
+/// The bounds `[lo, hi]` of every value of a leg of a family.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegBounds {
+    pub base: [[f64; 2]; 3],
+    pub platform: [[f64; 2]; 3],
+    pub stroke: [[f64; 2]; 2],
+}
+
+impl Leg {
+    /// A leg with exact values.
+    #[must_use]
+    pub fn exact(base: [f64; 3], platform: [f64; 3], stroke: [f64; 2]) -> Self {
+        Self {
+            base,
+            platform,
+            stroke,
+            bounds: None,
+        }
+    }
+
+    /// The bounds of every value (thin for an exact leg).
+    #[must_use]
+    pub fn bounds(&self) -> LegBounds {
+        self.bounds.unwrap_or(LegBounds {
+            base: self.base.map(|v| [v, v]),
+            platform: self.platform.map(|v| [v, v]),
+            stroke: self.stroke.map(|v| [v, v]),
+        })
+    }
+
+    /// Enclosure of coordinate `k` of `a_i` over the family (the point for an exact leg).
+    #[must_use]
+    pub fn base_iv(&self, k: usize) -> gough_core::Interval {
+        let [lo, hi] = self.bounds().base[k];
+        gough_core::iv(lo, hi)
+    }
+
+    /// Enclosure of coordinate `k` of `b_i` over the family.
+    #[must_use]
+    pub fn platform_iv(&self, k: usize) -> gough_core::Interval {
+        let [lo, hi] = self.bounds().platform[k];
+        gough_core::iv(lo, hi)
+    }
+
+    /// Enclosures of `rho_min` and `rho_max` over the family.
+    #[must_use]
+    pub fn stroke_iv(&self) -> [gough_core::Interval; 2] {
+        self.bounds().stroke.map(|[lo, hi]| gough_core::iv(lo, hi))
+    }
+
+    /// Every value is exact.
+    #[must_use]
+    pub fn is_exact(&self) -> bool {
+        self.bounds.is_none()
+    }
+}
+
+/// One value of a robot file: a number or an interval `[lo, hi]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Value {
+    Num(f64),
+    Range([f64; 2]),
+}
+
+impl Value {
+    fn bounds(self) -> [f64; 2] {
+        match self {
+            Self::Num(v) => [v, v],
+            Self::Range(r) => r,
+        }
+    }
+    fn of([lo, hi]: [f64; 2]) -> Self {
+        if lo == hi {
+            Self::Num(lo)
+        } else {
+            Self::Range([lo, hi])
+        }
+    }
+}
+
+impl Serialize for Value {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Self::Num(v) => s.serialize_f64(*v),
+            Self::Range(r) => r.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Value {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Value;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or an interval [lo, hi]")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Value, E> {
+                Ok(Value::Num(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Value, E> {
+                Ok(Value::Num(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Value, E> {
+                Ok(Value::Num(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut a: A) -> Result<Value, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = a.next_element::<f64>()? {
+                    if v.len() == 2 {
+                        return Err(serde::de::Error::invalid_length(
+                            3,
+                            &"an interval [lo, hi] of exactly 2 numbers",
+                        ));
+                    }
+                    v.push(x);
+                }
+                match v[..] {
+                    [lo, hi] => Ok(Value::Range([lo, hi])),
+                    _ => Err(serde::de::Error::invalid_length(
+                        v.len(),
+                        &"an interval [lo, hi] of exactly 2 numbers",
+                    )),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A number, or an interval `[lo, hi]` when the robot is a family (e.g. tolerances).
+#[derive(JsonSchema)]
+#[serde(untagged)]
+#[allow(dead_code)]
+enum ValueSchema {
+    /// An exact value.
+    Num(f64),
+    /// An interval `[lo, hi]`, `lo <= hi`: the value of a member of the family lies in it.
+    Range([f64; 2]),
+}
+
+impl JsonSchema for Value {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Value".into()
+    }
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        ValueSchema::json_schema(g)
+    }
+}
+
+/// One leg: base joint `a_i` (fixed frame), platform joint `b_i` (moving frame), stroke; each
+/// value a number, or an interval `[lo, hi]` for a family of robots (manufacturing tolerances).
+#[derive(Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct LegData {
+    /// `a_i`, mm, fixed frame.
+    #[serde(deserialize_with = "exactly")]
+    base: [Value; 3],
+    /// `b_i`, mm, moving frame.
+    #[serde(deserialize_with = "exactly")]
+    platform: [Value; 3],
+    /// `[rho_min, rho_max]`, mm.
+    #[serde(deserialize_with = "exactly")]
+    stroke: [Value; 2],
+}
+
+impl JsonSchema for Leg {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Leg".into()
+    }
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        LegData::json_schema(g)
+    }
+}
+
+impl LegData {
+    /// The leg with every value widened by the tolerance of its kind (outward rounding).
+    /// Not validated: [`Robot::from_legs`] does that.
+    fn widen(&self, tol: &Tolerance) -> Leg {
+        let w = |v: Value, t: Option<f64>| -> [f64; 2] {
+            let [lo, hi] = v.bounds();
+            match t {
+                Some(t) if t != 0.0 && lo <= hi => {
+                    let r = gough_core::iv(lo, hi) + gough_core::iv(-t, t);
+                    [r.inf(), r.sup()]
+                }
+                _ => [lo, hi],
+            }
+        };
+        let b = LegBounds {
+            base: self.base.map(|v| w(v, tol.base)),
+            platform: self.platform.map(|v| w(v, tol.platform)),
+            stroke: self.stroke.map(|v| w(v, tol.stroke)),
+        };
+        Leg {
+            base: b.base.map(nominal),
+            platform: b.platform.map(nominal),
+            stroke: b.stroke.map(nominal),
+            bounds: Some(b),
+        }
+        .normalised()
+    }
+}
+
+impl Leg {
+    /// Nominal values reset to the midpoints of the bounds; bounds dropped when all thin.
+    fn normalised(mut self) -> Self {
+        if let Some(b) = self.bounds {
+            let thin = |r: &[f64; 2]| r[0] == r[1];
+            if b.base.iter().chain(&b.platform).chain(&b.stroke).all(thin) {
+                self.bounds = None;
+            }
+            self.base = b.base.map(nominal);
+            self.platform = b.platform.map(nominal);
+            self.stroke = b.stroke.map(nominal);
+        }
+        self
+    }
+}
+
+/// The nominal value of `[lo, hi]`: its midpoint (`lo` when thin).
+fn nominal([lo, hi]: [f64; 2]) -> f64 {
+    if lo == hi || !(lo < hi) {
+        lo
+    } else {
+        gough_core::iv(lo, hi).mid()
+    }
+}
+
+impl TryFrom<LegData> for Leg {
+    type Error = RobotError;
+    fn try_from(d: LegData) -> Result<Self, RobotError> {
+        Ok(d.widen(&Tolerance::default()))
+    }
+}
+
+impl From<Leg> for LegData {
+    fn from(l: Leg) -> Self {
+        let b = l.bounds();
+        Self {
+            base: b.base.map(Value::of),
+            platform: b.platform.map(Value::of),
+            stroke: b.stroke.map(Value::of),
+        }
+    }
+}
+
+/// The `[tolerance]` table: a symmetric tolerance (± mm) added to every value of its kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Tolerance {
+    base: Option<f64>,
+    platform: Option<f64>,
+    stroke: Option<f64>,
+}
+
+/// An array of exactly `N` values (a longer or shorter one is refused).
+fn exactly<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[Value; N], D::Error> {
+    let v = Vec::<Value>::deserialize(d)?;
     let n = v.len();
     v.try_into().map_err(|_| {
-        serde::de::Error::invalid_length(n, &format!("an array of exactly {N} numbers").as_str())
+        serde::de::Error::invalid_length(
+            n,
+            &format!("an array of exactly {N} numbers (each a number or an interval [lo, hi])")
+                .as_str(),
+        )
     })
 }
 
@@ -85,7 +351,8 @@ struct RobotFile {
     name: Option<String>,
     description: Option<String>,
     allow_shared_joints: Option<bool>,
-    legs: Vec<Leg>,
+    tolerance: Option<Tolerance>,
+    legs: Vec<LegData>,
 }
 
 /// Errors reading or validating a robot description.
@@ -111,6 +378,25 @@ pub enum RobotError {
     FileTooLarge { path: String },
     #[error("leg {leg}: stroke [{min}, {max}] must satisfy 0 <= rho_min < rho_max")]
     Stroke { leg: usize, min: f64, max: f64 },
+    #[error("leg {leg}: {field} has an interval [{lo}, {hi}] with lo > hi")]
+    Inverted {
+        leg: usize,
+        field: &'static str,
+        lo: f64,
+        hi: f64,
+    },
+    #[error("tolerance.{field} must be a finite number >= 0 mm, got {value}")]
+    Tolerance { field: &'static str, value: f64 },
+    #[error(
+        "leg {leg}: the family is too wide: rho_min in [{}, {}] and rho_max in [{}, {}] admit a \
+         member with rho_min < 0 or rho_min >= rho_max",
+        min[0], min[1], max[0], max[1]
+    )]
+    StrokeFamily {
+        leg: usize,
+        min: [f64; 2],
+        max: [f64; 2],
+    },
     #[error("legs {a} and {b} share their {which} point {point:?} (set allow_shared_joints = true if intended)")]
     SharedJoint {
         a: usize,
@@ -152,75 +438,109 @@ impl Robot {
         let f: RobotFile =
             toml::from_str(s).map_err(|e| RobotError::Toml(clip_lines(&e.to_string())))?;
         let _ = f.description;
+        let tol = f.tolerance.unwrap_or_default();
+        for (field, t) in [
+            ("base", tol.base),
+            ("platform", tol.platform),
+            ("stroke", tol.stroke),
+        ] {
+            if let Some(t) = t {
+                if !(t.is_finite() && t >= 0.0) {
+                    return Err(RobotError::Tolerance { field, value: t });
+                }
+            }
+        }
         Self::from_legs(
             f.name.unwrap_or_else(|| "unnamed".into()),
-            f.legs,
+            f.legs.iter().map(|l| l.widen(&tol)).collect(),
             f.allow_shared_joints.unwrap_or(false),
         )
     }
 
-    /// Validates six legs (`shared_ok`: two legs may share a base or a platform point).
+    /// Validates six legs (`shared_ok`: two legs may share a base or a platform point). For a
+    /// family (legs with bounds) every member must be valid: bounds `lo <= hi`, every
+    /// `rho_min >= 0` below every `rho_max`, and two legs' joint boxes may not meet.
     pub fn from_legs(name: String, legs: Vec<Leg>, shared_ok: bool) -> Result<Self, RobotError> {
         let n = legs.len();
         let legs: [Leg; 6] = legs.try_into().map_err(|_| RobotError::LegCount(n))?;
+        let legs = legs.map(Leg::normalised);
         for (i, l) in legs.iter().enumerate() {
             let leg = i + 1;
+            let b = l.bounds();
             for (field, v) in [
-                ("base", &l.base[..]),
-                ("platform", &l.platform[..]),
-                ("stroke", &l.stroke[..]),
+                ("base", b.base.as_flattened()),
+                ("platform", b.platform.as_flattened()),
+                ("stroke", b.stroke.as_flattened()),
             ] {
                 if v.iter().any(|x| x.is_finite() && x.abs() > MAX_MAGNITUDE) {
                     return Err(RobotError::TooLarge { leg, field });
                 }
             }
-            if !l.base.iter().all(|v| v.is_finite()) {
-                return Err(RobotError::NonFinite { leg, field: "base" });
+            for (field, v) in [
+                ("base", &b.base[..]),
+                ("platform", &b.platform[..]),
+                ("stroke", &b.stroke[..]),
+            ] {
+                if !v.as_flattened().iter().all(|x| x.is_finite()) {
+                    return Err(RobotError::NonFinite { leg, field });
+                }
+                if let Some(&[lo, hi]) = v.iter().find(|r| r[0] > r[1]) {
+                    return Err(RobotError::Inverted { leg, field, lo, hi });
+                }
             }
-            if !l.platform.iter().all(|v| v.is_finite()) {
-                return Err(RobotError::NonFinite {
-                    leg,
-                    field: "platform",
-                });
-            }
-            if !l.stroke.iter().all(|v| v.is_finite()) {
-                return Err(RobotError::NonFinite {
-                    leg,
-                    field: "stroke",
-                });
-            }
-            let [min, max] = l.stroke;
-            if !(min >= 0.0 && min < max) {
-                return Err(RobotError::Stroke { leg, min, max });
+            if l.is_exact() {
+                let [min, max] = l.stroke;
+                if !(min >= 0.0 && min < max) {
+                    return Err(RobotError::Stroke { leg, min, max });
+                }
+            } else {
+                let [min, max] = b.stroke;
+                if !(min[0] >= 0.0 && min[1] < max[0]) {
+                    return Err(RobotError::StrokeFamily { leg, min, max });
+                }
             }
         }
+        // Two boxes of bounds meet: some member has the two points equal (for exact legs:
+        // the points are equal).
+        let meet = |p: &[[f64; 2]; 3], q: &[[f64; 2]; 3]| {
+            (0..3).all(|k| p[k][0] <= q[k][1] && q[k][0] <= p[k][1])
+        };
         for a in 0..6 {
             for b in a + 1..6 {
-                let (la, lb) = (&legs[a], &legs[b]);
-                if la.base == lb.base && la.platform == lb.platform {
+                let (la, lb) = (legs[a].bounds(), legs[b].bounds());
+                let base = meet(&la.base, &lb.base);
+                let platform = meet(&la.platform, &lb.platform);
+                if base && platform {
                     return Err(RobotError::IdenticalLegs { a: a + 1, b: b + 1 });
                 }
                 if !shared_ok {
-                    if la.base == lb.base {
+                    if base {
                         return Err(RobotError::SharedJoint {
                             a: a + 1,
                             b: b + 1,
                             which: "base",
-                            point: la.base,
+                            point: legs[a].base,
                         });
                     }
-                    if la.platform == lb.platform {
+                    if platform {
                         return Err(RobotError::SharedJoint {
                             a: a + 1,
                             b: b + 1,
                             which: "platform",
-                            point: la.platform,
+                            point: legs[a].platform,
                         });
                     }
                 }
             }
         }
         Ok(Self { name, legs })
+    }
+
+    /// Some leg has bounds: the robot stands for a family (e.g. manufacturing tolerances) and
+    /// every certified result holds for every member.
+    #[must_use]
+    pub fn is_family(&self) -> bool {
+        self.legs.iter().any(|l| !l.is_exact())
     }
 
     /// `min_i (rho_max,i − rho_min,i) / 2`: no ball wider than this fits in the workspace.

@@ -704,7 +704,7 @@ fn arb_robot() -> impl Strategy<Value = Robot> {
         .prop_filter_map("valid robot", |legs| {
             let legs = legs
                 .into_iter()
-                .map(|(base, platform, lo, w)| Leg { base, platform, stroke: [lo, lo + w] })
+                .map(|(base, platform, lo, w)| Leg::exact(base, platform, [lo, lo + w]))
                 .collect();
             Robot::from_legs("random".into(), legs, true).ok()
         }),
