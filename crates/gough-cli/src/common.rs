@@ -341,10 +341,12 @@ pub fn robot_check(path: &Path) -> Result<u8> {
              every member, the MSFS is not available yet"
         )?;
     }
-    outln!(
-        "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
-        robot.max_ball_bound()
-    )?;
+    if !robot.is_family() {
+        outln!(
+            "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
+            robot.max_ball_bound()
+        )?;
+    }
     match Model::new(robot, Orientation::identity(), None) {
         Ok(m) => outln!(
             "default region at identity: {}",

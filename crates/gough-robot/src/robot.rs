@@ -321,8 +321,10 @@ fn clip_lines(msg: &str) -> String {
         .join("\n")
 }
 
-/// A validated six-leg robot. In JSON: `{name, legs: [{base, platform, stroke}; 6]}`; reading
-/// it back validates it as a robot file would (shared joints allowed).
+/// A validated six-leg robot, or a family of robots when some leg has bounds
+/// ([`Robot::is_family`]). In JSON: `{name, legs: [{base, platform, stroke}; 6]}`, each value a
+/// number or, for a family, `[lo, hi]`; reading it back validates it as a robot file would
+/// (shared joints allowed).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(try_from = "RobotData")]
 pub struct Robot {

@@ -1,0 +1,128 @@
+//! Robot families (manufacturing tolerances) through the `gough` binary: `robot check`, the
+//! refusals (exit 2), the paving JSON and the views.
+
+mod support;
+use support::{code, gough, read_json, stderr, stdout};
+
+const FAMILY: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../robots/table4-tolerances.toml"
+);
+const TABLE4: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/table4.toml");
+
+#[test]
+fn robot_check_prints_the_family() {
+    let o = gough(&["robot", "check", FAMILY]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    for s in [
+        "table4-tolerances",
+        "(92.58±0.5, 99.64±0.5, 23.1±0.5)",
+        "(-78.22±0.5, -10.52±0.5, -37.1±0.5)",
+        "[454.5±0.2, 504.5±0.2]",
+        "a family of robots",
+    ] {
+        assert!(out.contains(s), "{s:?} missing from\n{out}");
+    }
+    assert!(!out.contains("MSFS radius bound"), "{out}");
+    // Only the values with a tolerance carry one.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("one.toml");
+    let text = std::fs::read_to_string(TABLE4).unwrap().replacen(
+        "92.58, 99.64",
+        "[92.08, 93.08], 99.64",
+        1,
+    );
+    std::fs::write(&f, text).unwrap();
+    let o = gough(&["robot", "check", f.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("(92.58±0.5, 99.64, 23.1)"), "{out}");
+    assert!(out.contains("(132.58, 30.36, 23.1)"), "{out}");
+    // The nominal robot is not a family.
+    let out = stdout(&gough(&["robot", "check", TABLE4]));
+    assert!(!out.contains("family") && !out.contains('±'), "{out}");
+}
+
+#[test]
+fn bad_families_exit_2_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let table4 = std::fs::read_to_string(TABLE4).unwrap();
+    for (i, (text, needle)) in [
+        (
+            table4.replacen("92.58, 99.64", "[93.08, 92.08], 99.64", 1),
+            "lo > hi",
+        ),
+        (
+            format!("{table4}\n[tolerance]\nbase = -0.5\n"),
+            "tolerance.base must be a finite number >= 0",
+        ),
+        (
+            format!("{table4}\n[tolerance]\nstroke = 30\n"),
+            "the family is too wide",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let f = dir.path().join(format!("bad{i}.toml"));
+        std::fs::write(&f, text).unwrap();
+        for cmd in [
+            &["robot", "check", f.to_str().unwrap()][..],
+            &["workspace", "--quiet", "--robot", f.to_str().unwrap()],
+        ] {
+            let o = gough(cmd);
+            assert_eq!(code(&o), 2, "{cmd:?}");
+            assert!(stderr(&o).contains(needle), "{}", stderr(&o));
+        }
+    }
+}
+
+#[test]
+fn msfs_of_a_family_is_refused_and_the_paving_file_keeps_the_family() {
+    let o = gough(&["msfs", "--quiet", "--robot", FAMILY]);
+    assert_eq!(code(&o), 2);
+    assert!(stderr(&o).contains("tolerances are not supported by the MSFS yet"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("w.json");
+    let o = gough(&[
+        "workspace",
+        "--quiet",
+        "--robot",
+        FAMILY,
+        "--eps",
+        "16",
+        "--region=-150:150,-150:150,400:560",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v = read_json(&out);
+    assert_eq!(
+        v["robot"]["legs"][0]["base"],
+        serde_json::json!([[92.08, 93.08], [99.14, 100.14], [22.6, 23.6]])
+    );
+    let r: gough_robot::Robot = serde_json::from_value(v["robot"].clone()).unwrap();
+    assert_eq!(
+        r,
+        gough_robot::Robot::from_file(std::path::Path::new(FAMILY)).unwrap()
+    );
+    // A view draws the pavings and says why there is no ball.
+    let png = dir.path().join("s.png");
+    let o = gough(&[
+        "plot",
+        "--quiet",
+        "--robot",
+        FAMILY,
+        "--eps",
+        "8",
+        "--plane",
+        "z=520",
+        "--no-singularity",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(png.exists());
+    assert!(stderr(&o).contains("tolerances"), "{}", stderr(&o));
+}
