@@ -5,7 +5,9 @@ use crate::paving::{check_eps, pave_collect, Kind};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_core::Status;
-use gough_robot::{Model, MsfsReport, MsfsResult, OrientationSet, PavedBox, Paving, SetMode};
+use gough_robot::{
+    Model, ModelError, MsfsReport, MsfsResult, OrientationSet, PavedBox, Paving, SetMode,
+};
 use gough_viz::{slice_png, slice_svg, Axis, Ball, Plane, SliceSpec};
 use std::path::{Path, PathBuf};
 
@@ -95,6 +97,14 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
+/// The MSFS is refused for a family of robots (tolerances; not available yet).
+fn msfs_unavailable(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        matches!(c.downcast_ref::<ModelError>(),
+                 Some(ModelError::Option(m)) if m == gough_robot::model::FAMILY_UNSUPPORTED)
+    })
+}
+
 /// E.g. `total orientation workspace over euler-range zyx (phi=-5:5, ...) deg`, for a model over
 /// an orientation set.
 #[must_use]
@@ -123,6 +133,13 @@ impl ViewArgs {
         let threads = crate::common::threads(self.threads);
         let budget = crate::common::max_memory(self.max_memory)?;
         let mut notes = Vec::new();
+        if model.robot().is_family() {
+            notes.push(
+                "the robot is a family (tolerances): inner and outer boxes hold for every \
+                 member; the legs listed are the nominal values"
+                    .to_string(),
+            );
+        }
         let ws = pave_collect(
             &model,
             Kind::Workspace,
@@ -161,14 +178,22 @@ impl ViewArgs {
         let msfs = if self.no_msfs {
             None
         } else {
-            let r = crate::msfs::certified(&model, self.tol, threads, self.quiet)?;
-            if !r.converged() {
-                notes.push(format!(
-                    "the MSFS search ended on a budget before reaching tol {} mm: the ball drawn has its proved radius",
-                    self.tol
-                ));
+            match crate::msfs::certified(&model, self.tol, threads, self.quiet) {
+                Ok(r) => {
+                    if !r.converged() {
+                        notes.push(format!(
+                            "the MSFS search ended on a budget before reaching tol {} mm: the ball drawn has its proved radius",
+                            self.tol
+                        ));
+                    }
+                    Some(r)
+                }
+                Err(e) if msfs_unavailable(&e) => {
+                    notes.push(format!("no MSFS ball: {e}"));
+                    None
+                }
+                Err(e) => return Err(e),
             }
-            Some(r)
         };
         for n in &notes {
             eprintln!("note: {n}");

@@ -82,6 +82,16 @@ pub const SET_PAPER_UNSUPPORTED: &str = "the paper's MSFS (--method paper) is no
 pub const SET_CHECKPOINT_UNSUPPORTED: &str = "checkpoints (--checkpoint, --resume) of an MSFS \
                                               over an orientation set are not available yet";
 
+/// The message of analyses not available for a family of robots (tolerances) yet.
+pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the MSFS yet (the robot \
+                                      file has intervals or a [tolerance] table); workspace and \
+                                      singularity pavings hold for every member";
+
+/// The message of orientation sets with a family of robots.
+pub const FAMILY_SET_UNSUPPORTED: &str =
+    "tolerances are not supported over an orientation set yet (the robot file has intervals or \
+     a [tolerance] table)";
+
 /// The reason given when det J vanishes identically at the orientation.
 pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
                                    is singular: Fichter's torsion singularity or an \
@@ -643,6 +653,9 @@ impl Model {
         mode: SetMode,
         region: Option<IntervalBox>,
     ) -> Result<Self, ModelError> {
+        if robot.is_family() {
+            return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
+        }
         let tree = Arc::new(SetTree::new(&robot, set));
         let region_is_default = region.is_none();
         let region = match region {
@@ -679,6 +692,14 @@ impl Model {
     #[must_use]
     pub fn set_nodes(&self) -> u64 {
         self.set.as_ref().map_or(0, |s| s.tree.nodes())
+    }
+
+    fn refuse_family(&self) -> Result<(), ModelError> {
+        if self.robot.is_family() {
+            Err(ModelError::Option(FAMILY_UNSUPPORTED.into()))
+        } else {
+            Ok(())
+        }
     }
 
     /// det J is proved to vanish identically at this orientation (see [`crate::exact`]).
@@ -941,6 +962,7 @@ impl Model {
         interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
+        self.refuse_family()?;
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(
@@ -1085,6 +1107,7 @@ impl Model {
 
     /// The paper's Alg. A + B + C (greedy; radius known to about eps).
     pub fn paper_msfs(&self, opts: &PaperOptions) -> Result<MsfsReport, ModelError> {
+        self.refuse_family()?;
         if self.set.is_some() {
             return Err(ModelError::Option(SET_PAPER_UNSUPPORTED.into()));
         }

@@ -132,7 +132,7 @@ fn fmt_range(r: [f64; 2]) -> String {
 /// `∂_s Q = T·Rz'(s)`, with `K' = [[−sin 2a, cos 2a, 0], [cos 2a, sin 2a, 0], [0, 0, 0]]`,
 /// `S' = [[0, 0, −s], [0, 0, c], [s, −c, 0]]`.
 pub fn tilt_torsion_derivatives(b: &AngleBox) -> [M3<Interval>; 3] {
-        let o = point(0.0);
+    let o = point(0.0);
     let (sa, ca) = sin_cos_deg_range(b[0][0], b[0][1]);
     let (s2a, c2a) = sin_cos_deg_range(2.0 * b[0][0], 2.0 * b[0][1]);
     let (st, ct) = sin_cos_deg_range(b[1][0], b[1][1]);
