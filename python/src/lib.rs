@@ -1143,6 +1143,64 @@ fn msfs(
     report.map(|report| PyMsfs { report }).map_err(model_error)
 }
 
+/// The certified orientation workspace at the point ``at`` (mm): the largest α such that every
+/// orientation of the shape keeps the pose in the workspace and non-singular, as
+/// ``gough orientation`` computes it. ``shape="box"``: (phi, theta) in [−α, α]² at ``psi``;
+/// ``shape="cone"``: every tilt up to α, torsion in ``torsion``. ``tol`` in degrees. Returns
+/// the CLI's JSON document as a dict (``alpha``: ``{"lo", "hi"}``, ``limit``, ``feasible``, …).
+#[pyfunction]
+#[pyo3(signature = (at, robot = None, shape = "box", psi = None, torsion = None, tol = 1e-6, cap = None, max_boxes = None, time_limit = None))]
+#[allow(clippy::too_many_arguments)]
+fn orientation_workspace<'py>(
+    py: Python<'py>,
+    at: (f64, f64, f64),
+    robot: Option<&Bound<'_, PyRobot>>,
+    shape: &str,
+    psi: Option<f64>,
+    torsion: Option<(f64, f64)>,
+    tol: f64,
+    cap: Option<f64>,
+    max_boxes: Option<i64>,
+    time_limit: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gough_robot::orientation_ws::{orientation_workspace, OrientationWsOptions, Shape};
+    let shape = match (shape, psi, torsion) {
+        ("box", p, None) => Shape::Box {
+            psi: p.unwrap_or(0.0),
+        },
+        ("cone", None, t) => {
+            let t = t.unwrap_or((0.0, 0.0));
+            Shape::Cone {
+                torsion: [t.0, t.1],
+            }
+        }
+        ("box", _, Some(_)) => {
+            return Err(PyValueError::new_err("torsion applies to shape=\"cone\""))
+        }
+        ("cone", Some(_), _) => return Err(PyValueError::new_err("psi applies to shape=\"box\"")),
+        (s, _, _) => {
+            return Err(PyValueError::new_err(format!(
+                "unknown shape {s:?} (box | cone)"
+            )))
+        }
+    };
+    let mut opts = OrientationWsOptions::new(shape);
+    opts.tol = tol;
+    opts.cap = cap;
+    opts.time_limit = time_limit_arg(time_limit)?;
+    if let Some(m) = max_boxes {
+        opts.max_boxes = count_arg("max_boxes", m)?;
+    }
+    let robot = robot_arg(robot);
+    let stop = AtomicBool::new(false);
+    let report = run_worker(py, &stop, false, || {
+        orientation_workspace(&robot, [at.0, at.1, at.2], &opts)
+    })?
+    .map_err(|e| value_error(&e))?;
+    let j = serde_json::to_string(&report).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (j,))
+}
+
 /// The default region of a robot at an orientation: a box proved to contain the upper
 /// workspace component, ``((x0, x1), (y0, y1), (z0, z1))`` in mm.
 #[pyfunction]
@@ -1167,6 +1225,7 @@ fn _gough(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(singularity, m)?)?;
     m.add_function(wrap_pyfunction!(msfs, m)?)?;
     m.add_function(wrap_pyfunction!(default_region, m)?)?;
+    m.add_function(wrap_pyfunction!(orientation_workspace, m)?)?;
     m.add("INNER", INNER)?;
     m.add("OUTER", OUTER)?;
     m.add("BOUNDARY", BOUNDARY)?;

@@ -83,3 +83,39 @@ def test_msfs_over_a_set_is_below_the_identity_bracket():
 def test_bad_sets_raise_value_error(call, message):
     with pytest.raises(ValueError, match=re.escape(message)):
         call()
+
+
+def without_elapsed(doc):
+    return {k: v for k, v in doc.items() if k != "elapsed_s"}
+
+
+@pytest.mark.parametrize(
+    "kwargs, args",
+    [
+        (dict(), []),
+        (dict(shape="cone", torsion=(-10.0, 10.0)), ["--shape", "cone", "--torsion=-10:10"]),
+        (dict(psi=15.0), ["--psi", "15"]),
+    ],
+)
+def test_orientation_workspace_equals_cli(cli_path, tmp_path, kwargs, args):
+    import json
+    import subprocess
+
+    py = gough.orientation_workspace((30.0, -20.0, 530.0), **kwargs)
+    out = tmp_path / "o.json"
+    subprocess.run(
+        [str(cli_path), "orientation", "--at=30,-20,530", *args, "-q", "-o", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    assert without_elapsed(py) == without_elapsed(json.loads(out.read_text()))
+    assert py["alpha"]["hi"] - py["alpha"]["lo"] <= 1e-6
+
+
+def test_orientation_workspace_bad_input():
+    with pytest.raises(ValueError, match=re.escape("(box | cone)")):
+        gough.orientation_workspace((0, 0, 520), shape="ball")
+    with pytest.raises(ValueError, match="psi"):
+        gough.orientation_workspace((0, 0, 520), shape="cone", psi=3.0)
+    with pytest.raises(ValueError, match="finite"):
+        gough.orientation_workspace((float("inf"), 0, 520))

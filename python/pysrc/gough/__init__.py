@@ -29,6 +29,7 @@ from ._gough import (
     __version__,
     default_region,
     msfs,
+    orientation_workspace,
     singularity,
     workspace,
 )
@@ -49,6 +50,7 @@ __all__ = [
     "__version__",
     "default_region",
     "msfs",
+    "orientation_workspace",
     "plot_slice",
     "singularity",
     "workspace",

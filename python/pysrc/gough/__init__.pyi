@@ -297,6 +297,19 @@ def msfs(
     """The maximal singularity-free sphere (for every orientation of ``orientation_set`` at
     once when given); the certified search is interruptible (Ctrl-C)."""
 
+def orientation_workspace(
+    at: Tuple[float, float, float],
+    robot: Optional[Robot] = None,
+    shape: str = "box",
+    psi: Optional[float] = None,
+    torsion: Optional[Tuple[float, float]] = None,
+    tol: float = 1e-6,
+    cap: Optional[float] = None,
+    max_boxes: Optional[int] = None,
+    time_limit: Optional[float] = None,
+) -> Dict[str, Any]:
+    """The certified orientation workspace at a point (the JSON of ``gough orientation``)."""
+
 def default_region(
     robot: Optional[Robot] = None, orientation: Optional[Orientation] = None
 ) -> RegionTuple:
