@@ -54,6 +54,9 @@ pub const REFINE_RATIO: f64 = 4.0;
 pub const MAX_DEPTH: u32 = 27;
 /// Node evaluations per position box (per leg for the total workspace).
 pub const NODE_BUDGET: u32 = 4;
+/// [`REFINE_RATIO`] and [`NODE_BUDGET`] of tilt-and-torsion sets.
+pub const TILT_REFINE_RATIO: f64 = 1.0;
+pub const TILT_NODE_BUDGET: u32 = 16;
 /// Compass-search steps of the inclusive workspace's witness orientation (a heuristic).
 const WITNESS_STEPS: usize = 24;
 /// Angle-box contractions per position box of the inclusive workspace's outside proof.
@@ -341,8 +344,15 @@ impl<'a> SetWorkspaceSep<'a> {
             tree,
             mode,
             ranges,
-            ratio: REFINE_RATIO,
-            budget: NODE_BUDGET,
+            // Tilt-and-torsion sets span every azimuth: their covers need finer nodes.
+            ratio: match tree.set {
+                OrientationSet::TiltTorsion { .. } => TILT_REFINE_RATIO,
+                OrientationSet::EulerRange { .. } => REFINE_RATIO,
+            },
+            budget: match tree.set {
+                OrientationSet::TiltTorsion { .. } => TILT_NODE_BUDGET,
+                OrientationSet::EulerRange { .. } => NODE_BUDGET,
+            },
         }
     }
 
