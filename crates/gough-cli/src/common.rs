@@ -334,6 +334,29 @@ pub fn robot_check(path: &Path) -> Result<u8> {
             format!("[{}, {}]", nom(b.stroke[0]), nom(b.stroke[1]))
         )?;
     }
+    for (i, l) in robot.legs.iter().enumerate() {
+        for (which, frame, j) in [
+            ("base", "fixed", &l.base_joint),
+            ("platform", "moving", &l.platform_joint),
+        ] {
+            if let Some(j) = j {
+                outln!(
+                    "leg {}: {which} joint angle <= {} deg from axis ({}, {}, {}) ({frame} frame)",
+                    i + 1,
+                    short(j.max_angle),
+                    short(j.axis[0]),
+                    short(j.axis[1]),
+                    short(j.axis[2])
+                )?;
+            }
+        }
+    }
+    if robot.has_joint_limits() {
+        outln!(
+            "passive-joint limits: workspace pavings honour them; the MSFS, orientation sets \
+             and the orientation workspace are not available for this robot"
+        )?;
+    }
     if robot.is_family() {
         outln!(
             "a family of robots (manufacturing tolerances): values shown as nominal ± tolerance \
@@ -341,7 +364,7 @@ pub fn robot_check(path: &Path) -> Result<u8> {
              every member, the MSFS is not available yet"
         )?;
     }
-    if !robot.is_family() {
+    if !robot.is_family() && !robot.has_joint_limits() {
         outln!(
             "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
             robot.max_ball_bound()

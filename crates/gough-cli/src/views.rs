@@ -97,11 +97,13 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
-/// The MSFS is refused for a family of robots (tolerances; not available yet).
+/// The MSFS is refused for a family of robots (tolerances) and for passive-joint limits (not
+/// available yet).
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),
-                 Some(ModelError::Option(m)) if m == gough_robot::model::FAMILY_UNSUPPORTED)
+                 Some(ModelError::Option(m)) if m == gough_robot::model::FAMILY_UNSUPPORTED
+                     || m == gough_robot::model::JOINTS_UNSUPPORTED)
     })
 }
 

@@ -40,6 +40,7 @@
 
 pub mod cubic;
 pub mod exact;
+pub mod joints;
 pub mod kin;
 pub mod model;
 pub mod msfs;
@@ -67,5 +68,5 @@ pub use orientation_ws::{
 pub use predicates::{
     default_region, parse_region, RegionError, Singularity, Workspace, WorkspaceMethod,
 };
-pub use robot::{Leg, Robot, RobotError};
+pub use robot::{JointLimit, Leg, Robot, RobotError};
 pub use set_predicates::SetMode;

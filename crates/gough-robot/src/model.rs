@@ -87,6 +87,21 @@ pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the MSFS y
                                       file has intervals or a [tolerance] table); workspace and \
                                       singularity pavings hold for every member";
 
+/// The message of analyses that do not honour passive-joint limits yet.
+pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, base_joint or \
+                                      platform_joint) are honoured by workspace pavings only: \
+                                      the MSFS, orientation sets and the orientation workspace \
+                                      are not available for such a robot yet";
+
+/// Refuses a robot with passive-joint limits.
+fn refuse_joints(robot: &Robot) -> Result<(), ModelError> {
+    if robot.has_joint_limits() {
+        Err(ModelError::Option(JOINTS_UNSUPPORTED.into()))
+    } else {
+        Ok(())
+    }
+}
+
 /// The message of orientation sets with a family of robots.
 pub const FAMILY_SET_UNSUPPORTED: &str =
     "tolerances are not supported over an orientation set yet (the robot file has intervals or \
@@ -653,6 +668,7 @@ impl Model {
         mode: SetMode,
         region: Option<IntervalBox>,
     ) -> Result<Self, ModelError> {
+        refuse_joints(&robot)?;
         if robot.is_family() {
             return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
         }
@@ -695,6 +711,7 @@ impl Model {
     }
 
     fn refuse_family(&self) -> Result<(), ModelError> {
+        refuse_joints(&self.robot)?;
         if self.robot.is_family() {
             Err(ModelError::Option(FAMILY_UNSUPPORTED.into()))
         } else {

@@ -743,6 +743,11 @@ pub fn orientation_workspace(
     opts: &OrientationWsOptions,
 ) -> Result<OrientationWsReport, OrientationWsError> {
     let start = Instant::now();
+    if robot.has_joint_limits() {
+        return Err(OrientationWsError::Option(
+            crate::model::JOINTS_UNSUPPORTED.into(),
+        ));
+    }
     check_point(p)?;
     check_shape(&opts.shape)?;
     if !(opts.tol.is_finite() && opts.tol > 0.0) {
@@ -951,6 +956,11 @@ pub fn orientation_paving(
     eps: f64,
     max_cells: usize,
 ) -> Result<Option<AnglePaving>, OrientationWsError> {
+    if robot.has_joint_limits() {
+        return Err(OrientationWsError::Option(
+            crate::model::JOINTS_UNSUPPORTED.into(),
+        ));
+    }
     check_point(p)?;
     check_shape(&shape)?;
     if !(half.is_finite() && half > 0.0 && eps.is_finite() && eps > 0.0) {

@@ -1,6 +1,7 @@
 //! Certified predicates: the constant-orientation workspace and the sign of det J.
 
 use crate::cubic::{enclose_paper, DetCubic, DetMethod};
+use crate::joints::JointTest;
 use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
@@ -39,7 +40,8 @@ impl WorkspaceMethod {
 }
 
 /// The constant-orientation workspace `W = { p : ρ_min,i ≤ |p − c_i| ≤ ρ_max,i }`, an
-/// intersection of six spherical shells with centres `c_i = a_i − Q b_i`. For a family of
+/// intersection of six spherical shells with centres `c_i = a_i − Q b_i`, and of the
+/// passive-joint limits when the robot has some ([`crate::joints`]). For a family of
 /// robots (see [`crate::robot::Leg::bounds`]) Inner proves a box inside the workspace of every
 /// member and Outer outside the workspace of every member.
 #[derive(Clone, Debug)]
@@ -52,6 +54,8 @@ pub struct Workspace {
     pub ranges: [Interval; 6],
     /// Per leg, an interval contained in `[ρ_min², ρ_max²]` of every member (for Inner claims).
     pub inner_ranges: [Interval; 6],
+    /// The passive-joint limits (`None`: the robot has none), further constraints of W.
+    pub joints: Option<JointTest>,
 }
 
 impl Workspace {
@@ -74,6 +78,7 @@ impl Workspace {
         Self {
             robot: robot.clone(),
             q: orientation.q,
+            joints: JointTest::new(robot, &orientation.q, &centers),
             centers,
             ranges: both.map(|r| r.0),
             inner_ranges: both.map(|r| r.1),
@@ -106,16 +111,23 @@ impl Workspace {
     pub fn separator(&self, method: WorkspaceMethod) -> Box<dyn Separator + '_> {
         match method {
             WorkspaceMethod::Plain => Box::new(SepFromTest(self)),
-            WorkspaceMethod::Contract => Box::new(SepInter(
-                (0..6)
-                    .map(|i| SepShell {
-                        dims: [0, 1, 2],
-                        center: self.centers[i],
-                        outer: self.ranges[i],
-                        inner: self.inner_ranges[i],
-                    })
-                    .collect(),
-            )),
+            WorkspaceMethod::Contract => {
+                let shells = (0..6).map(|i| SepShell {
+                    dims: [0, 1, 2],
+                    center: self.centers[i],
+                    outer: self.ranges[i],
+                    inner: self.inner_ranges[i],
+                });
+                match &self.joints {
+                    None => Box::new(SepInter(shells.collect())),
+                    Some(j) => Box::new(SepInter(
+                        shells
+                            .map(|s| Box::new(s) as Box<dyn Separator>)
+                            .chain([Box::new(SepFromTest(j)) as Box<dyn Separator>])
+                            .collect(),
+                    )),
+                }
+            }
         }
     }
 
@@ -151,10 +163,14 @@ impl Test for Workspace {
                 inner = false;
             }
         }
-        if inner {
-            Verdict::Inner
-        } else {
-            Verdict::Boundary
+        match (&self.joints, inner) {
+            (None, true) => Verdict::Inner,
+            (None, false) => Verdict::Boundary,
+            (Some(j), _) => match j.test(x) {
+                Verdict::Outer => Verdict::Outer,
+                Verdict::Inner if inner => Verdict::Inner,
+                _ => Verdict::Boundary,
+            },
         }
     }
 }

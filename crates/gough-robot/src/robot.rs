@@ -28,6 +28,89 @@ pub struct Leg {
     /// robots, e.g. manufacturing tolerances); [`Robot::from_legs`] sets the nominal values to
     /// their midpoints and drops bounds that are all thin.
     pub bounds: Option<LegBounds>,
+    /// Limit of the base (passive) joint: angle(l_i, axis) ≤ max_angle (`None`: no limit).
+    pub base_joint: Option<JointLimit>,
+    /// Limit of the platform joint: angle(l_i, Q·axis) ≤ max_angle, axis in the moving frame.
+    pub platform_joint: Option<JointLimit>,
+}
+
+/// A passive-joint limit: the angle between the leg vector and `axis` is at most `max_angle`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct JointLimit {
+    /// The joint axis as given (any non-zero length; the constraint uses its direction).
+    pub axis: [f64; 3],
+    /// Degrees, in (0, 180).
+    pub max_angle: f64,
+}
+
+/// A joint table of a leg in a robot file: each key overrides the `[joints]` default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+struct JointSpec {
+    /// The joint axis (default: the `[joints]` axis, else `[0, 0, 1]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    axis: Option<[f64; 3]>,
+    /// Degrees in (0, 180) (default: the `[joints]` angle; none: no limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_angle: Option<f64>,
+}
+
+impl JointSpec {
+    /// The limit, with `default` for the absent keys.
+    fn resolve(self, default: JointSpec) -> Option<JointLimit> {
+        let max_angle = self.max_angle.or(default.max_angle)?;
+        let axis = self.axis.or(default.axis).unwrap_or([0.0, 0.0, 1.0]);
+        Some(JointLimit { axis, max_angle })
+    }
+    fn of(l: Option<JointLimit>) -> Option<Self> {
+        l.map(|l| Self {
+            axis: Some(l.axis),
+            max_angle: Some(l.max_angle),
+        })
+    }
+}
+
+/// The `[joints]` table: default joint limits of every leg.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointDefaults {
+    base_axis: Option<[f64; 3]>,
+    base_max_angle: Option<f64>,
+    platform_axis: Option<[f64; 3]>,
+    platform_max_angle: Option<f64>,
+}
+
+impl JointDefaults {
+    fn base(&self) -> JointSpec {
+        JointSpec {
+            axis: self.base_axis,
+            max_angle: self.base_max_angle,
+        }
+    }
+    fn platform(&self) -> JointSpec {
+        JointSpec {
+            axis: self.platform_axis,
+            max_angle: self.platform_max_angle,
+        }
+    }
+}
+
+/// `Err(reason)` when a joint limit is not usable.
+fn check_joint(j: &JointLimit) -> Result<(), String> {
+    if !j.axis.iter().all(|v| v.is_finite()) {
+        return Err(format!("axis {:?} has a non-finite value", j.axis));
+    }
+    if j.axis.iter().all(|&v| v == 0.0) {
+        return Err("axis has zero length".into());
+    }
+    if !(j.max_angle > 0.0 && j.max_angle < 180.0) {
+        return Err(format!(
+            "max_angle must be in (0, 180) degrees, got {}",
+            j.max_angle
+        ));
+    }
+    Ok(())
 }
 
 /// The bounds `[lo, hi]` of every value of a leg of a family.
@@ -47,7 +130,15 @@ impl Leg {
             platform,
             stroke,
             bounds: None,
+            base_joint: None,
+            platform_joint: None,
         }
+    }
+
+    /// The leg has a base or a platform joint limit.
+    #[must_use]
+    pub fn has_joint_limits(&self) -> bool {
+        self.base_joint.is_some() || self.platform_joint.is_some()
     }
 
     /// The bounds of every value (thin for an exact leg).
@@ -194,6 +285,12 @@ struct LegData {
     /// `[rho_min, rho_max]`, mm.
     #[serde(deserialize_with = "exactly")]
     stroke: [Value; 2],
+    /// Base joint limit: angle(l_i, axis) ≤ max_angle (degrees), axis in the fixed frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    base_joint: Option<JointSpec>,
+    /// Platform joint limit: angle(l_i, Q·axis) ≤ max_angle (degrees), axis in the moving frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    platform_joint: Option<JointSpec>,
 }
 
 impl JsonSchema for Leg {
@@ -208,7 +305,7 @@ impl JsonSchema for Leg {
 impl LegData {
     /// The leg with every value widened by the tolerance of its kind (outward rounding).
     /// Not validated: [`Robot::from_legs`] does that.
-    fn widen(&self, tol: &Tolerance) -> Leg {
+    fn widen(&self, tol: &Tolerance, joints: &JointDefaults) -> Leg {
         let w = |v: Value, t: Option<f64>| -> [f64; 2] {
             let [lo, hi] = v.bounds();
             match t {
@@ -229,6 +326,11 @@ impl LegData {
             platform: b.platform.map(nominal),
             stroke: b.stroke.map(nominal),
             bounds: Some(b),
+            base_joint: self.base_joint.unwrap_or_default().resolve(joints.base()),
+            platform_joint: self
+                .platform_joint
+                .unwrap_or_default()
+                .resolve(joints.platform()),
         }
         .normalised()
     }
@@ -262,7 +364,7 @@ fn nominal([lo, hi]: [f64; 2]) -> f64 {
 impl TryFrom<LegData> for Leg {
     type Error = RobotError;
     fn try_from(d: LegData) -> Result<Self, RobotError> {
-        Ok(d.widen(&Tolerance::default()))
+        Ok(d.widen(&Tolerance::default(), &JointDefaults::default()))
     }
 }
 
@@ -273,6 +375,8 @@ impl From<Leg> for LegData {
             base: b.base.map(Value::of),
             platform: b.platform.map(Value::of),
             stroke: b.stroke.map(Value::of),
+            base_joint: JointSpec::of(l.base_joint),
+            platform_joint: JointSpec::of(l.platform_joint),
         }
     }
 }
@@ -354,6 +458,7 @@ struct RobotFile {
     description: Option<String>,
     allow_shared_joints: Option<bool>,
     tolerance: Option<Tolerance>,
+    joints: Option<JointDefaults>,
     legs: Vec<LegData>,
 }
 
@@ -406,6 +511,8 @@ pub enum RobotError {
         which: &'static str,
         point: [f64; 3],
     },
+    #[error("{place}: {reason}")]
+    JointLimit { place: String, reason: String },
     #[error("legs {a} and {b} are identical: the robot would be singular everywhere")]
     IdenticalLegs { a: usize, b: usize },
 }
@@ -452,9 +559,25 @@ impl Robot {
                 }
             }
         }
+        let joints = f.joints.unwrap_or_default();
+        for (which, d) in [("base", joints.base()), ("platform", joints.platform())] {
+            // A default is checked with the other key's default where absent.
+            let j = JointSpec {
+                axis: d.axis.or(Some([0.0, 0.0, 1.0])),
+                max_angle: d.max_angle.or(Some(90.0)),
+            };
+            if d != JointSpec::default() {
+                if let Some(j) = j.resolve(JointSpec::default()) {
+                    check_joint(&j).map_err(|reason| RobotError::JointLimit {
+                        place: format!("joints.{which}"),
+                        reason,
+                    })?;
+                }
+            }
+        }
         Self::from_legs(
             f.name.unwrap_or_else(|| "unnamed".into()),
-            f.legs.iter().map(|l| l.widen(&tol)).collect(),
+            f.legs.iter().map(|l| l.widen(&tol, &joints)).collect(),
             f.allow_shared_joints.unwrap_or(false),
         )
     }
@@ -488,6 +611,17 @@ impl Robot {
                 }
                 if let Some(&[lo, hi]) = v.iter().find(|r| r[0] > r[1]) {
                     return Err(RobotError::Inverted { leg, field, lo, hi });
+                }
+            }
+            for (which, j) in [
+                ("base_joint", &l.base_joint),
+                ("platform_joint", &l.platform_joint),
+            ] {
+                if let Some(j) = j {
+                    check_joint(j).map_err(|reason| RobotError::JointLimit {
+                        place: format!("leg {leg}: {which}"),
+                        reason,
+                    })?;
                 }
             }
             if l.is_exact() {
@@ -543,6 +677,12 @@ impl Robot {
     #[must_use]
     pub fn is_family(&self) -> bool {
         self.legs.iter().any(|l| !l.is_exact())
+    }
+
+    /// Some leg has a passive-joint limit (see [`crate::joints`]).
+    #[must_use]
+    pub fn has_joint_limits(&self) -> bool {
+        self.legs.iter().any(Leg::has_joint_limits)
     }
 
     /// `min_i (rho_max,i − rho_min,i) / 2`: no ball wider than this fits in the workspace.

@@ -382,6 +382,11 @@ fn json_round_trips_and_exact_robots_serialise_as_before() {
             assert!(r.is_family());
             continue;
         }
+        if path.file_name().unwrap() == "table4-joints.toml" {
+            // Joint limits are serialised (tested in tests/joints.rs).
+            assert!(r.has_joint_limits());
+            continue;
+        }
         n += 1;
         assert!(!r.is_family(), "{}", path.display());
         let old = OldRobot {

@@ -1,0 +1,316 @@
+//! Passive-joint limits: robot files, exactness of the no-op cases, the semantics of the
+//! workspace paving checked with independent f64 kinematics, monotonicity, an independent
+//! reference volume, and the refusals.
+
+use gough_core::{IntervalBox, Status};
+use gough_robot::robot::TABLE4_TOML;
+use gough_robot::{
+    Model, ModelError, MsfsOptions, Orientation, OrientationSet, Paving, PavingOptions,
+    PavingTarget, Robot, RobotError, WorkspaceMethod,
+};
+use gough_test_support::{reference, Rng};
+
+const JOINTS: &str = include_str!("../../../robots/table4-joints.toml");
+
+/// Table IV with a `[joints]` table of `body`.
+fn with_joints(body: &str) -> Robot {
+    Robot::from_toml_str(&joints_file(body)).unwrap()
+}
+
+fn joints_file(body: &str) -> String {
+    TABLE4_TOML.replacen("[[legs]]", &format!("[joints]\n{body}\n\n[[legs]]"), 1)
+}
+
+fn modest_box() -> IntervalBox {
+    IntervalBox::from_bounds(&[(-150.0, 150.0), (-150.0, 150.0), (400.0, 560.0)]).unwrap()
+}
+
+fn pave_at(
+    robot: &Robot,
+    o: Orientation,
+    region: IntervalBox,
+    eps: f64,
+    m: WorkspaceMethod,
+) -> Paving {
+    let model = Model::new(robot.clone(), o, Some(region)).unwrap();
+    let mut opts = PavingOptions::new(PavingTarget::Workspace(m));
+    opts.eps = eps;
+    opts.threads = 2;
+    model.paving(&opts, true, &mut gough_core::Discard).unwrap()
+}
+
+fn pave(robot: &Robot, eps: f64) -> Paving {
+    pave_at(
+        robot,
+        Orientation::identity(),
+        modest_box(),
+        eps,
+        WorkspaceMethod::Contract,
+    )
+}
+
+#[test]
+fn a_limit_of_179_9_degrees_and_absent_limits_change_nothing() {
+    let nominal = Robot::table4();
+    let empty = with_joints("");
+    assert!(!empty.has_joint_limits());
+    let wide = with_joints(
+        "base_max_angle = 179.9\nplatform_axis = [0.3, -0.2, 1]\nplatform_max_angle = 179.9",
+    );
+    assert!(wide.has_joint_limits());
+    for method in [WorkspaceMethod::Contract, WorkspaceMethod::Plain] {
+        let eps = if method == WorkspaceMethod::Plain {
+            8.0
+        } else {
+            4.0
+        };
+        let o = || Orientation::from_euler_deg(10.0, -5.0, 3.0).unwrap();
+        let a = pave_at(&nominal, o(), modest_box(), eps, method);
+        for r in [&empty, &wide] {
+            let b = pave_at(r, o(), modest_box(), eps, method);
+            assert_eq!(a.boxes, b.boxes);
+            assert_eq!(a.report.volume, b.report.volume);
+        }
+    }
+    // No limit: the JSON is that of the plain robot.
+    assert_eq!(
+        serde_json::to_string(&empty).unwrap(),
+        serde_json::to_string(&Robot {
+            name: empty.name.clone(),
+            ..nominal
+        })
+        .unwrap()
+    );
+}
+
+/// The angle in degrees between `l` and `v`, in f64 (acos of the normalised dot product).
+fn angle(l: [f64; 3], v: [f64; 3]) -> f64 {
+    let dot = l[0] * v[0] + l[1] * v[1] + l[2] * v[2];
+    let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt()
+        * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (dot / n).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// Slack of every constraint of `p` (positive: holds), f64: strokes in mm, angles in degrees.
+fn slacks(r: &Robot, q: [[f64; 3]; 3], p: [f64; 3]) -> Vec<f64> {
+    let rot = |v: [f64; 3]| [0, 1, 2].map(|i| q[i][0] * v[0] + q[i][1] * v[1] + q[i][2] * v[2]);
+    let mut out = Vec::new();
+    for leg in &r.legs {
+        let u = rot(leg.platform);
+        let l: [f64; 3] = std::array::from_fn(|k| p[k] + u[k] - leg.base[k]);
+        let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        out.push(len - leg.stroke[0]);
+        out.push(leg.stroke[1] - len);
+        if let Some(j) = leg.base_joint {
+            out.push(j.max_angle - angle(l, j.axis));
+        }
+        if let Some(j) = leg.platform_joint {
+            out.push(j.max_angle - angle(l, rot(j.axis)));
+        }
+    }
+    out
+}
+
+fn point_in(b: &IntervalBox, rng: &mut Rng) -> [f64; 3] {
+    std::array::from_fn(|k| {
+        let (lo, hi) = (b.get(k).inf(), b.get(k).sup());
+        (lo + (hi - lo) * (1e-6 + (1.0 - 2e-6) * rng.unit())).clamp(lo, hi)
+    })
+}
+
+#[test]
+fn inner_points_satisfy_every_constraint_and_outer_points_violate_one() {
+    let tilted = Robot::from_toml_str(&JOINTS.replacen(
+        "base = [92.58, 99.64, 23.10]",
+        "base = [92.58, 99.64, 23.10]\nplatform_joint = { axis = [1, 0, 0.2], max_angle = 100 }\n\
+         base_joint = { axis = [0.1, 0.05, 1], max_angle = 22 }",
+        1,
+    ))
+    .unwrap();
+    let cases = [
+        (
+            Robot::from_toml_str(JOINTS).unwrap(),
+            Orientation::identity(),
+        ),
+        (tilted, Orientation::from_euler_deg(5.0, -4.0, 8.0).unwrap()),
+    ];
+    let mut rng = Rng::new(7);
+    for (r, o) in cases {
+        let q = o.mid();
+        for method in [WorkspaceMethod::Contract, WorkspaceMethod::Plain] {
+            let p = pave_at(&r, o.clone(), modest_box(), 8.0, method);
+            let (mut inner, mut outer) = (0, 0);
+            for (b, s, _) in &p.boxes {
+                for _ in 0..4 {
+                    let x = point_in(b, &mut rng);
+                    let sl = slacks(&r, q, x);
+                    match s {
+                        Status::Inner => {
+                            inner += 1;
+                            assert!(sl.iter().all(|&v| v >= -1e-7), "{x:?} {sl:?}");
+                        }
+                        Status::Outer => {
+                            outer += 1;
+                            assert!(sl.iter().any(|&v| v <= 1e-7), "{x:?} {sl:?}");
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            assert!(
+                inner > 100 && outer > 100,
+                "{} {method:?}: {inner} {outer}",
+                r.name
+            );
+        }
+    }
+}
+
+#[test]
+fn a_smaller_max_angle_never_gives_a_larger_inner_volume() {
+    let mut prev: Option<(f64, f64)> = None;
+    for a in [25.0, 20.0, 17.5, 15.0] {
+        let r = with_joints(&format!("base_max_angle = {a}\nplatform_max_angle = {a}"));
+        let v = pave(&r, 4.0).report.volume;
+        if let Some((i, u)) = prev {
+            assert!(
+                v.inner <= i && v.inner_plus_boundary <= u,
+                "{a}: {v:?} vs [{i}, {u}]"
+            );
+        }
+        prev = Some((v.inner, v.inner_plus_boundary));
+    }
+    let nominal = pave(&Robot::table4(), 4.0).report.volume;
+    assert!(prev.unwrap().0 < nominal.inner);
+}
+
+#[test]
+fn volume_matches_the_independent_reference() {
+    let doc = reference("joints.json");
+    assert_eq!(doc["robot"], "robots/table4-joints.toml");
+    let (lo, hi) = (
+        doc["lower"].as_f64().unwrap(),
+        doc["upper"].as_f64().unwrap(),
+    );
+    assert!(lo < hi);
+    let v = pave(&Robot::from_toml_str(JOINTS).unwrap(), 2.0)
+        .report
+        .volume;
+    assert!(
+        v.inner <= hi && lo <= v.inner_plus_boundary,
+        "[{}, {}] vs [{lo}, {hi}]",
+        v.inner,
+        v.inner_plus_boundary
+    );
+}
+
+fn refused(toml: &str) -> String {
+    match Robot::from_toml_str(toml) {
+        Err(e @ RobotError::JointLimit { .. }) => e.to_string(),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn bad_limits_are_refused() {
+    for (body, msg) in [
+        (
+            "base_max_angle = 0",
+            "joints.base: max_angle must be in (0, 180)",
+        ),
+        ("base_max_angle = 180", "max_angle must be in (0, 180)"),
+        ("platform_max_angle = -5", "joints.platform: max_angle"),
+        ("base_max_angle = nan", "max_angle must be in (0, 180)"),
+        (
+            "base_axis = [0, 0, 0]\nbase_max_angle = 20",
+            "joints.base: axis has zero length",
+        ),
+        (
+            "platform_axis = [0, inf, 1]",
+            "joints.platform: axis [0.0, inf, 1.0] has a non-finite value",
+        ),
+    ] {
+        let e = refused(&joints_file(body));
+        assert!(e.contains(msg), "{body}: {e}");
+    }
+    let leg = |t: &str| {
+        TABLE4_TOML.replacen(
+            "stroke = [454.5, 504.5]",
+            &format!("stroke = [454.5, 504.5]\n{t}"),
+            2,
+        )
+    };
+    let e = refused(&leg("base_joint = { axis = [0, 0, 0], max_angle = 30 }"));
+    assert!(
+        e.starts_with("leg 1: base_joint: axis has zero length"),
+        "{e}"
+    );
+    let e = refused(&leg("platform_joint = { max_angle = 200 }"));
+    assert!(e.starts_with("leg 1: platform_joint: max_angle"), "{e}");
+    assert!(matches!(
+        Robot::from_toml_str(&leg("base_joint = { angle = 30 }")),
+        Err(RobotError::Toml(_))
+    ));
+    assert!(matches!(
+        Robot::from_toml_str(&joints_file("base_angle = 30")),
+        Err(RobotError::Toml(_))
+    ));
+}
+
+#[test]
+fn leg_tables_override_the_defaults_and_json_round_trips() {
+    let r = Robot::from_toml_str(&JOINTS.replacen(
+        "stroke = [454.5, 504.5]",
+        "stroke = [454.5, 504.5]\nbase_joint = { max_angle = 30 }\nplatform_joint = { axis = [1, 0, 0] }",
+        1,
+    ))
+    .unwrap();
+    let b = r.legs[0].base_joint.unwrap();
+    assert_eq!((b.axis, b.max_angle), ([0.0, 0.0, 1.0], 30.0));
+    let p = r.legs[0].platform_joint.unwrap();
+    assert_eq!((p.axis, p.max_angle), ([1.0, 0.0, 0.0], 20.0));
+    assert_eq!(r.legs[1].base_joint.unwrap().max_angle, 20.0);
+    // Only a platform default: the base joint is free.
+    let only = with_joints("platform_max_angle = 20");
+    assert!(only
+        .legs
+        .iter()
+        .all(|l| l.base_joint.is_none() && l.platform_joint.is_some()));
+    let text = serde_json::to_string(&r).unwrap();
+    assert!(
+        text.contains("\"base_joint\":{\"axis\":[0.0,0.0,1.0],\"max_angle\":30.0}"),
+        "{text}"
+    );
+    let back: Robot = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, r);
+    let p = pave(&r, 16.0);
+    let back: Paving = serde_json::from_str(&serde_json::to_string(&p).unwrap()).unwrap();
+    assert_eq!(back.report.robot, r);
+}
+
+#[test]
+fn analyses_that_ignore_the_limits_refuse_them() {
+    let r = Robot::from_toml_str(JOINTS).unwrap();
+    let joints =
+        |e: &ModelError| matches!(e, ModelError::Option(s) if s.contains("passive-joint limits"));
+    let m = Model::new(r.clone(), Orientation::identity(), None).unwrap();
+    let e = m.msfs(&MsfsOptions::default()).unwrap_err();
+    assert!(joints(&e), "{e}");
+    let e = m
+        .paper_msfs(&gough_robot::PaperOptions::default())
+        .unwrap_err();
+    assert!(joints(&e), "{e}");
+    let set = OrientationSet::parse_euler_range("-5:5,-5:5,0:0").unwrap();
+    let e =
+        Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Total, None).unwrap_err();
+    assert!(joints(&e), "{e}");
+    let e = gough_robot::orientation_ws::orientation_workspace(
+        &r,
+        [0.0, 0.0, 520.0],
+        &gough_robot::orientation_ws::OrientationWsOptions::new(
+            gough_robot::orientation_ws::Shape::Box { psi: 0.0 },
+        ),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("passive-joint limits"), "{e}");
+}
