@@ -122,7 +122,7 @@ fn point_in(b: &IntervalBox, rng: &mut Rng) -> [f64; 3] {
 fn inner_points_satisfy_every_constraint_and_outer_points_violate_one() {
     let tilted = Robot::from_toml_str(&JOINTS.replacen(
         "base = [92.58, 99.64, 23.10]",
-        "base = [92.58, 99.64, 23.10]\nplatform_joint = { axis = [1, 0, 0.2], max_angle = 100 }\n\
+        "base = [92.58, 99.64, 23.10]\nplatform_joint = { axis = [1, 0, -0.1], max_angle = 100 }\n\
          base_joint = { axis = [0.1, 0.05, 1], max_angle = 22 }",
         1,
     ))
@@ -313,4 +313,58 @@ fn analyses_that_ignore_the_limits_refuse_them() {
     )
     .unwrap_err();
     assert!(e.to_string().contains("passive-joint limits"), "{e}");
+}
+
+/// A member of a family: every value drawn in its bounds, the joint limits kept.
+fn member(r: &Robot, rng: &mut Rng) -> Robot {
+    let legs = r
+        .legs
+        .iter()
+        .map(|l| {
+            let b = l.bounds();
+            let mut draw = |[lo, hi]: [f64; 2]| rng.range(lo, hi);
+            let mut m = gough_robot::Leg::exact(
+                b.base.map(&mut draw),
+                b.platform.map(&mut draw),
+                b.stroke.map(&mut draw),
+            );
+            m.base_joint = l.base_joint;
+            m.platform_joint = l.platform_joint;
+            m
+        })
+        .collect();
+    Robot::from_legs("member".into(), legs, true).unwrap()
+}
+
+#[test]
+fn a_family_with_limits_holds_for_sampled_members() {
+    let family = include_str!("../../../robots/table4-tolerances.toml");
+    let r = Robot::from_toml_str(&family.replacen(
+        "[[legs]]",
+        "[joints]\nbase_max_angle = 20\nplatform_axis = [0.1, 0, 1]\nplatform_max_angle = 22\n\n[[legs]]",
+        1,
+    ))
+    .unwrap();
+    assert!(r.is_family() && r.has_joint_limits());
+    let o = Orientation::from_euler_deg(3.0, -2.0, 5.0).unwrap();
+    let q = o.mid();
+    let p = pave_at(&r, o, modest_box(), 8.0, WorkspaceMethod::Contract);
+    let mut rng = Rng::new(11);
+    let (mut inner, mut outer) = (0, 0);
+    for (b, s, _) in &p.boxes {
+        if *s == Status::Boundary {
+            continue;
+        }
+        let m = member(&r, &mut rng);
+        let x = point_in(b, &mut rng);
+        let sl = slacks(&m, q, x);
+        if *s == Status::Inner {
+            inner += 1;
+            assert!(sl.iter().all(|&v| v >= -1e-7), "{x:?} {sl:?}");
+        } else {
+            outer += 1;
+            assert!(sl.iter().any(|&v| v <= 1e-7), "{x:?} {sl:?}");
+        }
+    }
+    assert!(inner > 100 && outer > 100, "{inner} {outer}");
 }
