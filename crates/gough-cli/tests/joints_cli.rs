@@ -65,6 +65,16 @@ fn msfs_is_refused_and_the_paving_honours_the_limits() {
     for args in [
         &["msfs", "--quiet", "--robot", JOINTS][..],
         &["msfs", "--quiet", "--method", "paper", "--robot", JOINTS][..],
+        &["orientation", "--robot", JOINTS, "--at", "0,0,520"][..],
+        &[
+            "workspace",
+            "--quiet",
+            "--robot",
+            JOINTS,
+            "--euler-range=-5:5,-5:5,0:0",
+            "--eps",
+            "16",
+        ][..],
     ] {
         let o = gough(args);
         assert_eq!(code(&o), 2, "{args:?}");
