@@ -209,8 +209,10 @@ impl ModelArgs {
             } else {
                 "--region"
             };
-            return Model::with_orientation_set(robot, set, mode.unwrap_or(SetMode::Total), region)
-                .context(what);
+            return region_context(
+                Model::with_orientation_set(robot, set, mode.unwrap_or(SetMode::Total), region),
+                what,
+            );
         }
         let orientation = if let Some(m) = &self.rotation_matrix {
             Orientation::parse_matrix(m).context("--rotation-matrix")?
@@ -233,12 +235,23 @@ impl ModelArgs {
             Some(r) => Some(parse_region(r).context("--region")?),
             None => None,
         };
-        Model::new(robot, orientation, region).context(if self.region.is_none() {
-            "default region"
-        } else {
-            "--region"
-        })
+        region_context(
+            Model::new(robot, orientation, region),
+            if self.region.is_none() {
+                "default region"
+            } else {
+                "--region"
+            },
+        )
     }
+}
+
+/// Names the region (`what`) in errors about it; other errors as they are.
+fn region_context(m: Result<Model, gough_robot::ModelError>, what: &'static str) -> Result<Model> {
+    m.map_err(|e| match e {
+        gough_robot::ModelError::Region(_) => anyhow::Error::from(e).context(what),
+        e => anyhow::Error::from(e),
+    })
 }
 
 /// `--mode` of a workspace over an orientation set.
