@@ -420,6 +420,27 @@ pub struct CertifiedResult {
     pub reason: Option<String>,
 }
 
+impl CertifiedResult {
+    /// The final answer "no admissible ball": det J vanishes identically (`reason` says where).
+    fn det_zero(tol: f64, reason: String) -> Self {
+        Self {
+            feasible: false,
+            center: None,
+            radius: None,
+            radius_upper_bound: None,
+            tol,
+            converged: true,
+            active: Vec::new(),
+            touching_points: Vec::new(),
+            constraints: Vec::new(),
+            singular_relevant: true,
+            singular_cover_boxes: 0,
+            center_boxes: 0,
+            reason: Some(reason),
+        }
+    }
+}
+
 /// The paper's Alg. A + B + C part of [`MsfsReport`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct PaperResult {
@@ -996,21 +1017,7 @@ impl Model {
             )));
         }
         if self.det_zero {
-            let result = CertifiedResult {
-                feasible: false,
-                center: None,
-                radius: None,
-                radius_upper_bound: None,
-                tol: opts.tol,
-                converged: true,
-                active: Vec::new(),
-                touching_points: Vec::new(),
-                constraints: Vec::new(),
-                singular_relevant: true,
-                singular_cover_boxes: 0,
-                center_boxes: 0,
-                reason: Some(DET_ZERO_REASON.into()),
-            };
+            let result = CertifiedResult::det_zero(opts.tol, DET_ZERO_REASON.into());
             return Ok(MsfsReportRun::Finished(Box::new(self.msfs_report(
                 MsfsResult::Certified(result),
                 opts.ball_in_region,
@@ -1048,26 +1055,15 @@ impl Model {
     ) -> Result<MsfsReport, ModelError> {
         if let Some(a) = identically_singular(&self.robot, &s.set) {
             let e = euler_angles(&s.set, a);
-            let result = CertifiedResult {
-                feasible: false,
-                center: None,
-                radius: None,
-                radius_upper_bound: None,
-                tol: opts.tol,
-                converged: true,
-                active: Vec::new(),
-                touching_points: Vec::new(),
-                constraints: Vec::new(),
-                singular_relevant: true,
-                singular_cover_boxes: 0,
-                center_boxes: 0,
-                reason: Some(format!(
+            let result = CertifiedResult::det_zero(
+                opts.tol,
+                format!(
                     "det J vanishes identically at orientation (phi={}, theta={}, psi={}) deg \
                      of the set (every pose is singular there: Fichter's torsion singularity \
                      or an architecturally singular robot)",
                     e[0], e[1], e[2]
-                )),
-            };
+                ),
+            );
             return Ok(self.msfs_report(
                 MsfsResult::Certified(result),
                 opts.ball_in_region,

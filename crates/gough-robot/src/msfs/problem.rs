@@ -278,6 +278,30 @@ pub(super) fn radius_cap(ws: &Workspace, region: &IntervalBox, ball_in_region: b
     cap
 }
 
+/// The faces of the region `R` within `slack` of the ball `B(c, r)` (ball-in-region mode).
+pub(super) fn region_actives(region: &IntervalBox, c: [f64; 3], r: f64, slack: f64) -> Vec<Active> {
+    let mut out = Vec::new();
+    for (k, e) in region.edges().iter().enumerate() {
+        let faces = [
+            (false, e.inf(), c[k] - e.inf()),
+            (true, e.sup(), e.sup() - c[k]),
+        ];
+        for (upper, face, gap) in faces {
+            if (gap - r).abs() <= slack {
+                let mut point = c;
+                point[k] = face;
+                out.push(Active::Region {
+                    axis: k,
+                    upper,
+                    point,
+                    orientation: None,
+                });
+            }
+        }
+    }
+    out
+}
+
 /// The certified MSFS problem.
 pub struct Problem<'a> {
     ws: &'a Workspace,
@@ -474,24 +498,7 @@ impl<'a> Problem<'a> {
             }
         }
         if self.opts.ball_in_region {
-            for (k, e) in self.region.edges().iter().enumerate() {
-                let faces = [
-                    (false, e.inf(), c[k] - e.inf()),
-                    (true, e.sup(), e.sup() - c[k]),
-                ];
-                for (upper, face, gap) in faces {
-                    if (gap - r).abs() <= slack {
-                        let mut point = c;
-                        point[k] = face;
-                        out.push(Active::Region {
-                            axis: k,
-                            upper,
-                            point,
-                            orientation: None,
-                        });
-                    }
-                }
-            }
+            out.extend(region_actives(&self.region, c, r, slack));
         }
         out
     }

@@ -31,8 +31,8 @@
 
 use super::certify::{c3, has_proved_zero, project, zero_toward};
 use super::problem::{
-    radius_cap, Active, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK, CELLS_PER_EPS,
-    COVER_EPS_DIV, COVER_EPS_MIN, PROOF_REL_WIDTH, SING_ACTIVE_REL, TRY_BELOW,
+    radius_cap, region_actives, Active, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK,
+    CELLS_PER_EPS, COVER_EPS_DIV, COVER_EPS_MIN, PROOF_REL_WIDTH, SING_ACTIVE_REL, TRY_BELOW,
 };
 use crate::cubic::DetCubic;
 use crate::exact::det_identically_zero;
@@ -1056,24 +1056,7 @@ impl<'a> SetProblem<'a> {
             }
         }
         if self.opts.ball_in_region {
-            for (k, e) in self.region.edges().iter().enumerate() {
-                let faces = [
-                    (false, e.inf(), c[k] - e.inf()),
-                    (true, e.sup(), e.sup() - c[k]),
-                ];
-                for (upper, face, gap) in faces {
-                    if (gap - r).abs() <= slack {
-                        let mut point = c;
-                        point[k] = face;
-                        out.push(Active::Region {
-                            axis: k,
-                            upper,
-                            point,
-                            orientation: None,
-                        });
-                    }
-                }
-            }
+            out.extend(region_actives(&self.region, c, r, slack));
         }
         out
     }
