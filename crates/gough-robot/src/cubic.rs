@@ -162,16 +162,16 @@ const GAMMA: f64 = 40.0 * f64::EPSILON / 2.0 / (1.0 - 40.0 * f64::EPSILON / 2.0)
 
 /// Row `[l_i, u_i × l_i]` of J as six affine polynomials `c0 + cx x + cy y + cz z`, with
 /// `l_i = p + w`, `w = u_i − a_i`.
-fn row(ui: [Interval; 3], a: [Interval; 3]) -> [[Interval; 4]; 6] {
-    let one = point(1.0);
+fn row<T: Ring>(ui: [T; 3], a: [T; 3]) -> [[T; 4]; 6] {
+    let (o, l) = (T::from_interval(ZERO), T::from_interval(point(1.0)));
     let w = [ui[0] - a[0], ui[1] - a[1], ui[2] - a[2]];
     [
-        [w[0], one, ZERO, ZERO],
-        [w[1], ZERO, one, ZERO],
-        [w[2], ZERO, ZERO, one],
-        [ui[1] * w[2] - ui[2] * w[1], ZERO, -ui[2], ui[1]],
-        [ui[2] * w[0] - ui[0] * w[2], ui[2], ZERO, -ui[0]],
-        [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], ZERO],
+        [w[0], l, o, o],
+        [w[1], o, l, o],
+        [w[2], o, o, l],
+        [ui[1] * w[2] - ui[2] * w[1], o, -ui[2], ui[1]],
+        [ui[2] * w[0] - ui[0] * w[2], ui[2], o, -ui[0]],
+        [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], o],
     ]
 }
 
@@ -361,23 +361,13 @@ impl DetCubic {
             let b = robot.legs[i].platform.map(point);
             dq.map(|d| kin::rotate(&d, b))
         });
-        let c = |v: f64| Dual::cst(point(v));
         let rows: [[[Dual; 4]; 6]; 6] = std::array::from_fn(|i| {
             let a = robot.legs[i].base.map(point);
             let ui: [Dual; 3] = std::array::from_fn(|r| Dual {
                 v: u[i][r],
                 d: [du[i][0][r], du[i][1][r], du[i][2][r]],
             });
-            let w: [Dual; 3] = std::array::from_fn(|r| ui[r] - Dual::cst(a[r]));
-            let (o, l) = (c(0.0), c(1.0));
-            [
-                [w[0], l, o, o],
-                [w[1], o, l, o],
-                [w[2], o, o, l],
-                [ui[1] * w[2] - ui[2] * w[1], o, -ui[2], ui[1]],
-                [ui[2] * w[0] - ui[0] * w[2], ui[2], o, -ui[0]],
-                [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], o],
-            ]
+            row(ui, a.map(Dual::cst))
         });
         let full = expand(&rows);
         [0, 1, 2].map(|k| Self::from_coeffs(full.map(|e| e.d[k])))
@@ -405,16 +395,7 @@ impl DetCubic {
                 d: [du[0][r], du[1][r], du[2][r]],
                 h: std::array::from_fn(|m| d2u[m][r]),
             });
-            let w: [HDual; 3] = std::array::from_fn(|r| ui[r] - HDual::cst(a[r]));
-            let (o, l) = (HDual::cst(ZERO), HDual::cst(point(1.0)));
-            [
-                [w[0], l, o, o],
-                [w[1], o, l, o],
-                [w[2], o, o, l],
-                [ui[1] * w[2] - ui[2] * w[1], o, -ui[2], ui[1]],
-                [ui[2] * w[0] - ui[0] * w[2], ui[2], o, -ui[0]],
-                [ui[0] * w[1] - ui[1] * w[0], -ui[1], ui[0], o],
-            ]
+            row(ui, a.map(HDual::cst))
         });
         let full = expand(&rows);
         std::array::from_fn(|m| Self::from_coeffs(full.map(|e| e.h[m])))
@@ -718,7 +699,11 @@ impl std::ops::Mul for Dual {
 
 /// Numbers the expansion of det J can run over.
 trait Ring:
-    Copy + std::ops::Add<Output = Self> + std::ops::Sub<Output = Self> + std::ops::Mul<Output = Self>
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Neg<Output = Self>
 {
     fn from_interval(v: Interval) -> Self;
     fn is_zero(&self) -> bool;
