@@ -364,10 +364,23 @@ pub fn robot_check(path: &Path) -> Result<u8> {
             }
         }
     }
-    if robot.has_joint_limits() {
+    let diameters: Vec<String> = robot
+        .legs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, l)| l.diameter.map(|d| format!("leg {} {} mm", i + 1, short(d))))
+        .collect();
+    if !diameters.is_empty() {
         outln!(
-            "passive-joint limits: workspace pavings honour them; the MSFS, orientation sets \
-             and the orientation workspace are not available for this robot"
+            "leg diameters (interference check of every pair with diameters): {}",
+            diameters.join(", ")
+        )?;
+    }
+    if robot.has_limits() {
+        outln!(
+            "passive-joint limits / leg interference: workspace pavings and the certified MSFS \
+             honour them; the paper's MSFS, orientation sets and the orientation workspace are \
+             not available for this robot"
         )?;
     }
     if robot.is_family() {
@@ -377,7 +390,7 @@ pub fn robot_check(path: &Path) -> Result<u8> {
              every member, the MSFS is not available yet"
         )?;
     }
-    if !robot.is_family() && !robot.has_joint_limits() {
+    if !robot.is_family() && !robot.has_limits() {
         outln!(
             "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
             robot.max_ball_bound()

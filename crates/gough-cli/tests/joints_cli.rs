@@ -18,7 +18,7 @@ fn robot_check_prints_the_limits() {
     for s in [
         "leg 1: base joint angle <= 20 deg from axis (0, 0, 1) (fixed frame)",
         "leg 6: platform joint angle <= 20 deg from axis (0, 0, 1) (moving frame)",
-        "passive-joint limits: workspace pavings honour them",
+        "passive-joint limits / leg interference: workspace pavings and the certified MSFS honour them",
     ] {
         assert!(out.contains(s), "{s:?} missing from\n{out}");
     }
@@ -61,9 +61,8 @@ fn bad_limits_exit_2_with_a_message() {
 }
 
 #[test]
-fn msfs_is_refused_and_the_paving_honours_the_limits() {
+fn the_paper_msfs_is_refused_and_the_paving_honours_the_limits() {
     for args in [
-        &["msfs", "--quiet", "--robot", JOINTS][..],
         &["msfs", "--quiet", "--method", "paper", "--robot", JOINTS][..],
         &["orientation", "--robot", JOINTS, "--at", "0,0,520"][..],
         &[
@@ -135,9 +134,40 @@ fn msfs_is_refused_and_the_paving_honours_the_limits() {
     ]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert!(png.exists());
+}
+
+#[test]
+fn the_certified_msfs_honours_the_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = dir.path().join("j9.toml");
+    let text = std::fs::read_to_string(JOINTS).unwrap();
+    std::fs::write(&robot, text.replace("max_angle = 20", "max_angle = 9")).unwrap();
+    let out = dir.path().join("m.json");
+    let o = gough(&[
+        "msfs",
+        "--quiet",
+        "--robot",
+        robot.to_str().unwrap(),
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v = read_json(&out);
+    let active: Vec<&str> = v["active"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap())
+        .collect();
+    assert!(active.contains(&"leg 2 base joint"), "{active:?}");
     assert!(
-        stderr(&o).contains("passive-joint limits"),
+        v["constraints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|c| c["kind"] == "platform_joint" && c["leg"] == 3),
         "{}",
-        stderr(&o)
+        v["constraints"]
     );
+    assert!(v["radius"]["hi"].as_f64().unwrap() < 9.6);
 }

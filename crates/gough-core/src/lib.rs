@@ -188,5 +188,5 @@ pub use paver::{
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell,
-    Separator, Test, TestInter, Verdict,
+    SepThenTest, Separator, Test, TestInter, Verdict,
 };

@@ -139,6 +139,26 @@ impl<T: Test> Separator for SepFromTest<T> {
     }
 }
 
+/// Separator of `S₁ ∩ T`: the separator `sep` of `S₁`, then the test of `T` on the part of
+/// `[x]` that may still meet `S₁` (`y` = the outer box of `sep`). `T` Outer on `y` ⇒
+/// `[x] ∩ S₁ ∩ T ⊆ y ∩ T = ∅`; `T` Inner on `y` ⇒ `[x] \ x_in ⊆ S₁ ∩ [x] ⊆ y ⊆ T`; undecided ⇒
+/// `(hull(x_in, y), y)` (`[x] \ y` misses `S₁`, so `[x] \ hull(x_in, y) = ∅`).
+pub struct SepThenTest<S, T>(pub S, pub T);
+
+impl<S: Separator, T: Test> Separator for SepThenTest<S, T> {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let (xin, y) = self.0.separate(x);
+        if y.is_empty() {
+            return (xin, y);
+        }
+        match self.1.test(&y) {
+            Verdict::Inner => (xin, y),
+            Verdict::Outer => (*x, IntervalBox::empty(x.dim())),
+            Verdict::Boundary => (xin.hull(&y), y),
+        }
+    }
+}
+
 /// Separator from an outer contractor of S (`ctc_out`) and one of its complement (`ctc_in`).
 pub struct SepFromCtc<A, B> {
     /// Contractor for the complement of S (its removals are inside S).

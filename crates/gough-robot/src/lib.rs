@@ -40,6 +40,7 @@
 
 pub mod cubic;
 pub mod exact;
+pub mod interference;
 pub mod joints;
 pub mod kin;
 pub mod model;

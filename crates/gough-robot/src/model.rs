@@ -89,13 +89,15 @@ pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the MSFS y
 
 /// The message of analyses that do not honour passive-joint limits yet.
 pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, base_joint or \
-                                      platform_joint) are honoured by workspace pavings only: \
-                                      the MSFS, orientation sets and the orientation workspace \
-                                      are not available for such a robot yet";
+                                      platform_joint) and leg interference (leg_diameter, \
+                                      diameter) are honoured by workspace pavings and the \
+                                      certified MSFS only: the paper's MSFS, orientation sets \
+                                      and the orientation workspace are not available for such \
+                                      a robot yet";
 
 /// Refuses a robot with passive-joint limits.
 fn refuse_joints(robot: &Robot) -> Result<(), ModelError> {
-    if robot.has_joint_limits() {
+    if robot.has_limits() {
         Err(ModelError::Option(JOINTS_UNSUPPORTED.into()))
     } else {
         Ok(())
@@ -1000,7 +1002,10 @@ impl Model {
         interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
-        self.refuse_family()?;
+        // Joint limits and interference are honoured (orientation sets refuse them earlier).
+        if self.robot.is_family() {
+            return Err(ModelError::Option(FAMILY_UNSUPPORTED.into()));
+        }
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(

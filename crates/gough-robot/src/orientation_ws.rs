@@ -743,7 +743,7 @@ pub fn orientation_workspace(
     opts: &OrientationWsOptions,
 ) -> Result<OrientationWsReport, OrientationWsError> {
     let start = Instant::now();
-    if robot.has_joint_limits() {
+    if robot.has_limits() {
         return Err(OrientationWsError::Option(
             crate::model::JOINTS_UNSUPPORTED.into(),
         ));
@@ -956,7 +956,7 @@ pub fn orientation_paving(
     eps: f64,
     max_cells: usize,
 ) -> Result<Option<AnglePaving>, OrientationWsError> {
-    if robot.has_joint_limits() {
+    if robot.has_limits() {
         return Err(OrientationWsError::Option(
             crate::model::JOINTS_UNSUPPORTED.into(),
         ));

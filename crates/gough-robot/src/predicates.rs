@@ -1,13 +1,14 @@
 //! Certified predicates: the constant-orientation workspace and the sign of det J.
 
 use crate::cubic::{enclose_paper, DetCubic, DetMethod};
+use crate::interference::InterferenceTest;
 use crate::joints::JointTest;
 use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
     iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter, SepShell,
-    Separator, Test, Verdict,
+    SepThenTest, Separator, Test, Verdict,
 };
 use thiserror::Error;
 
@@ -41,7 +42,8 @@ impl WorkspaceMethod {
 
 /// The constant-orientation workspace `W = { p : ρ_min,i ≤ |p − c_i| ≤ ρ_max,i }`, an
 /// intersection of six spherical shells with centres `c_i = a_i − Q b_i`, and of the
-/// passive-joint limits when the robot has some ([`crate::joints`]). For a family of
+/// passive-joint limits when the robot has some ([`crate::joints`]) and of the leg interference
+/// constraints when legs have diameters ([`crate::interference`]). For a family of
 /// robots (see [`crate::robot::Leg::bounds`]) Inner proves a box inside the workspace of every
 /// member and Outer outside the workspace of every member.
 #[derive(Clone, Debug)]
@@ -56,6 +58,8 @@ pub struct Workspace {
     pub inner_ranges: [Interval; 6],
     /// The passive-joint limits (`None`: the robot has none), further constraints of W.
     pub joints: Option<JointTest>,
+    /// The leg interference constraints (`None`: no pair of legs is checked).
+    pub interference: Option<InterferenceTest>,
 }
 
 impl Workspace {
@@ -79,6 +83,7 @@ impl Workspace {
             robot: robot.clone(),
             q: orientation.q,
             joints: JointTest::new(robot, &orientation.q, &centers),
+            interference: InterferenceTest::new(robot, &orientation.q),
             centers,
             ranges: both.map(|r| r.0),
             inner_ranges: both.map(|r| r.1),
@@ -118,14 +123,19 @@ impl Workspace {
                     outer: self.ranges[i],
                     inner: self.inner_ranges[i],
                 });
-                match &self.joints {
-                    None => Box::new(SepInter(shells.collect())),
-                    Some(j) => Box::new(SepInter(
-                        shells
-                            .map(|s| Box::new(s) as Box<dyn Separator>)
-                            .chain([Box::new(SepFromTest(j)) as Box<dyn Separator>])
-                            .collect(),
-                    )),
+                if self.joints.is_none() && self.interference.is_none() {
+                    return Box::new(SepInter(shells.collect()));
+                }
+                let mut seps: Vec<Box<dyn Separator>> =
+                    shells.map(|s| Box::new(s) as Box<dyn Separator>).collect();
+                if let Some(j) = &self.joints {
+                    seps.push(Box::new(SepFromTest(j)));
+                }
+                let sep = SepInter(seps);
+                match &self.interference {
+                    // Tested on the part the other constraints leave (cheaper, same promise).
+                    Some(t) => Box::new(SepThenTest(sep, t)),
+                    None => Box::new(sep),
                 }
             }
         }
@@ -163,14 +173,23 @@ impl Test for Workspace {
                 inner = false;
             }
         }
-        match (&self.joints, inner) {
-            (None, true) => Verdict::Inner,
-            (None, false) => Verdict::Boundary,
-            (Some(j), _) => match j.test(x) {
-                Verdict::Outer => Verdict::Outer,
-                Verdict::Inner if inner => Verdict::Inner,
-                _ => Verdict::Boundary,
-            },
+        for t in [
+            self.joints.as_ref().map(|j| j as &dyn Test),
+            self.interference.as_ref().map(|t| t as &dyn Test),
+        ]
+        .into_iter()
+        .flatten()
+        {
+            match t.test(x) {
+                Verdict::Outer => return Verdict::Outer,
+                Verdict::Boundary => inner = false,
+                Verdict::Inner => {}
+            }
+        }
+        if inner {
+            Verdict::Inner
+        } else {
+            Verdict::Boundary
         }
     }
 }

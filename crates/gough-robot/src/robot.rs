@@ -32,6 +32,9 @@ pub struct Leg {
     pub base_joint: Option<JointLimit>,
     /// Limit of the platform joint: angle(l_i, Q·axis) ≤ max_angle, axis in the moving frame.
     pub platform_joint: Option<JointLimit>,
+    /// Diameter (mm) of the leg's capsule around the segment `[a_i, p + Q b_i]`, for the
+    /// interference check (`None`: the leg is not checked).
+    pub diameter: Option<f64>,
 }
 
 /// A passive-joint limit: the angle between the leg vector and `axis` is at most `max_angle`.
@@ -132,6 +135,7 @@ impl Leg {
             bounds: None,
             base_joint: None,
             platform_joint: None,
+            diameter: None,
         }
     }
 
@@ -291,6 +295,9 @@ struct LegData {
     /// Platform joint limit: angle(l_i, Q·axis) ≤ max_angle (degrees), axis in the moving frame.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     platform_joint: Option<JointSpec>,
+    /// Leg diameter (mm) for the interference check; default: the top-level `leg_diameter`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    diameter: Option<f64>,
 }
 
 impl JsonSchema for Leg {
@@ -305,7 +312,7 @@ impl JsonSchema for Leg {
 impl LegData {
     /// The leg with every value widened by the tolerance of its kind (outward rounding).
     /// Not validated: [`Robot::from_legs`] does that.
-    fn widen(&self, tol: &Tolerance, joints: &JointDefaults) -> Leg {
+    fn widen(&self, tol: &Tolerance, joints: &JointDefaults, diameter: Option<f64>) -> Leg {
         let w = |v: Value, t: Option<f64>| -> [f64; 2] {
             let [lo, hi] = v.bounds();
             match t {
@@ -331,6 +338,7 @@ impl LegData {
                 .platform_joint
                 .unwrap_or_default()
                 .resolve(joints.platform()),
+            diameter: self.diameter.or(diameter),
         }
         .normalised()
     }
@@ -364,7 +372,7 @@ fn nominal([lo, hi]: [f64; 2]) -> f64 {
 impl TryFrom<LegData> for Leg {
     type Error = RobotError;
     fn try_from(d: LegData) -> Result<Self, RobotError> {
-        Ok(d.widen(&Tolerance::default(), &JointDefaults::default()))
+        Ok(d.widen(&Tolerance::default(), &JointDefaults::default(), None))
     }
 }
 
@@ -377,6 +385,7 @@ impl From<Leg> for LegData {
             stroke: b.stroke.map(Value::of),
             base_joint: JointSpec::of(l.base_joint),
             platform_joint: JointSpec::of(l.platform_joint),
+            diameter: l.diameter,
         }
     }
 }
@@ -459,6 +468,8 @@ struct RobotFile {
     allow_shared_joints: Option<bool>,
     tolerance: Option<Tolerance>,
     joints: Option<JointDefaults>,
+    /// Diameter (mm) of every leg for the interference check (a leg's `diameter` overrides it).
+    leg_diameter: Option<f64>,
     legs: Vec<LegData>,
 }
 
@@ -515,6 +526,17 @@ pub enum RobotError {
     JointLimit { place: String, reason: String },
     #[error("legs {a} and {b} are identical: the robot would be singular everywhere")]
     IdenticalLegs { a: usize, b: usize },
+    #[error("{place}: the leg diameter must be a finite number > 0 mm, got {value}")]
+    Diameter { place: String, value: f64 },
+    #[error(
+        "legs {a} and {b} share their {which} joint and have diameters: their capsules always \
+         meet, so the interference check would leave no workspace"
+    )]
+    SharedJointDiameter {
+        a: usize,
+        b: usize,
+        which: &'static str,
+    },
 }
 
 impl Robot {
@@ -559,6 +581,14 @@ impl Robot {
                 }
             }
         }
+        if let Some(d) = f.leg_diameter {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(RobotError::Diameter {
+                    place: "leg_diameter".into(),
+                    value: d,
+                });
+            }
+        }
         let joints = f.joints.unwrap_or_default();
         for (which, d) in [("base", joints.base()), ("platform", joints.platform())] {
             // A default is checked with the other key's default where absent.
@@ -577,7 +607,10 @@ impl Robot {
         }
         Self::from_legs(
             f.name.unwrap_or_else(|| "unnamed".into()),
-            f.legs.iter().map(|l| l.widen(&tol, &joints)).collect(),
+            f.legs
+                .iter()
+                .map(|l| l.widen(&tol, &joints, f.leg_diameter))
+                .collect(),
             f.allow_shared_joints.unwrap_or(false),
         )
     }
@@ -624,6 +657,14 @@ impl Robot {
                     })?;
                 }
             }
+            if let Some(d) = l.diameter {
+                if !(d.is_finite() && d > 0.0) {
+                    return Err(RobotError::Diameter {
+                        place: format!("leg {leg}"),
+                        value: d,
+                    });
+                }
+            }
             if l.is_exact() {
                 let [min, max] = l.stroke;
                 if !(min >= 0.0 && min < max) {
@@ -648,6 +689,13 @@ impl Robot {
                 let platform = meet(&la.platform, &lb.platform);
                 if base && platform {
                     return Err(RobotError::IdenticalLegs { a: a + 1, b: b + 1 });
+                }
+                if (base || platform) && legs[a].diameter.is_some() && legs[b].diameter.is_some() {
+                    return Err(RobotError::SharedJointDiameter {
+                        a: a + 1,
+                        b: b + 1,
+                        which: if base { "base" } else { "platform" },
+                    });
                 }
                 if !shared_ok {
                     if base {
@@ -677,6 +725,19 @@ impl Robot {
     #[must_use]
     pub fn is_family(&self) -> bool {
         self.legs.iter().any(|l| !l.is_exact())
+    }
+
+    /// Some pair of legs is checked for interference (both have a diameter; see
+    /// [`crate::interference`]).
+    #[must_use]
+    pub fn has_interference_check(&self) -> bool {
+        self.legs.iter().filter(|l| l.diameter.is_some()).count() >= 2
+    }
+
+    /// Joint limits or an interference check: pose constraints beyond the strokes.
+    #[must_use]
+    pub fn has_limits(&self) -> bool {
+        self.has_joint_limits() || self.has_interference_check()
     }
 
     /// Some leg has a passive-joint limit (see [`crate::joints`]).

@@ -294,8 +294,8 @@ fn analyses_that_ignore_the_limits_refuse_them() {
     let joints =
         |e: &ModelError| matches!(e, ModelError::Option(s) if s.contains("passive-joint limits"));
     let m = Model::new(r.clone(), Orientation::identity(), None).unwrap();
-    let e = m.msfs(&MsfsOptions::default()).unwrap_err();
-    assert!(joints(&e), "{e}");
+    // The certified MSFS honours them (see tests/msfs_limits.rs).
+    assert!(m.msfs(&MsfsOptions::default()).is_ok());
     let e = m
         .paper_msfs(&gough_robot::PaperOptions::default())
         .unwrap_err();

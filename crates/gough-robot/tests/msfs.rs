@@ -97,6 +97,7 @@ fn ref_name(a: &Active) -> String {
             ["x", "y", "z"][*axis],
             if *upper { "hi" } else { "lo" }
         ),
+        other => other.describe(),
     }
 }
 

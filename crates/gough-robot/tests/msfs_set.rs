@@ -467,6 +467,7 @@ fn reference_radii_lie_in_the_certified_brackets() {
                 Active::RhoMax { leg, .. } => format!("leg{leg}_rho_max"),
                 Active::Singularity { .. } => "singularity".into(),
                 Active::Region { .. } => "region".into(),
+                other => other.describe(),
             })
             .collect();
         for a in case["active"].as_array().unwrap() {

@@ -12,10 +12,12 @@
 //!   `dist(c, Z)` from proved zeros (boxes where det J has opposite certified signs).
 //!
 //! `problem`: the certified [`Problem`] and [`certified_msfs`]; `certify`: zeros of det J and
-//! the per-box test of the ball proof; `paper`: the paper's Alg. A + B + C ([`paper_msfs`]);
+//! the per-box test of the ball proof; `limits`: passive-joint limits and leg interference
+//! (ball proofs and witnesses); `paper`: the paper's Alg. A + B + C ([`paper_msfs`]);
 //! [`set`]: the certified MSFS over an orientation set ([`certified_set_msfs`]).
 
 mod certify;
+mod limits;
 mod paper;
 mod problem;
 pub mod set;

@@ -1,11 +1,12 @@
 //! The certified MSFS: the [`BallProblem`] of the robot and [`certified_msfs`].
 
 use super::certify::{c3, has_proved_zero, project, zero_toward, NoZeroTest};
+use super::limits::{LimitKind, Limits};
 use crate::cubic::DetCubic;
 use crate::predicates::Workspace;
 use gough_core::ball::{
-    dist_range, free_radius, maximize_resumable, start_boxes, BallProblem, BallProver, BoxGrid,
-    ProofStats, SearchOptions, SearchRun, SearchState, Witnesses,
+    ball_cube, dist_range, free_radius, maximize_resumable, start_boxes, BallProblem, BallProver,
+    BoxGrid, ProofStats, SearchOptions, SearchRun, SearchState, Witnesses,
 };
 use gough_core::{
     iv, pave, point, Flow, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status,
@@ -28,6 +29,8 @@ pub(super) const COVER_MAX_BOXES: u64 = 20_000_000;
 pub(super) const CELLS_PER_EPS: f64 = 2.0;
 /// Undecided boxes one ball proof may meet.
 pub(super) const PROOF_BUDGET: u32 = 200_000;
+/// Undecided boxes one ball proof of the pose limits may meet.
+pub(super) const LIMIT_PROOF_BUDGET: u32 = 100_000;
 /// Ball proofs stop at boxes narrower than this times `1 + max_k |c_k|`.
 pub(super) const PROOF_REL_WIDTH: f64 = 1e-13;
 /// The first radius tried is `tol / TRY_BELOW` under the proved upper bound.
@@ -151,6 +154,30 @@ pub enum Active {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         orientation: Option<[f64; 3]>,
     },
+    /// The base joint limit of leg `leg` (1-based).
+    BaseJoint {
+        leg: usize,
+        point: [f64; 3],
+        /// Always absent (pose limits are not available over orientation sets).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orientation: Option<[f64; 3]>,
+    },
+    /// The platform joint limit of leg `leg` (1-based).
+    PlatformJoint {
+        leg: usize,
+        point: [f64; 3],
+        /// Always absent.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orientation: Option<[f64; 3]>,
+    },
+    /// Legs `legs[0] < legs[1]` (1-based) touch (leg interference).
+    Interference {
+        legs: [usize; 2],
+        point: [f64; 3],
+        /// Always absent.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        orientation: Option<[f64; 3]>,
+    },
     /// A face of the region (ball-in-region mode); axis 0..3, `upper` face or lower.
     Region {
         axis: usize,
@@ -170,6 +197,11 @@ impl Active {
             Active::RhoMin { leg, .. } => format!("leg {leg} at rho_min"),
             Active::RhoMax { leg, .. } => format!("leg {leg} at rho_max"),
             Active::Singularity { .. } => "singularity".into(),
+            Active::BaseJoint { leg, .. } => format!("leg {leg} base joint"),
+            Active::PlatformJoint { leg, .. } => format!("leg {leg} platform joint"),
+            Active::Interference { legs, .. } => {
+                format!("legs {}-{} interference", legs[0], legs[1])
+            }
             Active::Region { axis, upper, .. } => {
                 format!(
                     "region {} {}",
@@ -186,6 +218,9 @@ impl Active {
             Active::RhoMin { point, .. }
             | Active::RhoMax { point, .. }
             | Active::Singularity { point, .. }
+            | Active::BaseJoint { point, .. }
+            | Active::PlatformJoint { point, .. }
+            | Active::Interference { point, .. }
             | Active::Region { point, .. } => *point,
         }
     }
@@ -196,6 +231,9 @@ impl Active {
             Active::RhoMin { orientation, .. }
             | Active::RhoMax { orientation, .. }
             | Active::Singularity { orientation, .. }
+            | Active::BaseJoint { orientation, .. }
+            | Active::PlatformJoint { orientation, .. }
+            | Active::Interference { orientation, .. }
             | Active::Region { orientation, .. } => *orientation,
         }
     }
@@ -321,6 +359,10 @@ pub struct Problem<'a> {
     /// Witnesses that came with the cover (the search adds the others).
     seeded: usize,
     scratch: Vec<usize>,
+    /// Joint limits and leg interference (`None`: the robot has none).
+    limits: Option<Limits>,
+    /// Ball proofs of the limits (their own counters).
+    limit_prover: BallProver,
 }
 
 /// `region` grown by `r` on every side (every ball of radius ≤ r centred in it lies inside),
@@ -414,6 +456,8 @@ impl<'a> Problem<'a> {
             seeded: witnesses.len(),
             witnesses,
             scratch: Vec::new(),
+            limits: Limits::new(ws),
+            limit_prover: BallProver::new(LIMIT_PROOF_BUDGET, PROOF_REL_WIDTH),
         })
     }
 
@@ -497,6 +541,27 @@ impl<'a> Problem<'a> {
                 }
             }
         }
+        if let Some(l) = &self.limits {
+            for (kind, point) in l.actives(c, r, slack) {
+                out.push(match kind {
+                    LimitKind::BaseJoint(i) => Active::BaseJoint {
+                        leg: i + 1,
+                        point,
+                        orientation: None,
+                    },
+                    LimitKind::PlatformJoint(i) => Active::PlatformJoint {
+                        leg: i + 1,
+                        point,
+                        orientation: None,
+                    },
+                    LimitKind::Interference(i, j) => Active::Interference {
+                        legs: [i + 1, j + 1],
+                        point,
+                        orientation: None,
+                    },
+                });
+            }
+        }
         if self.opts.ball_in_region {
             out.extend(region_actives(&self.region, c, r, slack));
         }
@@ -507,7 +572,15 @@ impl<'a> Problem<'a> {
 impl BallProblem for Problem<'_> {
     fn enclose(&mut self, c: &IntervalBox) -> Interval {
         let g = self.cheap(c);
-        if !self.relevant || g.sup() < 0.0 {
+        if g.sup() < 0.0 {
+            return g;
+        }
+        if let Some(l) = &self.limits {
+            if l.test(c) == Verdict::Outer {
+                // Every centre of the box violates a limit: no admissible ball.
+                return point(-1.0);
+            }
+        } else if !self.relevant {
             return g;
         }
         let up = self.witnesses.upper(c);
@@ -516,9 +589,19 @@ impl BallProblem for Problem<'_> {
 
     fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
         let g = self.cheap(cb);
+        if self.limits.is_some() && g.sup() >= 0.0 {
+            return self.enclose_point_limits(cb, best, g);
+        }
         if !self.relevant || g.sup() < 0.0 {
             return self.enclose(cb);
         }
+        self.enclose_point_singular(cb, best, g)
+    }
+}
+
+impl Problem<'_> {
+    /// The singular-set part of [`BallProblem::enclose_point`] (`g`: the stroke enclosure).
+    fn enclose_point_singular(&mut self, cb: &IntervalBox, best: f64, g: Interval) -> Interval {
         if g.inf() <= best.max(0.0) {
             return self.unproved(cb, g);
         }
@@ -561,6 +644,67 @@ impl BallProblem for Problem<'_> {
 }
 
 impl Problem<'_> {
+    /// [`BallProblem::enclose_point`] with pose limits: the singular-set proof (when relevant),
+    /// then the limits' proof at the radius it leaves.
+    fn enclose_point_limits(&mut self, cb: &IntervalBox, best: f64, g: Interval) -> Interval {
+        let c = c3(cb);
+        let limits = self.limits.as_ref().expect("limits");
+        if limits.test(cb) == Verdict::Outer {
+            return point(-1.0);
+        }
+        self.witnesses.extend(limits.witnesses_toward(c, g.sup()));
+        let sing = if self.relevant {
+            let e = self.enclose_point_singular(cb, best, g);
+            if e.inf() <= best.max(0.0) {
+                return self.unproved_limits(cb, e);
+            }
+            e
+        } else {
+            g
+        };
+        if sing.inf() <= best.max(0.0) {
+            return self.unproved_limits(cb, sing);
+        }
+        let up = self.witnesses.upper(cb);
+        let margin = self.opts.tol / TRY_BELOW;
+        let limits = self.limits.as_ref().expect("limits");
+        let mut test = limits.free_test(c);
+        let prover = &mut self.limit_prover;
+        let proved = free_radius(
+            &mut self.witnesses,
+            cb,
+            sing.inf().min(up - margin),
+            best.max(0.0),
+            margin,
+            |t| prover.prove(&c, t, vec![ball_cube(&c, t)], &mut test),
+        );
+        self.work.store(
+            self.prover.stats.boxes + self.limit_prover.stats.boxes + self.started,
+            AtomicOrdering::Relaxed,
+        );
+        let up = self.witnesses.upper(cb);
+        match proved {
+            Some(t) => sing.min(iv(t, up.max(t))),
+            None => self.unproved_limits(cb, sing),
+        }
+    }
+
+    /// As [`Problem::unproved`], with radius 0 claimed only when `c` also meets every limit.
+    fn unproved_limits(&mut self, cb: &IntervalBox, e: Interval) -> Interval {
+        let up = self.witnesses.upper(cb).max(0.0);
+        let ok = self
+            .limits
+            .as_ref()
+            .is_none_or(|l| l.test(cb) == Verdict::Inner);
+        let det = self.cubic.eval_point(c3(cb));
+        let floor = if ok && (!self.relevant || det.inf() > 0.0 || det.sup() < 0.0) {
+            0.0
+        } else {
+            -1.0
+        };
+        e.min(iv(floor, up.max(floor)))
+    }
+
     /// Enclosure at a centre whose ball was not proved free: only radius 0 can be claimed,
     /// and only when det J(c) has a certified sign; otherwise the lower end is −1 (no claim).
     fn unproved(&mut self, cb: &IntervalBox, g: Interval) -> Interval {

@@ -1,0 +1,299 @@
+//! Leg interference as a workspace constraint, and its certified test.
+//!
+//! Leg `i` is the capsule of diameter `d_i` around the segment `S_i = [a_i, p + Q b_i]`. Legs
+//! `i` and `j` (both with a diameter) interfere when `δ_ij(p) = dist(S_i, S_j) < D_ij =
+//! (d_i + d_j)/2`; the constraint is `δ_ij ≥ D_ij`. With `w = a_i − a_j` and
+//! `E_i = p + Q b_i − a_i`, `S_i − S_j = { w + s E_i − t E_j : s, t ∈ [0, 1] }`.
+//!
+//! **Soundness.** Over a position box (for every member of a family and the true rotation:
+//! `a_i`, `Q b_i` are interval enclosures):
+//! - *upper*: for any fixed `(s, t)`, `δ_ij(p) ≤ |w + s E_i − t E_j|`, enclosed in intervals;
+//! - *lower*: for any `n ≠ 0`, `δ_ij(p) ≥ min_{s,t} n·(w + s E_i − t E_j) / |n|
+//!   = (n·w + min(0, n·E_i) − max(0, n·E_j)) / |n|` (a linear function on the unit square is
+//!   smallest at a corner), with the numerator's lower end and `|n|`'s upper end.
+//!
+//! `(s, t)` and `n` are f64 choices (closest points of the segments at the box midpoint): they
+//! only decide how tight the bounds are. Inner when every checked pair's lower bound is at
+//! least `D_ij` (rounded up), Outer when one pair's upper bound is below `D_ij` (rounded down).
+
+use crate::kin::{self, M3, V3};
+use crate::robot::Robot;
+use gough_core::{point, Interval, IntervalBox, Test, Verdict};
+
+/// One checked pair of legs.
+#[derive(Clone, Debug)]
+struct Pair {
+    i: usize,
+    j: usize,
+    /// `a_i − a_j`.
+    w: V3<Interval>,
+    /// `Q b_i − a_i`, `Q b_j − a_j` (so `E = p + e`).
+    ei: V3<Interval>,
+    ej: V3<Interval>,
+    /// `D_ij = (d_i + d_j)/2`.
+    reach: Interval,
+}
+
+/// f64 parameters `(s, t)` of the closest points of `[p1, p1 + d1]` and `[p2, p2 + d2]`
+/// (`r = p1 − p2`).
+#[must_use]
+pub fn closest_params(r: [f64; 3], d1: [f64; 3], d2: [f64; 3]) -> (f64, f64) {
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let clamp = |x: f64| if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+    let (a, e, f) = (dot(d1, d1), dot(d2, d2), dot(d2, r));
+    let tiny = 1e-300;
+    if a <= tiny && e <= tiny {
+        return (0.0, 0.0);
+    }
+    if a <= tiny {
+        return (0.0, clamp(f / e));
+    }
+    let c = dot(d1, r);
+    if e <= tiny {
+        return (clamp(-c / a), 0.0);
+    }
+    let b = dot(d1, d2);
+    let denom = a * e - b * b;
+    let s = if denom > 0.0 {
+        clamp((b * f - c * e) / denom)
+    } else {
+        0.0
+    };
+    let t = (b * s + f) / e;
+    if t < 0.0 {
+        (clamp(-c / a), 0.0)
+    } else if t > 1.0 {
+        (clamp((b - c) / a), 1.0)
+    } else {
+        (s, t)
+    }
+}
+
+/// f64 distance between the segments of legs `i` and `j` at pose `(p, q)` (nominal robot;
+/// heuristics and tests).
+#[must_use]
+pub fn segment_distance_f64(robot: &Robot, q: &M3<f64>, p: [f64; 3], i: usize, j: usize) -> f64 {
+    let u = kin::platform_points::<f64>(robot, q);
+    let a = |k: usize| robot.legs[k].base;
+    let (ai, aj) = (a(i), a(j));
+    let r = [0, 1, 2].map(|k| ai[k] - aj[k]);
+    let d1 = [0, 1, 2].map(|k| p[k] + u[i][k] - ai[k]);
+    let d2 = [0, 1, 2].map(|k| p[k] + u[j][k] - aj[k]);
+    let (s, t) = closest_params(r, d1, d2);
+    let v = [0, 1, 2].map(|k| r[k] + s * d1[k] - t * d2[k]);
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// `[lo, hi]` bounds of an f64 expression evaluated with every operation rounded outward.
+#[derive(Clone, Copy)]
+struct Lh(f64, f64);
+
+impl Lh {
+    fn of(x: Interval) -> Self {
+        Self(x.inf(), x.sup())
+    }
+    fn add(self, o: Self) -> Self {
+        Self((self.0 + o.0).next_down(), (self.1 + o.1).next_up())
+    }
+    /// `c · self` for an f64 `c`.
+    fn scale(self, c: f64) -> Self {
+        let (x, y) = (c * self.0, c * self.1);
+        let (lo, hi) = if c >= 0.0 { (x, y) } else { (y, x) };
+        Self(lo.next_down(), hi.next_up())
+    }
+    fn mid(self) -> f64 {
+        0.5 * self.0 + 0.5 * self.1
+    }
+    /// An upper bound of `x²` over the interval.
+    fn sqr_hi(self) -> f64 {
+        let m = self.0.abs().max(self.1.abs());
+        (m * m).next_up()
+    }
+}
+
+/// Lower end of `n·v` (`n` f64).
+fn dot_lo(n: [f64; 3], v: &[Lh; 3]) -> f64 {
+    let t = |k: usize| v[k].scale(n[k]).0;
+    ((t(0) + t(1)).next_down() + t(2)).next_down()
+}
+
+/// Upper end of `n·v`.
+fn dot_hi(n: [f64; 3], v: &[Lh; 3]) -> f64 {
+    let t = |k: usize| v[k].scale(n[k]).1;
+    ((t(0) + t(1)).next_up() + t(2)).next_up()
+}
+
+impl Pair {
+    /// Certified `[lower, upper]` bounds of `δ_ij` over the box `p` (see the module docs); the
+    /// upper bound only when the lower one is below `skip_upper` (else `+∞`).
+    fn bounds(&self, p: &[Lh; 3], skip_upper: f64) -> (f64, f64) {
+        let w = self.w.map(Lh::of);
+        let ei: [Lh; 3] = std::array::from_fn(|k| p[k].add(Lh::of(self.ei[k])));
+        let ej: [Lh; 3] = std::array::from_fn(|k| p[k].add(Lh::of(self.ej[k])));
+        let mid = |v: &[Lh; 3]| v.map(Lh::mid);
+        let (wm, d1, d2) = (mid(&w), mid(&ei), mid(&ej));
+        let (s, t) = closest_params(wm, d1, d2);
+        let v = [0, 1, 2].map(|k| wm[k] + s * d1[k] - t * d2[k]);
+        let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let lower = if len.is_finite() && len > 0.0 {
+            let n = v.map(|x| x / len);
+            let num = ((dot_lo(n, &w) + dot_lo(n, &ei).min(0.0)).next_down()
+                - dot_hi(n, &ej).max(0.0))
+            .next_down();
+            let nn = ((n[0] * n[0]).next_up() + (n[1] * n[1]).next_up()).next_up();
+            let nn = (nn + (n[2] * n[2]).next_up()).next_up();
+            let norm = nn.sqrt().next_up();
+            if num > 0.0 && norm.is_finite() {
+                (num / norm).next_down().max(0.0)
+            } else {
+                0.0
+            }
+        } else {
+            0.0
+        };
+        if lower >= skip_upper {
+            return (lower, f64::INFINITY);
+        }
+        let mut sum = 0.0f64;
+        for k in 0..3 {
+            let c = w[k].add(ei[k].scale(s)).add(ej[k].scale(-t));
+            sum = (sum + c.sqr_hi()).next_up();
+        }
+        let upper = if sum.is_finite() {
+            sum.sqrt().next_up()
+        } else {
+            f64::INFINITY
+        };
+        (lower, upper)
+    }
+}
+
+/// The box's first three edges as bounds.
+fn position(x: &IntervalBox) -> [Lh; 3] {
+    [0, 1, 2].map(|k| Lh::of(x.get(k)))
+}
+
+/// Bounds of one pair's segment distance over a box: `lower ≤ δ_ij ≤ upper` on the box.
+#[derive(Clone, Copy, Debug)]
+pub struct PairBounds {
+    /// The legs, 0-based.
+    pub legs: (usize, usize),
+    pub lower: f64,
+    pub upper: f64,
+    /// `D_ij`, the mean of the two diameters.
+    pub reach: Interval,
+}
+
+/// The interference constraints of a robot at an (interval) orientation: Inner when no
+/// checked pair interferes anywhere on the box, Outer when one pair interferes on all of it.
+#[derive(Clone, Debug)]
+pub struct InterferenceTest {
+    pairs: Vec<Pair>,
+}
+
+impl InterferenceTest {
+    /// The test of `robot`'s legs at `q`; `None` when fewer than two legs have a diameter.
+    #[must_use]
+    pub fn new(robot: &Robot, q: &M3<Interval>) -> Option<Self> {
+        let u = kin::platform_points::<Interval>(robot, q);
+        let a: [V3<Interval>; 6] = std::array::from_fn(|i| kin::base::<Interval>(&robot.legs[i]));
+        let mut pairs = Vec::new();
+        for i in 0..6 {
+            for j in i + 1..6 {
+                let (Some(di), Some(dj)) = (robot.legs[i].diameter, robot.legs[j].diameter) else {
+                    continue;
+                };
+                pairs.push(Pair {
+                    i,
+                    j,
+                    w: std::array::from_fn(|k| a[i][k] - a[j][k]),
+                    ei: std::array::from_fn(|k| u[i][k] - a[i][k]),
+                    ej: std::array::from_fn(|k| u[j][k] - a[j][k]),
+                    reach: (point(di) + point(dj)) / point(2.0),
+                });
+            }
+        }
+        (!pairs.is_empty()).then_some(Self { pairs })
+    }
+
+    /// Certified bounds of the segment distance of each checked pair over the box.
+    #[must_use]
+    pub fn pair_bounds(&self, x: &IntervalBox) -> Vec<PairBounds> {
+        let p = position(x);
+        self.pairs
+            .iter()
+            .map(|pr| {
+                let (lower, upper) = pr.bounds(&p, f64::INFINITY);
+                PairBounds {
+                    legs: (pr.i, pr.j),
+                    lower,
+                    upper,
+                    reach: pr.reach,
+                }
+            })
+            .collect()
+    }
+}
+
+impl Test for InterferenceTest {
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        let p = position(x);
+        let mut inner = true;
+        for pr in &self.pairs {
+            let (lower, upper) = pr.bounds(&p, pr.reach.sup());
+            if lower >= pr.reach.sup() {
+                continue;
+            }
+            inner = false;
+            if upper < pr.reach.inf() {
+                return Verdict::Outer;
+            }
+        }
+        if inner {
+            Verdict::Inner
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(r: [f64; 3], d1: [f64; 3], d2: [f64; 3]) -> f64 {
+        let n = 400;
+        let mut best = f64::INFINITY;
+        for a in 0..=n {
+            for b in 0..=n {
+                let (s, t) = (a as f64 / n as f64, b as f64 / n as f64);
+                let v = [0, 1, 2].map(|k| r[k] + s * d1[k] - t * d2[k]);
+                best = best.min((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn closest_params_match_a_grid_search() {
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for _ in 0..60 {
+            let r = [rnd(), rnd(), rnd()].map(|v| v * 3.0);
+            let d1 = [rnd(), rnd(), rnd()].map(|v| v * 4.0);
+            let d2 = [rnd(), rnd(), rnd()].map(|v| v * 4.0);
+            let (s, t) = closest_params(r, d1, d2);
+            let v = [0, 1, 2].map(|k| r[k] + s * d1[k] - t * d2[k]);
+            let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            let g = brute(r, d1, d2);
+            // The grid's value is at least the minimum and at most 8/400 mm above it.
+            assert!(d <= g + 1e-9, "{d} > grid {g}");
+            assert!(d >= g - 0.05, "{d} far below grid {g}");
+        }
+    }
+}

@@ -1,0 +1,226 @@
+//! The certified MSFS with pose limits: balls limited by passive-joint limits against an
+//! independent reference, points of the proved balls checked with independent f64 kinematics
+//! (joint angles and an independent segment distance), and the no-op cases.
+
+use gough_robot::{Active, Model, MsfsOptions, MsfsResult, Orientation, Robot};
+use gough_test_support::{reference, Rng};
+use std::time::Duration;
+
+const JOINTS: &str = include_str!("../../../robots/table4-joints.toml");
+const LEGS: &str = include_str!("../../../robots/table4-legs.toml");
+
+fn joints(alpha: f64) -> Robot {
+    Robot::from_toml_str(&JOINTS.replace("max_angle = 20", &format!("max_angle = {alpha}")))
+        .unwrap()
+}
+
+fn euler(e: &serde_json::Value) -> Orientation {
+    let v: Vec<f64> = e
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    Orientation::from_euler_deg(v[0], v[1], v[2]).unwrap()
+}
+
+struct Ball {
+    center: [f64; 3],
+    lo: f64,
+    hi: f64,
+    converged: bool,
+    constraints: Vec<Active>,
+    relevant: bool,
+}
+
+fn msfs(robot: Robot, o: Orientation, opts: &MsfsOptions) -> Ball {
+    let m = Model::new(robot, o, None).unwrap();
+    let r = m.msfs(opts).unwrap();
+    let MsfsResult::Certified(c) = r.result else {
+        panic!("certified")
+    };
+    let rad = c.radius.unwrap();
+    Ball {
+        center: c.center.unwrap(),
+        lo: rad.lo,
+        hi: rad.hi.unwrap(),
+        converged: c.converged,
+        constraints: c.constraints,
+        relevant: c.singular_relevant,
+    }
+}
+
+fn angle(l: [f64; 3], v: [f64; 3]) -> f64 {
+    let dot = l[0] * v[0] + l[1] * v[1] + l[2] * v[2];
+    let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt()
+        * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    (dot / n).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+fn rot(q: [[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
+    [0, 1, 2].map(|i| q[i][0] * v[0] + q[i][1] * v[1] + q[i][2] * v[2])
+}
+
+/// Stroke and joint-angle slacks at `p` (mm and degrees; positive: holds).
+fn joint_slacks(r: &Robot, q: [[f64; 3]; 3], p: [f64; 3]) -> Vec<f64> {
+    let mut out = Vec::new();
+    for leg in &r.legs {
+        let u = rot(q, leg.platform);
+        let l: [f64; 3] = std::array::from_fn(|k| p[k] + u[k] - leg.base[k]);
+        let len = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        out.push(len - leg.stroke[0]);
+        out.push(leg.stroke[1] - len);
+        if let Some(j) = leg.base_joint {
+            out.push(j.max_angle - angle(l, j.axis));
+        }
+        if let Some(j) = leg.platform_joint {
+            out.push(j.max_angle - angle(l, rot(q, j.axis)));
+        }
+    }
+    out
+}
+
+fn in_ball(c: [f64; 3], r: f64, rng: &mut Rng) -> [f64; 3] {
+    let u = rng.in_ball();
+    [0, 1, 2].map(|k| c[k] + r * u[k])
+}
+
+#[test]
+fn joint_limited_balls_match_the_independent_reference() {
+    let doc = reference("msfs_joints.json");
+    let mut rng = Rng::new(3);
+    for case in doc["cases"].as_array().unwrap() {
+        let id = case["id"].as_str().unwrap();
+        let alpha = case["max_angle_deg"].as_f64().unwrap();
+        let value = case["value"].as_f64().unwrap();
+        let upper = case["upper"].as_f64().unwrap();
+        let o = euler(&case["euler_deg"]);
+        let robot = joints(alpha);
+        let b = msfs(robot.clone(), o.clone(), &MsfsOptions::default());
+        // The reference omits det J = 0: the certified run proves it irrelevant.
+        assert!(!b.relevant, "{id}");
+        assert!(
+            b.converged && b.hi - b.lo <= 1e-6,
+            "{id}: [{}, {}]",
+            b.lo,
+            b.hi
+        );
+        assert!(
+            b.lo <= upper && value <= b.hi,
+            "{id}: [{}, {}] vs reference {value} (<= {upper})",
+            b.lo,
+            b.hi
+        );
+        // Limited by a joint: the nominal robot's ball is larger, and a joint touches.
+        assert!(b.hi < 24.9, "{id}: {}", b.hi);
+        assert!(
+            b.constraints
+                .iter()
+                .any(|a| matches!(a, Active::BaseJoint { .. } | Active::PlatformJoint { .. })),
+            "{id}: {:?}",
+            b.constraints
+        );
+        // Points of the proved ball satisfy every constraint.
+        let q = o.mid();
+        for _ in 0..2000 {
+            let p = in_ball(b.center, b.lo, &mut rng);
+            let s = joint_slacks(&robot, q, p);
+            assert!(s.iter().all(|&v| v >= -1e-7), "{id}: {p:?} {s:?}");
+        }
+    }
+}
+
+#[test]
+fn limits_that_never_bind_reproduce_the_nominal_ball() {
+    let o = || Orientation::from_euler_deg(10.0, 5.0, 0.0).unwrap();
+    let nominal = msfs(Robot::table4(), o(), &MsfsOptions::default());
+    for robot in [
+        joints(179.9),
+        Robot::from_toml_str(&LEGS.replace("leg_diameter = 45", "leg_diameter = 1e-6")).unwrap(),
+    ] {
+        let b = msfs(robot, o(), &MsfsOptions::default());
+        assert!(b.converged);
+        assert!(
+            (b.lo - nominal.lo).abs() <= 1e-6 && (b.hi - nominal.hi).abs() <= 1e-6,
+            "[{}, {}] vs [{}, {}]",
+            b.lo,
+            b.hi,
+            nominal.lo,
+            nominal.hi
+        );
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Segment distance by nested golden-section-free sampling: the minimum over a fine grid of
+/// the first parameter of the exact point-to-segment distance (a lower-accuracy, independent
+/// method: its value is at most 1e-3 mm above the true distance here).
+fn segment_distance(p1: [f64; 3], q1: [f64; 3], p2: [f64; 3], q2: [f64; 3]) -> f64 {
+    let d = sub(q2, p2);
+    let pt = |x: [f64; 3]| {
+        let t = (dot(sub(x, p2), d) / dot(d, d)).clamp(0.0, 1.0);
+        let y = [p2[0] + t * d[0], p2[1] + t * d[1], p2[2] + t * d[2]];
+        dot(sub(x, y), sub(x, y)).sqrt()
+    };
+    let n = 20_000;
+    (0..=n)
+        .map(|i| {
+            let s = i as f64 / n as f64;
+            pt([0, 1, 2].map(|k| p1[k] + s * (q1[k] - p1[k])))
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn interference_limited_balls_are_free_of_interference() {
+    let robot = Robot::from_toml_str(LEGS).unwrap();
+    let o = Orientation::from_euler_deg(20.0, 20.0, 0.0).unwrap();
+    let opts = MsfsOptions {
+        tol: 1e-2,
+        time_limit: Some(Duration::from_secs(8)),
+        ..MsfsOptions::default()
+    };
+    let b = msfs(robot.clone(), o.clone(), &opts);
+    let nominal = msfs(Robot::table4(), o.clone(), &MsfsOptions::default());
+    // Unconverged, the upper end may exceed the nominal ball; the proved radius may not.
+    assert!(
+        b.lo > 0.0 && b.lo <= b.hi && b.lo <= nominal.hi,
+        "[{}, {}]",
+        b.lo,
+        b.hi
+    );
+    let q = o.mid();
+    let mut rng = Rng::new(5);
+    for _ in 0..60 {
+        let p = in_ball(b.center, b.lo, &mut rng);
+        let tops: Vec<[f64; 3]> = robot
+            .legs
+            .iter()
+            .map(|l| {
+                let u = rot(q, l.platform);
+                [p[0] + u[0], p[1] + u[1], p[2] + u[2]]
+            })
+            .collect();
+        for i in 0..6 {
+            let len = dot(
+                sub(tops[i], robot.legs[i].base),
+                sub(tops[i], robot.legs[i].base),
+            )
+            .sqrt();
+            assert!(
+                (454.5 - 1e-7..=504.5 + 1e-7).contains(&len),
+                "{p:?} leg {i}: {len}"
+            );
+            for j in i + 1..6 {
+                let d = segment_distance(robot.legs[i].base, tops[i], robot.legs[j].base, tops[j]);
+                assert!(d >= 45.0 - 1e-7, "{p:?} legs {i}-{j}: {d}");
+            }
+        }
+    }
+}
