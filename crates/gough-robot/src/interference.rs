@@ -173,6 +173,158 @@ fn position(x: &IntervalBox) -> [Lh; 3] {
     [0, 1, 2].map(|k| Lh::of(x.get(k)))
 }
 
+/// The distance from a centre to the interference set of a pair, `Z_ij = { p : δ_ij(p) < D_ij }`.
+///
+/// With `v(s, t) = w + s e_i − t e_j` (`e = Q b − a`), the points of the segments at parameters
+/// `s, t` differ by `(s − t) p + v`, so `Z_ij = ⋃_{s ≠ t} B°(−v/(s − t), D/|s − t|)` (the set
+/// `s = t` adds nothing while `|v(s, s)| ≥ D`, checked). The signed distance from `c` to `Z_ij`
+/// is therefore `min_{s,t} φ(s, t)`, `φ = (|(s − t) c + v| − D) / |s − t|` (negative: `c ∈ Z_ij`).
+/// Lower bound: branch and bound over cells of `[0, 1]²` with the natural interval extension
+/// and the mean-value form of `φ` (cells not meeting `s = t`); upper bound: `φ` at cell
+/// midpoints. Both are enclosures over every centre of the box, member and rotation.
+#[derive(Clone, Copy, Debug)]
+pub struct PairDistance {
+    pub legs: (usize, usize),
+    /// `lower ≤ dist(c, Z_ij) ≤ upper` (signed) for every centre of the box.
+    pub lower: f64,
+    pub upper: f64,
+    /// The parameters `(s, t)` of the best upper bound (touching points).
+    pub st: (f64, f64),
+}
+
+/// `φ` and its lower bound over a cell.
+struct PhiCell {
+    s: Interval,
+    t: Interval,
+    lower: f64,
+}
+
+impl Pair {
+    /// `u = (s − t) c + v(s, t)` and `m = s − t`.
+    fn u(&self, s: Interval, t: Interval, c: &V3<Interval>) -> (V3<Interval>, Interval) {
+        let d = s - t;
+        (
+            std::array::from_fn(|k| d * c[k] + self.w[k] + s * self.ei[k] - t * self.ej[k]),
+            d,
+        )
+    }
+
+    /// Enclosure of `φ` at the point `(s, t)` (`None` on the diagonal).
+    fn phi_point(&self, s: f64, t: f64, c: &V3<Interval>) -> Option<Interval> {
+        if s == t {
+            return None;
+        }
+        let (u, d) = self.u(point(s), point(t), c);
+        Some((kin::norm2(u).sqrt() - self.reach) / d.abs())
+    }
+
+    /// A lower bound of `φ` over the cell `S × T` (`−∞`: none).
+    fn phi_lower(&self, s: Interval, t: Interval, c: &V3<Interval>) -> f64 {
+        let (u, d) = self.u(s, t, c);
+        let n = kin::norm2(u).sqrt();
+        let num = n - self.reach;
+        let m = d.abs();
+        if m.inf() <= 0.0 {
+            // The cell meets s = t: φ ≥ num / max |s − t| when num > 0.
+            return if num.inf() > 0.0 {
+                (num.inf() / m.sup()).next_down()
+            } else {
+                f64::NEG_INFINITY
+            };
+        }
+        let natural = (num / m).inf();
+        // Mean-value form in (s, t).
+        let sigma = if d.inf() > 0.0 { 1.0 } else { -1.0 };
+        let (sm, tm) = (s.mid(), t.mid());
+        let Some(at_mid) = self.phi_point(sm, tm, c) else {
+            return natural;
+        };
+        let du_s: V3<Interval> = std::array::from_fn(|k| c[k] + self.ei[k]);
+        let du_t: V3<Interval> = std::array::from_fn(|k| -(c[k] + self.ej[k]));
+        let dot = |a: &V3<Interval>, b: &V3<Interval>| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let (dn_s, dn_t) = (dot(&u, &du_s) / n, dot(&u, &du_t) / n);
+        let sg = point(sigma);
+        let m2 = m.sqr();
+        let g_s = dn_s / m - num * sg / m2;
+        let g_t = dn_t / m + num * sg / m2;
+        let mv = at_mid + g_s * (s - point(sm)) + g_t * (t - point(tm));
+        natural.max(mv.inf())
+    }
+
+    /// Certified bounds of the signed distance from the centres `c` to `Z_ij`, refined until
+    /// `upper − lower ≤ gap` or `budget` cells.
+    fn distance(&self, c: &V3<Interval>, gap: f64, budget: u32) -> (f64, f64, (f64, f64)) {
+        // s = t: the difference v(s, s) does not depend on p; |v(s, s)| < D for some s
+        // would make every pose interfere (checked on [0, 1] in intervals).
+        let unit = gough_core::iv(0.0, 1.0);
+        let diag: V3<Interval> =
+            std::array::from_fn(|k| self.w[k] + unit * (self.ei[k] - self.ej[k]));
+        if kin::norm2(diag).sqrt().inf() < self.reach.sup() {
+            // Not excluded: no certified lower bound from this formula.
+            let mut best = (f64::INFINITY, (0.5, 0.5));
+            for (s, t) in [(0.0, 1.0), (1.0, 0.0)] {
+                if let Some(v) = self.phi_point(s, t, c) {
+                    if v.sup() < best.0 {
+                        best = (v.sup(), (s, t));
+                    }
+                }
+            }
+            return (f64::NEG_INFINITY, best.0, best.1);
+        }
+        let mut upper = (f64::INFINITY, (0.0, 1.0));
+        let mut heap: Vec<PhiCell> = Vec::new();
+        let push = |heap: &mut Vec<PhiCell>, upper: &mut (f64, (f64, f64)), s: Interval, t: Interval| {
+            let (sm, tm) = (s.mid(), t.mid());
+            if let Some(v) = self.phi_point(sm, tm, c) {
+                if v.sup() < upper.0 {
+                    *upper = (v.sup(), (sm, tm));
+                }
+            }
+            heap.push(PhiCell {
+                s,
+                t,
+                lower: self.phi_lower(s, t, c),
+            });
+        };
+        // Start from a 4 × 4 grid of cells.
+        for a in 0..4 {
+            for b in 0..4 {
+                let q = |k: i32| gough_core::iv(f64::from(k) / 4.0, f64::from(k + 1) / 4.0);
+                push(&mut heap, &mut upper, q(a), q(b));
+            }
+        }
+        let mut cells = 16u32;
+        loop {
+            // The cell of smallest lower bound.
+            let (idx, low) = heap
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (i, c.lower))
+                .fold((usize::MAX, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+            if idx == usize::MAX {
+                return (upper.0, upper.0, upper.1);
+            }
+            if upper.0 - low <= gap || cells >= budget {
+                return (low, upper.0, upper.1);
+            }
+            let cell = heap.swap_remove(idx);
+            // Drop cells that cannot hold the minimum.
+            heap.retain(|c| c.lower < upper.0);
+            let (s, t) = (cell.s, cell.t);
+            if s.wid() >= t.wid() {
+                let m = s.mid();
+                push(&mut heap, &mut upper, gough_core::iv(s.inf(), m), t);
+                push(&mut heap, &mut upper, gough_core::iv(m, s.sup()), t);
+            } else {
+                let m = t.mid();
+                push(&mut heap, &mut upper, s, gough_core::iv(t.inf(), m));
+                push(&mut heap, &mut upper, s, gough_core::iv(m, t.sup()));
+            }
+            cells += 2;
+        }
+    }
+}
+
 /// Bounds of one pair's segment distance over a box: `lower ≤ δ_ij ≤ upper` on the box.
 #[derive(Clone, Copy, Debug)]
 pub struct PairBounds {
@@ -214,6 +366,62 @@ impl InterferenceTest {
             }
         }
         (!pairs.is_empty()).then_some(Self { pairs })
+    }
+
+    /// Certified bounds of the signed distance from the centres `x` to each pair's
+    /// interference set (see [`PairDistance`]); pairs whose segment-distance lower bound
+    /// already clears `skip` (`δ − D ≥ skip`, and `δ` is 1-Lipschitz in p) get
+    /// `[δ_lo − D, +∞]` without refinement.
+    #[must_use]
+    pub fn distances(&self, x: &IntervalBox, gap: f64, budget: u32, skip: f64) -> Vec<PairDistance> {
+        let p = position(x);
+        let c = [x.get(0), x.get(1), x.get(2)];
+        self.pairs
+            .iter()
+            .map(|pr| {
+                let (lower, _) = pr.bounds(&p, f64::INFINITY);
+                let clear = (point(lower) - pr.reach).inf();
+                if lower > 0.0 && clear >= skip {
+                    return PairDistance {
+                        legs: (pr.i, pr.j),
+                        lower: clear,
+                        upper: f64::INFINITY,
+                        st: (0.0, 1.0),
+                    };
+                }
+                let (lo, up, st) = pr.distance(&c, gap, budget);
+                PairDistance {
+                    legs: (pr.i, pr.j),
+                    lower: lo.max(if lower > 0.0 { clear } else { f64::NEG_INFINITY }),
+                    upper: up,
+                    st,
+                }
+            })
+            .collect()
+    }
+
+    /// f64 touching point of the ball `B(c, r)` with pair `legs`'s interference set at the
+    /// parameters `st` (the nearest point of the ball `B(−v/(s − t), D/|s − t|)`), nominal.
+    #[must_use]
+    pub fn touching_point(&self, legs: (usize, usize), st: (f64, f64), c: [f64; 3]) -> [f64; 3] {
+        let Some(pr) = self.pairs.iter().find(|p| (p.i, p.j) == legs) else {
+            return c;
+        };
+        let (s, t) = st;
+        let d = s - t;
+        if d == 0.0 {
+            return c;
+        }
+        let v = [0, 1, 2].map(|k| pr.w[k].mid() + s * pr.ei[k].mid() - t * pr.ej[k].mid());
+        let centre = v.map(|x| -x / d);
+        let radius = pr.reach.mid() / d.abs();
+        let g = [0, 1, 2].map(|k| c[k] - centre[k]);
+        let n = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        if n > 0.0 {
+            [0, 1, 2].map(|k| centre[k] + g[k] / n * radius)
+        } else {
+            c
+        }
     }
 
     /// Certified bounds of the segment distance of each checked pair over the box.
