@@ -21,6 +21,10 @@ const CASES: &[(&str, &str)] = &[
         "workspace contract, x,y in [-150,150], z in [400,560], eps 2",
     ),
     (
+        "joints-eps2",
+        "workspace contract, same box, eps 2, robots/table4-joints.toml (20 deg limits)",
+    ),
+    (
         "ws-a-eps2-plain",
         "workspace plain (paper's Alg. A), same box, eps 2",
     ),
@@ -98,6 +102,9 @@ fn peak_kb() -> u64 {
         .unwrap_or(0)
 }
 
+/// Table IV with 20° passive-joint limits at base and platform.
+const JOINTS_TOML: &str = include_str!("../../../robots/table4-joints.toml");
+
 fn paving(
     region: &str,
     eps: f64,
@@ -106,8 +113,20 @@ fn paving(
     ws_method: Option<WorkspaceMethod>,
     det: Option<DetMethod>,
 ) -> (Counts, u64, f64, (f64, f64)) {
+    paving_robot(Robot::table4(), region, eps, order, threads, ws_method, det)
+}
+
+fn paving_robot(
+    robot: Robot,
+    region: &str,
+    eps: f64,
+    order: Order,
+    threads: usize,
+    ws_method: Option<WorkspaceMethod>,
+    det: Option<DetMethod>,
+) -> (Counts, u64, f64, (f64, f64)) {
     let region = parse_region(region).expect("region");
-    let model = Model::new(Robot::table4(), Orientation::identity(), Some(region)).expect("model");
+    let model = Model::new(robot, Orientation::identity(), Some(region)).expect("model");
     let target = match ws_method {
         Some(m) => PavingTarget::Workspace(m),
         None => PavingTarget::Singularity(det.expect("method")),
@@ -185,6 +204,10 @@ fn run_case(name: &str) -> String {
     };
     let body = match name {
         "ws-a-eps2" => pav(paving(a, 2.0, bfs, 0, Some(c), None)),
+        "joints-eps2" => {
+            let r = Robot::from_toml_str(JOINTS_TOML).expect("robot");
+            pav(paving_robot(r, a, 2.0, bfs, 0, Some(c), None))
+        }
         "ws-a-eps2-plain" => pav(paving(a, 2.0, bfs, 0, Some(p), None)),
         "ws-a-eps1" => pav(paving(a, 1.0, bfs, 0, Some(c), None)),
         "ws-a-eps1-dfs" => pav(paving(a, 1.0, Order::DepthFirst, 0, Some(c), None)),
@@ -374,7 +397,13 @@ fn main() {
     if let Some(b) = get("sing-eps2", "boundary") {
         println!("  singularity cover, eps 2: {b} boxes vs minimal 65536 ({:.2}x; Codac natural: 786432)", b / 65536.0);
     }
-    // Orientation sets against one orientation, same box and eps, this run.
+    // Orientation sets and joint limits against one orientation, same box and eps, this run.
+    if let (Some(t1), Some(t)) = (get("ws-a-eps2", "seconds"), get("joints-eps2", "seconds")) {
+        println!(
+            "  joints-eps2: {:.2}x the time of ws-a-eps2 (no limits), same box and eps (target: within 3x)",
+            t / t1
+        );
+    }
     if let Some(t1) = get("ws-a-eps2", "seconds") {
         for c in ["set-total-eps2", "set-inclusive-eps2"] {
             if let Some(t) = get(c, "seconds") {
