@@ -24,6 +24,10 @@ impl Fi {
         lo: f64::INFINITY,
         hi: f64::NEG_INFINITY,
     };
+    pub const ENTIRE: Fi = Fi {
+        lo: f64::NEG_INFINITY,
+        hi: f64::INFINITY,
+    };
 
     #[inline]
     pub fn from(i: Interval) -> Fi {
@@ -60,6 +64,61 @@ impl Fi {
         Fi {
             lo: dn(self.lo - o.hi),
             hi: up(self.hi - o.lo),
+        }
+    }
+    /// `{u · w : u ∈ self, w ∈ o}` for finite bounds (a NaN product, from `0 · ∞`, gives the
+    /// whole line).
+    #[inline]
+    pub fn mul(self, o: Fi) -> Fi {
+        if self.is_empty() || o.is_empty() {
+            return Fi::EMPTY;
+        }
+        let (a, b, c, d) = (
+            self.lo * o.lo,
+            self.lo * o.hi,
+            self.hi * o.lo,
+            self.hi * o.hi,
+        );
+        if a.is_nan() || b.is_nan() || c.is_nan() || d.is_nan() {
+            return Fi::ENTIRE;
+        }
+        Fi {
+            lo: dn(a.min(b).min(c.min(d))),
+            hi: up(a.max(b).max(c.max(d))),
+        }
+    }
+    /// `{u / w : u ∈ self, w ∈ o}` for `0 ∉ o` (else the whole line).
+    #[inline]
+    pub fn div(self, o: Fi) -> Fi {
+        if self.is_empty() || o.is_empty() {
+            return Fi::EMPTY;
+        }
+        if !(o.lo > 0.0 || o.hi < 0.0) {
+            return Fi::ENTIRE;
+        }
+        let (a, b, c, d) = (
+            self.lo / o.lo,
+            self.lo / o.hi,
+            self.hi / o.lo,
+            self.hi / o.hi,
+        );
+        if a.is_nan() || b.is_nan() || c.is_nan() || d.is_nan() {
+            return Fi::ENTIRE;
+        }
+        Fi {
+            lo: dn(a.min(b).min(c.min(d))),
+            hi: up(a.max(b).max(c.max(d))),
+        }
+    }
+    /// `{√u : u ∈ self, u ≥ 0}`.
+    #[inline]
+    pub fn sqrt(self) -> Fi {
+        if self.is_empty() || self.hi < 0.0 {
+            return Fi::EMPTY;
+        }
+        Fi {
+            lo: dn(self.lo.max(0.0).sqrt()).max(0.0),
+            hi: up(self.hi.sqrt()),
         }
     }
     /// `{u² : u ∈ self}`.
@@ -145,6 +204,11 @@ mod tests {
             prop_assert!((x + y).subset(fx.add(fy).to()));
             prop_assert!((x - y).subset(fx.sub(fy).to()));
             prop_assert!(x.sqr().subset(fx.sqr().to()));
+            prop_assert!((x * y).subset(fx.mul(fy).to()));
+            prop_assert!(x.abs().sqrt().subset(Fi::from(x.abs()).sqrt().to()));
+            if !y.contains(0.0) {
+                prop_assert!((x / y).subset(fx.div(fy).to()));
+            }
             prop_assert!(sqr_rev(y.abs(), x).subset(Fi::from(y.abs()).sqr_rev(fx).to()));
         }
     }

@@ -24,6 +24,7 @@
 //! | certified largest ball: best-first branch-and-bound over centres | [`ball::maximize`] with a [`ball::BallProblem`] | not in the paper |
 //! | forward–backward contractor of `Σ_k (x_k − c_k)² ∈ Y` | [`CtcSqDist`] | Eq. (3) as a constraint |
 //! | forward–backward separator of a spherical shell (fast rounding) | [`SepShell`], [`sq_ranges`] | Eq. (3): `ρ_min ≤ ‖p − c_i‖ ≤ ρ_max` |
+//! | forward–backward separator of a cone `(x − c)·v ≥ k ‖x − c‖` (fast rounding) | [`SepCone`] | not in the paper (passive-joint limits) |
 //! | separators from tests or contractors; intersections | [`SepFromTest`], [`SepFromCtc`], [`SepInter`], [`TestInter`], [`CtcInter`] | the module 𝔐 of Table I |
 //! | certified `sin`/`cos` of an angle in degrees | [`interval::sin_cos_deg`] | rotation matrix Q of Eq. (1) |
 //!
@@ -187,6 +188,6 @@ pub use paver::{
     WORK_ITEM_BYTES,
 };
 pub use sep::{
-    sq_ranges, Contractor, CtcInter, CtcSqDist, SepFromCtc, SepFromTest, SepInter, SepShell,
-    Separator, Test, TestInter, Verdict,
+    sq_ranges, Contractor, CtcInter, CtcSqDist, SepCone, SepFromCtc, SepFromTest, SepInter,
+    SepShell, Separator, Test, TestInter, Verdict,
 };

@@ -316,6 +316,220 @@ impl Separator for SepShell {
     }
 }
 
+/// Separator (and test) for the cone `S = { x : (x − c)·v ≥ k |x − c| }` in three coordinates:
+/// the points seen from the apex `c` within the angle `arccos(k / |v|)` of the axis `v` (the
+/// apex itself belongs to S). `c`, `v` and `k` are given by enclosures: Inner claims hold for
+/// every apex, axis and `k` in them, Outer claims for none.
+///
+/// With `l = x − c`, `d = l·v`, `m = |l|` (square root of `Σ l_k²`) and `[k] = [k_lo, k_hi]`,
+/// one forward pass gives enclosures `[d]`, `[m]` over the box (outward rounding):
+/// - Inner when `inf [d] ≥ sup([k]·[m])`, Outer when `sup [d] < inf([k]·[m])` (a point
+///   of the box has `d ∈ [d]`, `m ∈ [m]` and `k m ∈ [k]·[m]`);
+/// - `x_out` (kept: the points of S for some admissible c, v, k): such a point has
+///   `d ≥ k m ≥ k_lo m` (`m ≥ 0`), so `d ≥ inf(k_lo [m])` and `k_lo m ≤ sup [d]`, i.e.
+///   `m ≤ sup [d] / k_lo` for `k_lo > 0`, `m ≥ sup [d] / k_lo` for `k_lo < 0`;
+/// - `x_in` (kept: the points outside S for some admissible c, v, k): `d < k m ≤ k_hi m`, so
+///   `d ≤ sup(k_hi [m])` and `m ≥ inf [d] / k_hi` for `k_hi > 0`, `m ≤ inf [d] / k_hi` for
+///   `k_hi < 0`;
+///
+/// then the backward pass carries the contracted `[d]` to each `l_j` (reverse sum, then
+/// reverse product `l_j ∈ (d − Σ_{i≠j} l_i v_i) / v_j` when `0 ∉ [v_j]`) and the contracted
+/// `[m]` through `n = m²` (reverse sum, reverse square), and `x_j ∈ l_j + c_j`. Every bound is
+/// rounded outward (`Fi`), so every point kept by the exact reasoning is kept by the computed boxes:
+/// `[x] \ [x_in] ⊆ S` and `([x] \ [x_out]) ∩ S = ∅`.
+#[derive(Clone, Debug)]
+pub struct SepCone {
+    dims: [usize; 3],
+    center: [Fi; 3],
+    axis: [Fi; 3],
+    /// `0 ∉ [v_j]`: the reverse product through `v_j` is defined.
+    axis_nonzero: [bool; 3],
+    k: Fi,
+}
+
+/// Forward enclosures of [`SepCone`] over a box.
+struct ConeFwd {
+    l: [Fi; 3],
+    /// `l_j v_j`.
+    t: [Fi; 3],
+    /// `l_j²`.
+    s: [Fi; 3],
+    d: Fi,
+    n: Fi,
+    m: Fi,
+}
+
+impl SepCone {
+    /// The cone with apex in `center`, axis in `axis` and `k ∈ k` over coordinates `dims`
+    /// (for an angle limit α: `k ⊇ cos α · |v|`). Panics on an empty `k`.
+    #[must_use]
+    pub fn new(dims: [usize; 3], center: [Interval; 3], axis: [Interval; 3], k: Interval) -> Self {
+        assert!(!k.is_empty(), "SepCone: empty k");
+        let axis = axis.map(Fi::from);
+        Self {
+            dims,
+            center: center.map(Fi::from),
+            axis_nonzero: axis.map(|v| v.lo > 0.0 || v.hi < 0.0),
+            axis,
+            k: Fi::from(k),
+        }
+    }
+
+    #[inline]
+    fn forward(&self, x: &IntervalBox) -> ConeFwd {
+        let l: [Fi; 3] = std::array::from_fn(|j| Fi::from(x.get(self.dims[j])).sub(self.center[j]));
+        let t: [Fi; 3] = std::array::from_fn(|j| l[j].mul(self.axis[j]));
+        let s: [Fi; 3] = std::array::from_fn(|j| l[j].sqr());
+        let d = t[0].add(t[1]).add(t[2]);
+        let n = s[0].add(s[1]).add(s[2]);
+        ConeFwd {
+            l,
+            t,
+            s,
+            d,
+            n,
+            m: n.sqrt(),
+        }
+    }
+
+    #[inline]
+    fn verdict(&self, f: &ConeFwd) -> Verdict {
+        let km = self.k.mul(f.m);
+        if f.d.lo >= km.hi {
+            Verdict::Inner
+        } else if f.d.hi < km.lo {
+            Verdict::Outer
+        } else {
+            Verdict::Boundary
+        }
+    }
+
+    /// The box contracted to `d ∈ dc`, `m ∈ mc` (both already met with the forward ones).
+    fn backward(&self, x: &IntervalBox, f: &ConeFwd, dc: Fi, mc: Fi) -> IntervalBox {
+        let empty = IntervalBox::empty(x.dim());
+        if dc.is_empty() || mc.is_empty() {
+            return empty;
+        }
+        let mut l = f.l;
+        if dc != f.d {
+            for j in 0..3 {
+                if self.axis_nonzero[j] {
+                    let tj = dc.sub(f.t[(j + 1) % 3].add(f.t[(j + 2) % 3])).meet(f.t[j]);
+                    l[j] = l[j].meet(tj.div(self.axis[j]));
+                    if l[j].is_empty() {
+                        return empty;
+                    }
+                }
+            }
+        }
+        if mc != f.m {
+            let nc = mc.sqr().meet(f.n);
+            for j in 0..3 {
+                let sj = nc.sub(f.s[(j + 1) % 3].add(f.s[(j + 2) % 3])).meet(f.s[j]);
+                l[j] = sj.sqr_rev(l[j]);
+                if l[j].is_empty() {
+                    return empty;
+                }
+            }
+        }
+        let mut b = *x;
+        for j in 0..3 {
+            let e = Fi::from(b.get(self.dims[j])).meet(l[j].add(self.center[j]));
+            if e.is_empty() {
+                return empty;
+            }
+            b.edges_mut()[self.dims[j]] = e.to();
+        }
+        b
+    }
+}
+
+/// Lower bound of `{k m : m ∈ [m]}` for a scalar `k`.
+#[inline]
+fn scaled_lo(k: f64, m: Fi) -> f64 {
+    if k >= 0.0 {
+        (k * m.lo).next_down()
+    } else {
+        (k * m.hi).next_down()
+    }
+}
+
+/// Upper bound of `{k m : m ∈ [m]}` for a scalar `k`.
+#[inline]
+fn scaled_hi(k: f64, m: Fi) -> f64 {
+    if k >= 0.0 {
+        (k * m.hi).next_up()
+    } else {
+        (k * m.lo).next_up()
+    }
+}
+
+impl Test for SepCone {
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        if x.is_empty() {
+            return Verdict::Outer;
+        }
+        self.verdict(&self.forward(x))
+    }
+}
+
+impl Separator for SepCone {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let empty = IntervalBox::empty(x.dim());
+        if x.is_empty() {
+            return (empty, empty);
+        }
+        let f = self.forward(x);
+        match self.verdict(&f) {
+            Verdict::Inner => return (empty, *x),
+            Verdict::Outer => return (*x, empty),
+            Verdict::Boundary => {}
+        }
+        let (klo, khi) = (self.k.lo, self.k.hi);
+        let all = Fi::ENTIRE;
+        // x_out: d ≥ k_lo m.
+        let d_out = f.d.meet(Fi {
+            lo: scaled_lo(klo, f.m),
+            hi: f64::INFINITY,
+        });
+        let m_out = f.m.meet(if klo > 0.0 {
+            Fi {
+                lo: 0.0,
+                hi: (f.d.hi / klo).next_up(),
+            }
+        } else if klo < 0.0 {
+            Fi {
+                lo: (f.d.hi / klo).next_down(),
+                hi: f64::INFINITY,
+            }
+        } else {
+            all
+        });
+        // x_in: d ≤ k_hi m.
+        let d_in = f.d.meet(Fi {
+            lo: f64::NEG_INFINITY,
+            hi: scaled_hi(khi, f.m),
+        });
+        let m_in = f.m.meet(if khi > 0.0 {
+            Fi {
+                lo: (f.d.lo / khi).next_down(),
+                hi: f64::INFINITY,
+            }
+        } else if khi < 0.0 {
+            Fi {
+                lo: 0.0,
+                hi: (f.d.lo / khi).next_up(),
+            }
+        } else {
+            all
+        });
+        (
+            self.backward(x, &f, d_in, m_in),
+            self.backward(x, &f, d_out, m_out),
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

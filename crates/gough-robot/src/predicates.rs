@@ -123,7 +123,11 @@ impl Workspace {
                     Some(j) => Box::new(SepInter(
                         shells
                             .map(|s| Box::new(s) as Box<dyn Separator>)
-                            .chain([Box::new(SepFromTest(j)) as Box<dyn Separator>])
+                            .chain(
+                                j.separators()
+                                    .iter()
+                                    .map(|c| Box::new(c) as Box<dyn Separator>),
+                            )
                             .collect(),
                     )),
                 }
