@@ -575,5 +575,103 @@ mod tests {
             }
             prop_assert!(x.is_empty() || x.subset(&b));
         }
+
+        /// The cone separator never removes a point on the wrong side: sampled points that
+        /// satisfy the cone (in f64, with a margin) for a sampled apex and axis stay in
+        /// `x_out`, those that violate it stay in `x_in`; both are sub-boxes, and a decided box
+        /// has every sample on its side.
+        #[test]
+        fn cone_separator_keeps_points(
+            c in prop::array::uniform3(-5.0f64..5.0),
+            cw in prop::array::uniform3(0.0f64..0.2),
+            v in prop::array::uniform3(-1.0f64..1.0),
+            vw in prop::array::uniform3(0.0f64..0.05),
+            angle in 1.0f64..179.0,
+            lo in prop::array::uniform3(-8.0f64..8.0),
+            w in prop::array::uniform3(0.0f64..6.0),
+            seed in 0u64..1 << 32,
+            coordinate_axis in 0usize..12,
+        ) {
+            // Half the cases: an exact coordinate axis ±e_j, where d = ±l_j.
+            let (v, vw) = if coordinate_axis < 6 {
+                let mut e = [0.0; 3];
+                e[coordinate_axis % 3] = if coordinate_axis < 3 { 1.0 } else { -1.0 };
+                (e, [0.0; 3])
+            } else {
+                (v, vw)
+            };
+            let civ: [Interval; 3] = std::array::from_fn(|k| iv(c[k], c[k] + cw[k]));
+            let viv: [Interval; 3] = std::array::from_fn(|k| iv(v[k], v[k] + vw[k]));
+            let vmax: f64 = (0..3).map(|k| v[k].abs().max((v[k] + vw[k]).abs()).powi(2)).sum::<f64>().sqrt();
+            let vmin = (0..3).map(|k| if v[k] > 0.0 { v[k] } else if v[k] + vw[k] < 0.0 { -(v[k] + vw[k]) } else { 0.0 }.powi(2)).sum::<f64>().sqrt();
+            let (_, cos) = crate::interval::sin_cos_deg(angle);
+            // k ⊇ cos α · |v| for every v of the axis box.
+            let k = cos * iv(vmin, vmax).intersection(iv(0.0, f64::INFINITY));
+            let sep = SepCone::new([0, 1, 2], civ, viv, k);
+            let bnd: Vec<(f64, f64)> = (0..3).map(|j| (lo[j], lo[j] + w[j])).collect();
+            let b = IntervalBox::from_bounds(&bnd).unwrap();
+            let (xin, xout) = sep.separate(&b);
+            prop_assert!(xin.is_empty() || xin.subset(&b));
+            prop_assert!(xout.is_empty() || xout.subset(&b));
+            let verdict = sep.test(&b);
+            let mut state = seed | 1;
+            let mut unit = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for _ in 0..64 {
+                let p: Vec<f64> = (0..3).map(|j| lo[j] + unit() * w[j]).collect();
+                let cc: Vec<f64> = (0..3).map(|j| c[j] + unit() * cw[j]).collect();
+                let vv: Vec<f64> = (0..3).map(|j| v[j] + unit() * vw[j]).collect();
+                let l: Vec<f64> = (0..3).map(|j| p[j] - cc[j]).collect();
+                let d: f64 = (0..3).map(|j| l[j] * vv[j]).sum();
+                let nl = l.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let nv = vv.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let g = d - angle.to_radians().cos() * nv * nl;
+                let margin = 1e-9 * (1.0 + nl * nv);
+                if g > margin {
+                    prop_assert!(xout.contains_point(&p), "x_out {} lost {:?} (g = {})", xout, p, g);
+                    prop_assert!(verdict != Verdict::Outer);
+                }
+                if g < -margin {
+                    prop_assert!(xin.contains_point(&p), "x_in {} lost {:?} (g = {})", xin, p, g);
+                    prop_assert!(verdict != Verdict::Inner);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cone_separator_contracts_to_the_cone() {
+        // The 45° cone around e_z from the origin, over a box straddling its surface.
+        let (_, cos) = crate::interval::sin_cos_deg(45.0);
+        let sep = SepCone::new(
+            [0, 1, 2],
+            [point(0.0); 3],
+            [point(0.0), point(0.0), point(1.0)],
+            cos,
+        );
+        let b = IntervalBox::from_bounds(&[(-10.0, 10.0), (-1.0, 1.0), (1.0, 2.0)]).unwrap();
+        let (xin, xout) = sep.separate(&b);
+        // Inside the cone |l| ≤ z / cos 45° ≤ 2√2, so x² ≤ 8 − y² − z² ≤ 7: |x| ≤ √7 (plus
+        // rounding), from x ∈ [−10, 10].
+        let x = xout.get(0);
+        assert!(
+            x.sup() < 7f64.sqrt() + 1e-9 && x.inf() > -7f64.sqrt() - 1e-9,
+            "{xout}"
+        );
+        assert!(x.sup() >= 7f64.sqrt() && x.inf() <= -7f64.sqrt(), "{xout}");
+        // Outside the cone |(x, y)| ≥ z ≥ 1, so x_in keeps |x| ≥ 0: no contraction in x, but
+        // the whole box is not inside.
+        assert_eq!(xin, b);
+        assert_eq!(sep.test(&b), Verdict::Boundary);
+        let inside = IntervalBox::from_bounds(&[(-0.1, 0.1), (-0.1, 0.1), (1.0, 1.2)]).unwrap();
+        assert_eq!(sep.test(&inside), Verdict::Inner);
+        assert!(sep.separate(&inside).0.is_empty());
+        let below = IntervalBox::from_bounds(&[(-0.1, 0.1), (-0.1, 0.1), (-2.0, -1.0)]).unwrap();
+        assert_eq!(sep.test(&below), Verdict::Outer);
+        assert!(sep.separate(&below).1.is_empty());
     }
 }

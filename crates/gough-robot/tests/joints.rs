@@ -9,6 +9,7 @@ use gough_robot::{
     PavingTarget, Robot, RobotError, WorkspaceMethod,
 };
 use gough_test_support::{reference, Rng};
+use proptest::prelude::*;
 
 const JOINTS: &str = include_str!("../../../robots/table4-joints.toml");
 
@@ -162,6 +163,60 @@ fn inner_points_satisfy_every_constraint_and_outer_points_violate_one() {
                 "{} {method:?}: {inner} {outer}",
                 r.name
             );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+    /// Random limits (tilted axes, acute or obtuse), orientation and sub-box of box A: random
+    /// points of the Inner boxes of the contract paving satisfy every stroke and joint limit in
+    /// independent f64, random points of its Outer boxes (pieces cut off by the cone and shell
+    /// contractors included) violate one.
+    #[test]
+    fn random_limits_inner_and_outer_points(
+        base_angle in 8.0f64..40.0,
+        platform_angle in prop_oneof![8.0f64..40.0, 95.0f64..130.0],
+        base_tilt in prop::array::uniform2(-0.3f64..0.3),
+        platform_tilt in prop::array::uniform2(-0.3f64..0.3),
+        euler in prop::array::uniform3(-8.0f64..8.0),
+        lo in prop::array::uniform3(0.0f64..1.0),
+        w in prop::array::uniform3(30.0f64..120.0),
+        seed in 0u64..1 << 32,
+    ) {
+        let r = with_joints(&format!(
+            "base_axis = [{}, {}, 1]\nbase_max_angle = {base_angle}\n\
+             platform_axis = [{}, {}, 1]\nplatform_max_angle = {platform_angle}",
+            base_tilt[0], base_tilt[1], platform_tilt[0], platform_tilt[1]
+        ));
+        let o = Orientation::from_euler_deg(euler[0], euler[1], euler[2]).unwrap();
+        let q = o.mid();
+        let a = [(-150.0, 150.0), (-150.0, 150.0), (400.0, 560.0)];
+        let b: Vec<(f64, f64)> = (0..3)
+            .map(|k| {
+                let (l, h) = a[k];
+                let w = w[k].min(h - l);
+                let x0 = l + lo[k] * (h - l - w);
+                (x0, x0 + w)
+            })
+            .collect();
+        let region = IntervalBox::from_bounds(&b).unwrap();
+        let p = pave_at(&r, o, region, 6.0, WorkspaceMethod::Contract);
+        let mut rng = Rng::new(seed);
+        for (b, s, _) in &p.boxes {
+            for _ in 0..2 {
+                let x = point_in(b, &mut rng);
+                let sl = slacks(&r, q, x);
+                match s {
+                    Status::Inner => {
+                        prop_assert!(sl.iter().all(|&v| v >= -1e-7), "{:?} {:?}", x, sl);
+                    }
+                    Status::Outer => {
+                        prop_assert!(sl.iter().any(|&v| v <= 1e-7), "{:?} {:?}", x, sl);
+                    }
+                    _ => {}
+                }
+            }
         }
     }
 }
