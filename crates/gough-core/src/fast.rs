@@ -87,6 +87,22 @@ impl Fi {
             hi: up(a.max(b).max(c.max(d))),
         }
     }
+    /// `{u · c : u ∈ self}` for a finite scalar `c`.
+    #[inline]
+    pub fn scale(self, c: f64) -> Fi {
+        if self.is_empty() {
+            return Fi::EMPTY;
+        }
+        if c == 0.0 {
+            return Fi { lo: 0.0, hi: 0.0 };
+        }
+        let (a, b) = (self.lo * c, self.hi * c);
+        let (lo, hi) = if c > 0.0 { (a, b) } else { (b, a) };
+        Fi {
+            lo: dn(lo),
+            hi: up(hi),
+        }
+    }
     /// `{u / w : u ∈ self, w ∈ o}` for `0 ∉ o` (else the whole line).
     #[inline]
     pub fn div(self, o: Fi) -> Fi {
@@ -192,7 +208,7 @@ impl Fi {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::interval::{iv, sqr_rev};
+    use crate::interval::{iv, point, sqr_rev};
     use proptest::prelude::*;
 
     proptest! {
@@ -205,6 +221,8 @@ mod tests {
             prop_assert!((x - y).subset(fx.sub(fy).to()));
             prop_assert!(x.sqr().subset(fx.sqr().to()));
             prop_assert!((x * y).subset(fx.mul(fy).to()));
+            prop_assert!((x * point(b)).subset(fx.scale(b).to()));
+            prop_assert!((x * point(0.0)).subset(fx.scale(0.0).to()));
             prop_assert!(x.abs().sqrt().subset(Fi::from(x.abs()).sqrt().to()));
             if !y.contains(0.0) {
                 prop_assert!((x / y).subset(fx.div(fy).to()));

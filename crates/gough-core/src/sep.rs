@@ -344,6 +344,8 @@ pub struct SepCone {
     axis: [Fi; 3],
     /// `0 ∉ [v_j]`: the reverse product through `v_j` is defined.
     axis_nonzero: [bool; 3],
+    /// `[v_j]` is a point (the product `l_j v_j` is then two scalar products).
+    axis_point: [bool; 3],
     k: Fi,
 }
 
@@ -370,6 +372,7 @@ impl SepCone {
             dims,
             center: center.map(Fi::from),
             axis_nonzero: axis.map(|v| v.lo > 0.0 || v.hi < 0.0),
+            axis_point: axis.map(|v| v.lo == v.hi),
             axis,
             k: Fi::from(k),
         }
@@ -378,7 +381,13 @@ impl SepCone {
     #[inline]
     fn forward(&self, x: &IntervalBox) -> ConeFwd {
         let l: [Fi; 3] = std::array::from_fn(|j| Fi::from(x.get(self.dims[j])).sub(self.center[j]));
-        let t: [Fi; 3] = std::array::from_fn(|j| l[j].mul(self.axis[j]));
+        let t: [Fi; 3] = std::array::from_fn(|j| {
+            if self.axis_point[j] {
+                l[j].scale(self.axis[j].lo)
+            } else {
+                l[j].mul(self.axis[j])
+            }
+        });
         let s: [Fi; 3] = std::array::from_fn(|j| l[j].sqr());
         let d = t[0].add(t[1]).add(t[2]);
         let n = s[0].add(s[1]).add(s[2]);
@@ -473,17 +482,20 @@ impl Test for SepCone {
     }
 }
 
-impl Separator for SepCone {
-    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
-        let empty = IntervalBox::empty(x.dim());
+impl SepCone {
+    /// The separation of an undecided box, or the verdict of a decided one (`Err(Inner)`:
+    /// `(∅, [x])`, `Err(Outer)`: `([x], ∅)`), without building boxes for the decided ones.
+    pub fn separate_undecided(
+        &self,
+        x: &IntervalBox,
+    ) -> Result<(IntervalBox, IntervalBox), Verdict> {
         if x.is_empty() {
-            return (empty, empty);
+            return Err(Verdict::Outer);
         }
         let f = self.forward(x);
         match self.verdict(&f) {
-            Verdict::Inner => return (empty, *x),
-            Verdict::Outer => return (*x, empty),
             Verdict::Boundary => {}
+            v => return Err(v),
         }
         let (klo, khi) = (self.k.lo, self.k.hi);
         let all = Fi::ENTIRE;
@@ -523,10 +535,22 @@ impl Separator for SepCone {
         } else {
             all
         });
-        (
+        Ok((
             self.backward(x, &f, d_in, m_in),
             self.backward(x, &f, d_out, m_out),
-        )
+        ))
+    }
+}
+
+impl Separator for SepCone {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let empty = IntervalBox::empty(x.dim());
+        match self.separate_undecided(x) {
+            Ok(s) => s,
+            Err(Verdict::Inner) => (empty, *x),
+            Err(_) if x.is_empty() => (empty, empty),
+            Err(_) => (*x, empty),
+        }
     }
 }
 

@@ -6,8 +6,8 @@ use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
-    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter, SepShell,
-    Separator, Test, Verdict,
+    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepCone, SepFromTest, SepInter,
+    SepShell, Separator, Test, Verdict,
 };
 use thiserror::Error;
 
@@ -118,18 +118,13 @@ impl Workspace {
                     outer: self.ranges[i],
                     inner: self.inner_ranges[i],
                 });
+                let shells = SepInter(shells.collect());
                 match &self.joints {
-                    None => Box::new(SepInter(shells.collect())),
-                    Some(j) => Box::new(SepInter(
-                        shells
-                            .map(|s| Box::new(s) as Box<dyn Separator>)
-                            .chain(
-                                j.separators()
-                                    .iter()
-                                    .map(|c| Box::new(c) as Box<dyn Separator>),
-                            )
-                            .collect(),
-                    )),
+                    None => Box::new(shells),
+                    Some(j) => Box::new(WithJoints {
+                        shells,
+                        cones: j.separators(),
+                    }),
                 }
             }
         }
@@ -176,6 +171,38 @@ impl Test for Workspace {
                 _ => Verdict::Boundary,
             },
         }
+    }
+}
+
+/// The contract separator of a robot with joint limits: `SepInter(shells + cones)`, without
+/// dynamic dispatch (the shells first: an Outer shell ends the separation).
+struct WithJoints<'a> {
+    shells: SepInter<SepShell>,
+    cones: &'a [SepCone],
+}
+
+impl Separator for WithJoints<'_> {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let (i1, o1) = self.shells.separate(x);
+        if o1.is_empty() {
+            return (i1, o1);
+        }
+        // A cone proving Inner contributes (∅, [x]): nothing to join or meet.
+        let (mut xin, mut xout) = (i1, o1);
+        for c in self.cones {
+            match c.separate_undecided(x) {
+                Err(Verdict::Inner) => {}
+                Err(_) => return (*x, IntervalBox::empty(x.dim())),
+                Ok((i, o)) => {
+                    if o.is_empty() {
+                        return (*x, o);
+                    }
+                    xin = xin.hull(&i);
+                    xout = xout.intersection(&o);
+                }
+            }
+        }
+        (xin, xout)
     }
 }
 
