@@ -1,6 +1,6 @@
 //! A minimal interval type for hot loops: f64 bounds in round-to-nearest, each result widened
 //! by one ulp on both sides. Round-to-nearest is within half an ulp of the exact value, so the
-//! widened result encloses it (IEEE 754 `+ − × √` are correctly rounded).
+//! widened result encloses it (IEEE 754 `+ − × / √` are correctly rounded).
 
 use crate::Interval;
 
