@@ -90,6 +90,21 @@ const CASES: &[(&str, &str)] = &[
     ("paper-10-5-0", "paper's Alg. A+B+C, euler 10,5,0, eps 2"),
 ];
 
+/// CPU seconds (user + system, all threads) of this process so far, from `/proc/self/stat`
+/// (clock ticks of 1/100 s): less sensitive than wall time to other jobs on a shared machine.
+fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            let rest = s.rsplit_once(')')?.1.to_string();
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            // Fields 14 and 15 of stat(5); `rest` starts at field 3.
+            let (u, k): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
+            Some((u + k) / 100.0)
+        })
+        .unwrap_or(f64::NAN)
+}
+
 fn peak_kb() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
@@ -275,7 +290,8 @@ fn run_case(name: &str) -> String {
         _ => panic!("unknown case {name}"),
     };
     format!(
-        "{{\"case\":\"{name}\",{body},\"peak_mb\":{}}}",
+        "{{\"case\":\"{name}\",{body},\"cpu_seconds\":{},\"peak_mb\":{}}}",
+        cpu_seconds(),
         peak_kb() as f64 / 1024.0
     )
 }
@@ -398,10 +414,16 @@ fn main() {
         println!("  singularity cover, eps 2: {b} boxes vs minimal 65536 ({:.2}x; Codac natural: 786432)", b / 65536.0);
     }
     // Orientation sets and joint limits against one orientation, same box and eps, this run.
-    if let (Some(t1), Some(t)) = (get("ws-a-eps2", "seconds"), get("joints-eps2", "seconds")) {
+    if let (Some(t1), Some(t), Some(c1), Some(c)) = (
+        get("ws-a-eps2", "seconds"),
+        get("joints-eps2", "seconds"),
+        get("ws-a-eps2", "cpu_seconds"),
+        get("joints-eps2", "cpu_seconds"),
+    ) {
         println!(
-            "  joints-eps2: {:.2}x the time of ws-a-eps2 (no limits), same box and eps (target: within 3x)",
-            t / t1
+            "  joints-eps2: {:.2}x the time of ws-a-eps2 (no limits), {:.2}x its CPU time, same box and eps (target: within 3x)",
+            t / t1,
+            c / c1
         );
     }
     if let Some(t1) = get("ws-a-eps2", "seconds") {
