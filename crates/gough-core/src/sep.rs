@@ -336,6 +336,244 @@ impl Separator for SepShell {
     }
 }
 
+/// Separator (and test) for the cone `S = { x : (x − c)·v ≥ k |x − c| }` in three coordinates:
+/// the points seen from the apex `c` within the angle `arccos(k / |v|)` of the axis `v` (the
+/// apex itself belongs to S). `c`, `v` and `k` are given by enclosures: Inner claims hold for
+/// every apex, axis and `k` in them, Outer claims for none.
+///
+/// With `l = x − c`, `d = l·v`, `m = |l|` (square root of `Σ l_k²`) and `[k] = [k_lo, k_hi]`,
+/// one forward pass gives enclosures `[d]`, `[m]` over the box (outward rounding):
+/// - Inner when `inf [d] ≥ sup([k]·[m])`, Outer when `sup [d] < inf([k]·[m])` (a point
+///   of the box has `d ∈ [d]`, `m ∈ [m]` and `k m ∈ [k]·[m]`);
+/// - `x_out` (kept: the points of S for some admissible c, v, k): such a point has
+///   `d ≥ k m ≥ k_lo m` (`m ≥ 0`), so `d ≥ inf(k_lo [m])` and `k_lo m ≤ sup [d]`, i.e.
+///   `m ≤ sup [d] / k_lo` for `k_lo > 0`, `m ≥ sup [d] / k_lo` for `k_lo < 0`;
+/// - `x_in` (kept: the points outside S for some admissible c, v, k): `d < k m ≤ k_hi m`, so
+///   `d ≤ sup(k_hi [m])` and `m ≥ inf [d] / k_hi` for `k_hi > 0`, `m ≤ inf [d] / k_hi` for
+///   `k_hi < 0`;
+///
+/// then the backward pass carries the contracted `[d]` to each `l_j` (reverse sum, then
+/// reverse product `l_j ∈ (d − Σ_{i≠j} l_i v_i) / v_j` when `0 ∉ [v_j]`) and the contracted
+/// `[m]` through `n = m²` (reverse sum, reverse square), and `x_j ∈ l_j + c_j`. Every bound is
+/// rounded outward (`Fi`), so every point kept by the exact reasoning is kept by the computed boxes:
+/// `[x] \ [x_in] ⊆ S` and `([x] \ [x_out]) ∩ S = ∅`.
+#[derive(Clone, Debug)]
+pub struct SepCone {
+    dims: [usize; 3],
+    center: [Fi; 3],
+    axis: [Fi; 3],
+    /// `0 ∉ [v_j]`: the reverse product through `v_j` is defined.
+    axis_nonzero: [bool; 3],
+    /// `[v_j]` is a point (the product `l_j v_j` is then two scalar products).
+    axis_point: [bool; 3],
+    k: Fi,
+}
+
+/// Forward enclosures of [`SepCone`] over a box.
+struct ConeFwd {
+    l: [Fi; 3],
+    /// `l_j v_j`.
+    t: [Fi; 3],
+    /// `l_j²`.
+    s: [Fi; 3],
+    d: Fi,
+    n: Fi,
+    m: Fi,
+}
+
+impl SepCone {
+    /// The cone with apex in `center`, axis in `axis` and `k ∈ k` over coordinates `dims`
+    /// (for an angle limit α: `k ⊇ cos α · |v|`). Panics on an empty `k`.
+    #[must_use]
+    pub fn new(dims: [usize; 3], center: [Interval; 3], axis: [Interval; 3], k: Interval) -> Self {
+        assert!(!k.is_empty(), "SepCone: empty k");
+        let axis = axis.map(Fi::from);
+        Self {
+            dims,
+            center: center.map(Fi::from),
+            axis_nonzero: axis.map(|v| v.lo > 0.0 || v.hi < 0.0),
+            axis_point: axis.map(|v| v.lo == v.hi),
+            axis,
+            k: Fi::from(k),
+        }
+    }
+
+    #[inline]
+    fn forward(&self, x: &IntervalBox) -> ConeFwd {
+        let l: [Fi; 3] = std::array::from_fn(|j| Fi::from(x.get(self.dims[j])).sub(self.center[j]));
+        let t: [Fi; 3] = std::array::from_fn(|j| {
+            if self.axis_point[j] {
+                l[j].scale(self.axis[j].lo)
+            } else {
+                l[j].mul(self.axis[j])
+            }
+        });
+        let s: [Fi; 3] = std::array::from_fn(|j| l[j].sqr());
+        let d = t[0].add(t[1]).add(t[2]);
+        let n = s[0].add(s[1]).add(s[2]);
+        ConeFwd {
+            l,
+            t,
+            s,
+            d,
+            n,
+            m: n.sqrt(),
+        }
+    }
+
+    #[inline]
+    fn verdict(&self, f: &ConeFwd) -> Verdict {
+        let km = self.k.mul(f.m);
+        if f.d.lo >= km.hi {
+            Verdict::Inner
+        } else if f.d.hi < km.lo {
+            Verdict::Outer
+        } else {
+            Verdict::Boundary
+        }
+    }
+
+    /// The box contracted to `d ∈ dc`, `m ∈ mc` (both already met with the forward ones).
+    fn backward(&self, x: &IntervalBox, f: &ConeFwd, dc: Fi, mc: Fi) -> IntervalBox {
+        let empty = IntervalBox::empty(x.dim());
+        if dc.is_empty() || mc.is_empty() {
+            return empty;
+        }
+        let mut l = f.l;
+        if dc != f.d {
+            for j in 0..3 {
+                if self.axis_nonzero[j] {
+                    let tj = dc.sub(f.t[(j + 1) % 3].add(f.t[(j + 2) % 3])).meet(f.t[j]);
+                    l[j] = l[j].meet(tj.div(self.axis[j]));
+                    if l[j].is_empty() {
+                        return empty;
+                    }
+                }
+            }
+        }
+        if mc != f.m {
+            let nc = mc.sqr().meet(f.n);
+            for j in 0..3 {
+                let sj = nc.sub(f.s[(j + 1) % 3].add(f.s[(j + 2) % 3])).meet(f.s[j]);
+                l[j] = sj.sqr_rev(l[j]);
+                if l[j].is_empty() {
+                    return empty;
+                }
+            }
+        }
+        let mut b = *x;
+        for j in 0..3 {
+            let e = Fi::from(b.get(self.dims[j])).meet(l[j].add(self.center[j]));
+            if e.is_empty() {
+                return empty;
+            }
+            b.edges_mut()[self.dims[j]] = e.to();
+        }
+        b
+    }
+}
+
+/// Lower bound of `{k m : m ∈ [m]}` for a scalar `k`.
+#[inline]
+fn scaled_lo(k: f64, m: Fi) -> f64 {
+    if k >= 0.0 {
+        (k * m.lo).next_down()
+    } else {
+        (k * m.hi).next_down()
+    }
+}
+
+/// Upper bound of `{k m : m ∈ [m]}` for a scalar `k`.
+#[inline]
+fn scaled_hi(k: f64, m: Fi) -> f64 {
+    if k >= 0.0 {
+        (k * m.hi).next_up()
+    } else {
+        (k * m.lo).next_up()
+    }
+}
+
+impl Test for SepCone {
+    fn test(&self, x: &IntervalBox) -> Verdict {
+        if x.is_empty() {
+            return Verdict::Outer;
+        }
+        self.verdict(&self.forward(x))
+    }
+}
+
+impl SepCone {
+    /// The separation of an undecided box, or the verdict of a decided one (`Err(Inner)`:
+    /// `(∅, [x])`, `Err(Outer)`: `([x], ∅)`), without building boxes for the decided ones.
+    pub fn separate_undecided(
+        &self,
+        x: &IntervalBox,
+    ) -> Result<(IntervalBox, IntervalBox), Verdict> {
+        if x.is_empty() {
+            return Err(Verdict::Outer);
+        }
+        let f = self.forward(x);
+        match self.verdict(&f) {
+            Verdict::Boundary => {}
+            v => return Err(v),
+        }
+        let (klo, khi) = (self.k.lo, self.k.hi);
+        let all = Fi::ENTIRE;
+        // x_out: d ≥ k_lo m.
+        let d_out = f.d.meet(Fi {
+            lo: scaled_lo(klo, f.m),
+            hi: f64::INFINITY,
+        });
+        let m_out = f.m.meet(if klo > 0.0 {
+            Fi {
+                lo: 0.0,
+                hi: (f.d.hi / klo).next_up(),
+            }
+        } else if klo < 0.0 {
+            Fi {
+                lo: (f.d.hi / klo).next_down(),
+                hi: f64::INFINITY,
+            }
+        } else {
+            all
+        });
+        // x_in: d ≤ k_hi m.
+        let d_in = f.d.meet(Fi {
+            lo: f64::NEG_INFINITY,
+            hi: scaled_hi(khi, f.m),
+        });
+        let m_in = f.m.meet(if khi > 0.0 {
+            Fi {
+                lo: (f.d.lo / khi).next_down(),
+                hi: f64::INFINITY,
+            }
+        } else if khi < 0.0 {
+            Fi {
+                lo: 0.0,
+                hi: (f.d.lo / khi).next_up(),
+            }
+        } else {
+            all
+        });
+        Ok((
+            self.backward(x, &f, d_in, m_in),
+            self.backward(x, &f, d_out, m_out),
+        ))
+    }
+}
+
+impl Separator for SepCone {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let empty = IntervalBox::empty(x.dim());
+        match self.separate_undecided(x) {
+            Ok(s) => s,
+            Err(Verdict::Inner) => (empty, *x),
+            Err(_) if x.is_empty() => (empty, empty),
+            Err(_) => (*x, empty),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -381,5 +619,103 @@ mod tests {
             }
             prop_assert!(x.is_empty() || x.subset(&b));
         }
+
+        /// The cone separator never removes a point on the wrong side: sampled points that
+        /// satisfy the cone (in f64, with a margin) for a sampled apex and axis stay in
+        /// `x_out`, those that violate it stay in `x_in`; both are sub-boxes, and a decided box
+        /// has every sample on its side.
+        #[test]
+        fn cone_separator_keeps_points(
+            c in prop::array::uniform3(-5.0f64..5.0),
+            cw in prop::array::uniform3(0.0f64..0.2),
+            v in prop::array::uniform3(-1.0f64..1.0),
+            vw in prop::array::uniform3(0.0f64..0.05),
+            angle in 1.0f64..179.0,
+            lo in prop::array::uniform3(-8.0f64..8.0),
+            w in prop::array::uniform3(0.0f64..6.0),
+            seed in 0u64..1 << 32,
+            coordinate_axis in 0usize..12,
+        ) {
+            // Half the cases: an exact coordinate axis ±e_j, where d = ±l_j.
+            let (v, vw) = if coordinate_axis < 6 {
+                let mut e = [0.0; 3];
+                e[coordinate_axis % 3] = if coordinate_axis < 3 { 1.0 } else { -1.0 };
+                (e, [0.0; 3])
+            } else {
+                (v, vw)
+            };
+            let civ: [Interval; 3] = std::array::from_fn(|k| iv(c[k], c[k] + cw[k]));
+            let viv: [Interval; 3] = std::array::from_fn(|k| iv(v[k], v[k] + vw[k]));
+            let vmax: f64 = (0..3).map(|k| v[k].abs().max((v[k] + vw[k]).abs()).powi(2)).sum::<f64>().sqrt();
+            let vmin = (0..3).map(|k| if v[k] > 0.0 { v[k] } else if v[k] + vw[k] < 0.0 { -(v[k] + vw[k]) } else { 0.0 }.powi(2)).sum::<f64>().sqrt();
+            let (_, cos) = crate::interval::sin_cos_deg(angle);
+            // k ⊇ cos α · |v| for every v of the axis box.
+            let k = cos * iv(vmin, vmax).intersection(iv(0.0, f64::INFINITY));
+            let sep = SepCone::new([0, 1, 2], civ, viv, k);
+            let bnd: Vec<(f64, f64)> = (0..3).map(|j| (lo[j], lo[j] + w[j])).collect();
+            let b = IntervalBox::from_bounds(&bnd).unwrap();
+            let (xin, xout) = sep.separate(&b);
+            prop_assert!(xin.is_empty() || xin.subset(&b));
+            prop_assert!(xout.is_empty() || xout.subset(&b));
+            let verdict = sep.test(&b);
+            let mut state = seed | 1;
+            let mut unit = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for _ in 0..64 {
+                let p: Vec<f64> = (0..3).map(|j| lo[j] + unit() * w[j]).collect();
+                let cc: Vec<f64> = (0..3).map(|j| c[j] + unit() * cw[j]).collect();
+                let vv: Vec<f64> = (0..3).map(|j| v[j] + unit() * vw[j]).collect();
+                let l: Vec<f64> = (0..3).map(|j| p[j] - cc[j]).collect();
+                let d: f64 = (0..3).map(|j| l[j] * vv[j]).sum();
+                let nl = l.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let nv = vv.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let g = d - angle.to_radians().cos() * nv * nl;
+                let margin = 1e-9 * (1.0 + nl * nv);
+                if g > margin {
+                    prop_assert!(xout.contains_point(&p), "x_out {} lost {:?} (g = {})", xout, p, g);
+                    prop_assert!(verdict != Verdict::Outer);
+                }
+                if g < -margin {
+                    prop_assert!(xin.contains_point(&p), "x_in {} lost {:?} (g = {})", xin, p, g);
+                    prop_assert!(verdict != Verdict::Inner);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cone_separator_contracts_to_the_cone() {
+        // The 45° cone around e_z from the origin, over a box straddling its surface.
+        let (_, cos) = crate::interval::sin_cos_deg(45.0);
+        let sep = SepCone::new(
+            [0, 1, 2],
+            [point(0.0); 3],
+            [point(0.0), point(0.0), point(1.0)],
+            cos,
+        );
+        let b = IntervalBox::from_bounds(&[(-10.0, 10.0), (-1.0, 1.0), (1.0, 2.0)]).unwrap();
+        let (xin, xout) = sep.separate(&b);
+        // Inside the cone |l| ≤ z / cos 45° ≤ 2√2, so x² ≤ 8 − y² − z² ≤ 7: |x| ≤ √7 (plus
+        // rounding), from x ∈ [−10, 10].
+        let x = xout.get(0);
+        assert!(
+            x.sup() < 7f64.sqrt() + 1e-9 && x.inf() > -7f64.sqrt() - 1e-9,
+            "{xout}"
+        );
+        assert!(x.sup() >= 7f64.sqrt() && x.inf() <= -7f64.sqrt(), "{xout}");
+        // Outside the cone |(x, y)| ≥ z ≥ 1, so x_in keeps |x| ≥ 0: no contraction in x, but
+        // the whole box is not inside.
+        assert_eq!(xin, b);
+        assert_eq!(sep.test(&b), Verdict::Boundary);
+        let inside = IntervalBox::from_bounds(&[(-0.1, 0.1), (-0.1, 0.1), (1.0, 1.2)]).unwrap();
+        assert_eq!(sep.test(&inside), Verdict::Inner);
+        assert!(sep.separate(&inside).0.is_empty());
+        let below = IntervalBox::from_bounds(&[(-0.1, 0.1), (-0.1, 0.1), (-2.0, -1.0)]).unwrap();
+        assert_eq!(sep.test(&below), Verdict::Outer);
+        assert!(sep.separate(&below).1.is_empty());
     }
 }

@@ -7,8 +7,8 @@ use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
-    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepFromTest, SepInter, SepShell,
-    SepThenTest, Separator, Test, Verdict,
+    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepCone, SepFromTest, SepInter,
+    SepShell, SepThenTest, Separator, Test, Verdict,
 };
 use thiserror::Error;
 
@@ -123,19 +123,18 @@ impl Workspace {
                     outer: self.ranges[i],
                     inner: self.inner_ranges[i],
                 });
-                if self.joints.is_none() && self.interference.is_none() {
-                    return Box::new(SepInter(shells.collect()));
-                }
-                let mut seps: Vec<Box<dyn Separator>> =
-                    shells.map(|s| Box::new(s) as Box<dyn Separator>).collect();
-                if let Some(j) = &self.joints {
-                    seps.push(Box::new(SepFromTest(j)));
-                }
-                let sep = SepInter(seps);
+                let shells = SepInter(shells.collect());
+                let base: Box<dyn Separator + '_> = match &self.joints {
+                    None => Box::new(shells),
+                    Some(j) => Box::new(WithJoints {
+                        shells,
+                        cones: j.separators(),
+                    }),
+                };
                 match &self.interference {
                     // Tested on the part the other constraints leave (cheaper, same promise).
-                    Some(t) => Box::new(SepThenTest(sep, t)),
-                    None => Box::new(sep),
+                    Some(t) => Box::new(SepThenTest(base, t)),
+                    None => base,
                 }
             }
         }
@@ -191,6 +190,38 @@ impl Test for Workspace {
         } else {
             Verdict::Boundary
         }
+    }
+}
+
+/// The contract separator of a robot with joint limits: `SepInter(shells + cones)`, without
+/// dynamic dispatch (the shells first: an Outer shell ends the separation).
+struct WithJoints<'a> {
+    shells: SepInter<SepShell>,
+    cones: &'a [SepCone],
+}
+
+impl Separator for WithJoints<'_> {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let (i1, o1) = self.shells.separate(x);
+        if o1.is_empty() {
+            return (i1, o1);
+        }
+        // A cone proving Inner contributes (∅, [x]): nothing to join or meet.
+        let (mut xin, mut xout) = (i1, o1);
+        for c in self.cones {
+            match c.separate_undecided(x) {
+                Err(Verdict::Inner) => {}
+                Err(_) => return (*x, IntervalBox::empty(x.dim())),
+                Ok((i, o)) => {
+                    if o.is_empty() {
+                        return (*x, o);
+                    }
+                    xin = xin.hull(&i);
+                    xout = xout.intersection(&o);
+                }
+            }
+        }
+        (xin, xout)
     }
 }
 
