@@ -106,7 +106,7 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
         }
     }
     // Fig. 4 at identity: det J = 0 is the plane z = 60.2, far below the section.
-    let tall = view(
+    let mut tall = view(
         &a,
         None,
         Some("-300:300,-300:300,0:600"),
@@ -114,6 +114,8 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
         false,
     )
     .compute()?;
+    // The figure is about det J = 0 outside the workspace: frame the whole region's section.
+    tall.extent = Some([-300.0, 300.0, 0.0, 600.0]);
     out(&tall, "fig4-singularity-identity-x0", x(0.0))?;
     // Tilted orientation: the singular surface crosses the workspace and touches the MSFS.
     let tilt = view(&a, Some(&a.euler), None, a.eps * 2.0, true).compute()?;

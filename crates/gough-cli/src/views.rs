@@ -32,8 +32,94 @@ pub fn parse_plane(s: &str) -> Result<Plane> {
     Ok(Plane { axis, value })
 }
 
-fn plane_name(p: &Plane) -> String {
-    format!("{}{}", p.axis.name(), p.value)
+/// Parses `--extent x0:x1,y0:y1` (plot coordinates: the slice's horizontal then vertical axis).
+pub fn parse_extent(s: &str) -> Result<[f64; 4]> {
+    let err = || {
+        bad(format!(
+            "--extent must look like -100:100,-50:50 (u0:u1,v0:v1 in mm, u0 < u1, v0 < v1), got {s:?}"
+        ))
+    };
+    let mut out = [0.0; 4];
+    let mut parts = s.split(',');
+    for k in 0..2 {
+        let (a, b) = parts
+            .next()
+            .and_then(|p| p.split_once(':'))
+            .ok_or_else(err)?;
+        let (a, b): (f64, f64) = (
+            a.trim().parse().map_err(|_| err())?,
+            b.trim().parse().map_err(|_| err())?,
+        );
+        if !(a.is_finite() && b.is_finite() && a < b) {
+            return Err(err());
+        }
+        (out[2 * k], out[2 * k + 1]) = (a, b);
+    }
+    if parts.next().is_some() {
+        return Err(err());
+    }
+    Ok(out)
+}
+
+/// Decimals of plane values in titles and file names (more when two planes need them).
+const PLANE_DECIMALS: usize = 2;
+
+/// The file-name stem of each plane (`z520`, `z520.2`, `x-12.5`) and the decimals it keeps:
+/// [`PLANE_DECIMALS`], or as many more as tell it apart from the other planes of the run. Two
+/// planes that still share a name (the same plane twice) are an error.
+pub fn plane_names(planes: &[Plane]) -> Result<Vec<(String, usize)>> {
+    let name = |p: &Plane, d: usize| format!("{}{}", p.axis.name(), gough_viz::decimal(p.value, d));
+    let mut out: Vec<(String, usize)> = Vec::with_capacity(planes.len());
+    for (i, p) in planes.iter().enumerate() {
+        let mut d = PLANE_DECIMALS;
+        while d < 17
+            && planes
+                .iter()
+                .enumerate()
+                .any(|(j, q)| j != i && q.value != p.value && name(q, d) == name(p, d))
+        {
+            d += 1;
+        }
+        out.push((name(p, d), d));
+    }
+    for (i, (n, _)) in out.iter().enumerate() {
+        if let Some(j) = out[..i].iter().position(|(m, _)| m == n) {
+            return Err(bad(format!(
+                "planes {} and {} give the same file name slice-{n}: give each plane once",
+                plane_text(&planes[j], 17),
+                plane_text(&planes[i], 17)
+            )));
+        }
+    }
+    Ok(out)
+}
+
+/// `z=520.2` (ASCII, as on the command line).
+fn plane_text(p: &Plane, decimals: usize) -> String {
+    format!(
+        "{}={}",
+        p.axis.name(),
+        gough_viz::decimal(p.value, decimals)
+    )
+}
+
+/// `theta=-40` as `theta=−40`: a `-` that starts a number (after `=`, `:`, `,`, `(`, a space
+/// or at the start, before a digit) becomes the minus sign U+2212.
+pub fn minus_signs(s: &str) -> String {
+    let chars: Vec<char> = s.chars().collect();
+    let mut out = String::with_capacity(s.len() + 8);
+    for (k, &c) in chars.iter().enumerate() {
+        let starts = k == 0 || matches!(chars[k - 1], '=' | ':' | ',' | '(' | '[' | ' ');
+        let digit = chars
+            .get(k + 1)
+            .is_some_and(|d| d.is_ascii_digit() || *d == '.');
+        out.push(if c == '-' && starts && digit {
+            '\u{2212}'
+        } else {
+            c
+        });
+    }
+    out
 }
 
 /// MSFS ball (radius: the proved lower end) and touching points.
@@ -95,6 +181,8 @@ pub struct Scene {
     /// What the views could not show as asked (e.g. an MSFS that ended on a budget), said once
     /// on stderr and kept for the report.
     pub notes: Vec<String>,
+    /// Axes of every slice (`--extent`); `None`: framed on each section.
+    pub extent: Option<[f64; 4]>,
 }
 
 /// The MSFS is refused for a family of robots (tolerances) and for passive-joint limits (not
@@ -206,6 +294,7 @@ impl ViewArgs {
             sing,
             msfs,
             notes,
+            extent: None,
         })
     }
 }
@@ -239,13 +328,19 @@ impl Scene {
             .to_vec()
     }
 
+    /// E.g. `table4 | identity | z = 534.85 mm`: the plane rounded to 2 decimals, minus sign U+2212.
     pub fn title(&self, plane: &Plane) -> String {
+        self.title_with(plane, PLANE_DECIMALS)
+    }
+
+    /// As [`Self::title`], with the plane value rounded to `decimals`.
+    pub fn title_with(&self, plane: &Plane, decimals: usize) -> String {
         format!(
             "{} | {} | {} = {} mm",
             self.model.robot().name,
-            self.orientation_text(),
+            minus_signs(&self.orientation_text()),
             plane.axis.name(),
-            plane.value
+            gough_viz::display_number(plane.value, decimals)
         )
     }
 
@@ -272,16 +367,35 @@ impl Scene {
         }
         s.balls = balls;
         s.points = points;
+        s.extent = self.extent;
+        if !self.model.region_is_default() {
+            let r = self.model.region();
+            s.region = Some(std::array::from_fn(|k| (r.get(k).inf(), r.get(k).sup())));
+        }
         s
     }
 
     /// SVG and/or PNG of one slice.
     pub fn slice(&self, plane: Plane, svg: Option<&Path>, png: Option<&Path>) -> Result<String> {
+        self.slice_titled(plane, None, svg, png)
+    }
+
+    /// As [`Self::slice`], with `title` instead of [`Self::title`] when given.
+    pub fn slice_titled(
+        &self,
+        plane: Plane,
+        title: Option<String>,
+        svg: Option<&Path>,
+        png: Option<&Path>,
+    ) -> Result<String> {
         let (balls, points) = match self.msfs.as_ref().and_then(msfs_ball) {
             Some((b, p)) => (vec![b], p),
             None => (vec![], vec![]),
         };
-        let spec = self.spec(plane, &balls, &points);
+        let mut spec = self.spec(plane, &balls, &points);
+        if let Some(t) = title {
+            spec.title = t;
+        }
         let text = slice_svg(&spec)?;
         if let Some(p) = svg {
             atomically(p, |tmp| {
@@ -328,10 +442,11 @@ impl Scene {
     /// The data of the HTML report (schema `gough-report/1`).
     pub fn report_data(&self, planes: &[Plane]) -> Result<gough_report::ReportData> {
         let mut slices = Vec::new();
-        for p in planes {
+        for (p, (_, d)) in planes.iter().zip(plane_names(planes)?) {
+            let title = self.title_with(p, d);
             slices.push(gough_report::Slice {
-                title: self.title(p),
-                svg: self.slice(*p, None, None)?,
+                svg: self.slice_titled(*p, Some(title.clone()), None, None)?,
+                title,
             });
         }
         let r = &self.ws.report;
@@ -447,7 +562,13 @@ pub struct PlotArgs {
     /// Slice planes such as z=520 or x=0 (repeat the option); default: through the MSFS.
     #[arg(long = "plane", value_name = "AXIS=VALUE", allow_hyphen_values = true)]
     pub planes: Vec<String>,
-    /// Output directory (files `slice-<plane>.svg` / `.png`).
+    /// Axes of the slices, u0:u1,v0:v1 in mm (the slice's horizontal then vertical axis: y, z
+    /// for x=…; x, z for y=…; x, y for z=…); default: the section's workspace boxes, MSFS circle
+    /// and touching points, with a 5 % margin.
+    #[arg(long, value_name = "U0:U1,V0:V1", allow_hyphen_values = true)]
+    pub extent: Option<String>,
+    /// Output directory (files `slice-<plane>.svg` / `.png`, e.g. `slice-z520.svg`,
+    /// `slice-z520.25.png`; the value keeps 2 decimals, more when two planes need them).
     #[arg(long, default_value = ".")]
     pub out_dir: PathBuf,
     /// Image formats to write.
@@ -466,17 +587,22 @@ pub enum ImageFormat {
     Both,
 }
 
-/// Parses the planes (before the long computation), computes the scene, defaults the planes.
+/// Parses the planes and the extent (before the long computation), computes the scene,
+/// defaults the planes.
 fn scene_and_planes(
     view: &ViewArgs,
     planes: &[String],
+    extent: Option<&str>,
     default_eps: f64,
 ) -> Result<(Scene, Vec<Plane>)> {
     let planes: Vec<Plane> = planes
         .iter()
         .map(|s| parse_plane(s))
         .collect::<Result<_>>()?;
-    let scene = view.compute_with(default_eps)?;
+    plane_names(&planes)?;
+    let extent = extent.map(parse_extent).transpose()?;
+    let mut scene = view.compute_with(default_eps)?;
+    scene.extent = extent;
     let planes = if planes.is_empty() {
         scene.default_planes()
     } else {
@@ -505,7 +631,7 @@ pub fn plot(a: PlotArgs) -> Result<u8> {
         if a.planes.len() != 1 {
             return Err(bad("--output writes one slice: give exactly one --plane"));
         }
-        let (scene, planes) = scene_and_planes(&a.view, &a.planes, 2.0)?;
+        let (scene, planes) = scene_and_planes(&a.view, &a.planes, a.extent.as_deref(), 2.0)?;
         let (s, p) = if svg {
             (Some(out.as_path()), None)
         } else {
@@ -515,13 +641,16 @@ pub fn plot(a: PlotArgs) -> Result<u8> {
         outln!("wrote {}", out.display())?;
         return Ok(crate::exit::OK);
     }
-    let (scene, planes) = scene_and_planes(&a.view, &a.planes, 2.0)?;
+    let (scene, planes) = scene_and_planes(&a.view, &a.planes, a.extent.as_deref(), 2.0)?;
+    let names = plane_names(&planes)?;
     ensure_dir(&a.out_dir)?;
-    for p in &planes {
-        let base = a.out_dir.join(format!("slice-{}", plane_name(p)));
-        let svg = (a.format != ImageFormat::Png).then(|| base.with_extension("svg"));
-        let png = (a.format != ImageFormat::Svg).then(|| base.with_extension("png"));
-        scene.slice(*p, svg.as_deref(), png.as_deref())?;
+    for (p, (name, decimals)) in planes.iter().zip(names) {
+        // Not `with_extension`: it would cut `slice-z520.2` at its decimal point.
+        let file = |ext: &str| a.out_dir.join(format!("slice-{name}.{ext}"));
+        let svg = (a.format != ImageFormat::Png).then(|| file("svg"));
+        let png = (a.format != ImageFormat::Svg).then(|| file("png"));
+        let title = scene.title_with(p, decimals);
+        scene.slice_titled(*p, Some(title), svg.as_deref(), png.as_deref())?;
         for f in svg.iter().chain(png.iter()) {
             outln!("wrote {}", f.display())?;
         }
@@ -614,6 +743,10 @@ pub struct ReportArgs {
     /// Slice planes embedded in the report (repeat); default: through the MSFS.
     #[arg(long = "plane", value_name = "AXIS=VALUE", allow_hyphen_values = true)]
     pub planes: Vec<String>,
+    /// Axes of the embedded slices, u0:u1,v0:v1 in mm (as in `gough plot --extent`); default:
+    /// framed on each section.
+    #[arg(long, value_name = "U0:U1,V0:V1", allow_hyphen_values = true)]
+    pub extent: Option<String>,
     /// Output HTML file.
     #[arg(long, short, default_value = "gough-report.html")]
     pub output: PathBuf,
@@ -623,7 +756,7 @@ pub struct ReportArgs {
 const REPORT_BYTES_PER_BOX: u64 = 512;
 
 pub fn report(a: ReportArgs) -> Result<u8> {
-    let (scene, planes) = scene_and_planes(&a.view, &a.planes, 4.0)?;
+    let (scene, planes) = scene_and_planes(&a.view, &a.planes, a.extent.as_deref(), 4.0)?;
     let boxes =
         scene.ws.boxes.len() as u64 + scene.sing.as_ref().map_or(0, |p| p.report.counts.boundary);
     let budget = crate::common::max_memory(a.view.max_memory)?;

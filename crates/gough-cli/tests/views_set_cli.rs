@@ -10,6 +10,8 @@ use support::{code, gough, stderr, stdout};
 const REGION: &str = "--region=-150:150,-150:150,400:560";
 const SET: &str = "--euler-range=-5:5,-5:5,-5:5";
 const LABEL: &str = "euler-range zyx (phi=-5:5, theta=-5:5, psi=-5:5) deg";
+/// [`LABEL`] in plot titles: negative numbers with the minus sign U+2212.
+const TITLE_LABEL: &str = "euler-range zyx (phi=\u{2212}5:5, theta=\u{2212}5:5, psi=\u{2212}5:5) deg";
 
 /// Runs `gough args`; fails the test unless it exits 0.
 fn ok(args: &[&str]) -> std::process::Output {
@@ -92,7 +94,7 @@ fn plot_over_a_set_names_the_set_and_draws_the_sets_ball() {
     let (svg, err) = plot_svg(&[SET]);
     assert!(svg.starts_with("<svg") || svg.contains("<svg"));
     assert!(
-        svg.contains(&format!("total orientation workspace over {LABEL}")),
+        svg.contains(&format!("total orientation workspace over {TITLE_LABEL}")),
         "the title names the set and the mode"
     );
     assert!(
@@ -121,7 +123,7 @@ fn plot_over_a_set_names_the_set_and_draws_the_sets_ball() {
         f.to_str().unwrap(),
     ]);
     let one = std::fs::read_to_string(&f).unwrap();
-    assert!(one.contains(&format!("total orientation workspace over {LABEL}")));
+    assert!(one.contains(&format!("total orientation workspace over {TITLE_LABEL}")));
     for bad in [
         vec!["--output", "p.txt", "--plane", "z=520"],
         vec!["--output", "p.svg"],
@@ -142,7 +144,7 @@ fn plot_over_a_set_names_the_set_and_draws_the_sets_ball() {
 fn inclusive_plot_differs_and_its_paving_contains_the_total_one() {
     let (total, _) = plot_svg(&[SET, "--no-msfs", "--no-singularity"]);
     let (inclusive, _) = plot_svg(&[SET, "--no-msfs", "--no-singularity", "--mode", "inclusive"]);
-    assert!(inclusive.contains(&format!("inclusive orientation workspace over {LABEL}")));
+    assert!(inclusive.contains(&format!("inclusive orientation workspace over {TITLE_LABEL}")));
     assert!(inclusive.contains("inner (inclusive workspace)"));
     assert_ne!(total, inclusive);
     let (explicit, _) = plot_svg(&[SET, "--no-msfs", "--no-singularity", "--mode", "total"]);

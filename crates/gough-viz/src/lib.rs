@@ -51,9 +51,10 @@
 //! spec.balls = &balls;
 //! let svg = slice_svg(&spec)?;
 //! assert!(svg.starts_with("<svg"));
-//! // The inner box and its legend key are green; the ball is drawn and named in the legend.
-//! assert_eq!(svg.matches(r##"fill="#2EA043""##).count(), 2);
-//! assert!(svg.contains(">\nMSFS\n</text>"));
+//! // The inner box and its legend key are bluish green (Okabe–Ito); the ball is drawn and
+//! // named in the legend.
+//! assert_eq!(svg.matches(r##"fill="#009E73""##).count(), 2);
+//! assert!(svg.contains(">\nMSFS ball (section)\n</text>"));
 //!
 //! let dir = std::env::temp_dir().join(format!("gough-viz-doc-{}", std::process::id()));
 //! std::fs::create_dir_all(&dir)?;
@@ -72,9 +73,11 @@ mod geom;
 pub mod plane;
 pub mod ply;
 pub mod slice;
+mod style;
 pub mod vtk;
 
 pub use error::VizError;
 pub use geom::{class_code, class_from_code, Ball, PolyMesh};
 pub use plane::{plane_png, plane_svg, Cell, CellClass, Curve, PlaneSpec};
 pub use slice::{slice_png, slice_svg, slices_png_row, Axis, Labels, Plane, SliceSpec};
+pub use style::{decimal, display_number};

@@ -1,13 +1,14 @@
 //! Generic 2D plots of classified cells (polygons) with named axes and overlay curves, as SVG
 //! strings and PNG files (e.g. a certified paving of two angles).
 //!
-//! Cells are drawn class by class: outside (light grey), inside (green), singular (red),
-//! boundary (orange), each filled and outlined in its colour; each class present gets a legend
+//! Cells are drawn class by class: outside (light grey), inside (bluish green), singular
+//! (vermillion), boundary (orange), the Okabe–Ito colours, each filled and outlined in its colour; each class present gets a legend
 //! entry. Curves are drawn on top as polylines with their label in the legend. The axes cover
 //! the given range, or the hull of the cells and curves, with an equal scale on both axes.
 
 use crate::error::VizError;
 use crate::font::{self, FAMILY};
+use crate::style;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::fs::File;
@@ -41,10 +42,10 @@ impl CellClass {
 
     fn color(self) -> RGBColor {
         match self {
-            Self::Inside => RGBColor(46, 160, 67),
-            Self::Outside => RGBColor(211, 211, 211),
-            Self::Singular => RGBColor(214, 39, 40),
-            Self::Boundary => RGBColor(255, 165, 0),
+            Self::Inside => style::INNER,
+            Self::Outside => style::OUTER,
+            Self::Singular => style::SINGULAR,
+            Self::Boundary => style::BOUNDARY,
         }
     }
 }
@@ -226,13 +227,19 @@ fn render<DB: DrawingBackend>(
     let mut chart = builder
         .build_cartesian_2d(range[0]..range[1], range[2]..range[3])
         .map_err(plot)?;
+    let (du, dv) = (
+        style::tick_decimals(range[1] - range[0]),
+        style::tick_decimals(range[3] - range[2]),
+    );
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc(spec.x_label.as_str())
         .y_desc(spec.y_label.as_str())
-        .label_style((FAMILY, 13))
-        .axis_desc_style((FAMILY, 15))
+        .x_label_formatter(&|x| style::display_number(*x, du))
+        .y_label_formatter(&|y| style::display_number(*y, dv))
+        .label_style((FAMILY, style::TICK_FONT))
+        .axis_desc_style((FAMILY, style::AXIS_FONT))
         .draw()
         .map_err(plot)?;
     for class in [
@@ -281,7 +288,7 @@ fn render<DB: DrawingBackend>(
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font((FAMILY, 13))
+        .label_font((FAMILY, style::LEGEND_FONT))
         .draw()
         .map_err(plot)?;
     Ok(())
@@ -365,7 +372,7 @@ mod tests {
             assert!(svg.contains(label), "{label}");
         }
         // Each class: its cell and its legend key.
-        for fill in ["#2EA043", "#D3D3D3", "#D62728", "#FFA500"] {
+        for fill in ["#009E73", "#D3D3D3", "#D55E00", "#E69F00"] {
             assert!(
                 svg.matches(&format!("fill=\"{fill}\"")).count() >= 2,
                 "{fill}"

@@ -2,21 +2,30 @@
 //!
 //! A slice is the plane `axis = value`. Every box that meets the plane (closed boxes:
 //! `lo <= value <= hi`) is drawn as a rectangle in the two other coordinates, in this
-//! order: outer (light grey, only with [`SliceSpec::draw_outer`]), inner (green),
-//! boundary (orange), pending (purple), then the `Boundary` boxes of the singular
-//! paving (red). Balls are drawn as their cross-section circles (grey), points within
-//! the tolerance of the plane as black dots. Rectangles are snapped to pixels and are
-//! at least one pixel wide, so thin boxes stay visible.
+//! order: outer (light grey, only with [`SliceSpec::draw_outer`]), inner (bluish green),
+//! boundary (orange), pending (reddish purple), then the `Boundary` boxes of the singular
+//! paving (vermillion): the Okabe–Ito palette, safe for colour-blind readers. Balls are drawn
+//! as their cross-section circles (blue), points within the tolerance of the plane as black
+//! dots, the section of [`SliceSpec::region`] as a dashed dark-grey frame. Rectangles are
+//! snapped to pixels and are at least one pixel wide, so thin boxes stay visible. The legend
+//! names every class drawn.
 //!
-//! The axes cover the hull of all drawn boxes of both pavings (in every slice, so
-//! slices of one paving share their axes), of the circles and of the dots, with a
-//! roughly equal scale on both axes.
+//! The axes cover [`SliceSpec::extent`] when given. Otherwise they frame the section: the
+//! inner, boundary and pending workspace boxes meeting the plane, the ball circles and the
+//! dots, with a margin of 5 % of the larger side (at least 3 mm) and a roughly equal scale on
+//! both axes; a section with none of these falls back to the hull of all boxes of both
+//! pavings. Titles and ticks are rounded and use the minus sign U+2212.
 
 use crate::error::VizError;
 use crate::font::{self, FAMILY};
 use crate::geom::{bounds3, check_points, Ball};
+use crate::style::{
+    display_number, tick_decimals, AXIS_FONT, BALL, BOUNDARY, INNER, LEGEND_FONT, OUTER, PENDING,
+    REGION, SINGULAR, TICK_FONT,
+};
 use gough_core::{IntervalBox, Status};
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::fs::File;
 use std::io::BufWriter;
@@ -95,6 +104,12 @@ pub struct SliceSpec<'a> {
     pub height: u32,
     /// Legend labels of the layers.
     pub labels: Labels,
+    /// Axes range `[u0, u1, v0, v1]` (horizontal then vertical axis of the slice, see
+    /// [`Axis::others`]), drawn as given; `None`: framed on the section.
+    pub extent: Option<[f64; 4]>,
+    /// A region `[x, y, z]` (lo, hi) that clips the paving, drawn as a dashed frame where the
+    /// plane crosses it; `None`: no frame.
+    pub region: Option<[(f64, f64); 3]>,
 }
 
 /// Legend labels of the layers of a slice.
@@ -105,17 +120,23 @@ pub struct Labels {
     pub boundary: String,
     pub pending: String,
     pub singular: String,
+    pub ball: String,
+    pub points: String,
+    pub region: String,
 }
 
 impl Default for Labels {
-    /// `outer`, `inner`, `boundary`, `pending`, `singular`.
+    /// Each class named with what it means, e.g. `inner: in the workspace`.
     fn default() -> Self {
         Self {
-            outer: "outer".into(),
-            inner: "inner".into(),
-            boundary: "boundary".into(),
-            pending: "pending".into(),
-            singular: "singular".into(),
+            outer: "outer: out of the workspace".into(),
+            inner: "inner: in the workspace".into(),
+            boundary: "boundary: undecided at eps".into(),
+            pending: "pending: undecided, budget spent".into(),
+            singular: "singular: det J may vanish".into(),
+            ball: "MSFS ball (section)".into(),
+            points: "touching points".into(),
+            region: "region (clips the paving)".into(),
         }
     }
 }
@@ -140,6 +161,8 @@ impl<'a> SliceSpec<'a> {
             width: 900,
             height: 800,
             labels: Labels::default(),
+            extent: None,
+            region: None,
         }
     }
 }
@@ -202,8 +225,13 @@ pub fn slices_png_row(specs: &[SliceSpec], path: &Path) -> Result<(), VizError> 
         }
     }
     let titled = specs.iter().any(|s| !s.title.is_empty());
+    let range = match first.extent {
+        Some(e) => e,
+        None => fit_range(&hull, pw, h, titled),
+    };
     for s in &mut scenes {
-        s.range = fit_range(&hull, pw, h, titled);
+        s.range = range;
+        s.region_edges = region_edges(s.region, range);
     }
     let w = pw * n;
     let mut buf = vec![0u8; w as usize * h as usize * 3];
@@ -233,13 +261,6 @@ fn write_png(path: &Path, w: u32, h: u32, buf: &[u8]) -> Result<(), VizError> {
     writer.finish().map_err(png_err)
 }
 
-const INNER: RGBColor = RGBColor(46, 160, 67);
-const BOUNDARY: RGBColor = RGBColor(255, 165, 0);
-const OUTER: RGBColor = RGBColor(211, 211, 211);
-const PENDING: RGBColor = RGBColor(128, 0, 128);
-const SINGULAR: RGBColor = RGBColor(214, 39, 40);
-const BALL: RGBColor = RGBColor(96, 96, 96);
-
 const MARGIN: u32 = 15;
 const X_LABELS: u32 = 45;
 const Y_LABELS: u32 = 75;
@@ -258,8 +279,14 @@ struct Scene {
     u: Axis,
     v: Axis,
     range: [f64; 4],
-    /// Hull of everything drawn (`[u_lo, u_hi, v_lo, v_hi]`; empty when nothing is).
+    /// What frames the axes by default (`[u_lo, u_hi, v_lo, v_hi]`): the section, or when it
+    /// is empty the hull of all boxes.
     hull: Hull,
+    /// Section of the region `[u0, u1, v0, v1]`, if the plane crosses it.
+    region: Option<[f64; 4]>,
+    /// Its edges within `range`, as segments.
+    region_edges: Vec<[(f64, f64); 2]>,
+    labels: Labels,
     layers: Vec<Layer>,
     circles: Vec<Vec<(f64, f64)>>,
     dots: Vec<(f64, f64)>,
@@ -280,6 +307,15 @@ impl Hull {
 
     fn is_empty(&self) -> bool {
         !(self.0[0] <= self.0[1] && self.0[2] <= self.0[3])
+    }
+
+    fn empty() -> Self {
+        Hull([
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ])
     }
 }
 
@@ -311,12 +347,27 @@ impl Scene {
         let a = spec.plane.axis.index();
         let (u, v) = spec.plane.axis.others();
         let (iu, iv) = (u.index(), v.index());
-        let mut hull = Hull([
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ]);
+        if let Some(e) = spec.extent {
+            if !(e.iter().all(|x| x.is_finite()) && e[0] < e[1] && e[2] < e[3]) {
+                return Err(VizError::Input(format!(
+                    "extent {e:?} is not finite with u0 < u1 and v0 < v1"
+                )));
+            }
+        }
+        if let Some(r) = spec.region {
+            if !r
+                .iter()
+                .all(|&(lo, hi)| lo.is_finite() && hi.is_finite() && lo <= hi)
+            {
+                return Err(VizError::Input(format!(
+                    "region {r:?} is not finite with lo <= hi"
+                )));
+            }
+        }
+        // `hull`: all boxes (the fallback frame, and the scale of the point tolerance);
+        // `section`: what the plane meets.
+        let mut hull = Hull::empty();
+        let mut section = Hull::empty();
 
         let lb = &spec.labels;
         let mut layers = vec![
@@ -342,6 +393,9 @@ impl Scene {
             hull.add(r);
             if bd[a].0 <= value && value <= bd[a].1 {
                 layers[l].rects.push(r);
+                if l > 0 {
+                    section.add(r);
+                }
             }
         }
         for (k, (b, s, _)) in spec.singular.iter().enumerate() {
@@ -366,6 +420,7 @@ impl Scene {
             let rho = (ball.radius * ball.radius - d * d).max(0.0).sqrt();
             let (cu, cv) = (ball.center[iu], ball.center[iv]);
             hull.add([cu - rho, cu + rho, cv - rho, cv + rho]);
+            section.add([cu - rho, cu + rho, cv - rho, cv + rho]);
             circles.push(
                 (0..=180)
                     .map(|k| {
@@ -391,13 +446,25 @@ impl Scene {
             .collect();
         for &(pu, pv) in &dots {
             hull.add([pu, pu, pv, pv]);
+            section.add([pu, pu, pv, pv]);
         }
+        let frame = if section.is_empty() { hull } else { section };
+        let range = match spec.extent {
+            Some(e) => e,
+            None => fit_range(&frame, spec.width, spec.height, !spec.title.is_empty()),
+        };
+        let region = spec.region.and_then(|r| {
+            (r[a].0 <= value && value <= r[a].1).then_some([r[iu].0, r[iu].1, r[iv].0, r[iv].1])
+        });
 
         Ok(Self {
             u,
             v,
-            range: fit_range(&hull, spec.width, spec.height, !spec.title.is_empty()),
-            hull,
+            range,
+            hull: frame,
+            region,
+            region_edges: region_edges(region, range),
+            labels: spec.labels.clone(),
             layers,
             circles,
             dots,
@@ -416,7 +483,31 @@ fn layer(label: &str, color: RGBColor, in_legend: bool) -> Layer {
     }
 }
 
-/// Pads the hull by 4 % of its larger side and widens one side so both axes get about the same scale.
+/// The edges of the region's section `r` within `range`, clipped to it.
+fn region_edges(r: Option<[f64; 4]>, range: [f64; 4]) -> Vec<[(f64, f64); 2]> {
+    let Some([u0, u1, v0, v1]) = r else {
+        return Vec::new();
+    };
+    let [ru0, ru1, rv0, rv1] = range;
+    let mut out = Vec::new();
+    // Horizontal edges v = const over [u0, u1], vertical edges u = const over [v0, v1].
+    for v in [v0, v1] {
+        let (a, b) = (u0.max(ru0), u1.min(ru1));
+        if (rv0..=rv1).contains(&v) && a < b {
+            out.push([(a, v), (b, v)]);
+        }
+    }
+    for u in [u0, u1] {
+        let (a, b) = (v0.max(rv0), v1.min(rv1));
+        if (ru0..=ru1).contains(&u) && a < b {
+            out.push([(u, a), (u, b)]);
+        }
+    }
+    out
+}
+
+/// Pads the hull by 5 % of its larger side (at least 3 mm) and widens one side so both axes
+/// get about the same scale.
 fn fit_range(hull: &Hull, width: u32, height: u32, title: bool) -> [f64; 4] {
     let [mut u0, mut u1, mut v0, mut v1] = if hull.is_empty() {
         [-1.0, 1.0, -1.0, 1.0]
@@ -427,7 +518,7 @@ fn fit_range(hull: &Hull, width: u32, height: u32, title: bool) -> [f64; 4] {
     if span <= 0.0 {
         span = 1.0f64.max(1e-6 * (u0.abs() + v0.abs()));
     }
-    let pad = 0.04 * span;
+    let pad = (0.05 * span).max(3.0);
     (u0, u1, v0, v1) = (u0 - pad, u1 + pad, v0 - pad, v1 + pad);
     let pw = f64::from(width.saturating_sub(2 * MARGIN + Y_LABELS).max(1));
     let caption = if title { CAPTION + 12 } else { 0 };
@@ -475,13 +566,16 @@ fn render<DB: DrawingBackend>(
         builder.caption(title, (FAMILY, size));
     }
     let mut chart = builder.build_cartesian_2d(u0..u1, v0..v1).map_err(plot)?;
+    let (du, dv) = (tick_decimals(u1 - u0), tick_decimals(v1 - v0));
     chart
         .configure_mesh()
         .disable_mesh()
         .x_desc(format!("{} [mm]", scene.u.name()))
         .y_desc(format!("{} [mm]", scene.v.name()))
-        .label_style((FAMILY, 13))
-        .axis_desc_style((FAMILY, 15))
+        .x_label_formatter(&|x| display_number(*x, du))
+        .y_label_formatter(&|y| display_number(*y, dv))
+        .label_style((FAMILY, TICK_FONT))
+        .axis_desc_style((FAMILY, AXIS_FONT))
         .draw()
         .map_err(plot)?;
 
@@ -490,6 +584,11 @@ fn render<DB: DrawingBackend>(
     for l in &scene.layers {
         let style = l.color.filled();
         for r in &l.rects {
+            // Clipped to the axes (which may frame less than the whole section).
+            let r = [r[0].max(u0), r[1].min(u1), r[2].max(v0), r[3].min(v1)];
+            if !(r[0] <= r[1] && r[2] <= r[3]) {
+                continue;
+            }
             let (x0, y0) = chart.backend_coord(&(r[0], r[3]));
             let (x1, y1) = chart.backend_coord(&(r[1], r[2]));
             let (x0, y0, x1, y1) = (x0 - bx, y0 - by, x1 - bx, y1 - by);
@@ -507,6 +606,20 @@ fn render<DB: DrawingBackend>(
         }
     }
 
+    if !scene.region_edges.is_empty() {
+        let style = REGION.stroke_width(2);
+        chart
+            .draw_series(
+                scene
+                    .region_edges
+                    .iter()
+                    .map(|e| DashedPathElement::new(e.to_vec(), 8, 5, style)),
+            )
+            .map_err(plot)?
+            .label(scene.labels.region.as_str())
+            .legend(move |(x, y)| DashedPathElement::new(vec![(x, y), (x + 14, y)], 5, 3, style));
+    }
+
     let ball_style = BALL.stroke_width(2);
     let series = chart
         .draw_series(
@@ -518,7 +631,7 @@ fn render<DB: DrawingBackend>(
         .map_err(plot)?;
     if scene.has_balls {
         series
-            .label("MSFS")
+            .label(scene.labels.ball.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 12, y)], ball_style));
     }
     let series = chart
@@ -531,7 +644,7 @@ fn render<DB: DrawingBackend>(
         .map_err(plot)?;
     if scene.has_points {
         series
-            .label("touching points")
+            .label(scene.labels.points.as_str())
             .legend(|(x, y)| Circle::new((x + 6, y), 3, BLACK.filled()));
     }
 
@@ -540,7 +653,7 @@ fn render<DB: DrawingBackend>(
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font((FAMILY, 13))
+        .label_font((FAMILY, LEGEND_FONT))
         .draw()
         .map_err(plot)?;
     Ok(())

@@ -4,13 +4,14 @@ mod common;
 
 use common::{paving, temp_dir, unwritable};
 use gough_core::{IntervalBox, Status};
-use gough_viz::{slice_png, slice_svg, Axis, Ball, Plane, SliceSpec, VizError};
+use gough_viz::{slice_png, slice_svg, Axis, Ball, Labels, Plane, SliceSpec, VizError};
 
-const INNER: &str = "fill=\"#2EA043\"";
-const BOUNDARY: &str = "fill=\"#FFA500\"";
+// The Okabe–Ito palette (outer boxes stay light grey).
+const INNER: &str = "fill=\"#009E73\"";
+const BOUNDARY: &str = "fill=\"#E69F00\"";
 const OUTER: &str = "fill=\"#D3D3D3\"";
-const PENDING: &str = "fill=\"#800080\"";
-const SINGULAR: &str = "fill=\"#D62728\"";
+const PENDING: &str = "fill=\"#CC79A7\"";
+const SINGULAR: &str = "fill=\"#D55E00\"";
 
 fn has_text(svg: &str, text: &str) -> bool {
     svg.contains(&format!(">\n{text}\n</text>"))
@@ -42,7 +43,11 @@ fn svg_draws_the_boxes_meeting_the_plane() {
     let svg = slice_svg(&spec).unwrap();
     assert!(svg.starts_with("<svg"));
     assert!(has_text(&svg, "Workspace slice z = 15 mm"));
-    for label in ["inner", "boundary", "outer", "pending", "x [mm]", "y [mm]"] {
+    let l = Labels::default();
+    for label in [&l.inner, &l.boundary, &l.outer, &l.pending] {
+        assert!(has_text(&svg, label), "{label}");
+    }
+    for label in ["inner: in the workspace", "x [mm]", "y [mm]"] {
         assert!(has_text(&svg, label), "{label}");
     }
     // One rectangle per box meeting the plane, plus one legend marker per class.
@@ -74,8 +79,8 @@ fn svg_draws_the_boxes_meeting_the_plane() {
     };
     let svg = slice_svg(&SliceSpec::new("x = 20", plane, &p)).unwrap();
     assert_eq!(rects(&svg, OUTER), 0);
-    assert!(has_text(&svg, "pending"));
-    assert!(!has_text(&svg, "outer") && !has_text(&svg, "singular"));
+    assert!(has_text(&svg, &l.pending));
+    assert!(!has_text(&svg, &l.outer) && !has_text(&svg, &l.singular));
     assert_eq!(rects(&svg, INNER), meeting(&p, plane, Status::Inner) + 1);
     assert_eq!(meeting(&p, plane, Status::Inner), 8);
     assert!(has_text(&svg, "y [mm]") && has_text(&svg, "z [mm]"));
@@ -121,7 +126,8 @@ fn svg_draws_singular_boxes_balls_and_points() {
     spec.points = &points;
     let svg = slice_svg(&spec).unwrap();
     assert_eq!(rects(&svg, SINGULAR), 2 + 1);
-    for label in ["singular", "MSFS", "touching points"] {
+    let l = Labels::default();
+    for label in [&l.singular, &l.ball, &l.points] {
         assert!(has_text(&svg, label), "{label}");
     }
     // The dot near the plane and the legend dot; the far point is not drawn.
@@ -222,7 +228,7 @@ fn many_boxes_stay_fast() {
 
 #[test]
 fn panels_side_by_side_share_their_size_and_labels_name_the_layers() {
-    use gough_viz::{slices_png_row, Labels};
+    use gough_viz::slices_png_row;
     let a = [(
         IntervalBox::from_bounds(&[(0.0, 1.0), (0.0, 1.0), (0.0, 1.0)]).unwrap(),
         Status::Inner,
@@ -250,7 +256,7 @@ fn panels_side_by_side_share_their_size_and_labels_name_the_layers() {
         has_text(&svg, "inner (total workspace)"),
         "the legend uses the label"
     );
-    assert!(!has_text(&svg, "inner"));
+    assert!(!has_text(&svg, &Labels::default().inner));
     let dir = temp_dir("row");
     let path = dir.join("row.png");
     slices_png_row(&[s1, s2], &path).unwrap();
@@ -262,4 +268,121 @@ fn panels_side_by_side_share_their_size_and_labels_name_the_layers() {
     assert_eq!((w, h), (600, 250));
     assert!(slices_png_row(&[], &path).is_err());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The numbers of the tick labels of an SVG (text elements that are numbers, read with the
+/// minus sign U+2212), and whether any used an ASCII hyphen.
+fn ticks(svg: &str) -> (Vec<f64>, bool) {
+    let mut out = Vec::new();
+    let mut hyphen = false;
+    for t in svg.split(">\n").skip(1) {
+        let Some(text) = t
+            .split("\n</text")
+            .next()
+            .filter(|_| t.contains("\n</text"))
+        else {
+            continue;
+        };
+        hyphen |= text.starts_with('-') && text[1..].parse::<f64>().is_ok();
+        if let Ok(v) = text.replace('\u{2212}', "-").parse::<f64>() {
+            out.push(v);
+        }
+    }
+    (out, hyphen)
+}
+
+/// Big outer boxes and a far inner box around a small section: the default axes frame the
+/// section (the inner/boundary boxes meeting the plane, the ball's circle, the dots), not
+/// the whole paving; `extent` overrides the frame.
+#[test]
+fn axes_frame_the_section_and_extent_overrides_them() {
+    let bx = |b: [(f64, f64); 3]| IntervalBox::from_bounds(&b).unwrap();
+    let p = vec![
+        (
+            bx([(-450.0, 450.0), (-450.0, 450.0), (0.0, 400.0)]),
+            Status::Outer,
+            1,
+        ),
+        (
+            bx([(-450.0, 450.0), (-450.0, 450.0), (440.0, 900.0)]),
+            Status::Outer,
+            1,
+        ),
+        (
+            bx([(10.0, 20.0), (-30.0, -20.0), (420.0, 440.0)]),
+            Status::Inner,
+            8,
+        ),
+        (
+            bx([(20.0, 22.0), (-30.0, -28.0), (420.0, 440.0)]),
+            Status::Boundary,
+            9,
+        ),
+        // Not in the section: must not widen the axes.
+        (
+            bx([(-300.0, -200.0), (200.0, 300.0), (100.0, 200.0)]),
+            Status::Inner,
+            8,
+        ),
+    ];
+    let plane = Plane {
+        axis: Axis::Z,
+        value: 430.0,
+    };
+    let balls = [Ball {
+        center: [15.0, -25.0, 430.0],
+        radius: 2.0,
+    }];
+    let mut spec = SliceSpec::new("z = 430 mm", plane, &p);
+    spec.balls = &balls;
+    let svg = slice_svg(&spec).unwrap();
+    let (t, hyphen) = ticks(&svg);
+    assert!(!hyphen, "negative ticks use the minus sign U+2212");
+    assert!(t.len() >= 4, "{t:?}");
+    // Section hull [10, 22] x [-30, -20], margin max(5 %, 3 mm) = 3 mm; equal scales widen
+    // one side, by less than the other side's span.
+    assert!(t.iter().all(|v| (-50.0..=45.0).contains(v)), "{t:?}");
+    assert!(t.iter().any(|v| *v < 0.0), "{t:?}");
+    assert!(svg.contains('\u{2212}'));
+
+    // An explicit extent is drawn as given.
+    spec.extent = Some([-400.0, 400.0, -400.0, 400.0]);
+    let (t, _) = ticks(&slice_svg(&spec).unwrap());
+    assert!(
+        t.iter().any(|v| *v <= -300.0) && t.iter().any(|v| *v >= 300.0),
+        "{t:?}"
+    );
+    spec.extent = Some([1.0, 1.0, 0.0, 1.0]);
+    assert!(matches!(slice_svg(&spec), Err(VizError::Input(_))));
+
+    // A section that meets nothing falls back to the hull of the paving.
+    let far = Plane {
+        axis: Axis::Z,
+        value: 150.0,
+    };
+    let (t, _) = ticks(&slice_svg(&SliceSpec::new("", far, &p)).unwrap());
+    assert!(t.iter().any(|v| *v <= -300.0), "{t:?}");
+}
+
+/// The region's section is a dashed frame, named in the legend, clipped to the axes; absent
+/// when the plane misses the region.
+#[test]
+fn region_is_a_dashed_frame() {
+    let p = paving();
+    let plane = Plane {
+        axis: Axis::Z,
+        value: 15.0,
+    };
+    let mut spec = SliceSpec::new("", plane, &p);
+    let plain = slice_svg(&spec).unwrap();
+    spec.region = Some([(0.0, 40.0), (0.0, 40.0), (10.0, 30.0)]);
+    let svg = slice_svg(&spec).unwrap();
+    let label = Labels::default().region;
+    assert!(has_text(&svg, &label) && !has_text(&plain, &label));
+    // Dashes: many short segments in the frame's colour (four edges and the legend key).
+    let dashes = svg.matches("stroke=\"#595959\"").count();
+    assert!(dashes > 20, "{dashes} dashes");
+    assert_eq!(plain.matches("stroke=\"#595959\"").count(), 0);
+    spec.region = Some([(0.0, 40.0), (0.0, 40.0), (20.0, 30.0)]);
+    assert!(!has_text(&slice_svg(&spec).unwrap(), &label));
 }
