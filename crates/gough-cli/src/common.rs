@@ -299,7 +299,7 @@ pub fn progress_bar(quiet: bool, msg: &str) -> ProgressBar {
 /// `v` for a thin `[v, v]`, else `mid±rad` (midpoint and half-width, 6 decimals).
 fn nom([lo, hi]: [f64; 2]) -> String {
     if lo == hi {
-        format!("{lo}")
+        short(lo)
     } else {
         let x = gough_core::iv(lo, hi);
         format!("{}±{}", short(x.mid()), short(x.rad()))
@@ -380,7 +380,7 @@ pub fn robot_check(path: &Path) -> Result<u8> {
     if !robot.is_family() && !robot.has_joint_limits() {
         outln!(
             "MSFS radius bound min_i (rho_max - rho_min)/2 = {} mm",
-            robot.max_ball_bound()
+            short(robot.max_ball_bound())
         )?;
     }
     match Model::new(robot, Orientation::identity(), None) {

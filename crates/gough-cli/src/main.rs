@@ -47,8 +47,12 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Pave the constant-orientation workspace (Alg. A on the leg strokes).
+    #[command(mut_arg("method", |a| a.help(paving::WORKSPACE_METHOD_HELP)))]
     Workspace(paving::PaveArgs),
-    /// Pave the singularity locus det J = 0 (Alg. A on the sign of det J).
+    /// Pave the singularity locus det J = 0 (Alg. A on the sign of det J): inner boxes have
+    /// det J > 0, outer boxes det J < 0, boundary boxes (at eps) may contain det J = 0.
+    #[command(mut_arg("method", |a| a.help(paving::SINGULARITY_METHOD_HELP)))]
+    #[command(mut_arg("mode", |a| a.hide(true)))]
     Singularity(paving::PaveArgs),
     /// Maximal singularity-free sphere: certified bracket (default) or the paper's Alg. B/C.
     Msfs(msfs::MsfsArgs),
@@ -60,6 +64,7 @@ enum Cmd {
     /// 3D export (VTK or PLY) of the boundary covers and the MSFS ball.
     Export(views::ExportArgs),
     /// One offline HTML report with an interactive 3D view.
+    #[command(mut_arg("eps", |a| a.help(views::REPORT_EPS_HELP)))]
     Report(views::ReportArgs),
     /// Regenerate the paper's Figs. 3-6 analogues under docs/figures/.
     Figures(figures::FiguresArgs),

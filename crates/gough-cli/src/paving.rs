@@ -35,8 +35,8 @@ pub struct PaveArgs {
     /// Stop width in mm: undecided boxes no wider than this are Boundary.
     #[arg(long, default_value_t = gough_robot::model::DEFAULT_EPS, allow_hyphen_values = true)]
     pub eps: f64,
-    /// Enclosure method. workspace: contract (default) | plain (the paper's). singularity:
-    /// bernstein (default) | centered | natural | paper (interval 6x6 determinant).
+    /// Enclosure method: contract (default) | plain (the paper's). (`gough singularity`:
+    /// bernstein | centered | natural | paper.)
     #[arg(long)]
     pub method: Option<String>,
     /// Box processing order.
@@ -58,9 +58,10 @@ pub struct PaveArgs {
     /// Write the result (summary and boxes) to FILE (`-` for stdout).
     #[arg(long, short, value_name = "FILE")]
     pub output: Option<PathBuf>,
-    /// Format of --output: json (summary + boxes) or csv (boxes only).
-    #[arg(long, value_enum, default_value_t = Format::Json)]
-    pub format: Format,
+    /// Format of the result: json (summary + boxes, default) or csv (boxes only). Without
+    /// --output the result goes to standard output (as with `--output -`).
+    #[arg(long, value_enum)]
+    pub format: Option<Format>,
     /// Also write Outer boxes.
     #[arg(long)]
     pub include_outer: bool,
@@ -73,6 +74,19 @@ pub struct PaveArgs {
     /// default) or inclusive (some orientation).
     #[arg(long, value_enum)]
     pub mode: Option<crate::common::ModeArg>,
+}
+
+/// `gough workspace --method` help.
+pub const WORKSPACE_METHOD_HELP: &str =
+    "Enclosure method: contract (default) | plain (the paper's)";
+/// `gough singularity --method` help.
+pub const SINGULARITY_METHOD_HELP: &str =
+    "Enclosure method of det J: bernstein (default) | centered | natural | paper (interval 6x6 determinant)";
+impl PaveArgs {
+    /// `--format`, json by default.
+    fn fmt(&self) -> Format {
+        self.format.unwrap_or(Format::Json)
+    }
 }
 
 /// The paving target of `kind` with `--method` (default: the best method).
@@ -154,25 +168,35 @@ pub fn pave_collect(
     Ok(p)
 }
 
-/// The one-line text summary.
+/// The one-line text summary: the command once, then the counts in the command's words
+/// (`gough singularity`: `det J > 0`, `det J < 0`, `may vanish` for inner, outer, boundary).
 pub fn summary_line(r: &PavingReport) -> String {
-    let set = match r.command.as_str() {
-        "singularity" => "det J > 0 (inner) / det J < 0 (outer); boundary covers det J = 0",
-        _ => "workspace",
-    };
     let c = r.counts;
+    let singular = r.command == "singularity";
+    let counts = if singular {
+        format!(
+            "det J > 0 {} | det J < 0 {} | may vanish {} | pending {}",
+            c.inner, c.outer, c.boundary, c.pending
+        )
+    } else {
+        format!(
+            "inner {} outer {} boundary {} pending {}",
+            c.inner, c.outer, c.boundary, c.pending
+        )
+    };
+    let volume = if singular {
+        "volume of {det J > 0} in"
+    } else {
+        "volume in"
+    };
     format!(
-        "{} [{set}] robot {} | {} | region {} | eps {} mm | method {}: inner {} outer {} boundary {} pending {} | volume in [{:.6e}, {:.6e}] mm^3 | {:.3} s{}",
+        "{} robot {} | {} | region {} | eps {} mm | method {}: {counts} | {volume} [{:.6e}, {:.6e}] mm^3 | {:.3} s{}",
         r.command,
         r.robot.name,
         r.orientation.label.clone() + &r.mode.map_or(String::new(), |m| format!(" | mode {}", m.name())),
         output::region_text(&r.region),
         r.eps,
         r.method,
-        c.inner,
-        c.outer,
-        c.boundary,
-        c.pending,
         r.volume.inner,
         r.volume.inner_plus_boundary,
         r.elapsed_s,
@@ -180,7 +204,43 @@ pub fn summary_line(r: &PavingReport) -> String {
     ) + &r.note.as_ref().map_or(String::new(), |n| format!(" | {n}"))
 }
 
+/// The summary of a JSON result file (an object). A singularity paving adds the counts and
+/// the volume under the names of what they count: `counts_named` (`det_j_positive`,
+/// `det_j_negative`, `may_vanish`, `pending`: the `counts` inner, outer, boundary, pending) and
+/// `volume_named.det_j_positive` (`[volume.inner, volume.inner_plus_boundary]`: the bracket of
+/// the volume of {det J > 0}).
+pub fn report_json(r: &PavingReport) -> Result<String> {
+    let mut s = serde_json::to_string(r)?;
+    if r.command == "singularity" && s.ends_with('}') {
+        let c = r.counts;
+        let named = serde_json::json!({
+            "det_j_positive": c.inner,
+            "det_j_negative": c.outer,
+            "may_vanish": c.boundary,
+            "pending": c.pending,
+        });
+        let volume = serde_json::json!({
+            "det_j_positive": [r.volume.inner, r.volume.inner_plus_boundary],
+        });
+        s.pop();
+        s.push_str(&format!(
+            ",\"counts_named\":{named},\"volume_named\":{volume}}}"
+        ));
+    }
+    Ok(s)
+}
+
+/// `--format` without `--output` writes the result to standard output, as `--output -`.
+fn with_format_output(a: PaveArgs) -> PaveArgs {
+    let mut a = a;
+    if a.output.is_none() && a.format.is_some() {
+        a.output = Some(PathBuf::from("-"));
+    }
+    a
+}
+
 pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
+    let a = &with_format_output(a);
     let m = crate::common::load_paving_model(&a.model, a.mode, kind == Kind::Workspace)?;
     check_eps("--eps", a.eps)?;
     let time_limit = time_limit(a.time_limit)?;
@@ -196,8 +256,8 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         threads: crate::common::threads(a.threads),
         max_memory: Some(crate::common::max_memory(a.max_memory)?),
     };
-    if a.output.is_none() && (a.format != Format::Json || a.include_outer) {
-        eprintln!("warning: --format and --include-outer only apply with --output FILE");
+    if a.output.is_none() && a.include_outer {
+        eprintln!("warning: --include-outer only applies with --output FILE (or --format)");
     }
     let to_stdout = a.output.as_deref() == Some(std::path::Path::new("-"));
     if a.checkpoint.enabled() {
@@ -207,13 +267,13 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
                  be resumed) or no --output",
             ));
         }
-        return run_resumable(&a, &m, &opts);
+        return run_resumable(a, &m, &opts);
     }
     let pb = progress_bar(a.quiet, opts.target.command());
     let run = |writer: Box<dyn Write + '_>| -> Result<PavingReport> {
         let mut sink = BoxWriter {
             out: BufWriter::new(writer),
-            format: a.format,
+            format: a.fmt(),
             include_outer: a.include_outer,
             first: true,
             enabled: a.output.is_some(),
@@ -222,7 +282,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
             buf: Vec::new(),
         };
         if a.output.is_some() {
-            match a.format {
+            match a.fmt() {
                 Format::Json => write!(sink.out, "{{\"boxes\":[")?,
                 Format::Csv => writeln!(sink.out, "class,depth,x_lo,x_hi,y_lo,y_hi,z_lo,z_hi")?,
             }
@@ -233,9 +293,9 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
             return Err(e).context("writing boxes");
         }
         if a.output.is_some() {
-            if a.format == Format::Json {
+            if a.fmt() == Format::Json {
                 // The summary's keys follow the boxes: the file is a serialised `Paving`.
-                let tail = serde_json::to_string(&report)?;
+                let tail = report_json(&report)?;
                 write!(sink.out, "\n],\n{}", &tail[1..])?;
                 writeln!(sink.out)?;
             }
@@ -275,7 +335,7 @@ fn inputs(a: &PaveArgs, m: &Model, opts: &PavingOptions) -> Inputs {
         .set("--time-limit", a.time_limit)
         .set("--max-memory", a.max_memory)
         .set("--output", &a.output)
-        .set("--format", format!("{:?}", a.format).to_lowercase())
+        .set("--format", format!("{:?}", a.fmt()).to_lowercase())
         .set("--include-outer", a.include_outer)
         .set("--mode", a.mode.map(|m| format!("{m:?}").to_lowercase()));
     i
@@ -390,7 +450,7 @@ fn run_resumable(a: &PaveArgs, m: &Model, opts: &PavingOptions) -> Result<u8> {
                 Some(f) => Box::new(f) as Box<dyn Write>,
                 None => Box::new(std::io::sink()),
             }),
-            format: a.format,
+            format: a.fmt(),
             include_outer: a.include_outer,
             first,
             enabled: output.is_some(),
@@ -409,7 +469,7 @@ fn run_resumable(a: &PaveArgs, m: &Model, opts: &PavingOptions) -> Result<u8> {
     };
     if output.is_some() && fresh {
         let w = &mut sink.writer.out;
-        match a.format {
+        match a.fmt() {
             Format::Json => write!(w, "{{\"boxes\":[")?,
             Format::Csv => writeln!(w, "class,depth,x_lo,x_hi,y_lo,y_hi,z_lo,z_hi")?,
         }
@@ -436,8 +496,8 @@ fn run_resumable(a: &PaveArgs, m: &Model, opts: &PavingOptions) -> Result<u8> {
         return Err(e).context("writing boxes");
     }
     if let (Some(p), Some(t)) = (output, &temp) {
-        if a.format == Format::Json {
-            let tail = serde_json::to_string(&report)?;
+        if a.fmt() == Format::Json {
+            let tail = report_json(&report)?;
             write!(sink.writer.out, "\n],\n{}", &tail[1..])?;
             writeln!(sink.writer.out)?;
         }

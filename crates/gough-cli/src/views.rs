@@ -133,7 +133,7 @@ fn msfs_ball(r: &MsfsReport) -> Option<(Ball, Vec<[f64; 3]>)> {
 pub struct ViewArgs {
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Stop width of the workspace paving (mm); default 2 (report: 4, to keep the file light).
+    /// Stop width of the workspace paving (mm); default 2.
     #[arg(long, allow_hyphen_values = true)]
     pub eps: Option<f64>,
     /// Stop width of the singularity paving (mm); default: same as --eps.
@@ -168,6 +168,10 @@ pub struct ViewArgs {
     #[arg(long, value_name = "N")]
     pub sing_max_boxes: Option<u64>,
 }
+
+/// `gough report --eps` help.
+pub const REPORT_EPS_HELP: &str =
+    "Stop width of the workspace paving (mm); default 4 (to keep the file light)";
 
 /// Default box budget of the singularity paving of the views over an orientation set.
 pub const SET_SING_MAX_BOXES: u64 = 1 << 18;

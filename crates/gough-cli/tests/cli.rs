@@ -48,6 +48,24 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs()).max(1.0)
 }
 
+/// `det J > 0 N | det J < 0 N | may vanish N | pending N` of a singularity summary line, as
+/// `[inner, outer, boundary, pending]`.
+fn singularity_counts(line: &str) -> [u64; 4] {
+    let n = |key: &str| -> u64 {
+        let rest = line
+            .split_once(key)
+            .unwrap_or_else(|| panic!("no {key:?} in {line:?}"))
+            .1;
+        rest.split_whitespace().next().unwrap().parse().unwrap()
+    };
+    [
+        n("det J > 0 "),
+        n("det J < 0 "),
+        n("may vanish "),
+        n("| pending "),
+    ]
+}
+
 #[test]
 fn workspace_prints_a_summary() {
     let o = gough(&["workspace", "--eps", "8", "--quiet"]);
@@ -393,7 +411,7 @@ fn singularity_at_identity_is_one_layer() {
         "-150:150,-150:150,0:560",
     ]);
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
-    let [inner, outer, boundary, pending] = summary_counts(&stdout(&o));
+    let [inner, outer, boundary, pending] = singularity_counts(&stdout(&o));
     assert_eq!(boundary, 64 * 64);
     assert_eq!(pending, 0);
     assert!(inner > 0 && outer > 0);

@@ -75,7 +75,7 @@ fn architecturally_singular_robot_is_recognised() {
     let o = gough_guarded(&["singularity", "--quiet", "--robot", &robot]);
     assert_eq!(code(&o), 0);
     assert!(
-        stdout(&o).contains("boundary 1 pending 0"),
+        stdout(&o).contains("may vanish 1 | pending 0"),
         "{}",
         stdout(&o)
     );
@@ -419,10 +419,15 @@ fn the_paper_method_refuses_a_guess_off_the_region_and_respects_the_bound() {
 }
 
 #[test]
-fn output_flags_without_output_warn() {
-    let o = gough_guarded(&["workspace", "--quiet", "--eps", "8", "--format", "csv"]);
+fn output_flags_without_output_are_not_ignored() {
+    // --format without --output writes to stdout (as `--output -`).
+    let o = support::gough(&["workspace", "--quiet", "--eps", "8", "--format", "csv"]);
     assert_eq!(code(&o), 0);
-    assert!(support::stderr(&o).contains("only apply with --output"));
+    assert!(stdout(&o).starts_with("class,depth,x_lo,x_hi,y_lo,y_hi,z_lo,z_hi\n"));
+    // --include-outer alone has nothing to apply to: a warning.
+    let o = gough_guarded(&["workspace", "--quiet", "--eps", "8", "--include-outer"]);
+    assert_eq!(code(&o), 0);
+    assert!(support::stderr(&o).contains("only applies with --output"));
 }
 
 #[test]

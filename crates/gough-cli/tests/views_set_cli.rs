@@ -11,7 +11,8 @@ const REGION: &str = "--region=-150:150,-150:150,400:560";
 const SET: &str = "--euler-range=-5:5,-5:5,-5:5";
 const LABEL: &str = "euler-range zyx (phi=-5:5, theta=-5:5, psi=-5:5) deg";
 /// [`LABEL`] in plot titles: negative numbers with the minus sign U+2212.
-const TITLE_LABEL: &str = "euler-range zyx (phi=\u{2212}5:5, theta=\u{2212}5:5, psi=\u{2212}5:5) deg";
+const TITLE_LABEL: &str =
+    "euler-range zyx (phi=\u{2212}5:5, theta=\u{2212}5:5, psi=\u{2212}5:5) deg";
 
 /// Runs `gough args`; fails the test unless it exits 0.
 fn ok(args: &[&str]) -> std::process::Output {
@@ -144,7 +145,9 @@ fn plot_over_a_set_names_the_set_and_draws_the_sets_ball() {
 fn inclusive_plot_differs_and_its_paving_contains_the_total_one() {
     let (total, _) = plot_svg(&[SET, "--no-msfs", "--no-singularity"]);
     let (inclusive, _) = plot_svg(&[SET, "--no-msfs", "--no-singularity", "--mode", "inclusive"]);
-    assert!(inclusive.contains(&format!("inclusive orientation workspace over {TITLE_LABEL}")));
+    assert!(inclusive.contains(&format!(
+        "inclusive orientation workspace over {TITLE_LABEL}"
+    )));
     assert!(inclusive.contains("inner (inclusive workspace)"));
     assert_ne!(total, inclusive);
     let (explicit, _) = plot_svg(&[SET, "--no-msfs", "--no-singularity", "--mode", "total"]);
