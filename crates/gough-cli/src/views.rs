@@ -672,7 +672,8 @@ pub enum MeshFormat {
 pub struct ExportArgs {
     #[command(flatten)]
     pub view: ViewArgs,
-    /// File format.
+    /// File format: vtk (cell data `class`, `depth`) or ply (face properties `class`, `depth`
+    /// and the plots' colour `red`, `green`, `blue`: MeshLab and ParaView show it).
     #[arg(long, value_enum, default_value_t = MeshFormat::Vtk)]
     pub format: MeshFormat,
     /// Also write the workspace's inner boxes (default: boundary cover only).
@@ -699,6 +700,11 @@ pub fn export(a: ExportArgs) -> Result<u8> {
         &[Status::Boundary, Status::Pending]
     };
     let bar = crate::common::progress_bar(a.view.quiet, "export");
+    // PLY faces take the plots' colours; the singular cover is drawn in the singular colour.
+    let singular_rgb = |s: Status| match s {
+        Status::Boundary => gough_viz::SINGULAR_RGB,
+        s => gough_viz::class_rgb(s),
+    };
     let write_boxes = |name: &str, p: &Paving, classes: &[Status]| -> Result<()> {
         let path = a.out_dir.join(format!("{name}.{ext}"));
         let mut cb = |d: u64, t: u64| bar.set_message(format!("{name}: {d}/{t} boxes"));
@@ -706,6 +712,15 @@ pub fn export(a: ExportArgs) -> Result<u8> {
             Ok(match a.format {
                 MeshFormat::Vtk => {
                     gough_viz::vtk::write_vtk(tmp, &p.boxes, classes, Some(&mut cb))?
+                }
+                MeshFormat::Ply if name == "singularity" => {
+                    gough_viz::ply::write_ply_boxes_colored(
+                        tmp,
+                        &p.boxes,
+                        classes,
+                        &singular_rgb,
+                        Some(&mut cb),
+                    )?
                 }
                 MeshFormat::Ply => {
                     gough_viz::ply::write_ply_boxes(tmp, &p.boxes, classes, Some(&mut cb))?

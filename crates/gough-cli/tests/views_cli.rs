@@ -41,6 +41,21 @@ fn export_reads_back_to_the_paving() {
             String::from_utf8_lossy(&out.stderr)
         );
         let path = dir.path().join(format!("workspace.{fmt}"));
+        if fmt == "ply" {
+            // Faces end in the class colour; the singular cover in the singular colour.
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(text
+                .lines()
+                .any(|l| l.starts_with("4 ") && l.ends_with(" 0 158 115")));
+            let sing = std::fs::read_to_string(dir.path().join("singularity.ply")).unwrap();
+            let faces: Vec<&str> = sing.lines().filter(|l| l.starts_with("4 ")).collect();
+            assert!(!faces.is_empty());
+            assert!(
+                faces.iter().all(|l| l.ends_with(" 213 94 0")),
+                "{:?}",
+                faces[0]
+            );
+        }
         let boxes = if fmt == "vtk" {
             gough_viz::vtk::read_vtk(&path).unwrap()
         } else {

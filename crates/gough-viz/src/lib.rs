@@ -13,7 +13,7 @@
 //! | PNG slice (a file) | [`slice_png`] | the same picture as an RGB image |
 //! | 2D cell plot (SVG string, PNG file) | [`plane_svg`], [`plane_png`] with a [`PlaneSpec`] | classified polygons (inside / outside / singular / boundary) in any two named coordinates, overlay curves, legend |
 //! | VTK legacy ASCII (ParaView) | [`vtk::write_vtk`], [`vtk::write_vtk_ball`], [`vtk::write_vtk_points`] | boxes as hexahedra with cell data `class` and `depth`; balls as triangulated spheres; points as vertices |
-//! | ASCII PLY | [`ply::write_ply_boxes`], [`ply::write_ply_ball`] | boxes as quads with face properties `class` and `depth`; balls as triangulated spheres |
+//! | ASCII PLY | [`ply::write_ply_boxes`], [`ply::write_ply_ball`] | boxes as quads with face properties `class`, `depth` and the colour `red`, `green`, `blue` of the class; balls as triangulated spheres |
 //! | readers | [`vtk::read_vtk`], [`vtk::read_vtk_polydata`], [`ply::read_ply_boxes`], [`ply::read_ply_mesh`] | what the writers wrote, bounds exactly as written |
 //!
 //! - [`slice`](mod@slice): every box that meets the plane is drawn as a rectangle in the two
@@ -22,8 +22,9 @@
 //! - [`vtk`]: VTK legacy ASCII files: boxes as an `UNSTRUCTURED_GRID` of hexahedra with the
 //!   cell data `class` and `depth`, balls as triangulated spheres, points as vertices;
 //!   and readers for what is written.
-//! - [`ply`]: ASCII PLY files: boxes as quads with face properties `class` and `depth`,
-//!   balls as triangulated spheres; and readers.
+//! - [`ply`]: ASCII PLY files: boxes as quads with face properties `class` and `depth` and
+//!   per-face RGB colours (`uchar red, green, blue`, the plots' palette), balls as
+//!   triangulated spheres; and readers.
 //!
 //! Class codes in files ([`class_code`]): 0 inner, 1 outer, 2 boundary, 3 pending.
 //! Exporters take an optional progress callback `(done, total)` counted in boxes; it is
@@ -80,4 +81,4 @@ pub use error::VizError;
 pub use geom::{class_code, class_from_code, Ball, PolyMesh};
 pub use plane::{plane_png, plane_svg, Cell, CellClass, Curve, PlaneSpec};
 pub use slice::{slice_png, slice_svg, slices_png_row, Axis, Labels, Plane, SliceSpec};
-pub use style::{decimal, display_number};
+pub use style::{class_rgb, decimal, display_number, SINGULAR_RGB};

@@ -1,12 +1,15 @@
 //! ASCII PLY files: pavings and balls, with readers.
 //!
 //! A box is 8 vertices (VTK hexahedron order) and 6 outward quads; each face carries the
-//! properties `class` (see [`class_code`]) and `depth` of its box. The
+//! properties `class` (see [`class_code`]) and `depth` of its box, and its colour as
+//! `uchar red, green, blue` (shown by MeshLab and ParaView): the plots' Okabe–Ito colour of
+//! the class ([`class_rgb`]), or another per class with [`write_ply_boxes_colored`]. The
 //! usual export is the boundary cover: `classes = &[Status::Boundary]`.
 
 use crate::error::VizError;
 use crate::fileio::{box_of_corners, hex_corners, parse_err, read_text, write_file, Tokens};
 use crate::geom::{class_code, class_from_code, select, Ball, PolyMesh, Ticker};
+pub use crate::style::class_rgb;
 use gough_core::{IntervalBox, Status};
 use std::io::Write;
 use std::path::Path;
@@ -21,13 +24,26 @@ const HEX_FACES: [[usize; 4]; 6] = [
     [1, 2, 6, 5],
 ];
 
-/// Writes the boxes whose class is in `classes` as quads; returns the number of boxes.
+/// Writes the boxes whose class is in `classes` as quads coloured by [`class_rgb`]; returns the
+/// number of boxes.
 ///
 /// `progress(done, total)` counts written boxes.
 pub fn write_ply_boxes(
     path: &Path,
     boxes: &[(IntervalBox, Status, u32)],
     classes: &[Status],
+    progress: Option<&mut dyn FnMut(u64, u64)>,
+) -> Result<u64, VizError> {
+    write_ply_boxes_colored(path, boxes, classes, &class_rgb, progress)
+}
+
+/// As [`write_ply_boxes`], with the face colour `rgb(class)` (e.g. the singular colour for the
+/// boundary cover of det J = 0).
+pub fn write_ply_boxes_colored(
+    path: &Path,
+    boxes: &[(IntervalBox, Status, u32)],
+    classes: &[Status],
+    rgb: &dyn Fn(Status) -> [u8; 3],
     progress: Option<&mut dyn FnMut(u64, u64)>,
 ) -> Result<u64, VizError> {
     let sel = select(boxes, classes)?;
@@ -42,7 +58,12 @@ pub fn write_ply_boxes(
         writeln!(w, "property double x\nproperty double y\nproperty double z")?;
         writeln!(w, "element face {}", 6 * n)?;
         writeln!(w, "property list uchar int vertex_indices")?;
-        writeln!(w, "property uchar class\nproperty int depth\nend_header")?;
+        writeln!(w, "property uchar class\nproperty int depth")?;
+        writeln!(
+            w,
+            "property uchar red\nproperty uchar green\nproperty uchar blue"
+        )?;
+        writeln!(w, "end_header")?;
         for (i, (b, _, _)) in sel.iter().enumerate() {
             for [x, y, z] in hex_corners(b) {
                 writeln!(w, "{x:?} {y:?} {z:?}")?;
@@ -51,9 +72,10 @@ pub fn write_ply_boxes(
         }
         for (i, (_, s, d)) in sel.iter().enumerate() {
             let c = class_code(*s);
+            let [r, g, bl] = rgb(*s);
             for f in HEX_FACES {
-                let [a, b, e, g] = f.map(|k| 8 * i + k);
-                writeln!(w, "4 {a} {b} {e} {g} {c} {d}")?;
+                let [a, b, e, h] = f.map(|k| 8 * i + k);
+                writeln!(w, "4 {a} {b} {e} {h} {c} {d} {r} {g} {bl}")?;
             }
         }
         Ok(())
@@ -62,7 +84,8 @@ pub fn write_ply_boxes(
     Ok(n as u64)
 }
 
-/// Writes `ball` as a triangulated UV sphere, see [`Ball::mesh`].
+/// Writes `ball` as a triangulated UV sphere, see [`Ball::mesh`], its faces coloured as the
+/// plots' balls (Okabe–Ito blue `#0072B2`).
 pub fn write_ply_ball(path: &Path, ball: &Ball, stacks: u32, slices: u32) -> Result<(), VizError> {
     let m = ball.mesh(stacks, slices)?;
     write_file(path, |w| {
@@ -70,12 +93,18 @@ pub fn write_ply_ball(path: &Path, ball: &Ball, stacks: u32, slices: u32) -> Res
         writeln!(w, "element vertex {}", m.vertices.len())?;
         writeln!(w, "property double x\nproperty double y\nproperty double z")?;
         writeln!(w, "element face {}", m.faces.len())?;
-        writeln!(w, "property list uchar int vertex_indices\nend_header")?;
+        writeln!(w, "property list uchar int vertex_indices")?;
+        writeln!(
+            w,
+            "property uchar red\nproperty uchar green\nproperty uchar blue"
+        )?;
+        writeln!(w, "end_header")?;
         for [x, y, z] in &m.vertices {
             writeln!(w, "{x:?} {y:?} {z:?}")?;
         }
+        let [r, g, b] = crate::style::BALL_RGB;
         for f in &m.faces {
-            writeln!(w, "3 {} {} {}", f[0], f[1], f[2])?;
+            writeln!(w, "3 {} {} {} {r} {g} {b}", f[0], f[1], f[2])?;
         }
         Ok(())
     })

@@ -20,6 +20,25 @@ pub(crate) const OUTER: RGBColor = RGBColor(0xD3, 0xD3, 0xD3);
 /// Dark grey: the dashed frame of the region.
 pub(crate) const REGION: RGBColor = RGBColor(0x59, 0x59, 0x59);
 
+/// The colour of a class in the plots, as `[red, green, blue]`: inner `#009E73`, boundary
+/// `#E69F00`, pending `#CC79A7`, outer `#D3D3D3` (also the PLY face colours).
+#[must_use]
+pub fn class_rgb(s: gough_core::Status) -> [u8; 3] {
+    let c = match s {
+        gough_core::Status::Inner => INNER,
+        gough_core::Status::Boundary => BOUNDARY,
+        gough_core::Status::Pending => PENDING,
+        gough_core::Status::Outer => OUTER,
+    };
+    [c.0, c.1, c.2]
+}
+
+/// The colour of singular boxes (det J may vanish) in the plots, `#D55E00`.
+pub const SINGULAR_RGB: [u8; 3] = [SINGULAR.0, SINGULAR.1, SINGULAR.2];
+
+/// The colour of balls in the plots, `#0072B2`.
+pub(crate) const BALL_RGB: [u8; 3] = [BALL.0, BALL.1, BALL.2];
+
 /// Tick labels (px).
 pub(crate) const TICK_FONT: u32 = 16;
 /// Axis names (px).

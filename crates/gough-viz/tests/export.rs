@@ -225,3 +225,43 @@ fn progress_counts_boxes() {
     );
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Every face carries `uchar red, green, blue` after `class` and `depth`: the plots' colour of
+/// its class (Okabe–Ito), or the one given; the file still reads back to the paving.
+#[test]
+fn ply_faces_carry_the_class_colours() {
+    use gough_viz::ply::write_ply_boxes_colored;
+    use gough_viz::{class_code, class_rgb, SINGULAR_RGB};
+    let p = paving();
+    let dir = temp_dir("ply-rgb");
+    let path = dir.join("a.ply");
+    write_ply_boxes(&path, &p, &ALL, None).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let (head, body) = text.split_once("end_header\n").unwrap();
+    assert!(head.ends_with(
+        "property uchar class\nproperty int depth\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+    ));
+    let faces: Vec<Vec<u32>> = body
+        .lines()
+        .skip(8 * p.len())
+        .map(|l| l.split(' ').map(|t| t.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(faces.len(), 6 * p.len());
+    for (i, f) in faces.iter().enumerate() {
+        let (_, s, d) = &p[i / 6];
+        assert_eq!(f.len(), 10, "{f:?}");
+        assert_eq!(f[5], u32::from(class_code(*s)));
+        assert_eq!(f[6], *d);
+        assert_eq!([f[7], f[8], f[9]], class_rgb(*s).map(u32::from), "{s:?}");
+    }
+    assert_eq!(class_rgb(Status::Inner), [0x00, 0x9E, 0x73]);
+    assert_eq!(class_rgb(Status::Boundary), [0xE6, 0x9F, 0x00]);
+    assert_eq!(read_ply_boxes(&path).unwrap(), p);
+
+    let sing = |_: Status| SINGULAR_RGB;
+    write_ply_boxes_colored(&path, &p, &[Status::Boundary], &sing, None).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let last = text.lines().last().unwrap();
+    assert!(last.ends_with(" 213 94 0"), "{last}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
