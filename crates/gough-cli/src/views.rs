@@ -799,9 +799,9 @@ pub fn report(a: ReportArgs) -> Result<u8> {
             .as_ref()
             .and_then(MsfsReport::radius)
             .map_or("-".to_string(), |r| format!(
-                "[{}, {}] mm",
+                "[{:.9}, {}] mm",
                 r.lo,
-                r.hi.map_or("null".to_string(), |h| h.to_string())
+                r.hi.map_or("null".to_string(), |h| format!("{h:.9}"))
             ))
     )?;
     Ok(crate::exit::OK)

@@ -115,6 +115,27 @@ pub(crate) fn bracket(lo: f64, hi: f64) -> String {
     )
 }
 
+/// `v` rounded as asked to 9 decimals (at most 17 significant digits), trailing zeros dropped.
+pub(crate) fn fmt_decimals9(v: f64, round: Round) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return fmt_sig(v, 17, round);
+    }
+    // Bounded by the clamp before the cast.
+    let int_digits = v.abs().log10().floor().clamp(-30.0, 30.0) as i32 + 1;
+    let sig = (int_digits + 9).clamp(1, 17) as usize;
+    fmt_sig(v, sig, round)
+}
+
+/// `[lo, hi]` (mm) rounded outward to 9 decimals: the precision of a certified radius, as
+/// `gough msfs` prints it (`[24.999852616, 24.999853601]`).
+pub(crate) fn bracket_mm(lo: f64, hi: f64) -> String {
+    format!(
+        "[{}, {}]",
+        fmt_decimals9(lo, Round::Down),
+        fmt_decimals9(hi, Round::Up)
+    )
+}
+
 /// An integer with thin spaces between groups of three digits.
 pub(crate) fn count(n: u64) -> String {
     let s = n.to_string();

@@ -3,7 +3,9 @@
 use crate::check::clean_svg;
 use crate::error::{invalid, ReportError};
 use crate::escape::{esc, escape_js_for_script, escape_json_for_script};
-use crate::format::{bracket, count, fmt_sig, num, point, seconds, Round};
+use crate::format::{
+    bracket, bracket_mm, count, fmt_decimals9, fmt_sig, num, point, seconds, Round,
+};
 use crate::schema::{Counts, Msfs, Paving, ReportData, Timings};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -234,7 +236,7 @@ fn toggles(d: &ReportData) -> Vec<Toggle> {
     vec![
         Toggle {
             id: "toggle-ws-boundary",
-            label: "Workspace boundary",
+            label: "Workspace boundary, undecided at ε",
             swatch: "sw-boundary",
             note: boxes(nb),
             checked: true,
@@ -242,7 +244,7 @@ fn toggles(d: &ReportData) -> Vec<Toggle> {
         },
         Toggle {
             id: "toggle-ws-inner",
-            label: "Workspace inner",
+            label: "Workspace inner, proved inside",
             swatch: "sw-inner",
             note: boxes(ni),
             checked: false,
@@ -250,7 +252,7 @@ fn toggles(d: &ReportData) -> Vec<Toggle> {
         },
         Toggle {
             id: "toggle-singular",
-            label: "Singular boxes",
+            label: "Singular boxes: det J may vanish",
             swatch: "sw-singular",
             note: not_computed(d.singularity.is_some(), boxes(ns)),
             checked: true,
@@ -258,15 +260,15 @@ fn toggles(d: &ReportData) -> Vec<Toggle> {
         },
         Toggle {
             id: "toggle-msfs",
-            label: "MSFS ball",
+            label: "MSFS ball at its proved radius",
             swatch: "sw-ball",
-            note: not_computed(ball, "radius lo".into()),
+            note: not_computed(ball, String::new()),
             checked: true,
             available: ball,
         },
         Toggle {
             id: "toggle-points",
-            label: "Touching points",
+            label: "Points where the ball touches a constraint",
             swatch: "sw-points",
             note: if np == 0 {
                 "none".into()
@@ -278,19 +280,19 @@ fn toggles(d: &ReportData) -> Vec<Toggle> {
         },
         Toggle {
             id: "toggle-robot",
-            label: "Robot",
-            swatch: "sw-robot",
-            note: if ball {
-                "at ball centre".into()
+            label: if ball {
+                "Robot, posed at the ball's centre"
             } else {
-                "at data centre".into()
+                "Robot, posed at the centre of the data"
             },
+            swatch: "sw-robot",
+            note: String::new(),
             checked: false,
             available: has_robot,
         },
         Toggle {
             id: "toggle-axes",
-            label: "Axes (mm)",
+            label: "Axes in mm",
             swatch: "sw-axes",
             note: String::new(),
             checked: true,
@@ -430,8 +432,8 @@ fn msfs_rows(m: &Msfs, rows: &mut Vec<(&'static str, String)>) {
     }
     if let Some(r) = &m.radius {
         let cell = match r.hi {
-            Some(hi) => format!("{} mm", bracket(r.lo, hi)),
-            None => format!("≥ {} mm", fmt_sig(r.lo, 6, Round::Down)),
+            Some(hi) => format!("{} mm", bracket_mm(r.lo, hi)),
+            None => format!("≥ {} mm", fmt_decimals9(r.lo, Round::Down)),
         };
         rows.push(("MSFS radius", cell));
     }

@@ -213,7 +213,11 @@ fn nothing_is_fetched_from_a_network() {
 #[test]
 fn summary_shows_brackets_rounded_outward() {
     let html = render_html(&full()).unwrap();
-    assert!(html.contains("[12.3456, 12.3457] mm"), "radius bracket");
+    // The radius to 9 decimals (as `gough msfs`), volumes to 6 significant digits.
+    assert!(
+        html.contains("[12.3456789, 12.3456789] mm"),
+        "radius bracket"
+    );
     assert!(
         html.contains("[1.23456 × 10⁷, 1.5 × 10⁷] mm³"),
         "volume bracket"
@@ -403,7 +407,9 @@ fn reads_the_data_the_cli_wrote() {
     assert_eq!(m.radius.unwrap().hi, Some(24.999_854));
     assert_eq!(m.active, ["leg 1 at rho_min"]);
     assert!(d.orientation.as_ref().unwrap().matrix_enclosure.is_some());
-    assert!(render_html(&d).unwrap().contains("[24.9998, 24.9999] mm"));
+    assert!(render_html(&d)
+        .unwrap()
+        .contains("[24.999852, 24.999854] mm"));
 
     v["msfs"] = json!({
         "method": "paper", "feasible": true, "center": [0, 0, 530], "radius": {"lo": 20.5, "hi": null},
@@ -520,4 +526,30 @@ fn names_the_orientation_set_and_its_mode_and_shows_the_notes() {
     })
     .unwrap();
     assert!(read.orientation_set.is_none() && read.notes.is_empty());
+}
+
+#[test]
+fn radius_keeps_its_certified_digits_and_legend_rows_read_as_sentences() {
+    use crate::format::bracket_mm;
+    assert_eq!(
+        bracket_mm(24.999_852_616_3, 24.999_853_600_2),
+        "[24.999852616, 24.999853601]"
+    );
+    assert_eq!(bracket_mm(0.5, 0.5), "[0.5, 0.5]");
+    assert_eq!(bracket_mm(0.0, 1e-12), "[0, 1 × 10⁻¹²]");
+    let mut d = full();
+    d.msfs.as_mut().unwrap().radius = Some(Radius {
+        lo: 24.999_852_616_3,
+        hi: Some(24.999_853_600_2),
+    });
+    let html = render_html(&d).unwrap();
+    assert!(html.contains("[24.999852616, 24.999853601] mm"), "radius");
+    for row in [
+        "Workspace boundary, undecided at ε <span class=\"n\">",
+        "Singular boxes: det J may vanish <span class=\"n\">",
+        "MSFS ball at its proved radius <span class=\"n\">",
+        "Robot, posed at the ball&#39;s centre <span class=\"n\">",
+    ] {
+        assert!(html.contains(row), "{row}");
+    }
 }
