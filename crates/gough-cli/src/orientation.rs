@@ -7,7 +7,7 @@ use gough_robot::orientation_ws::{
     orientation_paving, AngleClass, OrientationWsReport, BOX_CAP, DEFAULT_MAX_BOXES,
 };
 use gough_robot::{orientation_workspace, OrientationSet, OrientationWsOptions, Robot, Shape};
-use gough_viz::{plane_png, plane_svg, Cell, CellClass, Curve, PlaneSpec};
+use gough_viz::{display_number, plane_png, plane_svg, Cell, CellClass, Curve, PlaneSpec};
 use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -269,6 +269,15 @@ fn draw(robot: &Robot, r: &OrientationWsReport, path: &Path) -> Result<()> {
         AngleClass::Singular => CellClass::Singular,
         AngleClass::Boundary => CellClass::Boundary,
     };
+    // Titles: rounded, with the minus sign U+2212.
+    let point_text = |p: [f64; 3]| {
+        format!(
+            "({}, {}, {})",
+            display_number(p[0], 3),
+            display_number(p[1], 3),
+            display_number(p[2], 3)
+        )
+    };
     let polar = |a: f64, t: f64| [t * a.to_radians().cos(), t * a.to_radians().sin()];
     let (cells, curves, title, xl, yl, range): (Vec<Cell>, Vec<Curve>, String, &str, &str, _) =
         match r.shape {
@@ -291,8 +300,9 @@ fn draw(robot: &Robot, r: &OrientationWsReport, path: &Path) -> Result<()> {
                     cells,
                     curves,
                     format!(
-                        "orientation workspace at ({}, {}, {}) mm, psi = {psi} deg",
-                        r.point[0], r.point[1], r.point[2]
+                        "orientation workspace at {} mm, psi = {} deg",
+                        point_text(r.point),
+                        display_number(psi, 3)
                     ),
                     "phi [deg]",
                     "theta [deg]",
@@ -337,8 +347,9 @@ fn draw(robot: &Robot, r: &OrientationWsReport, path: &Path) -> Result<()> {
                     cells,
                     curves,
                     format!(
-                        "orientation workspace at ({}, {}, {}) mm, cone at torsion {} deg",
-                        r.point[0], r.point[1], r.point[2], torsion[0]
+                        "orientation workspace at {} mm, cone at torsion {} deg",
+                        point_text(r.point),
+                        display_number(torsion[0], 3)
                     ),
                     "tilt * cos(azimuth) [deg]",
                     "tilt * sin(azimuth) [deg]",

@@ -193,3 +193,27 @@ fn a_region_clip_is_a_dashed_frame() {
     let svg = std::fs::read_to_string(dir.path().join("slice-z520.svg")).unwrap();
     assert!(!svg.contains("region (clips the paving)") && !svg.contains("#595959"));
 }
+
+/// The orientation figure's title is rounded and uses the minus sign too.
+#[test]
+fn orientation_plot_titles_are_rounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("o.svg");
+    let o = gough(&[
+        "orientation",
+        "--at=-1.23456789,0,520",
+        "--tol",
+        "1e-3",
+        "--quiet",
+        "--plot",
+        f.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let s = std::fs::read_to_string(&f).unwrap();
+    assert!(
+        s.contains("orientation workspace at (\u{2212}1.235, 0, 520) mm, psi = 0 deg"),
+        "title"
+    );
+    let (_, hyphen) = ticks(&s);
+    assert!(!hyphen, "ticks use the minus sign");
+}
