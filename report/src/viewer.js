@@ -39,12 +39,13 @@ import {
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
+// Classes in the Okabe–Ito colours of the slices (colour-blind safe).
 const COLORS = {
   background: 0xf5f6f8,
-  inner: 0x3f9b5a,
-  singular: 0xd62828,
-  ball: 0x2f6fd6,
-  points: 0xf2a900,
+  inner: 0x009e73,
+  singular: 0xd55e00,
+  ball: 0x0072b2,
+  points: 0xe69f00,
   robotBase: 0x444b57,
   robotLeg: 0x6b7280,
   robotPlatform: 0x8a5a00,

@@ -544,6 +544,14 @@ fn radius_keeps_its_certified_digits_and_legend_rows_read_as_sentences() {
     });
     let html = render_html(&d).unwrap();
     assert!(html.contains("[24.999852616, 24.999853601] mm"), "radius");
+    // Swatches in the slices' Okabe–Ito colours.
+    for sw in [
+        "sw-inner{background:#009e73}",
+        "sw-singular{background:#d55e00}",
+        "sw-ball{background:#0072b2;",
+    ] {
+        assert!(html.contains(sw), "{sw}");
+    }
     for row in [
         "Workspace boundary, undecided at ε <span class=\"n\">",
         "Singular boxes: det J may vanish <span class=\"n\">",
