@@ -68,6 +68,21 @@ const PLANE_DECIMALS: usize = 2;
 /// [`PLANE_DECIMALS`], or as many more as tell it apart from the other planes of the run. Two
 /// planes that still share a name (the same plane twice) are an error.
 pub fn plane_names(planes: &[Plane]) -> Result<Vec<(String, usize)>> {
+    let out = plane_stems(planes);
+    for (i, (n, _)) in out.iter().enumerate() {
+        if let Some(j) = out[..i].iter().position(|(m, _)| m == n) {
+            return Err(bad(format!(
+                "planes {} and {} give the same file name slice-{n}: give each plane once",
+                plane_text(&planes[j], 17),
+                plane_text(&planes[i], 17)
+            )));
+        }
+    }
+    Ok(out)
+}
+
+/// As [`plane_names`], without the check (the report embeds its slices, no file per plane).
+fn plane_stems(planes: &[Plane]) -> Vec<(String, usize)> {
     let name = |p: &Plane, d: usize| format!("{}{}", p.axis.name(), gough_viz::decimal(p.value, d));
     let mut out: Vec<(String, usize)> = Vec::with_capacity(planes.len());
     for (i, p) in planes.iter().enumerate() {
@@ -82,16 +97,7 @@ pub fn plane_names(planes: &[Plane]) -> Result<Vec<(String, usize)>> {
         }
         out.push((name(p, d), d));
     }
-    for (i, (n, _)) in out.iter().enumerate() {
-        if let Some(j) = out[..i].iter().position(|(m, _)| m == n) {
-            return Err(bad(format!(
-                "planes {} and {} give the same file name slice-{n}: give each plane once",
-                plane_text(&planes[j], 17),
-                plane_text(&planes[i], 17)
-            )));
-        }
-    }
-    Ok(out)
+    out
 }
 
 /// `z=520.2` (ASCII, as on the command line).
@@ -446,7 +452,7 @@ impl Scene {
     /// The data of the HTML report (schema `gough-report/1`).
     pub fn report_data(&self, planes: &[Plane]) -> Result<gough_report::ReportData> {
         let mut slices = Vec::new();
-        for (p, (_, d)) in planes.iter().zip(plane_names(planes)?) {
+        for (p, (_, d)) in planes.iter().zip(plane_stems(planes)) {
             let title = self.title_with(p, d);
             slices.push(gough_report::Slice {
                 svg: self.slice_titled(*p, Some(title.clone()), None, None)?,
@@ -603,7 +609,6 @@ fn scene_and_planes(
         .iter()
         .map(|s| parse_plane(s))
         .collect::<Result<_>>()?;
-    plane_names(&planes)?;
     let extent = extent.map(parse_extent).transpose()?;
     let mut scene = view.compute_with(default_eps)?;
     scene.extent = extent;
@@ -645,6 +650,13 @@ pub fn plot(a: PlotArgs) -> Result<u8> {
         outln!("wrote {}", out.display())?;
         return Ok(crate::exit::OK);
     }
+    // Same plane twice: refused before the long computation.
+    let given: Vec<Plane> = a
+        .planes
+        .iter()
+        .map(|s| parse_plane(s))
+        .collect::<Result<_>>()?;
+    plane_names(&given)?;
     let (scene, planes) = scene_and_planes(&a.view, &a.planes, a.extent.as_deref(), 2.0)?;
     let names = plane_names(&planes)?;
     ensure_dir(&a.out_dir)?;

@@ -145,6 +145,23 @@ fn file_names_keep_the_decimals_and_never_overwrite() {
     assert_eq!(code(&o), 2, "{}", stderr(&o));
     assert!(stderr(&o).contains("same file name"), "{}", stderr(&o));
     assert!(names(empty.path()).is_empty());
+    // The report embeds its slices (no file per plane): the same plane twice is kept.
+    let html = empty.path().join("r.html");
+    let o = gough(&[
+        "report",
+        "--eps",
+        "8",
+        "--quiet",
+        "--no-msfs",
+        "--no-singularity",
+        "--plane",
+        "z=520",
+        "--plane",
+        "z=520.0",
+        "-o",
+        html.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
 }
 
 #[test]
