@@ -198,7 +198,7 @@ fn a_region_clip_is_a_dashed_frame() {
     );
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let svg = std::fs::read_to_string(dir.path().join("slice-z520.svg")).unwrap();
-    assert!(svg.contains("region (clips the paving)"));
+    assert!(svg.contains("region (edge of the paving)"));
     assert!(svg.matches("stroke=\"#595959\"").count() > 20);
     let (t, _) = ticks(&svg);
     assert!(
@@ -208,7 +208,7 @@ fn a_region_clip_is_a_dashed_frame() {
     let o = plot(dir.path(), &["--plane", "z=520"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let svg = std::fs::read_to_string(dir.path().join("slice-z520.svg")).unwrap();
-    assert!(!svg.contains("region (clips the paving)") && !svg.contains("#595959"));
+    assert!(!svg.contains("region (edge of the paving)") && !svg.contains("#595959"));
 }
 
 /// The orientation figure's title is rounded and uses the minus sign too.

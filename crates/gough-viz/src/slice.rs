@@ -136,7 +136,7 @@ impl Default for Labels {
             singular: "singular: det J may vanish".into(),
             ball: "MSFS ball (section)".into(),
             points: "touching points".into(),
-            region: "region (clips the paving)".into(),
+            region: "region (edge of the paving)".into(),
         }
     }
 }
