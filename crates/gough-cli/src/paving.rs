@@ -263,8 +263,8 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     if a.checkpoint.enabled() {
         if to_stdout {
             return Err(bad(
-                "--checkpoint and --resume need --output FILE (not `-`: standard output cannot \
-                 be resumed) or no --output",
+                "--checkpoint and --resume need --output FILE (not `-`, nor --format without \
+                 --output: standard output cannot be resumed) or no --output",
             ));
         }
         return run_resumable(a, &m, &opts);

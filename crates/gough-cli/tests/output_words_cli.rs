@@ -73,6 +73,25 @@ fn format_without_output_writes_to_stdout() {
     let o = gough(&["singularity", "--eps", "20", "--quiet", "--format", "json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["boxes"].as_array().is_some_and(|b| !b.is_empty()));
+    // Standard output cannot be resumed: with --checkpoint that is refused, not ignored.
+    let dir = tempfile::tempdir().unwrap();
+    let ck = dir.path().join("a.ck");
+    let o = gough(&[
+        "workspace",
+        "--eps",
+        "20",
+        "--quiet",
+        "--format",
+        "csv",
+        "--checkpoint",
+        ck.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--format without --output"),
+        "{}",
+        stderr(&o)
+    );
     // No --format: the summary alone on stdout, as before.
     let o = gough(&["workspace", "--eps", "20", "--quiet"]);
     assert_eq!(stdout(&o).lines().count(), 1);
