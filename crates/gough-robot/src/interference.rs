@@ -19,6 +19,7 @@
 use crate::kin::{self, M3, V3};
 use crate::robot::Robot;
 use gough_core::{point, Interval, IntervalBox, Test, Verdict};
+use std::collections::BinaryHeap;
 
 /// One checked pair of legs.
 #[derive(Clone, Debug)]
@@ -192,11 +193,28 @@ pub struct PairDistance {
     pub st: (f64, f64),
 }
 
-/// `φ` and its lower bound over a cell.
+/// `φ` and its lower bound over a cell (ordered for a min-heap on `lower`).
 struct PhiCell {
     s: Interval,
     t: Interval,
     lower: f64,
+}
+
+impl PartialEq for PhiCell {
+    fn eq(&self, o: &Self) -> bool {
+        self.lower.total_cmp(&o.lower).is_eq()
+    }
+}
+impl Eq for PhiCell {}
+impl PartialOrd for PhiCell {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for PhiCell {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        o.lower.total_cmp(&self.lower)
+    }
 }
 
 impl Pair {
@@ -218,26 +236,33 @@ impl Pair {
         Some((kin::norm2(u).sqrt() - self.reach) / d.abs())
     }
 
-    /// A lower bound of `φ` over the cell `S × T` (`−∞`: none).
-    fn phi_lower(&self, s: Interval, t: Interval, c: &V3<Interval>) -> f64 {
+    /// A lower bound of `φ` over the cell `S × T` (`−∞`: none), and enclosures of `∂φ/∂s`,
+    /// `∂φ/∂t` over it (`None` when the cell meets `s = t`).
+    fn phi_lower(
+        &self,
+        s: Interval,
+        t: Interval,
+        c: &V3<Interval>,
+    ) -> (f64, Option<(Interval, Interval)>) {
         let (u, d) = self.u(s, t, c);
         let n = kin::norm2(u).sqrt();
         let num = n - self.reach;
         let m = d.abs();
         if m.inf() <= 0.0 {
             // The cell meets s = t: φ ≥ num / max |s − t| when num > 0.
-            return if num.inf() > 0.0 {
+            let low = if num.inf() > 0.0 {
                 (num.inf() / m.sup()).next_down()
             } else {
                 f64::NEG_INFINITY
             };
+            return (low, None);
         }
         let natural = (num / m).inf();
         // Mean-value form in (s, t).
         let sigma = if d.inf() > 0.0 { 1.0 } else { -1.0 };
         let (sm, tm) = (s.mid(), t.mid());
         let Some(at_mid) = self.phi_point(sm, tm, c) else {
-            return natural;
+            return (natural, None);
         };
         let du_s: V3<Interval> = std::array::from_fn(|k| c[k] + self.ei[k]);
         let du_t: V3<Interval> = std::array::from_fn(|k| -(c[k] + self.ej[k]));
@@ -248,7 +273,96 @@ impl Pair {
         let g_s = dn_s / m - num * sg / m2;
         let g_t = dn_t / m + num * sg / m2;
         let mv = at_mid + g_s * (s - point(sm)) + g_t * (t - point(tm));
-        natural.max(mv.inf())
+        (natural.max(mv.inf()), Some((g_s, g_t)))
+    }
+
+    /// The cell `S × T` reduced by monotonicity (`None`: it cannot hold the minimum over
+    /// `[0, 1]²`): where `∂φ/∂s > 0` on the cell the minimum over it lies on `s = inf S`,
+    /// a face shared with the neighbouring cell unless `inf S = 0` (then the cell becomes
+    /// that face); likewise for `∂φ/∂s < 0` and for t.
+    fn cell(&self, mut s: Interval, mut t: Interval, c: &V3<Interval>) -> Option<PhiCell> {
+        for _ in 0..3 {
+            let (lower, grad) = self.phi_lower(s, t, c);
+            let Some((gs, gt)) = grad else {
+                return Some(PhiCell { s, t, lower });
+            };
+            let face = |x: Interval, g: Interval| -> Option<Option<Interval>> {
+                if x.wid() > 0.0 && g.inf() > 0.0 {
+                    Some((x.inf() == 0.0).then(|| point(0.0)))
+                } else if x.wid() > 0.0 && g.sup() < 0.0 {
+                    Some((x.sup() == 1.0).then(|| point(1.0)))
+                } else {
+                    None
+                }
+            };
+            match (face(s, gs), face(t, gt)) {
+                (None, None) => return Some(PhiCell { s, t, lower }),
+                (Some(None), _) | (_, Some(None)) => return None,
+                (fs, ft) => {
+                    if let Some(Some(v)) = fs {
+                        s = v;
+                    }
+                    if let Some(Some(v)) = ft {
+                        t = v;
+                    }
+                }
+            }
+        }
+        let (lower, _) = self.phi_lower(s, t, c);
+        Some(PhiCell { s, t, lower })
+    }
+
+    /// f64 `φ` at `c` (heuristics; `+∞` on the diagonal).
+    fn phi_f64(&self, s: f64, t: f64, c: [f64; 3]) -> f64 {
+        let d = s - t;
+        if d == 0.0 {
+            return f64::INFINITY;
+        }
+        let u = [0, 1, 2]
+            .map(|k| d * c[k] + self.w[k].mid() + s * self.ei[k].mid() - t * self.ej[k].mid());
+        ((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt() - self.reach.mid()) / d.abs()
+    }
+
+    /// f64 minimiser of `φ` at `c` (heuristic): the best of a 6 × 6 grid, then a compass
+    /// search in the unit square.
+    fn best_st(&self, c: [f64; 3]) -> (f64, f64) {
+        let mut best = (f64::INFINITY, (0.0, 1.0));
+        for a in 0..=5 {
+            for b in 0..=5 {
+                let (s, t) = (f64::from(a) / 5.0, f64::from(b) / 5.0);
+                let v = self.phi_f64(s, t, c);
+                if v < best.0 {
+                    best = (v, (s, t));
+                }
+            }
+        }
+        let mut step = 0.1;
+        while step > 1e-9 {
+            let (s, t) = best.1;
+            let mut moved = false;
+            for (ds, dt) in [(step, 0.0), (-step, 0.0), (0.0, step), (0.0, -step)] {
+                let (s2, t2) = ((s + ds).clamp(0.0, 1.0), (t + dt).clamp(0.0, 1.0));
+                let v = self.phi_f64(s2, t2, c);
+                if v < best.0 {
+                    best = (v, (s2, t2));
+                    moved = true;
+                }
+            }
+            if !moved {
+                step *= 0.5;
+            }
+        }
+        best.1
+    }
+
+    /// A certified upper bound of `min φ` over every centre of `c`: `φ` at the f64 minimiser
+    /// for the box's midpoint.
+    fn upper_bound(&self, c: &V3<Interval>) -> (f64, (f64, f64)) {
+        let st = self.best_st(c.map(|x| x.mid()));
+        match self.phi_point(st.0, st.1, c) {
+            Some(v) => (v.sup(), st),
+            None => (f64::INFINITY, st),
+        }
     }
 
     /// Certified bounds of the signed distance from the centres `c` to `Z_ij`, refined until
@@ -271,20 +385,21 @@ impl Pair {
             }
             return (f64::NEG_INFINITY, best.0, best.1);
         }
-        let mut upper = (f64::INFINITY, (0.0, 1.0));
-        let mut heap: Vec<PhiCell> = Vec::new();
-        let push = |heap: &mut Vec<PhiCell>, upper: &mut (f64, (f64, f64)), s: Interval, t: Interval| {
+        let mut upper = self.upper_bound(c);
+        let mut heap: BinaryHeap<PhiCell> = BinaryHeap::new();
+        let push = |heap: &mut BinaryHeap<PhiCell>,
+                    upper: &mut (f64, (f64, f64)),
+                    s: Interval,
+                    t: Interval| {
             let (sm, tm) = (s.mid(), t.mid());
             if let Some(v) = self.phi_point(sm, tm, c) {
                 if v.sup() < upper.0 {
                     *upper = (v.sup(), (sm, tm));
                 }
             }
-            heap.push(PhiCell {
-                s,
-                t,
-                lower: self.phi_lower(s, t, c),
-            });
+            if let Some(cell) = self.cell(s, t, c) {
+                heap.push(cell);
+            }
         };
         // Start from a 4 × 4 grid of cells.
         for a in 0..4 {
@@ -296,22 +411,15 @@ impl Pair {
         let mut cells = 16u32;
         loop {
             // The cell of smallest lower bound.
-            let (idx, low) = heap
-                .iter()
-                .enumerate()
-                .map(|(i, c)| (i, c.lower))
-                .fold((usize::MAX, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
-            if idx == usize::MAX {
+            let Some(cell) = heap.pop() else {
                 return (upper.0, upper.0, upper.1);
+            };
+            let low = cell.lower;
+            if upper.0 - low <= gap || cells >= budget || low >= upper.0 {
+                return (low.min(upper.0), upper.0, upper.1);
             }
-            if upper.0 - low <= gap || cells >= budget {
-                return (low, upper.0, upper.1);
-            }
-            let cell = heap.swap_remove(idx);
-            // Drop cells that cannot hold the minimum.
-            heap.retain(|c| c.lower < upper.0);
             let (s, t) = (cell.s, cell.t);
-            if s.wid() >= t.wid() {
+            if s.wid() >= t.wid() && s.wid() > 0.0 {
                 let m = s.mid();
                 push(&mut heap, &mut upper, gough_core::iv(s.inf(), m), t);
                 push(&mut heap, &mut upper, gough_core::iv(m, s.sup()), t);
@@ -369,11 +477,18 @@ impl InterferenceTest {
     }
 
     /// Certified bounds of the signed distance from the centres `x` to each pair's
-    /// interference set (see [`PairDistance`]); pairs whose segment-distance lower bound
+    /// interference set (see [`PairDistance`]; `budget` 0: the upper bound only, the lower
+    /// one from the segment distance alone); pairs whose segment-distance lower bound
     /// already clears `skip` (`δ − D ≥ skip`, and `δ` is 1-Lipschitz in p) get
     /// `[δ_lo − D, +∞]` without refinement.
     #[must_use]
-    pub fn distances(&self, x: &IntervalBox, gap: f64, budget: u32, skip: f64) -> Vec<PairDistance> {
+    pub fn distances(
+        &self,
+        x: &IntervalBox,
+        gap: f64,
+        budget: u32,
+        skip: f64,
+    ) -> Vec<PairDistance> {
         let p = position(x);
         let c = [x.get(0), x.get(1), x.get(2)];
         self.pairs
@@ -389,10 +504,19 @@ impl InterferenceTest {
                         st: (0.0, 1.0),
                     };
                 }
-                let (lo, up, st) = pr.distance(&c, gap, budget);
+                let (lo, up, st) = if budget == 0 {
+                    let (up, st) = pr.upper_bound(&c);
+                    (f64::NEG_INFINITY, up, st)
+                } else {
+                    pr.distance(&c, gap, budget)
+                };
                 PairDistance {
                     legs: (pr.i, pr.j),
-                    lower: lo.max(if lower > 0.0 { clear } else { f64::NEG_INFINITY }),
+                    lower: lo.max(if lower > 0.0 {
+                        clear
+                    } else {
+                        f64::NEG_INFINITY
+                    }),
                     upper: up,
                     st,
                 }

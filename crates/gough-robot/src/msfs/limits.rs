@@ -9,9 +9,10 @@
 //! `h_j(l) = l·v − cos α |v| |l|` is smooth away from `l = 0` with `∇h_j = v − cos α |v| l/|l| ≠ 0`
 //! (`|cos α| < 1`), so `q` is a Lagrange point `(q − c) ∥ ∇h_j(q)`, and the box holding it is not
 //! excluded (boxes where `|l|` may vanish are never excluded that way). With interval Q and
-//! family parameters every enclosure holds for every member. Interference constraints use the
-//! test alone (a cover proof: near a touching ball it takes many small boxes, so the bracket
-//! converges slowly; see the README).
+//! family parameters every enclosure holds for every member. Interference has a distance in
+//! "closed form": the signed distance to a pair's interference set is a minimum over the two
+//! segment parameters, bounded from both sides by a certified 2-D branch and bound
+//! ([`crate::interference::PairDistance`]); it joins the strokes' closed form.
 //!
 //! **Upper bounds** come from witnesses: thin boxes on which some constraint is proved violated
 //! (found by an f64 projection of `c` onto `h_j = 0`, a heuristic, then a step outward).
@@ -24,6 +25,10 @@ use gough_core::ball::{point_box, BoxVerdict, FreeTest};
 use gough_core::interval::sin_cos_deg;
 use gough_core::{point, Interval, IntervalBox, Verdict};
 
+/// Cells of one interference distance bound at a point, and over a box of centres (0: the
+/// upper bound at one point of the parameters and the segment-distance lower bound).
+pub(super) const DISTANCE_BUDGET: u32 = 4000;
+pub(super) const BOX_DISTANCE_BUDGET: u32 = 0;
 /// Newton-type steps of one projection.
 const STEPS: usize = 60;
 /// Outward steps tried for a witness, times `1 + max_k |q_k|`: from `FROM`, ×8 while `< TO`.
@@ -164,7 +169,7 @@ impl Limits {
         })
     }
 
-    fn check(&self, b: &IntervalBox) -> BoxCheck {
+    fn check(&self, b: &IntervalBox, with_pairs: bool) -> BoxCheck {
         let p = [b.get(0), b.get(1), b.get(2)];
         let mut out = BoxCheck {
             outer: false,
@@ -181,7 +186,7 @@ impl Limits {
                 out.open_joints.push(k);
             }
         }
-        if let Some(t) = &self.interference {
+        if let Some(t) = self.interference.as_ref().filter(|_| with_pairs) {
             for pb in t.pair_bounds(b) {
                 if pb.upper < pb.reach.inf() {
                     out.outer = true;
@@ -199,7 +204,7 @@ impl Limits {
     /// of it: Outer.
     #[must_use]
     pub fn test(&self, b: &IntervalBox) -> Verdict {
-        let c = self.check(b);
+        let c = self.check(b, true);
         if c.outer {
             Verdict::Outer
         } else if c.open_joints.is_empty() && !c.open_pairs {
@@ -207,6 +212,38 @@ impl Limits {
         } else {
             Verdict::Boundary
         }
+    }
+
+    /// The joint slacks only.
+    fn joint_slacks(&self, p: [f64; 3]) -> Vec<(LimitKind, f64)> {
+        self.joints
+            .iter()
+            .map(|j| (j.kind, j.slack_f64(p)))
+            .collect()
+    }
+
+    /// Certified enclosure of `min_ij dist(c, Z_ij)` (signed) over the centres `cb`, refined
+    /// to `gap` (see [`crate::interference::PairDistance`]); pairs proved farther than `skip`
+    /// count as `[skip, +∞]`. `None`: no pair is checked.
+    #[must_use]
+    pub fn interference_distance(
+        &self,
+        cb: &IntervalBox,
+        gap: f64,
+        budget: u32,
+        skip: f64,
+    ) -> Option<Interval> {
+        let t = self.interference.as_ref()?;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::INFINITY);
+        for d in t.distances(cb, gap, budget, skip) {
+            lo = lo.min(d.lower);
+            hi = hi.min(d.upper);
+        }
+        Some(if lo.is_finite() || hi.is_finite() {
+            gough_core::iv(lo.min(hi), hi)
+        } else {
+            gough_core::iv(lo, f64::INFINITY)
+        })
     }
 
     /// f64 interference slack `δ_ij − D_ij` at `p` (mm, 1-Lipschitz in `p`).
@@ -219,24 +256,6 @@ impl Limits {
         let v = [0, 1, 2].map(|k| r[k] + s * d1[k] - t * d2[k]);
         let dist = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         dist - 0.5 * (self.diameter[i].unwrap_or(0.0) + self.diameter[j].unwrap_or(0.0))
-    }
-
-    /// The f64 slacks of every constraint at `p` with their kinds, mm: the distance to the
-    /// joint cones, a lower bound of the distance to interference (both heuristics).
-    fn slacks(&self, p: [f64; 3]) -> Vec<(LimitKind, f64)> {
-        let mut out: Vec<(LimitKind, f64)> = self
-            .joints
-            .iter()
-            .map(|j| (j.kind, j.slack_f64(p)))
-            .collect();
-        for i in 0..6 {
-            for j in i + 1..6 {
-                if self.diameter[i].is_some() && self.diameter[j].is_some() {
-                    out.push((LimitKind::Interference(i, j), self.pair_slack(i, j, p)));
-                }
-            }
-        }
-        out
     }
 
     fn slack_of(&self, kind: LimitKind, p: [f64; 3]) -> f64 {
@@ -308,7 +327,7 @@ impl Limits {
     #[must_use]
     pub fn witnesses_toward(&self, c: [f64; 3], reach: f64) -> Vec<IntervalBox> {
         let mut out = Vec::new();
-        for (kind, s) in self.slacks(c) {
+        for (kind, s) in self.joint_slacks(c) {
             // The boundary is at least `s` away (beyond `reach`, no witness is needed).
             if !(s > 0.0) || s > reach {
                 continue;
@@ -327,7 +346,7 @@ impl Limits {
             while step < STEP_TO * scale {
                 let y = [0, 1, 2].map(|k| q[k] + step * u[k]);
                 let b = point_box(&y);
-                if self.check(&b).outer {
+                if self.check(&b, false).outer {
                     out.push(b);
                     break;
                 }
@@ -342,7 +361,18 @@ impl Limits {
     #[must_use]
     pub fn actives(&self, c: [f64; 3], r: f64, slack: f64) -> Vec<(LimitKind, [f64; 3])> {
         let mut out = Vec::new();
-        for (kind, s) in self.slacks(c) {
+        if let Some(t) = &self.interference {
+            let cb = point_box(&c);
+            for d in t.distances(&cb, slack / 4.0, DISTANCE_BUDGET, r + 2.0 * slack) {
+                if d.upper.is_finite() && (d.upper - r).abs() <= slack {
+                    out.push((
+                        LimitKind::Interference(d.legs.0, d.legs.1),
+                        t.touching_point(d.legs, d.st, c),
+                    ));
+                }
+            }
+        }
+        for (kind, s) in self.joint_slacks(c) {
             if !(s > 0.0) || s > r + slack {
                 continue;
             }
@@ -372,7 +402,7 @@ pub struct LimitsFreeTest<'a> {
 
 impl FreeTest for LimitsFreeTest<'_> {
     fn test(&mut self, b: &IntervalBox, inside: bool) -> BoxVerdict {
-        let chk = self.limits.check(b);
+        let chk = self.limits.check(b, false);
         if chk.outer {
             return if inside {
                 BoxVerdict::Zero

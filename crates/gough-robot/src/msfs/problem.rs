@@ -1,7 +1,7 @@
 //! The certified MSFS: the [`BallProblem`] of the robot and [`certified_msfs`].
 
 use super::certify::{c3, has_proved_zero, project, zero_toward, NoZeroTest};
-use super::limits::{LimitKind, Limits};
+use super::limits::{LimitKind, Limits, BOX_DISTANCE_BUDGET, DISTANCE_BUDGET};
 use crate::cubic::DetCubic;
 use crate::predicates::Workspace;
 use gough_core::ball::{
@@ -571,7 +571,7 @@ impl<'a> Problem<'a> {
 
 impl BallProblem for Problem<'_> {
     fn enclose(&mut self, c: &IntervalBox) -> Interval {
-        let g = self.cheap(c);
+        let mut g = self.cheap(c);
         if g.sup() < 0.0 {
             return g;
         }
@@ -579,6 +579,11 @@ impl BallProblem for Problem<'_> {
             if l.test(c) == Verdict::Outer {
                 // Every centre of the box violates a limit: no admissible ball.
                 return point(-1.0);
+            }
+            // Refined to the box's size: the bound tightens as the centre boxes shrink.
+            let gap = (0.5 * c.max_width()).max(self.opts.tol / (2.0 * TRY_BELOW));
+            if let Some(d) = l.interference_distance(c, gap, BOX_DISTANCE_BUDGET, g.sup()) {
+                g = g.min(d);
             }
         } else if !self.relevant {
             return g;
@@ -651,6 +656,14 @@ impl Problem<'_> {
         let limits = self.limits.as_ref().expect("limits");
         if limits.test(cb) == Verdict::Outer {
             return point(-1.0);
+        }
+        let gap = self.opts.tol / (2.0 * TRY_BELOW);
+        let g = match limits.interference_distance(cb, gap, DISTANCE_BUDGET, g.sup()) {
+            Some(d) => g.min(d),
+            None => g,
+        };
+        if g.sup() < 0.0 {
+            return g;
         }
         self.witnesses.extend(limits.witnesses_toward(c, g.sup()));
         let sing = if self.relevant {
