@@ -374,7 +374,7 @@ pub fn robot_check(path: &Path) -> Result<u8> {
         outln!(
             "a family of robots (manufacturing tolerances): values shown as nominal ± tolerance \
              (midpoint ± half-width of [lo, hi]); workspace and singularity pavings hold for \
-             every member, the MSFS is not available yet"
+             every member, and the certified MSFS gives the robust ball (of every member)"
         )?;
     }
     if !robot.is_family() && !robot.has_joint_limits() {

@@ -97,8 +97,8 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
-/// The MSFS is refused for a family of robots (tolerances) and for passive-joint limits (not
-/// available yet).
+/// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS for a
+/// family of robots (tolerances).
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),

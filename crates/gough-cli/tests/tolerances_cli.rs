@@ -79,10 +79,14 @@ fn bad_families_exit_2_with_a_message() {
 }
 
 #[test]
-fn msfs_of_a_family_is_refused_and_the_paving_file_keeps_the_family() {
-    let o = gough(&["msfs", "--quiet", "--robot", FAMILY]);
+fn msfs_of_a_family_is_robust_and_the_paving_file_keeps_the_family() {
+    // The certified MSFS gives the robust ball; the paper's method refuses a family.
+    let o = gough(&["msfs", "--robot", FAMILY, "--tol", "1e-3"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(stdout(&o).contains("table4-tolerances"), "{}", stdout(&o));
+    let o = gough(&["msfs", "--quiet", "--robot", FAMILY, "--method", "paper"]);
     assert_eq!(code(&o), 2);
-    assert!(stderr(&o).contains("tolerances are not supported by the MSFS yet"));
+    assert!(stderr(&o).contains("tolerances are not supported by the paper's MSFS"));
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("w.json");
     let o = gough(&[
@@ -107,7 +111,7 @@ fn msfs_of_a_family_is_refused_and_the_paving_file_keeps_the_family() {
         r,
         gough_robot::Robot::from_file(std::path::Path::new(FAMILY)).unwrap()
     );
-    // A view draws the pavings and says why there is no ball.
+    // A view draws the pavings and the robust ball, and says the robot is a family.
     let png = dir.path().join("s.png");
     let o = gough(&[
         "plot",

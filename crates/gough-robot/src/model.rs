@@ -82,10 +82,11 @@ pub const SET_PAPER_UNSUPPORTED: &str = "the paper's MSFS (--method paper) is no
 pub const SET_CHECKPOINT_UNSUPPORTED: &str = "checkpoints (--checkpoint, --resume) of an MSFS \
                                               over an orientation set are not available yet";
 
-/// The message of analyses not available for a family of robots (tolerances) yet.
-pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the MSFS yet (the robot \
-                                      file has intervals or a [tolerance] table); workspace and \
-                                      singularity pavings hold for every member";
+/// The message of the paper's MSFS for a family of robots (tolerances).
+pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the paper's MSFS \
+                                      (--method paper): use the certified method, which gives \
+                                      the robust MSFS of the family (the robot file has \
+                                      intervals or a [tolerance] table)";
 
 /// The message of analyses that do not honour passive-joint limits yet.
 pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, base_joint or \
@@ -731,6 +732,7 @@ impl Model {
         self.set.as_ref().map_or(0, |s| s.tree.nodes())
     }
 
+    /// Refuses passive-joint limits, and a family of robots (the paper's method).
     fn refuse_family(&self) -> Result<(), ModelError> {
         refuse_joints(&self.robot)?;
         if self.robot.is_family() {
@@ -1000,7 +1002,7 @@ impl Model {
         interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
-        self.refuse_family()?;
+        refuse_joints(&self.robot)?;
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(

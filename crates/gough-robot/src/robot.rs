@@ -685,18 +685,32 @@ impl Robot {
         self.legs.iter().any(Leg::has_joint_limits)
     }
 
-    /// `min_i (rho_max,i − rho_min,i) / 2`: no ball wider than this fits in the workspace.
+    /// `min_i (rho_max,i − rho_min,i) / 2`: no ball wider than this fits in the workspace. For
+    /// a family, `min_i (inf rho_max,i − sup rho_min,i) / 2` (the worst member's strokes): no
+    /// ball wider than this fits in the workspace of every member.
     #[must_use]
     pub fn max_ball_bound(&self) -> f64 {
         // Rounded up: the bound is used to size regions that must contain every ball.
         self.legs
             .iter()
             .map(|l| {
-                ((gough_core::point(l.stroke[1]) - gough_core::point(l.stroke[0]))
+                let [lo, hi] = l.stroke_iv();
+                ((gough_core::point(hi.inf()) - gough_core::point(lo.sup()))
                     / gough_core::point(2.0))
                 .sup()
             })
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The nominal member of a family (every value at its nominal value, the midpoint of its
+    /// bounds); the robot itself when it is not a family.
+    #[must_use]
+    pub fn nominal(&self) -> Robot {
+        let mut r = self.clone();
+        for l in &mut r.legs {
+            l.bounds = None;
+        }
+        r
     }
 }
 

@@ -412,14 +412,15 @@ fn json_round_trips_and_exact_robots_serialise_as_before() {
 }
 
 #[test]
-fn msfs_and_orientation_sets_refuse_a_family() {
+fn the_paper_msfs_and_orientation_sets_refuse_a_family() {
     let fam = Robot::from_toml_str(FAMILY).unwrap();
     let m = Model::new(fam.clone(), Orientation::identity(), None).unwrap();
-    let e = m.msfs(&MsfsOptions::default()).unwrap_err();
-    assert!(
-        matches!(&e, ModelError::Option(s) if s.contains("tolerances")),
-        "{e}"
-    );
+    // The certified MSFS gives the robust ball (see tests/robust_msfs.rs).
+    let o = MsfsOptions {
+        tol: 1e-3,
+        ..MsfsOptions::default()
+    };
+    assert!(m.msfs(&o).unwrap().radius().is_some());
     let e = m
         .paper_msfs(&gough_robot::PaperOptions::default())
         .unwrap_err();

@@ -115,9 +115,14 @@ pub(super) fn zero_toward(cubic: &DetCubic, c: [f64; 3], reach: f64) -> Option<I
 /// The per-box test of "det J has no zero in `B(c, t)`": a box is excluded when det J has a
 /// certified sign on it, or when `(q − c) × ∇det J(q) ≠ 0` on it (it holds no zero closest to
 /// `c`); it holds a zero when det J has opposite certified signs at two corners.
+///
+/// For a family, `cubic` encloses det J of every member, `zeros` is det J of one member (its
+/// zeros disprove the ball) and `grad` is `None`: a box is excluded only when det J has a
+/// certified sign on it for every member.
 pub(super) struct NoZeroTest<'a> {
     pub cubic: &'a DetCubic,
-    pub grad: &'a [DetCubic; 3],
+    pub zeros: &'a DetCubic,
+    pub grad: Option<&'a [DetCubic; 3]>,
     pub c: [f64; 3],
 }
 
@@ -127,7 +132,14 @@ impl FreeTest for NoZeroTest<'_> {
         if e.inf() > 0.0 || e.sup() < 0.0 {
             return BoxVerdict::Excluded;
         }
-        let g = [0, 1, 2].map(|k| self.grad[k].bernstein_range(b));
+        let Some(grad) = self.grad else {
+            return if inside && has_proved_zero(self.zeros, b) {
+                BoxVerdict::Zero
+            } else {
+                BoxVerdict::Undecided
+            };
+        };
+        let g = [0, 1, 2].map(|k| grad[k].bernstein_range(b));
         let v = [0, 1, 2].map(|k| b.get(k) - point(self.c[k]));
         let cross = [
             v[1] * g[2] - v[2] * g[1],
@@ -137,7 +149,7 @@ impl FreeTest for NoZeroTest<'_> {
         if cross.iter().any(|x| !x.contains(0.0)) {
             return BoxVerdict::Excluded;
         }
-        if inside && has_proved_zero(self.cubic, b) {
+        if inside && has_proved_zero(self.zeros, b) {
             BoxVerdict::Zero
         } else {
             BoxVerdict::Undecided
@@ -145,6 +157,6 @@ impl FreeTest for NoZeroTest<'_> {
     }
 
     fn zero_near(&mut self, b: &IntervalBox) -> Option<IntervalBox> {
-        zero_toward(self.cubic, c3(b), 0.0)
+        zero_toward(self.zeros, c3(b), 0.0)
     }
 }

@@ -18,6 +18,7 @@
 mod certify;
 mod paper;
 mod problem;
+mod robust;
 pub mod set;
 
 pub use paper::{paper_msfs, PaperMsfs};

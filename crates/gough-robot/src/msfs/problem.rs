@@ -1,7 +1,9 @@
 //! The certified MSFS: the [`BallProblem`] of the robot and [`certified_msfs`].
 
 use super::certify::{c3, has_proved_zero, project, zero_toward, NoZeroTest};
+use super::robust::FamilyShells;
 use crate::cubic::DetCubic;
+use crate::orientation::Orientation;
 use crate::predicates::Workspace;
 use gough_core::ball::{
     dist_range, free_radius, maximize_resumable, start_boxes, BallProblem, BallProver, BoxGrid,
@@ -28,6 +30,12 @@ pub(super) const COVER_MAX_BOXES: u64 = 20_000_000;
 pub(super) const CELLS_PER_EPS: f64 = 2.0;
 /// Undecided boxes one ball proof may meet.
 pub(super) const PROOF_BUDGET: u32 = 200_000;
+/// Undecided boxes one ball proof of a family may meet: without the closest-zero exclusion
+/// (not valid over a family) a proof near the singular surface ends on its budget.
+pub(super) const FAMILY_PROOF_BUDGET: u32 = 20_000;
+/// Budget of boxes over all the ball proofs of a family (the smaller of it and
+/// [`MsfsOptions::max_proof_boxes`]): each box costs one enclosure per parameter.
+pub const FAMILY_MAX_PROOF_BOXES: u64 = 2_000_000;
 /// Ball proofs stop at boxes narrower than this times `1 + max_k |c_k|`.
 pub(super) const PROOF_REL_WIDTH: f64 = 1e-13;
 /// The first radius tried is `tol / TRY_BELOW` under the proved upper bound.
@@ -302,11 +310,45 @@ pub(super) fn region_actives(region: &IntervalBox, c: [f64; 3], r: f64, slack: f
     out
 }
 
+/// Touching constraints of the robust ball `B(c, r)` of a family: per leg, the closest
+/// centre of the family at `sup ρ_min` and the farthest at `inf ρ_max` (the worst members).
+fn family_actives(f: &FamilyShells, c: [f64; 3], r: f64, slack: f64) -> Vec<Active> {
+    let mut out = Vec::new();
+    let norm = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    for i in 0..f.len() {
+        let b = f.leg_bounds(i, c);
+        let (lo, hi) = f.strokes(i);
+        let v = [0, 1, 2].map(|k| c[k] - b.closest[k]);
+        let d = norm(v);
+        if d > 0.0 && (d - lo - r).abs() <= slack {
+            out.push(Active::RhoMin {
+                leg: i + 1,
+                point: [0, 1, 2].map(|k| b.closest[k] + v[k] / d * lo),
+                orientation: None,
+            });
+        }
+        let v = [0, 1, 2].map(|k| c[k] - b.farthest[k]);
+        let d = norm(v);
+        if d > 0.0 && (hi - d - r).abs() <= slack {
+            out.push(Active::RhoMax {
+                leg: i + 1,
+                point: [0, 1, 2].map(|k| b.farthest[k] + v[k] / d * hi),
+                orientation: None,
+            });
+        }
+    }
+    out
+}
+
 /// The certified MSFS problem.
 pub struct Problem<'a> {
     ws: &'a Workspace,
+    /// det J (over the family for a family: its enclosures hold for every member).
     cubic: DetCubic,
     grad: [DetCubic; 3],
+    /// For a family: the shells over the family, and det J of the nominal member (a member:
+    /// its proved zeros bound the robust radius from above).
+    family: Option<(FamilyShells, DetCubic)>,
     region: IntervalBox,
     opts: MsfsOptions,
     relevant: bool,
@@ -369,6 +411,16 @@ impl<'a> Problem<'a> {
         }
         let bound = ws.robot.max_ball_bound();
         let grad = [0, 1, 2].map(|k| orientation_cubic.derivative(k));
+        let family = ws.robot.is_family().then(|| {
+            let o = Orientation {
+                q: ws.q,
+                label: String::new(),
+            };
+            (
+                FamilyShells::new(&ws.robot, &ws.q, &ws.centers),
+                DetCubic::new(&ws.robot.nominal(), &o),
+            )
+        });
         let d = grown(ws, region, bound)?;
         let eps = (bound / COVER_EPS_DIV).max(COVER_EPS_MIN);
         let test = ZinW {
@@ -408,7 +460,15 @@ impl<'a> Problem<'a> {
             opts,
             relevant: !sink.0.is_empty(),
             cover,
-            prover: BallProver::new(PROOF_BUDGET, PROOF_REL_WIDTH),
+            prover: BallProver::new(
+                if family.is_some() {
+                    FAMILY_PROOF_BUDGET
+                } else {
+                    PROOF_BUDGET
+                },
+                PROOF_REL_WIDTH,
+            ),
+            family,
             work: Arc::new(AtomicU64::new(0)),
             started: 0,
             seeded: witnesses.len(),
@@ -447,6 +507,20 @@ impl<'a> Problem<'a> {
 
     /// Interval enclosure of `min(g_W, [dist to ∂R])` over centres `c`.
     fn cheap(&self, c: &IntervalBox) -> Interval {
+        if let Some((f, _)) = &self.family {
+            let point_box = (0..3).all(|k| c.get(k).inf() == c.get(k).sup());
+            let mut g = if point_box {
+                f.at_point(c3(c))
+            } else {
+                f.over_box(c)
+            };
+            if self.opts.ball_in_region {
+                for (x, r) in c.edges().iter().zip(self.region.edges()) {
+                    g = g.min((*x - point(r.inf())).min(point(r.sup()) - *x));
+                }
+            }
+            return g;
+        }
         let mut g = point(f64::MAX);
         for (i, ci) in self.ws.centers.iter().enumerate() {
             let cb = IntervalBox::new(ci).expect("3D");
@@ -465,8 +539,14 @@ impl<'a> Problem<'a> {
     /// Active constraints at `c` for radius `r` (within `slack`).
     fn actives(&mut self, c: [f64; 3], r: f64, slack: f64) -> Vec<Active> {
         let mut out = Vec::new();
+        if let Some((f, _)) = &self.family {
+            out.extend(family_actives(f, c, r, slack));
+        }
         let cm = self.ws.centers_mid();
         for (i, ci) in cm.iter().enumerate() {
+            if self.family.is_some() {
+                break;
+            }
             let v = [0, 1, 2].map(|k| c[k] - ci[k]);
             let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
             let [lo, hi] = self.ws.robot.legs[i].stroke;
@@ -486,7 +566,8 @@ impl<'a> Problem<'a> {
             }
         }
         if self.relevant {
-            if let Some(q) = project(&self.cubic, c, 0.0) {
+            let zeros = self.family.as_ref().map_or(&self.cubic, |f| &f.1);
+            if let Some(q) = project(zeros, c, 0.0) {
                 let d =
                     ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2) + (q[2] - c[2]).powi(2)).sqrt();
                 if (d - r).abs() <= slack.max(SING_ACTIVE_REL * (1.0 + r)) {
@@ -523,13 +604,17 @@ impl BallProblem for Problem<'_> {
             return self.unproved(cb, g);
         }
         let c = c3(cb);
+        // Of a member: the nominal robot for a family.
+        let zeros = self.family.as_ref().map_or(&self.cubic, |f| &f.1);
         // Tighten the upper bound with a proved zero near the closest point.
-        self.witnesses.extend(zero_toward(&self.cubic, c, g.inf()));
+        self.witnesses.extend(zero_toward(zeros, c, g.inf()));
         let up = self.witnesses.upper(cb);
         let margin = self.opts.tol / TRY_BELOW;
         let mut test = NoZeroTest {
             cubic: &self.cubic,
-            grad: &self.grad,
+            zeros,
+            // The closest-zero exclusion is of one robot: a family's proof is a cover proof.
+            grad: self.family.is_none().then_some(&self.grad),
             c,
         };
         let (cover, prover, scratch) = (&self.cover, &mut self.prover, &mut self.scratch);
@@ -565,7 +650,12 @@ impl Problem<'_> {
     /// and only when det J(c) has a certified sign; otherwise the lower end is −1 (no claim).
     fn unproved(&mut self, cb: &IntervalBox, g: Interval) -> Interval {
         let up = self.witnesses.upper(cb).max(0.0);
-        let d = self.cubic.eval_point(c3(cb));
+        let d = if self.family.is_some() {
+            // Over every member.
+            self.cubic.bernstein_range(cb)
+        } else {
+            self.cubic.eval_point(c3(cb))
+        };
         let floor = if d.inf() > 0.0 || d.sup() < 0.0 {
             0.0
         } else {
@@ -610,7 +700,12 @@ pub fn certified_msfs_resumable(
         st.search
     });
     let cancel = opts.cancel.clone();
-    let (work, max_work) = (Arc::clone(&p.work), opts.max_proof_boxes);
+    let max_work = if p.family.is_some() {
+        opts.max_proof_boxes.min(FAMILY_MAX_PROOF_BOXES)
+    } else {
+        opts.max_proof_boxes
+    };
+    let work = Arc::clone(&p.work);
     let stop = move || {
         cancel
             .as_ref()
