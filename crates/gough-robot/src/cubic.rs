@@ -192,6 +192,8 @@ pub struct DetCubic {
 struct Family {
     /// `(θ_k − θ⁰_k` over the family, `∂det J/∂θ_k` at the nominal robot).
     terms: Vec<(Interval, DetCubic)>,
+    /// Which parameter each term is of: `(leg, base, coordinate)` (`base` false: platform).
+    params: Vec<(usize, bool, usize)>,
     /// Encloses the second-order remainder for every member.
     rest: DetCubic,
 }
@@ -216,6 +218,7 @@ impl DetCubic {
         let a0: [[Interval; 3]; 6] = std::array::from_fn(|i| robot.legs[i].base.map(point));
         let rows0: [[[Interval; 4]; 6]; 6] = std::array::from_fn(|i| row(u0[i], a0[i]));
         let mut terms = Vec::new();
+        let mut params = Vec::new();
         let mut delta = Vec::new();
         let mut rest = zero_poly();
         let add = |acc: &mut Poly, p: Poly| {
@@ -253,6 +256,7 @@ impl DetCubic {
                         [-ga[2], -g[1], g[0], ZERO],
                     ];
                     terms.push((db[k], Self::from_coeffs(expand(&with_row(&rows0, i, r)))));
+                    params.push((i, false, k));
                 }
                 if da[k] != ZERO {
                     let mut e = [ZERO; 3];
@@ -267,6 +271,7 @@ impl DetCubic {
                         [ue[2], ZERO, ZERO, ZERO],
                     ];
                     terms.push((da[k], Self::from_coeffs(expand(&with_row(&rows0, i, r)))));
+                    params.push((i, true, k));
                 }
             }
             // Second order, bilinear part of row i: −(Q db) × da.
@@ -314,9 +319,34 @@ impl DetCubic {
         let mut c = Self::from_coeffs(expand(&rows0));
         c.family = Some(Box::new(Family {
             terms,
+            params,
             rest: Self::from_coeffs(rest),
         }));
         c
+    }
+
+    /// For a family (`robot` the family this cubic was built from): the member whose det J at
+    /// `p` the first-order terms push towards 0, i.e. towards `−sign(det J⁰(p))` (each base
+    /// and platform coordinate at an end of its bounds, the strokes nominal); `None` for one
+    /// robot. A heuristic: its det J zeros are proved with its own cubic.
+    #[must_use]
+    pub fn corner_member(&self, robot: &Robot, p: [f64; 3]) -> Option<Robot> {
+        let fam = self.family.as_ref()?;
+        let down = self.eval_f64(p) > 0.0;
+        let mut m = robot.nominal();
+        for ((_, t), &(i, base, k)) in fam.terms.iter().zip(&fam.params) {
+            let b = robot.legs[i].bounds();
+            let [lo, hi] = if base { b.base[k] } else { b.platform[k] };
+            // Raising the parameter changes det J by about ∂det J/∂θ.
+            let up = (t.eval_f64(p) > 0.0) != down;
+            let v = if up { hi } else { lo };
+            if base {
+                m.legs[i].base[k] = v;
+            } else {
+                m.legs[i].platform[k] = v;
+            }
+        }
+        Some(m)
     }
 
     fn from_coeffs(c: Poly) -> Self {

@@ -128,7 +128,13 @@ pub(super) struct NoZeroTest<'a> {
 
 impl FreeTest for NoZeroTest<'_> {
     fn test(&mut self, b: &IntervalBox, inside: bool) -> BoxVerdict {
-        let e = self.cubic.bernstein_range(b);
+        // A family: where the member's enclosure has a zero, the family's has one too (faster).
+        let skip = self.grad.is_none() && self.zeros.bernstein_range(b).contains(0.0);
+        let e = if skip {
+            point(0.0)
+        } else {
+            self.cubic.bernstein_range(b)
+        };
         if e.inf() > 0.0 || e.sup() < 0.0 {
             return BoxVerdict::Excluded;
         }

@@ -32,10 +32,17 @@ pub(super) const CELLS_PER_EPS: f64 = 2.0;
 pub(super) const PROOF_BUDGET: u32 = 200_000;
 /// Undecided boxes one ball proof of a family may meet: without the closest-zero exclusion
 /// (not valid over a family) a proof near the singular surface ends on its budget.
-pub(super) const FAMILY_PROOF_BUDGET: u32 = 20_000;
+pub(super) const FAMILY_PROOF_BUDGET: u32 = 5_000;
 /// Budget of boxes over all the ball proofs of a family (the smaller of it and
 /// [`MsfsOptions::max_proof_boxes`]): each box costs one enclosure per parameter.
-pub const FAMILY_MAX_PROOF_BOXES: u64 = 2_000_000;
+pub const FAMILY_MAX_PROOF_BOXES: u64 = 100_000;
+/// Proof work counted for each centre a family's search examines where the singular set is
+/// relevant.
+pub(super) const FAMILY_POINT_WORK: u64 = 20;
+/// A family's ball proofs try radii at least this times the radius under the proved upper
+/// bound (a cover proof cannot approach the singular surface as closely as the closest-zero
+/// exclusion does).
+pub(super) const FAMILY_MARGIN_REL: f64 = 1e-3;
 /// Ball proofs stop at boxes narrower than this times `1 + max_k |c_k|`.
 pub(super) const PROOF_REL_WIDTH: f64 = 1e-13;
 /// The first radius tried is `tol / TRY_BELOW` under the proved upper bound.
@@ -235,11 +242,19 @@ pub struct Msfs {
 struct ZinW<'a> {
     ws: &'a Workspace,
     cubic: &'a DetCubic,
+    /// For a family: det J of its nominal member.
+    nominal: Option<&'a DetCubic>,
 }
 impl Test for ZinW<'_> {
     fn test(&self, x: &IntervalBox) -> Verdict {
         if self.ws.test(x) == Verdict::Outer {
             return Verdict::Inner;
+        }
+        if let Some(n) = self.nominal {
+            // A family: a zero of the nominal member's enclosure decides Boundary at once.
+            if n.bernstein_range(x).contains(0.0) {
+                return Verdict::Boundary;
+            }
         }
         let e = self.cubic.bernstein_range(x);
         if e.inf() > 0.0 || e.sup() < 0.0 {
@@ -340,15 +355,25 @@ fn family_actives(f: &FamilyShells, c: [f64; 3], r: f64, slack: f64) -> Vec<Acti
     out
 }
 
+/// The parts of the problem for a family of robots.
+struct FamilyPart {
+    /// The shells over the family.
+    shells: FamilyShells,
+    /// det J of the nominal member (a member: its proved zeros bound the robust radius).
+    nominal: DetCubic,
+    orientation: Orientation,
+}
+
 /// The certified MSFS problem.
 pub struct Problem<'a> {
     ws: &'a Workspace,
     /// det J (over the family for a family: its enclosures hold for every member).
     cubic: DetCubic,
     grad: [DetCubic; 3],
-    /// For a family: the shells over the family, and det J of the nominal member (a member:
-    /// its proved zeros bound the robust radius from above).
-    family: Option<(FamilyShells, DetCubic)>,
+    /// The half-stroke bound (of the worst member for a family).
+    bound: f64,
+    /// For a family: its shells, and det J of its nominal member.
+    family: Option<FamilyPart>,
     region: IntervalBox,
     opts: MsfsOptions,
     relevant: bool,
@@ -412,20 +437,22 @@ impl<'a> Problem<'a> {
         let bound = ws.robot.max_ball_bound();
         let grad = [0, 1, 2].map(|k| orientation_cubic.derivative(k));
         let family = ws.robot.is_family().then(|| {
-            let o = Orientation {
+            let orientation = Orientation {
                 q: ws.q,
                 label: String::new(),
             };
-            (
-                FamilyShells::new(&ws.robot, &ws.q, &ws.centers),
-                DetCubic::new(&ws.robot.nominal(), &o),
-            )
+            FamilyPart {
+                shells: FamilyShells::new(&ws.robot, &ws.q, &ws.centers),
+                nominal: DetCubic::new(&ws.robot.nominal(), &orientation),
+                orientation,
+            }
         });
         let d = grown(ws, region, bound)?;
         let eps = (bound / COVER_EPS_DIV).max(COVER_EPS_MIN);
         let test = ZinW {
             ws,
             cubic: &orientation_cubic,
+            nominal: family.as_ref().map(|f| &f.nominal),
         };
         let stop_flag = interrupt.clone().or_else(|| opts.cancel.clone());
         let mut sink = CoverSink(Vec::new(), stop_flag, opts.max_memory);
@@ -469,6 +496,7 @@ impl<'a> Problem<'a> {
                 PROOF_REL_WIDTH,
             ),
             family,
+            bound,
             work: Arc::new(AtomicU64::new(0)),
             started: 0,
             seeded: witnesses.len(),
@@ -507,7 +535,7 @@ impl<'a> Problem<'a> {
 
     /// Interval enclosure of `min(g_W, [dist to ∂R])` over centres `c`.
     fn cheap(&self, c: &IntervalBox) -> Interval {
-        if let Some((f, _)) = &self.family {
+        if let Some(FamilyPart { shells: f, .. }) = &self.family {
             let point_box = (0..3).all(|k| c.get(k).inf() == c.get(k).sup());
             let mut g = if point_box {
                 f.at_point(c3(c))
@@ -539,8 +567,8 @@ impl<'a> Problem<'a> {
     /// Active constraints at `c` for radius `r` (within `slack`).
     fn actives(&mut self, c: [f64; 3], r: f64, slack: f64) -> Vec<Active> {
         let mut out = Vec::new();
-        if let Some((f, _)) = &self.family {
-            out.extend(family_actives(f, c, r, slack));
+        if let Some(f) = &self.family {
+            out.extend(family_actives(&f.shells, c, r, slack));
         }
         let cm = self.ws.centers_mid();
         for (i, ci) in cm.iter().enumerate() {
@@ -566,7 +594,7 @@ impl<'a> Problem<'a> {
             }
         }
         if self.relevant {
-            let zeros = self.family.as_ref().map_or(&self.cubic, |f| &f.1);
+            let zeros = self.family.as_ref().map_or(&self.cubic, |f| &f.nominal);
             if let Some(q) = project(zeros, c, 0.0) {
                 let d =
                     ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2) + (q[2] - c[2]).powi(2)).sqrt();
@@ -600,16 +628,47 @@ impl BallProblem for Problem<'_> {
         if !self.relevant || g.sup() < 0.0 {
             return self.enclose(cb);
         }
+        if self.family.is_some() {
+            // Counted as proof work: a family's search ends on that budget (see
+            // FAMILY_MAX_PROOF_BOXES) when the singular surface is active.
+            self.started += FAMILY_POINT_WORK;
+            self.work.store(
+                self.prover.stats.boxes + self.started,
+                AtomicOrdering::Relaxed,
+            );
+        }
         if g.inf() <= best.max(0.0) {
             return self.unproved(cb, g);
         }
         let c = c3(cb);
         // Of a member: the nominal robot for a family.
-        let zeros = self.family.as_ref().map_or(&self.cubic, |f| &f.1);
+        let zeros = self.family.as_ref().map_or(&self.cubic, |f| &f.nominal);
         // Tighten the upper bound with a proved zero near the closest point.
         self.witnesses.extend(zero_toward(zeros, c, g.inf()));
+        let mut margin = self.opts.tol / TRY_BELOW;
+        if let Some(f) = &self.family {
+            // The member whose det J at c is pushed towards 0 (a tolerance corner).
+            if let Some(m) = self.cubic.corner_member(&self.ws.robot, c) {
+                let mc = DetCubic::new(&m, &f.orientation);
+                let (d0, d1) = (f.nominal.eval_point(c), mc.eval_point(c));
+                if (d0.inf() > 0.0 && d1.sup() < 0.0) || (d0.sup() < 0.0 && d1.inf() > 0.0) {
+                    // Two members of opposite certified signs at c: det J is continuous on
+                    // the (connected) box of parameters, so some member is singular at c. (Kept
+                    // only away from the other witnesses, to keep them few.)
+                    if self.witnesses.upper(cb) > FAMILY_MARGIN_REL * self.bound {
+                        self.witnesses.insert(*cb);
+                    }
+                    return self.unproved(cb, g);
+                }
+                self.witnesses.extend(zero_toward(&mc, c, g.inf()));
+            }
+            if self.cubic.bernstein_range(cb).contains(0.0) {
+                // Not every member has a certified sign at c: no ball is provable.
+                return self.unproved(cb, g);
+            }
+            margin = margin.max(FAMILY_MARGIN_REL * g.inf());
+        }
         let up = self.witnesses.upper(cb);
-        let margin = self.opts.tol / TRY_BELOW;
         let mut test = NoZeroTest {
             cubic: &self.cubic,
             zeros,
