@@ -138,7 +138,8 @@ impl ViewArgs {
         if model.robot().is_family() {
             notes.push(
                 "the robot is a family (tolerances): inner and outer boxes hold for every \
-                 member; the legs listed are the nominal values"
+                 member, the MSFS ball is the robust one (of every member); the legs listed \
+                 are the nominal values"
                     .to_string(),
             );
         }

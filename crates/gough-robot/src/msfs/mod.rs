@@ -13,7 +13,10 @@
 //!
 //! `problem`: the certified [`Problem`] and [`certified_msfs`]; `certify`: zeros of det J and
 //! the per-box test of the ball proof; `paper`: the paper's Alg. A + B + C ([`paper_msfs`]);
-//! [`set`]: the certified MSFS over an orientation set ([`certified_set_msfs`]).
+//! [`set`]: the certified MSFS over an orientation set ([`certified_set_msfs`]); `robust`: the
+//! closed forms of the stroke part over a family of robots (tolerances), for which the
+//! certified search gives the robust MSFS (`lo` proved for every member, `hi` an upper bound of
+//! the robust value; ball proofs are then cover proofs with the family's det J enclosure).
 
 mod certify;
 mod paper;

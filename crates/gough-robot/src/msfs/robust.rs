@@ -40,6 +40,8 @@ struct LegFamily {
     rho_max: f64,
     /// Interval box enclosing `C_i`.
     hull: IntervalBox,
+    /// `Q b` at the 8 vertices `b` of `B_i` (enclosures).
+    qb: [[Interval; 3]; 8],
     /// When `C_i` is a box (`Q` a signed permutation, e.g. the identity): a box inside it,
     /// `C_i` rounded inward (`hull` is it rounded outward).
     inner: Option<[[f64; 2]; 3]>,
@@ -158,6 +160,12 @@ impl FamilyShells {
                     rho_min: rmin.sup(),
                     rho_max: rmax.inf(),
                     hull: IntervalBox::new(c).expect("3D"),
+                    qb: std::array::from_fn(|v| {
+                        let bv: [f64; 3] = std::array::from_fn(|j| b.platform[j][(v >> j) & 1]);
+                        std::array::from_fn(|k| {
+                            q[k][0] * point(bv[0]) + q[k][1] * point(bv[1]) + q[k][2] * point(bv[2])
+                        })
+                    }),
                     inner: inner_box(q, &b.base, &b.platform),
                 }
             })
@@ -259,10 +267,7 @@ impl FamilyShells {
             let mut s = point(0.0);
             let mut af = [0.0; 3];
             for k in 0..3 {
-                let y = point(c[k])
-                    + (self.q[k][0] * point(bv[0])
-                        + self.q[k][1] * point(bv[1])
-                        + self.q[k][2] * point(bv[2]));
+                let y = point(c[k]) + l.qb[v][k];
                 s += far_sq(y, l.a[k]);
                 let ym = y.mid();
                 af[k] = if (ym - l.a[k][0]).abs() >= (ym - l.a[k][1]).abs() {
