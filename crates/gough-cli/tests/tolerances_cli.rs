@@ -81,13 +81,35 @@ fn bad_families_exit_2_with_a_message() {
 #[test]
 fn msfs_of_a_family_is_robust_and_the_paving_file_keeps_the_family() {
     // The certified MSFS gives the robust ball; the paper's method refuses a family.
-    let o = gough(&["msfs", "--robot", FAMILY, "--tol", "1e-3"]);
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("m.json");
+    let o = gough(&[
+        "msfs",
+        "--robot",
+        FAMILY,
+        "--output",
+        json.to_str().unwrap(),
+    ]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert!(stdout(&o).contains("table4-tolerances"), "{}", stdout(&o));
+    let v = read_json(&json);
+    assert_eq!(v["converged"], true, "{v}");
+    assert_eq!(v["singular_relevant"], false, "{v}");
+    // data/reference/robust_msfs.json, case a: r* in [23.6118252260, 23.6118268778].
+    let (lo, hi) = (
+        v["radius"]["lo"].as_f64().unwrap(),
+        v["radius"]["hi"].as_f64().unwrap(),
+    );
+    assert!(lo <= 23.6118268778 && hi >= 23.6118252260, "[{lo}, {hi}]");
+    // The family is written with its bounds (rounded outward).
+    let s = &v["robot"]["legs"][0]["stroke"][0];
+    assert!(
+        s[0].as_f64().unwrap() <= 454.3 && s[1].as_f64().unwrap() >= 454.7,
+        "{s}"
+    );
     let o = gough(&["msfs", "--quiet", "--robot", FAMILY, "--method", "paper"]);
     assert_eq!(code(&o), 2);
     assert!(stderr(&o).contains("tolerances are not supported by the paper's MSFS"));
-    let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("w.json");
     let o = gough(&[
         "workspace",

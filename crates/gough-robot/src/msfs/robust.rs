@@ -78,6 +78,7 @@ fn far_sq(y: Interval, [lo, hi]: [f64; 2]) -> Interval {
 /// `A − Q B`); `None` otherwise, or when rounding leaves it empty.
 fn inner_box(q: &M3<Interval>, a: &[[f64; 2]; 3], b: &[[f64; 2]; 3]) -> Option<[[f64; 2]; 3]> {
     let mut out = [[0.0; 2]; 3];
+    let mut used = [false; 3];
     for r in 0..3 {
         // Row r of Q: one entry ±1, the others 0 (all thin).
         let mut col = None;
@@ -93,6 +94,10 @@ fn inner_box(q: &M3<Interval>, a: &[[f64; 2]; 3], b: &[[f64; 2]; 3]) -> Option<[
             }
         }
         let (j, s) = col?;
+        // A permutation: each column once (otherwise the coordinates of C are coupled).
+        if std::mem::replace(&mut used[j], true) {
+            return None;
+        }
         // (Q b)_r = s b_j ranges over [qlo, qhi].
         let (qlo, qhi) = if s > 0.0 {
             (b[j][0], b[j][1])
