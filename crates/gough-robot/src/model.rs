@@ -113,6 +113,11 @@ pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientatio
                                    is singular: Fichter's torsion singularity or an \
                                    architecturally singular robot)";
 
+/// The reason given when det J of a family's nominal member vanishes identically.
+pub const FAMILY_DET_ZERO_REASON: &str = "det J of the nominal member of the family vanishes \
+                                          identically at this orientation (every pose is \
+                                          singular for that member)";
+
 /// The reason given when no centre of the region is proved inside the workspace.
 pub const NO_WORKSPACE_REASON: &str = "no point of the region is proved inside the workspace";
 
@@ -1018,8 +1023,16 @@ impl Model {
                 self.set_msfs(s, opts, start)?,
             )));
         }
-        if self.det_zero {
-            let result = CertifiedResult::det_zero(opts.tol, DET_ZERO_REASON.into());
+        // A family whose nominal member is singular everywhere admits no ball either.
+        let nominal_zero = self.robot.is_family()
+            && det_identically_zero(&self.robot.nominal(), &self.orientation) == Some(true);
+        if self.det_zero || nominal_zero {
+            let reason = if self.det_zero {
+                DET_ZERO_REASON
+            } else {
+                FAMILY_DET_ZERO_REASON
+            };
+            let result = CertifiedResult::det_zero(opts.tol, reason.into());
             return Ok(MsfsReportRun::Finished(Box::new(self.msfs_report(
                 MsfsResult::Certified(result),
                 opts.ball_in_region,

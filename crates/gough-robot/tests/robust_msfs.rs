@@ -316,3 +316,16 @@ fn an_active_singular_surface_ends_on_a_budget_with_a_valid_bracket() {
         check_ball(&fam, euler, centre, r.lo, 3);
     }
 }
+
+#[test]
+fn a_nominal_member_singular_everywhere_admits_no_ball() {
+    // Table IV at a 90° torsion: det J ≡ 0 (Fichter's singularity) for the nominal member.
+    let o = Orientation::from_euler_deg(0.0, 0.0, 90.0).unwrap();
+    let c = certified(
+        &Robot::from_toml_str(FAMILY).unwrap(),
+        o,
+        &MsfsOptions::default(),
+    );
+    assert!(!c.feasible && c.radius.is_none() && c.converged, "{c:?}");
+    assert!(c.reason.unwrap().contains("nominal member"));
+}
