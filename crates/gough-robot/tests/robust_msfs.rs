@@ -329,3 +329,28 @@ fn a_nominal_member_singular_everywhere_admits_no_ball() {
     assert!(!c.feasible && c.radius.is_none() && c.converged, "{c:?}");
     assert!(c.reason.unwrap().contains("nominal member"));
 }
+
+#[test]
+fn a_proved_ball_near_an_active_singular_surface_holds_for_sampled_members() {
+    // robots/generic.toml at identity: det J = 0 bounds the nominal ball (r* ≈ 51.1026,
+    // data/reference/msfs.json case f). With ±0.01 mm on the joints the run ends on its
+    // proof budget, with a proved ball.
+    let generic = include_str!("../../../robots/generic.toml");
+    let fam = Robot::from_toml_str(&format!(
+        "{generic}\n[tolerance]\nbase = 0.01\nplatform = 0.01\n"
+    ))
+    .unwrap();
+    let t = std::time::Instant::now();
+    let c = certified(&fam, Orientation::identity(), &MsfsOptions::default());
+    assert!(t.elapsed().as_secs() < 120, "{:?}", t.elapsed());
+    assert!(c.singular_relevant && c.singular_cover_boxes > 0);
+    let (lo, hi) = bracket(&c);
+    let r_star = reference("msfs.json")["cases"][6]["r_star"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        lo > 40.0 && lo <= r_star && lo <= hi,
+        "[{lo}, {hi}] vs {r_star}"
+    );
+    check_ball(&fam, [0.0; 3], c.center.unwrap(), lo, 4);
+}
