@@ -195,8 +195,8 @@ pub struct Scene {
     pub extent: Option<[f64; 4]>,
 }
 
-/// The MSFS is refused for a family of robots (tolerances) and for passive-joint limits (not
-/// available yet).
+/// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS for a
+/// family of robots (tolerances).
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),
@@ -236,7 +236,8 @@ impl ViewArgs {
         if model.robot().is_family() {
             notes.push(
                 "the robot is a family (tolerances): inner and outer boxes hold for every \
-                 member; the legs listed are the nominal values"
+                 member, the MSFS ball is the robust one (of every member); the legs listed \
+                 are the nominal values"
                     .to_string(),
             );
         }

@@ -82,10 +82,11 @@ pub const SET_PAPER_UNSUPPORTED: &str = "the paper's MSFS (--method paper) is no
 pub const SET_CHECKPOINT_UNSUPPORTED: &str = "checkpoints (--checkpoint, --resume) of an MSFS \
                                               over an orientation set are not available yet";
 
-/// The message of analyses not available for a family of robots (tolerances) yet.
-pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the MSFS yet (the robot \
-                                      file has intervals or a [tolerance] table); workspace and \
-                                      singularity pavings hold for every member";
+/// The message of the paper's MSFS for a family of robots (tolerances).
+pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the paper's MSFS \
+                                      (--method paper): use the certified method, which gives \
+                                      the robust MSFS of the family (the robot file has \
+                                      intervals or a [tolerance] table)";
 
 /// The message of analyses that do not honour passive-joint limits yet.
 pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, base_joint or \
@@ -113,6 +114,11 @@ pub const FAMILY_SET_UNSUPPORTED: &str =
 pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
                                    is singular: Fichter's torsion singularity or an \
                                    architecturally singular robot)";
+
+/// The reason given when det J of a family's nominal member vanishes identically.
+pub const FAMILY_DET_ZERO_REASON: &str = "det J of the nominal member of the family vanishes \
+                                          identically at this orientation (every pose is \
+                                          singular for that member)";
 
 /// The reason given when no centre of the region is proved inside the workspace.
 pub const NO_WORKSPACE_REASON: &str = "no point of the region is proved inside the workspace";
@@ -733,6 +739,7 @@ impl Model {
         self.set.as_ref().map_or(0, |s| s.tree.nodes())
     }
 
+    /// Refuses passive-joint limits, and a family of robots (the paper's method).
     fn refuse_family(&self) -> Result<(), ModelError> {
         refuse_joints(&self.robot)?;
         if self.robot.is_family() {
@@ -1002,10 +1009,8 @@ impl Model {
         interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
-        // Joint limits and interference are honoured (orientation sets refuse them earlier).
-        if self.robot.is_family() {
-            return Err(ModelError::Option(FAMILY_UNSUPPORTED.into()));
-        }
+        // Families, joint limits and interference are honoured at one orientation
+        // (orientation sets refuse the latter two earlier).
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(
@@ -1021,8 +1026,16 @@ impl Model {
                 self.set_msfs(s, opts, start)?,
             )));
         }
-        if self.det_zero {
-            let result = CertifiedResult::det_zero(opts.tol, DET_ZERO_REASON.into());
+        // A family whose nominal member is singular everywhere admits no ball either.
+        let nominal_zero = self.robot.is_family()
+            && det_identically_zero(&self.robot.nominal(), &self.orientation) == Some(true);
+        if self.det_zero || nominal_zero {
+            let reason = if self.det_zero {
+                DET_ZERO_REASON
+            } else {
+                FAMILY_DET_ZERO_REASON
+            };
+            let result = CertifiedResult::det_zero(opts.tol, reason.into());
             return Ok(MsfsReportRun::Finished(Box::new(self.msfs_report(
                 MsfsResult::Certified(result),
                 opts.ball_in_region,

@@ -13,13 +13,18 @@
 //!
 //! `problem`: the certified [`Problem`] and [`certified_msfs`]; `certify`: zeros of det J and
 //! the per-box test of the ball proof; `limits`: passive-joint limits and leg interference
-//! (ball proofs and witnesses); `paper`: the paper's Alg. A + B + C ([`paper_msfs`]);
-//! [`set`]: the certified MSFS over an orientation set ([`certified_set_msfs`]).
+//! (ball proofs, witnesses and the interference distance); `paper`: the paper's Alg. A + B + C
+//! ([`paper_msfs`]); [`set`]: the certified MSFS over an orientation set
+//! ([`certified_set_msfs`]); `robust`: the closed forms of the stroke part over a family of
+//! robots (tolerances), for which the certified search gives the robust MSFS (`lo` proved for
+//! every member, `hi` an upper bound of the robust value; ball proofs are then cover proofs
+//! with the family's det J enclosure).
 
 mod certify;
 mod limits;
 mod paper;
 mod problem;
+mod robust;
 pub mod set;
 
 pub use paper::{paper_msfs, PaperMsfs};
