@@ -370,7 +370,13 @@ pub fn robot_check(path: &Path) -> Result<u8> {
         .enumerate()
         .filter_map(|(i, l)| l.diameter.map(|d| format!("leg {} {} mm", i + 1, short(d))))
         .collect();
-    if !diameters.is_empty() {
+    let first = robot.legs[0].diameter;
+    if first.is_some() && robot.legs.iter().all(|l| l.diameter == first) {
+        outln!(
+            "leg diameter {} mm (every pair of legs checked for interference)",
+            short(first.unwrap_or_default())
+        )?;
+    } else if !diameters.is_empty() {
         outln!(
             "leg diameters (interference check of every pair with diameters): {}",
             diameters.join(", ")

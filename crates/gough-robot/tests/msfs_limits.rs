@@ -4,7 +4,6 @@
 
 use gough_robot::{Active, Model, MsfsOptions, MsfsResult, Orientation, Robot};
 use gough_test_support::{reference, Rng};
-use std::time::Duration;
 
 const JOINTS: &str = include_str!("../../../robots/table4-joints.toml");
 const LEGS: &str = include_str!("../../../robots/table4-legs.toml");
@@ -178,22 +177,31 @@ fn segment_distance(p1: [f64; 3], q1: [f64; 3], p2: [f64; 3], q2: [f64; 3]) -> f
 }
 
 #[test]
-fn interference_limited_balls_are_free_of_interference() {
+fn interference_limited_balls_match_the_reference_and_are_free_of_interference() {
     let robot = Robot::from_toml_str(LEGS).unwrap();
     let o = Orientation::from_euler_deg(20.0, 20.0, 0.0).unwrap();
-    let opts = MsfsOptions {
-        tol: 1e-2,
-        time_limit: Some(Duration::from_secs(8)),
-        ..MsfsOptions::default()
-    };
-    let b = msfs(robot.clone(), o.clone(), &opts);
+    let b = msfs(robot.clone(), o.clone(), &MsfsOptions::default());
     let nominal = msfs(Robot::table4(), o.clone(), &MsfsOptions::default());
-    // Unconverged, the upper end may exceed the nominal ball; the proved radius may not.
+    assert!(b.converged && b.hi < nominal.lo, "[{}, {}]", b.lo, b.hi);
+    // The independent reference (distance to a union of balls, checked by a direct
+    // constrained minimisation) lies in the certified bracket.
+    let doc = reference("msfs_interference.json");
+    let (value, upper) = (
+        doc["value"].as_f64().unwrap(),
+        doc["upper"].as_f64().unwrap(),
+    );
     assert!(
-        b.lo > 0.0 && b.lo <= b.hi && b.lo <= nominal.hi,
-        "[{}, {}]",
+        b.lo <= upper && value <= b.hi + 1e-9 && b.lo <= value + 1e-6,
+        "[{}, {}] vs {value} (<= {upper})",
         b.lo,
         b.hi
+    );
+    assert!(
+        b.constraints
+            .iter()
+            .any(|a| matches!(a, Active::Interference { legs: [4, 5], .. })),
+        "{:?}",
+        b.constraints
     );
     let q = o.mid();
     let mut rng = Rng::new(5);
@@ -220,6 +228,66 @@ fn interference_limited_balls_are_free_of_interference() {
             for j in i + 1..6 {
                 let d = segment_distance(robot.legs[i].base, tops[i], robot.legs[j].base, tops[j]);
                 assert!(d >= 45.0 - 1e-7, "{p:?} legs {i}-{j}: {d}");
+            }
+        }
+    }
+}
+
+/// A random member of a family: every value drawn in its interval.
+fn member(r: &Robot, rng: &mut Rng) -> Robot {
+    let mut m = r.clone();
+    for leg in &mut m.legs {
+        let b = leg.bounds();
+        leg.base = std::array::from_fn(|k| rng.range(b.base[k][0], b.base[k][1]));
+        leg.platform = std::array::from_fn(|k| rng.range(b.platform[k][0], b.platform[k][1]));
+        leg.stroke = std::array::from_fn(|k| rng.range(b.stroke[k][0], b.stroke[k][1]));
+        leg.bounds = None;
+    }
+    m
+}
+
+#[test]
+fn the_example_robot_gives_a_robust_ball_free_of_every_limit() {
+    let robot = Robot::from_toml_str(include_str!("../../../robots/table4-real.toml")).unwrap();
+    assert!(robot.is_family() && robot.has_joint_limits() && robot.has_interference_check());
+    let o = Orientation::from_euler_deg(10.0, 5.0, 0.0).unwrap();
+    let b = msfs(robot.clone(), o.clone(), &MsfsOptions::default());
+    assert!(b.converged, "[{}, {}]", b.lo, b.hi);
+    // Smaller than the joint-free family's ball: a joint limit binds.
+    let free = Robot::from_toml_str(
+        &include_str!("../../../robots/table4-real.toml")
+            .replace("base_max_angle = 20", "")
+            .replace("platform_max_angle = 25", ""),
+    )
+    .unwrap();
+    let f = msfs(free, o.clone(), &MsfsOptions::default());
+    assert!(b.hi < f.lo, "[{}, {}] vs [{}, {}]", b.lo, b.hi, f.lo, f.hi);
+    assert!(
+        b.constraints
+            .iter()
+            .any(|a| matches!(a, Active::BaseJoint { .. } | Active::PlatformJoint { .. })),
+        "{:?}",
+        b.constraints
+    );
+    let q = o.mid();
+    let mut rng = Rng::new(9);
+    for _ in 0..40 {
+        let m = member(&robot, &mut rng);
+        let p = in_ball(b.center, b.lo, &mut rng);
+        let s = joint_slacks(&m, q, p);
+        assert!(s.iter().all(|&v| v >= -1e-7), "{p:?} {s:?}");
+        let tops: Vec<[f64; 3]> = m
+            .legs
+            .iter()
+            .map(|l| {
+                let u = rot(q, l.platform);
+                [p[0] + u[0], p[1] + u[1], p[2] + u[2]]
+            })
+            .collect();
+        for i in 0..6 {
+            for j in i + 1..6 {
+                let d = segment_distance(m.legs[i].base, tops[i], m.legs[j].base, tops[j]);
+                assert!(d >= 30.0 - 1e-7, "{p:?} legs {i}-{j}: {d}");
             }
         }
     }

@@ -378,13 +378,9 @@ fn json_round_trips_and_exact_robots_serialise_as_before() {
     for e in std::fs::read_dir(dir).unwrap() {
         let path = e.unwrap().path();
         let r = Robot::from_file(&path).unwrap();
-        if path.file_name().unwrap() == "table4-tolerances.toml" {
-            assert!(r.is_family());
-            continue;
-        }
-        if path.file_name().unwrap() == "table4-joints.toml" {
-            // Joint limits are serialised (tested in tests/joints.rs).
-            assert!(r.has_joint_limits());
+        if r.is_family() || r.has_limits() {
+            // Families, joint limits and diameters are serialised (tests/joints.rs,
+            // tests/interference.rs, above).
             continue;
         }
         n += 1;

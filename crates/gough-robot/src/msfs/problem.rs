@@ -7,8 +7,8 @@ use crate::cubic::DetCubic;
 use crate::orientation::Orientation;
 use crate::predicates::Workspace;
 use gough_core::ball::{
-    ball_cube, dist_range, free_radius, maximize_resumable, start_boxes, BallProblem, BallProver,
-    BoxGrid, ProofStats, SearchOptions, SearchRun, SearchState, Witnesses,
+    dist_range, free_radius, maximize_resumable, start_boxes, BallProblem, BallProver, BoxGrid,
+    ProofStats, SearchOptions, SearchRun, SearchState, Witnesses,
 };
 use gough_core::{
     iv, pave, point, Flow, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status,
@@ -31,8 +31,6 @@ pub(super) const COVER_MAX_BOXES: u64 = 20_000_000;
 pub(super) const CELLS_PER_EPS: f64 = 2.0;
 /// Undecided boxes one ball proof may meet.
 pub(super) const PROOF_BUDGET: u32 = 200_000;
-/// Undecided boxes one ball proof of the pose limits may meet.
-pub(super) const LIMIT_PROOF_BUDGET: u32 = 100_000;
 /// Undecided boxes one ball proof of a family may meet: without the closest-zero exclusion
 /// (not valid over a family) a proof near the singular surface ends on its budget.
 pub(super) const FAMILY_PROOF_BUDGET: u32 = 5_000;
@@ -428,8 +426,6 @@ pub struct Problem<'a> {
     scratch: Vec<usize>,
     /// Joint limits and leg interference (`None`: the robot has none).
     limits: Option<Limits>,
-    /// Ball proofs of the limits (their own counters).
-    limit_prover: BallProver,
 }
 
 /// `region` grown by `r` on every side (every ball of radius ≤ r centred in it lies inside),
@@ -545,7 +541,6 @@ impl<'a> Problem<'a> {
             witnesses,
             scratch: Vec::new(),
             limits: Limits::new(ws),
-            limit_prover: BallProver::new(LIMIT_PROOF_BUDGET, PROOF_REL_WIDTH),
         })
     }
 
@@ -691,6 +686,9 @@ impl BallProblem for Problem<'_> {
             }
             // Refined to the box's size: the bound tightens as the centre boxes shrink.
             let gap = (0.5 * c.max_width()).max(self.opts.tol / (2.0 * TRY_BELOW));
+            if let Some(d) = l.joint_distance(c, g.sup()) {
+                g = g.min(d);
+            }
             if let Some(d) = l.interference_distance(c, gap, BOX_DISTANCE_BUDGET, g.sup()) {
                 g = g.min(d);
             }
@@ -793,57 +791,33 @@ impl Problem<'_> {
 }
 
 impl Problem<'_> {
-    /// [`BallProblem::enclose_point`] with pose limits: the singular-set proof (when relevant),
-    /// then the limits' proof at the radius it leaves.
+    /// [`BallProblem::enclose_point`] with pose limits: their distances join the strokes'
+    /// closed form, then the singular-set proof (when relevant).
     fn enclose_point_limits(&mut self, cb: &IntervalBox, best: f64, g: Interval) -> Interval {
-        let c = c3(cb);
         let limits = self.limits.as_ref().expect("limits");
         if limits.test(cb) == Verdict::Outer {
             return point(-1.0);
         }
+        let mut g = g;
+        if let Some(d) = limits.joint_distance(cb, g.sup()) {
+            g = g.min(d);
+        }
         let gap = self.opts.tol / (2.0 * TRY_BELOW);
-        let g = match limits.interference_distance(cb, gap, DISTANCE_BUDGET, g.sup()) {
-            Some(d) => g.min(d),
-            None => g,
-        };
+        if let Some(d) = limits.interference_distance(cb, gap, DISTANCE_BUDGET, g.sup()) {
+            g = g.min(d);
+        }
         if g.sup() < 0.0 {
             return g;
         }
-        self.witnesses.extend(limits.witnesses_toward(c, g.sup()));
-        let sing = if self.relevant {
-            let e = self.enclose_point_singular(cb, best, g);
-            if e.inf() <= best.max(0.0) {
-                return self.unproved_limits(cb, e);
-            }
-            e
-        } else {
-            g
-        };
-        if sing.inf() <= best.max(0.0) {
-            return self.unproved_limits(cb, sing);
+        if !self.relevant {
+            let up = self.witnesses.upper(cb);
+            return g.min(iv(g.inf().min(up), up.max(g.inf())));
         }
-        let up = self.witnesses.upper(cb);
-        let margin = self.opts.tol / TRY_BELOW;
-        let limits = self.limits.as_ref().expect("limits");
-        let mut test = limits.free_test(c);
-        let prover = &mut self.limit_prover;
-        let proved = free_radius(
-            &mut self.witnesses,
-            cb,
-            sing.inf().min(up - margin),
-            best.max(0.0),
-            margin,
-            |t| prover.prove(&c, t, vec![ball_cube(&c, t)], &mut test),
-        );
-        self.work.store(
-            self.prover.stats.boxes + self.limit_prover.stats.boxes + self.started,
-            AtomicOrdering::Relaxed,
-        );
-        let up = self.witnesses.upper(cb);
-        match proved {
-            Some(t) => sing.min(iv(t, up.max(t))),
-            None => self.unproved_limits(cb, sing),
+        let e = self.enclose_point_singular(cb, best, g);
+        if e.inf() < 0.0 {
+            return self.unproved_limits(cb, e);
         }
+        e
     }
 
     /// As [`Problem::unproved`], with radius 0 claimed only when `c` also meets every limit.
