@@ -118,6 +118,9 @@ pub struct ModelArgs {
     /// Robot description file (TOML); default: the embedded Table IV robot.
     #[arg(long, value_name = "FILE")]
     pub robot: Option<PathBuf>,
+    /// A robot description given as TOML text (for `gough figures`; wins over `robot`).
+    #[arg(skip)]
+    pub robot_text: Option<String>,
     /// Orientation as a row-major rotation matrix r11,r12,r13,r21,r22,r23,r31,r32,r33.
     #[arg(long, value_name = "R11,..,R33", allow_hyphen_values = true, conflicts_with_all = ["quaternion", "euler"])]
     pub rotation_matrix: Option<String>,
@@ -189,9 +192,10 @@ impl ModelArgs {
     /// As [`ModelArgs::load`], with the workspace mode over an orientation set (`None`: total;
     /// refused without a set).
     pub fn load_with_mode(&self, mode: Option<SetMode>) -> Result<Model> {
-        let robot = match &self.robot {
-            Some(p) => Robot::from_file(p)?,
-            None => Robot::table4(),
+        let robot = match (&self.robot_text, &self.robot) {
+            (Some(t), _) => Robot::from_toml_str(t)?,
+            (None, Some(p)) => Robot::from_file(p)?,
+            (None, None) => Robot::table4(),
         };
         let set = self.orientation_set()?;
         if set.is_none() && mode.is_some() {

@@ -176,6 +176,49 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
     crate::common::atomically(&png, |tmp| Ok(slices_png_row(&specs, tmp)?))?;
     outln!("wrote {}", png.display())?;
     written.push(png);
+    // A built robot: how each constraint shrinks the section z = 520 of Table IV at euler
+    // (10, 5, 0), side by side with the same axes (a slab around the plane keeps it short).
+    let legs55 = include_str!("../../../robots/table4-legs.toml")
+        .replace("leg_diameter = 45", "leg_diameter = 55");
+    let mut panels = Vec::new();
+    for (text, title) in [
+        (None, "nominal Table IV"),
+        (
+            Some(include_str!("../../../robots/table4-tolerances.toml").to_string()),
+            "robust: every member, ±0.5 mm joints, ±0.2 mm strokes",
+        ),
+        (
+            Some(include_str!("../../../robots/table4-joints.toml").to_string()),
+            "joint limits: 20° at base and platform",
+        ),
+        (Some(legs55), "interference: 55 mm legs"),
+    ] {
+        let mut v = view(
+            &a,
+            Some("10,5,0"),
+            Some("-200:200,-200:200,518:522"),
+            a.eps * 2.0,
+            false,
+        );
+        v.model.robot_text = text;
+        v.no_singularity = true;
+        let scene = v.compute()?;
+        panels.push((scene, title));
+    }
+    let specs: Vec<_> = panels
+        .iter()
+        .map(|(s, title)| {
+            let mut spec = s.spec(z(520.0), &[], &[]);
+            spec.title = format!("{title}, z = 520 mm");
+            spec.width = 600;
+            spec.height = 600;
+            spec
+        })
+        .collect();
+    let png = a.out_dir.join("fig-real-robot-constraints-z520.png");
+    crate::common::atomically(&png, |tmp| Ok(slices_png_row(&specs, tmp)?))?;
+    outln!("wrote {}", png.display())?;
+    written.push(png);
     // The orientation workspace at the point (0, 0, 520): the largest Euler box (phi, theta) at
     // psi 0 and the largest tilt cone at torsion 0 kept in the workspace and non-singular.
     for (name, shape) in [
