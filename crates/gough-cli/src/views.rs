@@ -677,7 +677,12 @@ pub fn plot(a: PlotArgs) -> Result<u8> {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MeshFormat {
-    Vtk,
+    /// VTK XML: `.vtu` box sets, `.vtp` ball and points, a `.pvd` collection of them.
+    Vtu,
+    /// VTK legacy ASCII `.vtk` files (also `--format vtk`).
+    #[value(name = "vtk-legacy", alias = "vtk")]
+    VtkLegacy,
+    /// ASCII PLY.
     Ply,
 }
 
@@ -685,9 +690,12 @@ pub enum MeshFormat {
 pub struct ExportArgs {
     #[command(flatten)]
     pub view: ViewArgs,
-    /// File format: vtk (cell data `class`, `depth`) or ply (face properties `class`, `depth`
-    /// and the plots' colour `red`, `green`, `blue`: MeshLab and ParaView show it).
-    #[arg(long, value_enum, default_value_t = MeshFormat::Vtk)]
+    /// File format: vtu (VTK XML, default: box sets as `.vtu` with cell data `class`, `depth`
+    /// and field data robot, orientation, eps, method; the ball and touching points as `.vtp`;
+    /// `gough.pvd` opens them all in ParaView), vtk-legacy (ASCII `.vtk`, also `vtk`) or ply
+    /// (face properties `class`, `depth` and the plots' colour `red`, `green`, `blue`: MeshLab
+    /// and ParaView show it).
+    #[arg(long, value_enum, default_value_t = MeshFormat::Vtu)]
     pub format: MeshFormat,
     /// Also write the workspace's inner boxes (default: boundary cover only).
     #[arg(long)]
@@ -697,6 +705,30 @@ pub struct ExportArgs {
     pub out_dir: PathBuf,
 }
 
+/// Field data of a `.vtu` / `.vtp` file of the scene.
+fn scene_fields(scene: &Scene, p: Option<&Paving>) -> gough_viz::vtu::Fields {
+    use gough_viz::vtu::Field;
+    let mut f = vec![
+        (
+            "robot".to_string(),
+            Field::Text(scene.model.robot().name.clone()),
+        ),
+        (
+            "orientation".to_string(),
+            Field::Text(scene.orientation_text()),
+        ),
+    ];
+    if let Some(p) = p {
+        f.push(("eps".into(), Field::Number(p.report.eps)));
+        f.push(("method".into(), Field::Text(p.report.method.clone())));
+        f.push((
+            "class_codes".into(),
+            Field::Text("0 inner, 1 outer, 2 boundary, 3 pending".into()),
+        ));
+    }
+    f
+}
+
 pub fn export(a: ExportArgs) -> Result<u8> {
     let scene = a.view.compute()?;
     ensure_dir(&a.out_dir)?;
@@ -704,7 +736,8 @@ pub fn export(a: ExportArgs) -> Result<u8> {
         outln!("workspace: the {l}")?;
     }
     let ext = match a.format {
-        MeshFormat::Vtk => "vtk",
+        MeshFormat::Vtu => "vtu",
+        MeshFormat::VtkLegacy => "vtk",
         MeshFormat::Ply => "ply",
     };
     let ws_classes: &[Status] = if a.inner {
@@ -718,12 +751,22 @@ pub fn export(a: ExportArgs) -> Result<u8> {
         Status::Boundary => gough_viz::SINGULAR_RGB,
         s => gough_viz::class_rgb(s),
     };
-    let write_boxes = |name: &str, p: &Paving, classes: &[Status]| -> Result<()> {
-        let path = a.out_dir.join(format!("{name}.{ext}"));
+    // The `.pvd` collection: (name, file).
+    let mut parts: Vec<gough_viz::vtu::PvdEntry> = Vec::new();
+    let mut write_boxes = |name: &str, p: &Paving, classes: &[Status]| -> Result<()> {
+        let file = format!("{name}.{ext}");
+        let path = a.out_dir.join(&file);
         let mut cb = |d: u64, t: u64| bar.set_message(format!("{name}: {d}/{t} boxes"));
         let n = atomically(&path, |tmp| {
             Ok(match a.format {
-                MeshFormat::Vtk => {
+                MeshFormat::Vtu => gough_viz::vtu::write_vtu(
+                    tmp,
+                    &p.boxes,
+                    classes,
+                    &scene_fields(&scene, Some(p)),
+                    Some(&mut cb),
+                )?,
+                MeshFormat::VtkLegacy => {
                     gough_viz::vtk::write_vtk(tmp, &p.boxes, classes, Some(&mut cb))?
                 }
                 MeshFormat::Ply if name == "singularity" => {
@@ -740,6 +783,10 @@ pub fn export(a: ExportArgs) -> Result<u8> {
                 }
             })
         })?;
+        parts.push(gough_viz::vtu::PvdEntry {
+            name: name.into(),
+            file,
+        });
         outln!("wrote {} ({n} boxes)", path.display())?;
         Ok(())
     };
@@ -749,21 +796,60 @@ pub fn export(a: ExportArgs) -> Result<u8> {
     }
     bar.finish_and_clear();
     if let Some((ball, pts)) = scene.msfs.as_ref().and_then(msfs_ball) {
-        let path = a.out_dir.join(format!("msfs-ball.{ext}"));
+        let ball_ext = if a.format == MeshFormat::Vtu {
+            "vtp"
+        } else {
+            ext
+        };
+        let path = a.out_dir.join(format!("msfs-ball.{ball_ext}"));
         match a.format {
-            MeshFormat::Vtk => {
+            MeshFormat::Vtu => {
+                use gough_viz::vtu::{Field, PvdEntry};
+                let mut f = scene_fields(&scene, None);
+                f.push(("radius".into(), Field::Number(ball.radius)));
+                for (k, c) in ["x", "y", "z"].iter().zip(ball.center) {
+                    f.push((format!("center_{k}"), Field::Number(c)));
+                }
+                atomically(&path, |tmp| {
+                    Ok(gough_viz::vtu::write_vtp_ball(tmp, &ball, 24, 48, &f)?)
+                })?;
+                let pp = a.out_dir.join("msfs-points.vtp");
+                let f = scene_fields(&scene, None);
+                atomically(&pp, |tmp| {
+                    Ok(gough_viz::vtu::write_vtp_points(tmp, &pts, &f)?)
+                })?;
+                parts.push(PvdEntry {
+                    name: "msfs-ball".into(),
+                    file: "msfs-ball.vtp".into(),
+                });
+                parts.push(PvdEntry {
+                    name: "msfs-points".into(),
+                    file: "msfs-points.vtp".into(),
+                });
+                outln!("wrote {}", path.display())?;
+                outln!("wrote {}", pp.display())?;
+            }
+            MeshFormat::VtkLegacy => {
                 atomically(&path, |tmp| {
                     Ok(gough_viz::vtk::write_vtk_ball(tmp, &ball, 24, 48)?)
                 })?;
                 let pp = a.out_dir.join("msfs-points.vtk");
                 atomically(&pp, |tmp| Ok(gough_viz::vtk::write_vtk_points(tmp, &pts)?))?;
                 outln!("wrote {}", pp.display())?;
+                outln!("wrote {}", path.display())?;
             }
-            MeshFormat::Ply => atomically(&path, |tmp| {
-                Ok(gough_viz::ply::write_ply_ball(tmp, &ball, 24, 48)?)
-            })?,
+            MeshFormat::Ply => {
+                atomically(&path, |tmp| {
+                    Ok(gough_viz::ply::write_ply_ball(tmp, &ball, 24, 48)?)
+                })?;
+                outln!("wrote {}", path.display())?;
+            }
         }
-        outln!("wrote {}", path.display())?;
+    }
+    if a.format == MeshFormat::Vtu {
+        let path = a.out_dir.join("gough.pvd");
+        atomically(&path, |tmp| Ok(gough_viz::vtu::write_pvd(tmp, &parts)?))?;
+        outln!("wrote {} (opens the files above together)", path.display())?;
     }
     Ok(crate::exit::OK)
 }

@@ -22,7 +22,7 @@ fn export_reads_back_to_the_paving() {
     let ws = json_of(&["workspace", "--eps", "6", "--quiet", "--output", "-"]);
     let boundary = ws["counts"]["boundary"].as_u64().unwrap();
     let inner = ws["counts"]["inner"].as_u64().unwrap();
-    for fmt in ["vtk", "ply"] {
+    for fmt in ["vtu", "vtk", "vtk-legacy", "ply"] {
         let out = gough(&[
             "export",
             "--eps",
@@ -40,7 +40,8 @@ fn export_reads_back_to_the_paving() {
             "{}",
             String::from_utf8_lossy(&out.stderr)
         );
-        let path = dir.path().join(format!("workspace.{fmt}"));
+        let ext = if fmt == "vtk-legacy" { "vtk" } else { fmt };
+        let path = dir.path().join(format!("workspace.{ext}"));
         if fmt == "ply" {
             // Faces end in the class colour; the singular cover in the singular colour.
             let text = std::fs::read_to_string(&path).unwrap();
@@ -56,7 +57,19 @@ fn export_reads_back_to_the_paving() {
                 faces[0]
             );
         }
-        let boxes = if fmt == "vtk" {
+        let boxes = if fmt == "vtu" {
+            let (boxes, fields) = gough_viz::vtu::read_vtu(&path).unwrap();
+            let field = |k: &str| fields.iter().find(|f| f.0 == k).map(|f| f.1.clone());
+            use gough_viz::vtu::Field;
+            assert_eq!(field("robot"), Some(Field::Text("table4".into())));
+            assert_eq!(field("orientation"), Some(Field::Text("identity".into())));
+            assert_eq!(field("eps"), Some(Field::Number(6.0)));
+            assert!(matches!(field("method"), Some(Field::Text(_))));
+            let pvd = gough_viz::vtu::read_pvd(&dir.path().join("gough.pvd")).unwrap();
+            let files: Vec<&str> = pvd.iter().map(|e| e.file.as_str()).collect();
+            assert_eq!(files, ["workspace.vtu", "singularity.vtu"]);
+            boxes
+        } else if ext == "vtk" {
             gough_viz::vtk::read_vtk(&path).unwrap()
         } else {
             gough_viz::ply::read_ply_boxes(&path).unwrap()
@@ -107,7 +120,8 @@ fn export_writes_the_msfs_ball_and_points() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let ball = gough_viz::vtk::read_vtk_polydata(&dir.path().join("msfs-ball.vtk")).unwrap();
+    let (ball, _) = gough_viz::vtu::read_vtp(&dir.path().join("msfs-ball.vtp")).unwrap();
+    assert!(ball.faces.iter().all(|f| f.len() == 3));
     let m = json_of(&["msfs", "--quiet", "--output", "-"]);
     let c: Vec<f64> = m["center"]
         .as_array()
@@ -124,7 +138,11 @@ fn export_writes_the_msfs_ball_and_points() {
             "vertex at distance {d}, radius {r}"
         );
     }
-    let pts = gough_viz::vtk::read_vtk_polydata(&dir.path().join("msfs-points.vtk")).unwrap();
+    let (pts, _) = gough_viz::vtu::read_vtp(&dir.path().join("msfs-points.vtp")).unwrap();
+    assert!(pts.faces.iter().all(|f| f.len() == 1));
+    let pvd = gough_viz::vtu::read_pvd(&dir.path().join("gough.pvd")).unwrap();
+    let files: Vec<&str> = pvd.iter().map(|e| e.file.as_str()).collect();
+    assert_eq!(files, ["workspace.vtu", "msfs-ball.vtp", "msfs-points.vtp"]);
     assert_eq!(
         pts.vertices.len(),
         m["touching_points"].as_array().unwrap().len()

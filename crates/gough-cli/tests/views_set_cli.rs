@@ -194,7 +194,9 @@ fn export_over_a_set_writes_the_sets_paving() {
             dir.path().to_str().unwrap(),
         ]);
         assert!(stdout(&o).contains(&format!("{mode} orientation workspace over {LABEL}")));
-        let boxes = gough_viz::vtk::read_vtk(&dir.path().join("workspace.vtk")).unwrap();
+        let boxes = gough_viz::vtu::read_vtu(&dir.path().join("workspace.vtu"))
+            .unwrap()
+            .0;
         let ws = workspace(mode);
         let n = |s: Status| boxes.iter().filter(|(_, c, _)| *c == s).count();
         assert_eq!(

@@ -12,13 +12,16 @@
 //! | SVG slice (a string) | [`slice_svg`] with a [`SliceSpec`] | the boxes meeting a plane `x`, `y` or `z = value`, by class; singular boxes; ball cross-sections; points; axes in mm, legend, title |
 //! | PNG slice (a file) | [`slice_png`] | the same picture as an RGB image |
 //! | 2D cell plot (SVG string, PNG file) | [`plane_svg`], [`plane_png`] with a [`PlaneSpec`] | classified polygons (inside / outside / singular / boundary) in any two named coordinates, overlay curves, legend |
+//! | VTK XML (ParaView, meshio) | [`vtu::write_vtu`], [`vtu::write_vtp_ball`], [`vtu::write_vtp_points`], [`vtu::write_pvd`] | boxes as a `.vtu` of hexahedra with cell data `class`, `depth` and field data (robot, orientation, eps, ...); balls and points as `.vtp`; a `.pvd` collection of them; binary appended arrays compressed with zlib |
 //! | VTK legacy ASCII (ParaView) | [`vtk::write_vtk`], [`vtk::write_vtk_ball`], [`vtk::write_vtk_points`] | boxes as hexahedra with cell data `class` and `depth`; balls as triangulated spheres; points as vertices |
 //! | ASCII PLY | [`ply::write_ply_boxes`], [`ply::write_ply_ball`] | boxes as quads with face properties `class`, `depth` and the colour `red`, `green`, `blue` of the class; balls as triangulated spheres |
-//! | readers | [`vtk::read_vtk`], [`vtk::read_vtk_polydata`], [`ply::read_ply_boxes`], [`ply::read_ply_mesh`] | what the writers wrote, bounds exactly as written |
+//! | readers | [`vtu::read_vtu`], [`vtu::read_vtp`], [`vtu::read_pvd`], [`vtk::read_vtk`], [`vtk::read_vtk_polydata`], [`ply::read_ply_boxes`], [`ply::read_ply_mesh`] | what the writers wrote, bounds exactly as written |
 //!
 //! - [`slice`](mod@slice): every box that meets the plane is drawn as a rectangle in the two
 //!   other coordinates. Text uses an embedded DejaVu Sans font (Bitstream Vera licence,
 //!   `assets/DejaVuSans-LICENSE.txt`), so no system font is needed.
+//! - [`vtu`]: VTK XML files: boxes as an `UnstructuredGrid` (`.vtu`), balls and points as
+//!   `PolyData` (`.vtp`), a ParaView collection (`.pvd`); and readers for what is written.
 //! - [`vtk`]: VTK legacy ASCII files: boxes as an `UNSTRUCTURED_GRID` of hexahedra with the
 //!   cell data `class` and `depth`, balls as triangulated spheres, points as vertices;
 //!   and readers for what is written.
@@ -76,6 +79,7 @@ pub mod ply;
 pub mod slice;
 mod style;
 pub mod vtk;
+pub mod vtu;
 
 pub use error::VizError;
 pub use geom::{class_code, class_from_code, Ball, PolyMesh};
