@@ -1,5 +1,8 @@
 //! VTK legacy ASCII files: pavings, balls and points, with readers.
 //!
+//! Balls and points are `UNSTRUCTURED_GRID`s of triangles and vertex cells (meshio reads no
+//! legacy `POLYDATA`); [`read_vtk_polydata`] reads those and the older `POLYDATA` files.
+//!
 //! Pavings are written as `DATASET UNSTRUCTURED_GRID`: each box is a hexahedron (cell type
 //! 12) with its own 8 points, and `CELL_DATA` holds the int arrays `class` (see
 //! [`class_code`]) and `depth`. Coordinates are written in the shortest
@@ -167,27 +170,67 @@ pub fn read_vtk(path: &Path) -> Result<Vec<(IntervalBox, Status, u32)>, VizError
     Ok(out)
 }
 
-/// Writes `ball` as a triangulated UV sphere (`POLYDATA` polygons), see [`Ball::mesh`].
+/// VTK cell type of a vertex.
+pub const VTK_VERTEX: u8 = 1;
+/// VTK cell type of a triangle.
+pub const VTK_TRIANGLE: u8 = 5;
+/// VTK cell type of a polygon.
+pub const VTK_POLYGON: u8 = 7;
+
+/// Writes `ball` as a triangulated UV sphere (an `UNSTRUCTURED_GRID` of triangles, which
+/// meshio reads, unlike `POLYDATA`), see [`Ball::mesh`].
 pub fn write_vtk_ball(path: &Path, ball: &Ball, stacks: u32, slices: u32) -> Result<(), VizError> {
     let m = ball.mesh(stacks, slices)?;
-    write_polydata(path, "gough ball", &m, "POLYGONS")
+    write_polydata(path, "gough ball", &m, VTK_TRIANGLE)
 }
 
-/// Writes points as a `POLYDATA` of vertices.
+/// Writes points as an `UNSTRUCTURED_GRID` of vertex cells.
 pub fn write_vtk_points(path: &Path, points: &[[f64; 3]]) -> Result<(), VizError> {
     check_points(points)?;
     let m = PolyMesh {
         vertices: points.to_vec(),
         faces: (0..points.len() as u32).map(|i| vec![i]).collect(),
     };
-    write_polydata(path, "gough points", &m, "VERTICES")
+    write_polydata(path, "gough points", &m, VTK_VERTEX)
 }
 
-/// Reads a `POLYDATA` file with `POLYGONS` or `VERTICES` (as written here) into a mesh.
+/// Reads a ball or points file written here (an `UNSTRUCTURED_GRID` of triangles or
+/// vertices), or a `POLYDATA` with `POLYGONS` or `VERTICES` (as written before), into a mesh.
 pub fn read_vtk_polydata(path: &Path) -> Result<PolyMesh, VizError> {
     let text = read_text(path)?;
     let mut t = body(path, &text)?;
     t.expect("DATASET")?;
+    if t.peek() == Some("UNSTRUCTURED_GRID") {
+        t.next_tok()?;
+        let vertices = read_points(&mut t)?;
+        t.expect("CELLS")?;
+        let n: usize = t.num()?;
+        let _size: usize = t.num()?;
+        let mut faces = Vec::with_capacity(n.min(1 << 20));
+        for _ in 0..n {
+            let k: usize = t.num()?;
+            let mut f = Vec::with_capacity(k.min(64));
+            for _ in 0..k {
+                let p: u32 = t.num()?;
+                if p as usize >= vertices.len() {
+                    return Err(t.err(format!("point index {p} out of range")));
+                }
+                f.push(p);
+            }
+            faces.push(f);
+        }
+        t.expect("CELL_TYPES")?;
+        if t.num::<usize>()? != n {
+            return Err(t.err("CELL_TYPES count differs from CELLS"));
+        }
+        for _ in 0..n {
+            let ty: u8 = t.num()?;
+            if ![VTK_VERTEX, VTK_TRIANGLE, VTK_POLYGON].contains(&ty) {
+                return Err(t.err(format!("cell type {ty} is not a vertex or polygon")));
+            }
+        }
+        return Ok(PolyMesh { vertices, faces });
+    }
     t.expect("POLYDATA")?;
     let vertices = read_points(&mut t)?;
     let mut faces = Vec::new();
@@ -214,24 +257,35 @@ pub fn read_vtk_polydata(path: &Path) -> Result<PolyMesh, VizError> {
     Ok(PolyMesh { vertices, faces })
 }
 
-fn write_polydata(path: &Path, title: &str, m: &PolyMesh, kind: &str) -> Result<(), VizError> {
+/// Writes a mesh as an `UNSTRUCTURED_GRID` whose cells are its faces, of type `cell_type`
+/// (triangles of three points become `VTK_TRIANGLE`, others `VTK_POLYGON`, for faces).
+fn write_polydata(path: &Path, title: &str, m: &PolyMesh, cell_type: u8) -> Result<(), VizError> {
     write_file(path, |w| {
         writeln!(
             w,
-            "# vtk DataFile Version 3.0\n{title}\nASCII\nDATASET POLYDATA"
+            "# vtk DataFile Version 3.0\n{title}\nASCII\nDATASET UNSTRUCTURED_GRID"
         )?;
         writeln!(w, "POINTS {} double", m.vertices.len())?;
         for [x, y, z] in &m.vertices {
             writeln!(w, "{x:?} {y:?} {z:?}")?;
         }
         let size: usize = m.faces.iter().map(|f| f.len() + 1).sum();
-        writeln!(w, "{kind} {} {size}", m.faces.len())?;
+        writeln!(w, "CELLS {} {size}", m.faces.len())?;
         for f in &m.faces {
             write!(w, "{}", f.len())?;
             for i in f {
                 write!(w, " {i}")?;
             }
             writeln!(w)?;
+        }
+        writeln!(w, "CELL_TYPES {}", m.faces.len())?;
+        for f in &m.faces {
+            let ty = match (cell_type, f.len()) {
+                (VTK_VERTEX, _) => VTK_VERTEX,
+                (_, 3) => VTK_TRIANGLE,
+                _ => VTK_POLYGON,
+            };
+            writeln!(w, "{ty}")?;
         }
         Ok(())
     })
