@@ -33,7 +33,8 @@ def exported(cli_path, tmp_path_factory):
     d = tmp_path_factory.mktemp("export")
     ws = tmp_path_factory.mktemp("json") / "ws.json"
     run(cli_path, "workspace", "--eps", "16", "-o", str(ws))
-    out = run(cli_path, "export", "--eps", "16", "--out-dir", str(d))
+    # The whole singular cover: at identity it lies outside the clip box of the workspace.
+    out = run(cli_path, "export", "--eps", "16", "--no-clip", "--out-dir", str(d))
     return d, json.loads(ws.read_text()), out
 
 

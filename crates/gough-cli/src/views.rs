@@ -310,7 +310,86 @@ impl ViewArgs {
     }
 }
 
+/// The singular cover is clipped to the workspace's bounding box grown by this fraction of its
+/// diagonal, ...
+pub const CLIP_MARGIN_FRACTION: f64 = 0.1;
+/// ... and at least this many mm.
+pub const CLIP_MARGIN_MIN_MM: f64 = 10.0;
+
+/// `--no-clip` help.
+const NO_CLIP_HELP: &str = "Keep the whole singular cover; by default the singular boxes \
+    that do not meet the workspace's bounding box grown by 10 % of its diagonal (at least 10 mm) \
+    are left out";
+
+/// What [`Scene::clip_singular`] left out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clipped {
+    /// Singular boxes left out.
+    pub removed: usize,
+    /// Singular boxes before.
+    pub total: usize,
+    /// The margin (mm).
+    pub margin: f64,
+}
+
+impl Clipped {
+    /// E.g. `singular cover clipped: 12 of 4096 boxes outside the workspace's bounding box
+    /// + 40.2 mm left out (--no-clip keeps them)`.
+    pub fn text(&self) -> String {
+        format!(
+            "singular cover clipped: {} of {} boxes outside the workspace's bounding box + {} mm \
+             left out (--no-clip keeps them)",
+            self.removed,
+            self.total,
+            gough_viz::display_number(self.margin, 1)
+        )
+    }
+}
+
 impl Scene {
+    /// Bounding box of the workspace cover (inner, boundary and pending boxes); `None` if it is
+    /// empty.
+    pub fn workspace_bounds(&self) -> Option<[(f64, f64); 3]> {
+        let mut b = [(f64::INFINITY, f64::NEG_INFINITY); 3];
+        let mut any = false;
+        for (x, s, _) in &self.ws.boxes {
+            if *s == Status::Outer {
+                continue;
+            }
+            any = true;
+            for (k, e) in b.iter_mut().enumerate() {
+                e.0 = e.0.min(x.get(k).inf());
+                e.1 = e.1.max(x.get(k).sup());
+            }
+        }
+        (any && b.iter().all(|e| e.0.is_finite() && e.1.is_finite())).then_some(b)
+    }
+
+    /// Leaves out the singular boxes that do not meet the workspace's bounding box grown by
+    /// [`CLIP_MARGIN_FRACTION`] of its diagonal (at least [`CLIP_MARGIN_MIN_MM`]). `None`:
+    /// nothing to clip (no singular paving, or an empty workspace). The paving's counts and
+    /// volumes stay those of the whole paving.
+    pub fn clip_singular(&mut self) -> Option<Clipped> {
+        let b = self.workspace_bounds()?;
+        let sing = self.sing.as_mut()?;
+        let diag = b.iter().map(|e| (e.1 - e.0).powi(2)).sum::<f64>().sqrt();
+        let margin = (CLIP_MARGIN_FRACTION * diag).max(CLIP_MARGIN_MIN_MM);
+        // The drawn boxes: det J may vanish (boundary) or undecided (pending).
+        let drawn = |s: &Status| matches!(s, Status::Boundary | Status::Pending);
+        let total = sing.boxes.iter().filter(|e| drawn(&e.1)).count();
+        sing.boxes.retain(|(x, s, _)| {
+            !drawn(s)
+                || (0..3)
+                    .all(|k| x.get(k).sup() >= b[k].0 - margin && x.get(k).inf() <= b[k].1 + margin)
+        });
+        let kept = sing.boxes.iter().filter(|e| drawn(&e.1)).count();
+        Some(Clipped {
+            removed: total - kept,
+            total,
+            margin,
+        })
+    }
+
     /// Default planes: through the MSFS centre and at ±r/2, else three z levels of the paving.
     pub fn default_planes(&self) -> Vec<Plane> {
         if let Some((b, _)) = self.msfs.as_ref().and_then(msfs_ball) {
@@ -700,6 +779,8 @@ pub struct ExportArgs {
     /// Also write the workspace's inner boxes (default: boundary cover only).
     #[arg(long)]
     pub inner: bool,
+    #[arg(long, help = NO_CLIP_HELP)]
+    pub no_clip: bool,
     /// Output directory.
     #[arg(long, default_value = ".")]
     pub out_dir: PathBuf,
@@ -730,10 +811,15 @@ fn scene_fields(scene: &Scene, p: Option<&Paving>) -> gough_viz::vtu::Fields {
 }
 
 pub fn export(a: ExportArgs) -> Result<u8> {
-    let scene = a.view.compute()?;
+    let mut scene = a.view.compute()?;
     ensure_dir(&a.out_dir)?;
     if let Some(l) = set_label(&scene.model) {
         outln!("workspace: the {l}")?;
+    }
+    if !a.no_clip {
+        if let Some(c) = scene.clip_singular() {
+            outln!("{}", c.text())?;
+        }
     }
     let ext = match a.format {
         MeshFormat::Vtu => "vtu",
@@ -865,6 +951,8 @@ pub struct ReportArgs {
     /// framed on each section.
     #[arg(long, value_name = "U0:U1,V0:V1", allow_hyphen_values = true)]
     pub extent: Option<String>,
+    #[arg(long, help = NO_CLIP_HELP)]
+    pub no_clip: bool,
     /// Output HTML file.
     #[arg(long, short, default_value = "gough-report.html")]
     pub output: PathBuf,
@@ -874,7 +962,13 @@ pub struct ReportArgs {
 const REPORT_BYTES_PER_BOX: u64 = 512;
 
 pub fn report(a: ReportArgs) -> Result<u8> {
-    let (scene, planes) = scene_and_planes(&a.view, &a.planes, a.extent.as_deref(), 4.0)?;
+    let (mut scene, planes) = scene_and_planes(&a.view, &a.planes, a.extent.as_deref(), 4.0)?;
+    if !a.no_clip {
+        if let Some(c) = scene.clip_singular() {
+            outln!("{}", c.text())?;
+            scene.notes.push(c.text());
+        }
+    }
     let boxes =
         scene.ws.boxes.len() as u64 + scene.sing.as_ref().map_or(0, |p| p.report.counts.boundary);
     let budget = crate::common::max_memory(a.view.max_memory)?;

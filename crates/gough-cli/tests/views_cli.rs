@@ -29,6 +29,7 @@ fn export_reads_back_to_the_paving() {
             "6",
             "--inner",
             "--no-msfs",
+            "--no-clip",
             "--quiet",
             "--format",
             fmt,
@@ -244,4 +245,84 @@ fn figures_regenerates_every_image() {
         let bytes = std::fs::read(dir.path().join(n)).unwrap();
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{n}");
     }
+}
+
+#[test]
+fn export_clips_the_singular_cover_to_the_workspace() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |sub: &str, clip: bool| {
+        let d = dir.path().join(sub);
+        let mut args = vec![
+            "export",
+            "--euler",
+            "30,-40,30",
+            "--eps",
+            "16",
+            "--inner",
+            "--no-msfs",
+            "--quiet",
+            "--out-dir",
+            d.to_str().unwrap(),
+        ];
+        if !clip {
+            args.push("--no-clip");
+        }
+        let out = gough(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let read = |f: &str| gough_viz::vtu::read_vtu(&d.join(f)).unwrap().0;
+        (
+            String::from_utf8(out.stdout).unwrap(),
+            read("workspace.vtu"),
+            read("singularity.vtu"),
+        )
+    };
+    let (text, ws, clipped) = run("clip", true);
+    let (all_text, _, all) = run("all", false);
+    assert!(!all_text.contains("clipped"), "{all_text}");
+    // The workspace's bounding box and the margin: 10 % of its diagonal, at least 10 mm.
+    let mut b = [(f64::INFINITY, f64::NEG_INFINITY); 3];
+    for (x, _, _) in &ws {
+        for (k, e) in b.iter_mut().enumerate() {
+            e.0 = e.0.min(x.get(k).inf());
+            e.1 = e.1.max(x.get(k).sup());
+        }
+    }
+    let diag = b.iter().map(|e| (e.1 - e.0).powi(2)).sum::<f64>().sqrt();
+    let margin = (0.1 * diag).max(10.0);
+    let meets = |x: &gough_core::IntervalBox| {
+        (0..3).all(|k| x.get(k).sup() >= b[k].0 - margin && x.get(k).inf() <= b[k].1 + margin)
+    };
+    let removed = all.len() - clipped.len();
+    assert!(
+        removed > 0 && !clipped.is_empty(),
+        "{removed} of {}",
+        all.len()
+    );
+    assert!(
+        text.contains(&format!(
+            "singular cover clipped: {removed} of {} boxes",
+            all.len()
+        )),
+        "{text}"
+    );
+    assert!(clipped.iter().all(|(x, _, _)| meets(x)));
+    // The same boxes (in any order: the pavings run on threads).
+    let key = |v: &[(gough_core::IntervalBox, Status, u32)]| {
+        let mut k: Vec<Vec<f64>> = v
+            .iter()
+            .map(|(x, _, _)| {
+                (0..3)
+                    .flat_map(|i| [x.get(i).inf(), x.get(i).sup()])
+                    .collect()
+            })
+            .collect();
+        k.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        k
+    };
+    let kept: Vec<_> = all.iter().filter(|(x, _, _)| meets(x)).cloned().collect();
+    assert_eq!(key(&kept), key(&clipped));
 }
