@@ -27,7 +27,7 @@ const result = await build({
   legalComments: 'none',
   charset: 'utf8',
   banner: {
-    js: `/* gough report viewer; includes three.js ${threeVersion} (MIT licence, copyright three.js authors; see THREE-LICENSE) */`,
+    js: `/* gough report viewer; includes three.js ${threeVersion} (MIT licence, copyright three.js authors; see THREE-LICENSE) and the fflate inflater it ships (MIT licence, copyright Arjun Barrett) */`,
   },
   write: false,
   outfile: outJs,

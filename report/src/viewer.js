@@ -1,7 +1,9 @@
 // WebGL viewer of a gough report.
 //
 // Reads the JSON embedded in <script id="gough-data" type="application/json">
-// (schema "gough-report/1"), builds one three.js scene with a layer per result
+// (schema "gough-report/1") and its boxes, packed exactly apart from it in
+// <script id="gough-boxes"> (format gough-boxes/1, see the gough-report
+// crate's pack.rs), builds one three.js scene with a layer per result
 // (workspace boundary / inner boxes, singular boxes, MSFS ball, touching
 // points, robot, axes) and wires the layer checkboxes rendered by the page.
 // Rendering is on demand (camera change, toggle, resize), so a paving with
@@ -38,6 +40,7 @@ import {
   WebGLRenderer,
 } from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+import { unzlibSync } from 'three/examples/jsm/libs/fflate.module.js';
 
 // Classes in the Okabe–Ito colours of the slices (colour-blind safe).
 const COLORS = {
@@ -81,12 +84,83 @@ function boxesOf(section) {
   return s ? (arr) => (Array.isArray(s[arr]) ? s[arr].filter(isBox) : []) : () => [];
 }
 
+// Decodes gough-boxes/1: base64 of a zlib stream of "GBX1", the distinct
+// bounds per axis (Float64, exact), the box counts of the three lists and,
+// per list and axis, the lower-bound indices (differences from the previous
+// box) and the upper-bound indices (minus the lower).
+function unpackBoxes(text) {
+  const bin = atob(text.replace(/\s+/g, ''));
+  const bytes = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  const raw = unzlibSync(bytes);
+  const dv = new DataView(raw.buffer, raw.byteOffset, raw.byteLength);
+  if (String.fromCharCode(raw[0], raw[1], raw[2], raw[3]) !== 'GBX1') throw new Error('the packed boxes are not gough-boxes/1');
+  let pos = 4;
+  const u32 = () => {
+    const v = dv.getUint32(pos, true);
+    pos += 4;
+    return v;
+  };
+  const n = [u32(), u32(), u32()];
+  const tables = n.map((len) => {
+    const t = new Float64Array(len);
+    for (let i = 0; i < len; i++, pos += 8) t[i] = dv.getFloat64(pos, true);
+    return t;
+  });
+  const counts = [u32(), u32(), u32()];
+  return counts.map((c) => {
+    const boxes = Array.from({ length: c }, () => new Array(6));
+    const lo = new Uint32Array(c);
+    for (let k = 0; k < 3; k++) {
+      const t = tables[k];
+      let idx = 0;
+      for (let j = 0; j < c; j++) {
+        idx = (idx + u32()) >>> 0;
+        lo[j] = idx;
+      }
+      for (let j = 0; j < c; j++) {
+        boxes[j][2 * k] = t[lo[j]];
+        boxes[j][2 * k + 1] = t[lo[j] + u32()];
+      }
+    }
+    return boxes;
+  });
+}
+
+// The report's data, with the packed boxes put back in their lists.
 function readData() {
   const el = document.getElementById('gough-data');
   if (!el) throw new Error('the page has no <script id="gough-data"> element');
   const data = JSON.parse(el.textContent || 'null');
   if (!obj(data)) throw new Error('the embedded gough data is not a JSON object');
+  const packed = document.getElementById('gough-boxes');
+  if (packed) {
+    const sets = unpackBoxes(packed.textContent || '');
+    [
+      ['workspace', 'boundary'],
+      ['workspace', 'inner'],
+      ['singularity', 'boundary'],
+    ].forEach(([section, list], i) => {
+      if (obj(data[section])) data[section][list] = sets[i];
+    });
+  }
   return data;
+}
+
+// The "Download JSON" button: the whole data, every box at full precision.
+function wireDownload(data) {
+  const btn = document.getElementById('download-json');
+  if (!btn) return;
+  btn.addEventListener('click', () => {
+    const blob = new Blob([JSON.stringify(data)], { type: 'application/json' });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = 'gough-report-data.json';
+    document.body.appendChild(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+  });
 }
 
 // Extends `bbox` by the boxes [x0,x1,y0,y1,z0,z1].
@@ -244,6 +318,8 @@ function showMessage(text) {
 
 function start() {
   const data = readData();
+  wireDownload(data);
+  window.__goughData = data;
   const canvas = document.getElementById('view');
   if (!canvas) throw new Error('the page has no <canvas id="view">');
   const wrap = canvas.parentElement;
@@ -284,11 +360,13 @@ function start() {
   const center = msfs && isVec3(msfs.center) ? new Vector3(...msfs.center) : null;
   const touching = msfs && Array.isArray(msfs.touching_points) ? msfs.touching_points.filter(isVec3) : [];
 
-  // Bounding box of what is drawn, for framing, scale of markers and axes.
+  // Bounding box of the workspace, the ball and the touching points, for
+  // framing, scale of markers and axes (the singular boxes only when there is
+  // no workspace: they may reach far beyond it).
   const frame = new Box3();
   extendByBoxes(frame, boundary);
   extendByBoxes(frame, inner);
-  extendByBoxes(frame, singular);
+  if (frame.isEmpty()) extendByBoxes(frame, singular);
   if (center && radius) {
     frame.expandByPoint(center.clone().addScalar(-radius));
     frame.expandByPoint(center.clone().addScalar(radius));
@@ -370,7 +448,7 @@ function start() {
 
   for (const layer of Object.values(layers)) scene.add(layer);
 
-  // Camera: framed on everything drawn.
+  // Camera: framed on the workspace and the ball.
   const target = frame.getCenter(new Vector3());
   const frameRadius = Math.max(frame.getSize(new Vector3()).length() / 2, 1e-6);
   camera.near = frameRadius / 200;

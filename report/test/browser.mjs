@@ -141,6 +141,14 @@ try {
       summaryRows: document.querySelectorAll('#summary tr').length,
       slices: document.querySelectorAll('#slices svg').length,
       dataSlices: (JSON.parse(document.getElementById('gough-data').textContent).slices || []).length,
+      // Boxes decoded from the packed element, against the paving's counts.
+      decoded: (() => {
+        const d = window.__goughData || {};
+        const n = (s, k) => (d[s] && Array.isArray(d[s][k]) ? d[s][k].length : null);
+        const c = (s) => (d[s] && d[s].counts ? d[s].counts.boundary : null);
+        return { ws: n('workspace', 'boundary'), wsCount: c('workspace'), sing: n('singularity', 'boundary') };
+      })(),
+      download: !!document.getElementById('download-json'),
       canvas: (() => {
         const c = document.getElementById('view');
         return c ? [c.width, c.height] : null;
@@ -152,6 +160,13 @@ try {
   check(info.webgl2, 'the renderer has no WebGL 2 context');
   for (const k of ['wsBoundary', 'wsInner', 'singular', 'msfs', 'points']) {
     check(k in info.layers, `window.__gough.layers.${k} is missing`);
+  }
+  notes.push(`decoded boxes ${JSON.stringify(info.decoded)}`);
+  check(info.download, 'the page has no #download-json button');
+  if (info.decoded.wsCount !== null) {
+    check(info.decoded.ws === info.decoded.wsCount, `decoded ${info.decoded.ws} workspace boundary boxes, the paving has ${info.decoded.wsCount}`);
+    const drawn = info.layers.wsBoundary.count;
+    check(drawn === null ? info.decoded.ws === 0 : drawn === info.decoded.ws, `the boundary layer draws ${drawn} of ${info.decoded.ws} boxes`);
   }
   check(info.summaryRows >= 5, `#summary has only ${info.summaryRows} rows`);
   check(info.slices === info.dataSlices, `#slices shows ${info.slices} SVGs, the data has ${info.dataSlices}`);

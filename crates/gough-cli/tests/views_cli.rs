@@ -326,3 +326,48 @@ fn export_clips_the_singular_cover_to_the_workspace() {
     let kept: Vec<_> = all.iter().filter(|(x, _, _)| meets(x)).cloned().collect();
     assert_eq!(key(&kept), key(&clipped));
 }
+
+#[test]
+fn report_embeds_every_box_exactly_and_stays_small() {
+    let dir = tempfile::tempdir().unwrap();
+    let html = dir.path().join("r.html");
+    let out = gough(&[
+        "report",
+        "--eps",
+        "4",
+        "--quiet",
+        "-o",
+        html.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Was about 13 MB with the boxes as JSON numbers.
+    let size = std::fs::metadata(&html).unwrap().len();
+    assert!(size < 5_000_000, "report of {size} bytes");
+    let text = std::fs::read_to_string(&html).unwrap();
+    let data = gough_report::read_html(&text).unwrap();
+    let ws = json_of(&["workspace", "--eps", "4", "--quiet", "--output", "-"]);
+    let boxes = |class: &str| -> Vec<[u64; 6]> {
+        let mut v: Vec<[u64; 6]> = ws["boxes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|b| b["class"] == class)
+            .map(|b| std::array::from_fn(|k| b["box"][k].as_f64().unwrap().to_bits()))
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    let bits = |v: &[[f64; 6]]| -> Vec<[u64; 6]> {
+        let mut v: Vec<[u64; 6]> = v.iter().map(|b| b.map(f64::to_bits)).collect();
+        v.sort_unstable();
+        v
+    };
+    let w = data.workspace.unwrap();
+    assert_eq!(bits(&w.boundary), boxes("boundary"));
+    assert_eq!(bits(&w.inner), boxes("inner"));
+    assert!(!w.boundary.is_empty() && !w.inner.is_empty());
+}

@@ -253,9 +253,8 @@ fn report_over_a_set_names_it_and_notes_the_missing_ball() {
     let text = std::fs::read_to_string(&html).unwrap();
     assert!(text.contains(LABEL));
     assert!(text.contains("Orientation set"));
-    let start = text.find(DATA_OPEN).unwrap() + DATA_OPEN.len();
-    let end = start + text[start..].find("</script>").unwrap();
-    let data = gough_report::ReportData::from_json_str(&text[start..end]).unwrap();
+    assert!(text.contains(DATA_OPEN));
+    let data = gough_report::read_html(&text).unwrap();
     let set = data.orientation_set.expect("orientation_set");
     assert_eq!(set.kind, "euler-range");
     assert_eq!(set.label, LABEL);

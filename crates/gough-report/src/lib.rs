@@ -2,7 +2,10 @@
 //!
 //! [`render_html`] turns a [`ReportData`] (schema `gough-report/1`, see
 //! [`SCHEMA`]) into one HTML document that needs no network: inline CSS, the
-//! data embedded as `<script id="gough-data" type="application/json">`, and
+//! data embedded as `<script id="gough-data" type="application/json">` without
+//! its box lists, the boxes packed once in `<script id="gough-boxes">`
+//! (`gough-boxes/1`: the distinct bounds per axis as `f64`, small indices per
+//! box, zlib, base64; exact, a fraction of the JSON's size), and
 //! an inline WebGL viewer ([`VIEWER_JS`], three.js bundled, built from
 //! `report/` in the workspace and checked in, so building this crate needs
 //! no npm). [`write_html`] writes it to a file.
@@ -10,7 +13,9 @@
 //! The page shows an interactive 3D view (workspace boundary and inner boxes,
 //! singular boxes, the maximal singularity-free sphere and its touching
 //! points, the robot at a reference pose, axes) with per-layer checkboxes, a
-//! summary table and the 2D slices as inline SVG. Every section
+//! summary table and the 2D slices as inline SVG. Its "Download JSON" button
+//! (`#download-json`) saves the whole data with every box at full precision;
+//! [`read_html`] reads a page back into its [`ReportData`]. Every section
 //! (`singularity`, `msfs`, `slices`, `timings`, box lists, ...) may be absent
 //! or `null`.
 //!
@@ -68,11 +73,13 @@ mod check;
 mod error;
 mod escape;
 mod format;
+mod pack;
 mod page;
 mod schema;
 
 pub use crate::{
     error::ReportError,
+    pack::{read_html, BOXES_ID},
     page::{render_html, write_html, THREE_LICENSE, VIEWER_JS},
     schema::{
         Bounds, Counts, Leg, Msfs, Orientation, OrientationSet, Paving, Point, Radius, ReportData,

@@ -27,11 +27,14 @@ const CSS: &str = include_str!("../assets/report.css");
 /// cannot be serialised.
 pub fn render_html(data: &ReportData) -> Result<String, ReportError> {
     data.check()?;
-    let json = escape_json_for_script(&serde_json::to_string(data)?);
+    // The boxes travel once, packed (exact, see `pack`); the JSON keeps the rest.
+    let mut light = data.clone();
+    let packed = crate::pack::base64(&crate::pack::take_and_pack(&mut light));
+    let json = escape_json_for_script(&serde_json::to_string(&light)?);
     let js = escape_js_for_script(VIEWER_JS);
 
     let title = &data.title;
-    let mut h = String::with_capacity(json.len() + js.len() + 32 * 1024);
+    let mut h = String::with_capacity(json.len() + packed.len() + js.len() + 32 * 1024);
     h.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
     h.push_str(
         "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; \
@@ -91,6 +94,10 @@ pub fn render_html(data: &ReportData) -> Result<String, ReportError> {
         );
     }
     h.push_str(
+        "\n</fieldset>\n<fieldset id=\"data\"><legend>Data</legend>\n\
+         <button type=\"button\" id=\"download-json\" title=\"The report's data with every box at full precision\">Download JSON</button>",
+    );
+    h.push_str(
         "\n</fieldset>\n<p class=\"hint\">Drag to rotate, right-drag or shift-drag to pan, wheel to zoom. \
          Boundary boxes are coloured by height.</p>\n</aside>\n</section>\n",
     );
@@ -146,6 +153,11 @@ pub fn render_html(data: &ReportData) -> Result<String, ReportError> {
 
     h.push_str("<script id=\"gough-data\" type=\"application/json\">");
     h.push_str(&json);
+    let _ = write!(
+        h,
+        "</script>\n<script id=\"{}\" type=\"application/octet-stream\">{packed}",
+        crate::pack::BOXES_ID
+    );
     h.push_str("</script>\n<script>");
     h.push_str(&js);
     h.push_str("</script>\n</body>\n</html>\n");

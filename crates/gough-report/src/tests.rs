@@ -101,7 +101,11 @@ fn embedded(html: &str) -> ReportData {
     let value: Value = serde_json::from_str(text).expect("embedded data parses as JSON");
     let data = ReportData::from_json_str(text).expect("embedded data is gough-report/1");
     assert_eq!(value, serde_json::to_value(&data).unwrap());
-    data
+    // The boxes are packed apart from the JSON.
+    for p in [&data.workspace, &data.singularity].into_iter().flatten() {
+        assert!(p.boundary.is_empty() && p.inner.is_empty());
+    }
+    crate::read_html(html).expect("embedded data and boxes")
 }
 
 /// `data` as JSON, changed by `edit`, read back.
@@ -144,10 +148,10 @@ fn embeds_data_script_that_round_trips() {
 fn escapes_script_end_tags_and_comment_openers() {
     let html = render_html(&full()).unwrap();
     let lower = html.to_ascii_lowercase();
-    // Exactly two closing tags: the data script and the bundle script.
+    // Exactly three closing tags: the data, the packed boxes and the bundle script.
     assert_eq!(
         lower.matches("</script").count(),
-        2,
+        3,
         "a </script leaked into the page"
     );
     assert!(
