@@ -9,7 +9,7 @@
 // Saves a full-page screenshot to <screenshot.png>.
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
-import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
@@ -214,6 +214,16 @@ try {
   const shot4 = await frame();
   const back = difference(shot1, shot4);
   check(back < 0.01, `restoring the default layers did not restore the picture (${pct(back)} differ)`);
+
+  // "Download JSON" saves the whole data: the page's JSON with every box, as decoded.
+  const [download] = await Promise.all([page.waitForEvent('download', { timeout: READY_TIMEOUT_MS }), page.click('#download-json')]);
+  const saved = JSON.parse(readFileSync(await download.path(), 'utf8'));
+  const same = await page.evaluate((s) => JSON.stringify(s) === JSON.stringify(window.__goughData), saved);
+  check(same, 'the downloaded JSON differs from the data of the page');
+  check(saved.schema === 'gough-report/1', `the downloaded JSON has schema ${saved.schema}`);
+  const nSaved = saved.workspace && Array.isArray(saved.workspace.boundary) ? saved.workspace.boundary.length : null;
+  check(nSaved === info.decoded.ws, `the downloaded JSON has ${nSaved} workspace boundary boxes, the page ${info.decoded.ws}`);
+  notes.push(`downloaded ${download.suggestedFilename()} with ${nSaved} workspace boundary boxes`);
 
   await page.screenshot({ path: shotPath, fullPage: true });
   writeFileSync(shotPath.replace(/\.png$/i, '') + '-view.png', shot1);

@@ -80,20 +80,20 @@ impl Appended {
             ty.name(),
             self.blob.len()
         ));
-        let chunks: Vec<&[u8]> = if bytes.is_empty() {
-            vec![bytes]
-        } else {
-            bytes.chunks(BLOCK).collect()
-        };
+        // An empty array has no blocks (as VTK writes it).
+        let chunks: Vec<&[u8]> = bytes.chunks(BLOCK).collect();
         let mut packed = Vec::with_capacity(chunks.len());
         for c in &chunks {
             let mut e = ZlibEncoder::new(Vec::new(), Compression::default());
             e.write_all(c)?;
             packed.push(e.finish()?);
         }
-        let last = chunks.last().map_or(0, |c| c.len());
-        let mut header = vec![chunks.len() as u64, chunks[0].len().max(last) as u64];
-        header.push(last as u64);
+        // VTK's header: blocks, the block size, the size of a partial last block (0: none).
+        let mut header = vec![
+            chunks.len() as u64,
+            BLOCK as u64,
+            (bytes.len() % BLOCK) as u64,
+        ];
         header.extend(packed.iter().map(|p| p.len() as u64));
         for h in header {
             self.blob.extend_from_slice(&h.to_le_bytes());
