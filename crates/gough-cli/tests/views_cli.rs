@@ -366,6 +366,14 @@ fn report_embeds_every_box_exactly_and_stays_small() {
         v.sort_unstable();
         v
     };
+    // At identity the singular cover lies outside the clip box: said on stdout and on the page.
+    let said = String::from_utf8(out.stdout).unwrap();
+    assert!(said.contains("singular cover clipped: "), "{said}");
+    assert!(data
+        .notes
+        .iter()
+        .any(|n| n.starts_with("singular cover clipped: ")));
+    assert!(data.singularity.as_ref().unwrap().boundary.is_empty());
     let w = data.workspace.unwrap();
     assert_eq!(bits(&w.boundary), boxes("boundary"));
     assert_eq!(bits(&w.inner), boxes("inner"));
