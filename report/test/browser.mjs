@@ -9,7 +9,7 @@
 // Saves a full-page screenshot to <screenshot.png>.
 import { chromium } from 'playwright-core';
 import { PNG } from 'pngjs';
-import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve } from 'node:path';
 import { pathToFileURL } from 'node:url';
@@ -141,6 +141,14 @@ try {
       summaryRows: document.querySelectorAll('#summary tr').length,
       slices: document.querySelectorAll('#slices svg').length,
       dataSlices: (JSON.parse(document.getElementById('gough-data').textContent).slices || []).length,
+      // Boxes decoded from the packed element, against the paving's counts.
+      decoded: (() => {
+        const d = window.__goughData || {};
+        const n = (s, k) => (d[s] && Array.isArray(d[s][k]) ? d[s][k].length : null);
+        const c = (s) => (d[s] && d[s].counts ? d[s].counts.boundary : null);
+        return { ws: n('workspace', 'boundary'), wsCount: c('workspace'), sing: n('singularity', 'boundary') };
+      })(),
+      download: !!document.getElementById('download-json'),
       canvas: (() => {
         const c = document.getElementById('view');
         return c ? [c.width, c.height] : null;
@@ -152,6 +160,13 @@ try {
   check(info.webgl2, 'the renderer has no WebGL 2 context');
   for (const k of ['wsBoundary', 'wsInner', 'singular', 'msfs', 'points']) {
     check(k in info.layers, `window.__gough.layers.${k} is missing`);
+  }
+  notes.push(`decoded boxes ${JSON.stringify(info.decoded)}`);
+  check(info.download, 'the page has no #download-json button');
+  if (info.decoded.wsCount !== null) {
+    check(info.decoded.ws === info.decoded.wsCount, `decoded ${info.decoded.ws} workspace boundary boxes, the paving has ${info.decoded.wsCount}`);
+    const drawn = info.layers.wsBoundary.count;
+    check(drawn === null ? info.decoded.ws === 0 : drawn === info.decoded.ws, `the boundary layer draws ${drawn} of ${info.decoded.ws} boxes`);
   }
   check(info.summaryRows >= 5, `#summary has only ${info.summaryRows} rows`);
   check(info.slices === info.dataSlices, `#slices shows ${info.slices} SVGs, the data has ${info.dataSlices}`);
@@ -199,6 +214,16 @@ try {
   const shot4 = await frame();
   const back = difference(shot1, shot4);
   check(back < 0.01, `restoring the default layers did not restore the picture (${pct(back)} differ)`);
+
+  // "Download JSON" saves the whole data: the page's JSON with every box, as decoded.
+  const [download] = await Promise.all([page.waitForEvent('download', { timeout: READY_TIMEOUT_MS }), page.click('#download-json')]);
+  const saved = JSON.parse(readFileSync(await download.path(), 'utf8'));
+  const same = await page.evaluate((s) => JSON.stringify(s) === JSON.stringify(window.__goughData), saved);
+  check(same, 'the downloaded JSON differs from the data of the page');
+  check(saved.schema === 'gough-report/1', `the downloaded JSON has schema ${saved.schema}`);
+  const nSaved = saved.workspace && Array.isArray(saved.workspace.boundary) ? saved.workspace.boundary.length : null;
+  check(nSaved === info.decoded.ws, `the downloaded JSON has ${nSaved} workspace boundary boxes, the page ${info.decoded.ws}`);
+  notes.push(`downloaded ${download.suggestedFilename()} with ${nSaved} workspace boundary boxes`);
 
   await page.screenshot({ path: shotPath, fullPage: true });
   writeFileSync(shotPath.replace(/\.png$/i, '') + '-view.png', shot1);

@@ -194,7 +194,9 @@ fn export_over_a_set_writes_the_sets_paving() {
             dir.path().to_str().unwrap(),
         ]);
         assert!(stdout(&o).contains(&format!("{mode} orientation workspace over {LABEL}")));
-        let boxes = gough_viz::vtk::read_vtk(&dir.path().join("workspace.vtk")).unwrap();
+        let boxes = gough_viz::vtu::read_vtu(&dir.path().join("workspace.vtu"))
+            .unwrap()
+            .0;
         let ws = workspace(mode);
         let n = |s: Status| boxes.iter().filter(|(_, c, _)| *c == s).count();
         assert_eq!(
@@ -251,9 +253,8 @@ fn report_over_a_set_names_it_and_notes_the_missing_ball() {
     let text = std::fs::read_to_string(&html).unwrap();
     assert!(text.contains(LABEL));
     assert!(text.contains("Orientation set"));
-    let start = text.find(DATA_OPEN).unwrap() + DATA_OPEN.len();
-    let end = start + text[start..].find("</script>").unwrap();
-    let data = gough_report::ReportData::from_json_str(&text[start..end]).unwrap();
+    assert!(text.contains(DATA_OPEN));
+    let data = gough_report::read_html(&text).unwrap();
     let set = data.orientation_set.expect("orientation_set");
     assert_eq!(set.kind, "euler-range");
     assert_eq!(set.label, LABEL);
