@@ -25,6 +25,18 @@ const CASES: &[(&str, &str)] = &[
         "workspace contract, same box, eps 2, robots/table4-joints.toml (20 deg limits)",
     ),
     (
+        "tolerance-eps2",
+        "workspace contract, same box, eps 2, robots/table4-tolerances.toml (every member)",
+    ),
+    (
+        "legs30-eps2",
+        "workspace contract, same box, eps 2, Table IV with 30 mm legs (interference check)",
+    ),
+    (
+        "msfs-robust",
+        "certified robust MSFS, robots/table4-tolerances.toml, identity, tol 1e-6",
+    ),
+    (
         "ws-a-eps2-plain",
         "workspace plain (paper's Alg. A), same box, eps 2",
     ),
@@ -119,6 +131,8 @@ fn peak_kb() -> u64 {
 
 /// Table IV with 20° passive-joint limits at base and platform.
 const JOINTS_TOML: &str = include_str!("../../../robots/table4-joints.toml");
+const TOLERANCE_TOML: &str = include_str!("../../../robots/table4-tolerances.toml");
+const LEGS_TOML: &str = include_str!("../../../robots/table4-legs.toml");
 
 fn paving(
     region: &str,
@@ -222,6 +236,29 @@ fn run_case(name: &str) -> String {
         "joints-eps2" => {
             let r = Robot::from_toml_str(JOINTS_TOML).expect("robot");
             pav(paving_robot(r, a, 2.0, bfs, 0, Some(c), None))
+        }
+        "tolerance-eps2" => {
+            let r = Robot::from_toml_str(TOLERANCE_TOML).expect("robot");
+            pav(paving_robot(r, a, 2.0, bfs, 0, Some(c), None))
+        }
+        "legs30-eps2" => {
+            let r =
+                Robot::from_toml_str(&LEGS_TOML.replace("leg_diameter = 45", "leg_diameter = 30"))
+                    .expect("robot");
+            pav(paving_robot(r, a, 2.0, bfs, 0, Some(c), None))
+        }
+        "msfs-robust" => {
+            let r = Robot::from_toml_str(TOLERANCE_TOML).expect("robot");
+            let model = Model::new(r, Orientation::identity(), None).expect("model");
+            let t = Instant::now();
+            let m = model.msfs(&MsfsOptions::default()).expect("msfs");
+            let rad = m.radius().expect("feasible");
+            format!(
+                "\"lo\":{},\"hi\":{},\"seconds\":{}",
+                rad.lo,
+                rad.hi.unwrap_or(f64::NAN),
+                t.elapsed().as_secs_f64()
+            )
         }
         "ws-a-eps2-plain" => pav(paving(a, 2.0, bfs, 0, Some(p), None)),
         "ws-a-eps1" => pav(paving(a, 1.0, bfs, 0, Some(c), None)),
@@ -427,6 +464,19 @@ fn main() {
         );
     }
     if let Some(t1) = get("ws-a-eps2", "seconds") {
+        for c in ["tolerance-eps2", "legs30-eps2"] {
+            if let Some(t) = get(c, "seconds") {
+                println!(
+                    "  {c}: {:.2}x the time of ws-a-eps2, same box and eps (target: within 3x)",
+                    t / t1
+                );
+            }
+        }
+    }
+    if let Some(t) = get("msfs-robust", "seconds") {
+        println!("  msfs-robust: {t:.3} s (target: under 2 s)");
+    }
+    if let Some(t1) = get("ws-a-eps2", "seconds") {
         for c in ["set-total-eps2", "set-inclusive-eps2"] {
             if let Some(t) = get(c, "seconds") {
                 println!(
@@ -443,7 +493,14 @@ fn main() {
             Some((lo, hi, (hi - lo) / hi))
         })
     };
-    for c in ["ws-a-eps2", "set-total-eps2", "set-inclusive-eps2"] {
+    for c in [
+        "ws-a-eps2",
+        "joints-eps2",
+        "tolerance-eps2",
+        "legs30-eps2",
+        "set-total-eps2",
+        "set-inclusive-eps2",
+    ] {
         if let Some((lo, hi, w)) = rel(c) {
             println!("  volume bracket {c}: [{lo:.0}, {hi:.0}] mm^3, relative width {w:.4}");
         }
