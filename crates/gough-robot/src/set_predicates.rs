@@ -57,6 +57,8 @@ pub const NODE_BUDGET: u32 = 4;
 /// [`REFINE_RATIO`] and [`NODE_BUDGET`] of tilt-and-torsion sets.
 pub const TILT_REFINE_RATIO: f64 = 1.0;
 pub const TILT_NODE_BUDGET: u32 = 16;
+/// Depth of the cover of the set on which the total mode tests the pose limits.
+const LIMIT_COVER_DEPTH: u32 = 6;
 /// Compass-search steps of the inclusive workspace's witness orientation (a heuristic).
 const WITNESS_STEPS: usize = 24;
 /// Angle-box contractions per position box of the inclusive workspace's outside proof.
@@ -327,6 +329,10 @@ impl SetMode {
 pub struct SetWorkspaceSep<'a> {
     pub tree: &'a SetTree,
     pub mode: SetMode,
+    /// Total mode with pose limits: the workspace predicates over a cover of the set (interval
+    /// Q) and at orientations of the set (its midpoint and corners, thin Q), for their joint
+    /// and interference tests.
+    limits: Option<(Vec<Workspace>, Vec<Workspace>)>,
     /// Per leg, `(outer, inner)` squared stroke ranges (outward / inward rounded).
     ranges: [(Interval, Interval); 6],
     ratio: f64,
@@ -340,9 +346,27 @@ impl<'a> SetWorkspaceSep<'a> {
             let [lo, hi] = tree.robot.legs[i].stroke;
             sq_ranges(lo, hi)
         });
+        let limits = (mode == SetMode::Total && tree.robot.has_limits()).then(|| {
+            let nodes = tree
+                .cover(LIMIT_COVER_DEPTH)
+                .into_iter()
+                .map(|n| Workspace::new(&tree.robot, &tree.set.enclose(&n.angles)))
+                .collect();
+            let b = tree.set.angles();
+            let mut at = vec![OrientationSet::mid(&b)];
+            for c in 0..8 {
+                at.push([0, 1, 2].map(|k| b[k][(c >> k) & 1]));
+            }
+            let points = at
+                .into_iter()
+                .map(|a| Workspace::new(&tree.robot, &tree.set.at(a)))
+                .collect();
+            (nodes, points)
+        });
         Self {
             tree,
             mode,
+            limits,
             ranges,
             // Tilt-and-torsion sets span every azimuth: their covers need finer nodes.
             ratio: match tree.set {
@@ -883,6 +907,29 @@ enum Step {
     Keep(IntervalBox),
 }
 
+/// The pose-limit tests (joints, interference) of one workspace predicate on a box.
+fn limits_verdict(ws: &Workspace, y: &IntervalBox) -> Verdict {
+    let mut inner = true;
+    for t in [
+        ws.joints.as_ref().map(|j| j as &dyn Test),
+        ws.interference.as_ref().map(|t| t as &dyn Test),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        match t.test(y) {
+            Verdict::Outer => return Verdict::Outer,
+            Verdict::Boundary => inner = false,
+            Verdict::Inner => {}
+        }
+    }
+    if inner {
+        Verdict::Inner
+    } else {
+        Verdict::Boundary
+    }
+}
+
 impl Separator for SetWorkspaceSep<'_> {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
         match self.mode {
@@ -898,7 +945,31 @@ impl Separator for SetWorkspaceSep<'_> {
                     xin = xin.hull(&a);
                     xout = xout.intersection(&o);
                 }
-                (xin, xout)
+                let Some((nodes, points)) = &self.limits else {
+                    return (xin, xout);
+                };
+                // The limits L(Q) on the part y the strokes leave (as `SepThenTest`): T ⊆
+                // L(Q) for each Q of the set, so L(Q) Outer on y at the midpoint or a corner
+                // proves x outside T; L(Q) Inner on y for every Q of the set (each node's
+                // interval Q) keeps the strokes' x_in.
+                let y = xout;
+                if y.is_empty() {
+                    return (xin, y);
+                }
+                if points
+                    .iter()
+                    .any(|w| limits_verdict(w, &y) == Verdict::Outer)
+                {
+                    return (*x, IntervalBox::empty(x.dim()));
+                }
+                if nodes
+                    .iter()
+                    .all(|w| limits_verdict(w, &y) == Verdict::Inner)
+                {
+                    (xin, y)
+                } else {
+                    (xin.hull(&y), y)
+                }
             }
             SetMode::Inclusive => self.inclusive(x),
         }

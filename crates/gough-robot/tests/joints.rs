@@ -356,8 +356,12 @@ fn analyses_that_ignore_the_limits_refuse_them() {
         .unwrap_err();
     assert!(joints(&e), "{e}");
     let set = OrientationSet::parse_euler_range("-5:5,-5:5,0:0").unwrap();
-    let e =
-        Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Total, None).unwrap_err();
+    // Total pavings honour them (below); the inclusive mode and the MSFS over a set refuse.
+    let e = Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Inclusive, None)
+        .unwrap_err();
+    assert!(joints(&e), "{e}");
+    let m = Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Total, None).unwrap();
+    let e = m.msfs(&MsfsOptions::default()).unwrap_err();
     assert!(joints(&e), "{e}");
     let e = gough_robot::orientation_ws::orientation_workspace(
         &r,
@@ -422,4 +426,54 @@ fn a_family_with_limits_holds_for_sampled_members() {
         }
     }
     assert!(inner > 100 && outer > 100, "{inner} {outer}");
+}
+
+#[test]
+fn total_pavings_over_a_set_honour_the_limits() {
+    let r = Robot::from_toml_str(JOINTS).unwrap();
+    let set = OrientationSet::parse_euler_range("-2:2,-2:2,-2:2").unwrap();
+    let pave_set = |robot: &Robot| {
+        let m = Model::with_orientation_set(
+            robot.clone(),
+            set,
+            gough_robot::SetMode::Total,
+            Some(modest_box()),
+        )
+        .unwrap();
+        let mut opts = PavingOptions::new(PavingTarget::Workspace(WorkspaceMethod::Contract));
+        opts.eps = 8.0;
+        opts.threads = 2;
+        m.paving(&opts, true, &mut gough_core::Discard).unwrap()
+    };
+    let p = pave_set(&r);
+    // Points of Inner boxes satisfy every constraint at orientations drawn in the set.
+    let mut rng = Rng::new(21);
+    let mut inner = 0;
+    for (b, s, _) in &p.boxes {
+        if *s != Status::Inner {
+            continue;
+        }
+        inner += 1;
+        for _ in 0..3 {
+            let x = point_in(b, &mut rng);
+            let a = [0, 1, 2].map(|_| rng.range(-2.0, 2.0));
+            let q = Orientation::from_euler_deg(a[0], a[1], a[2]).unwrap().mid();
+            let sl = slacks(&r, q, x);
+            assert!(sl.iter().all(|&v| v >= -1e-7), "{x:?} {a:?} {sl:?}");
+        }
+    }
+    assert!(inner > 50, "{inner}");
+    // T with limits ⊆ T without them, and ⊆ W(identity) with them.
+    let v = p.report.volume;
+    let free = pave_set(&Robot::table4()).report.volume;
+    let one = pave(&r, 8.0).report.volume;
+    assert!(
+        v.inner_plus_boundary <= free.inner_plus_boundary,
+        "{v:?} {free:?}"
+    );
+    assert!(v.inner <= one.inner_plus_boundary, "{v:?} {one:?}");
+    assert!(
+        v.inner_plus_boundary < free.inner,
+        "the limits cut the total workspace"
+    );
 }
