@@ -204,30 +204,10 @@ pub fn summary_line(r: &PavingReport) -> String {
     ) + &r.note.as_ref().map_or(String::new(), |n| format!(" | {n}"))
 }
 
-/// The summary of a JSON result file (an object). A singularity paving adds the counts and
-/// the volume under the names of what they count: `counts_named` (`det_j_positive`,
-/// `det_j_negative`, `may_vanish`, `pending`: the `counts` inner, outer, boundary, pending) and
-/// `volume_named.det_j_positive` (`[volume.inner, volume.inner_plus_boundary]`: the bracket of
-/// the volume of {det J > 0}).
+/// The summary of a JSON result file (an object; a singularity paving carries `counts_named`
+/// and `volume_named`, see [`gough_robot::PavingReport`]).
 pub fn report_json(r: &PavingReport) -> Result<String> {
-    let mut s = serde_json::to_string(r)?;
-    if r.command == "singularity" && s.ends_with('}') {
-        let c = r.counts;
-        let named = serde_json::json!({
-            "det_j_positive": c.inner,
-            "det_j_negative": c.outer,
-            "may_vanish": c.boundary,
-            "pending": c.pending,
-        });
-        let volume = serde_json::json!({
-            "det_j_positive": [r.volume.inner, r.volume.inner_plus_boundary],
-        });
-        s.pop();
-        s.push_str(&format!(
-            ",\"counts_named\":{named},\"volume_named\":{volume}}}"
-        ));
-    }
-    Ok(s)
+    Ok(serde_json::to_string(r)?)
 }
 
 /// `--format` without `--output` writes the result to standard output, as `--output -`.

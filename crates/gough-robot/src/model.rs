@@ -299,6 +299,28 @@ pub struct PavingReport {
     /// `"total"` or `"inclusive"`: the workspace over the set (workspace pavings over a set).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mode: Option<SetMode>,
+    /// Singularity pavings: `counts` under the names of what they count.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counts_named: Option<SingularCounts>,
+    /// Singularity pavings: `volume` as the bracket of the volume of {det J > 0}.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub volume_named: Option<SingularVolume>,
+}
+
+/// The counts of a singularity paving by what they count (the `counts` inner, outer, boundary,
+/// pending).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct SingularCounts {
+    pub det_j_positive: u64,
+    pub det_j_negative: u64,
+    pub may_vanish: u64,
+    pub pending: u64,
+}
+
+/// The volume bracket of {det J > 0} (`[volume.inner, volume.inner_plus_boundary]`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SingularVolume {
+    pub det_j_positive: [f64; 2],
 }
 
 /// One output box of a paving, as written to files.
@@ -950,6 +972,19 @@ impl Model {
                 .as_ref()
                 .filter(|_| matches!(opts.target, PavingTarget::Workspace(_)))
                 .map(|s| s.mode),
+            counts_named: matches!(opts.target, PavingTarget::Singularity(_)).then_some(
+                SingularCounts {
+                    det_j_positive: s.counts.inner,
+                    det_j_negative: s.counts.outer,
+                    may_vanish: s.counts.boundary,
+                    pending: s.counts.pending,
+                },
+            ),
+            volume_named: matches!(opts.target, PavingTarget::Singularity(_)).then_some(
+                SingularVolume {
+                    det_j_positive: [inner, all],
+                },
+            ),
         })))
     }
 
