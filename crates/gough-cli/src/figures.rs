@@ -79,6 +79,8 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
     std::fs::create_dir_all(&a.out_dir)
         .with_context(|| format!("cannot create directory {}", a.out_dir.display()))?;
     let mut written = Vec::new();
+    // Figures written outside `out` before its last use.
+    let mut early = Vec::new();
     let mut out = |s: &Scene, name: &str, plane: Plane| -> Result<()> {
         let png = a.out_dir.join(format!("{name}.png"));
         s.slice(plane, None, Some(&png))?;
@@ -104,6 +106,25 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
         for (k, v) in [("a", c[2] - r / 2.0), ("b", c[2]), ("c", c[2] + r / 2.0)] {
             out(&sec, &format!("fig6-msfs-identity-section-{k}"), z(v))?;
         }
+        // The paper's Fig. 6 as one figure: sections of the ball inside the paved slab side by
+        // side, same axes, the ball's circle in each.
+        let (balls, points) = match sec.msfs.as_ref().and_then(crate::views::msfs_ball) {
+            Some((b, p)) => (vec![b], p),
+            None => (vec![], vec![]),
+        };
+        let specs: Vec<_> = [0.75, 0.5, 0.25, 0.0]
+            .iter()
+            .map(|&f| {
+                let mut spec = sec.spec(z(c[2] - f * r), &balls, &points);
+                spec.width = 600;
+                spec.height = 600;
+                spec
+            })
+            .collect();
+        let png = a.out_dir.join("fig6-msfs-identity-sections.png");
+        crate::common::atomically(&png, |tmp| Ok(slices_png_row(&specs, tmp)?))?;
+        outln!("wrote {}", png.display())?;
+        early.push(png);
     }
     // Fig. 4 at identity: det J = 0 is the plane z = 60.2, far below the section.
     let mut tall = view(
@@ -140,6 +161,7 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
         out(&zoom, "fig6-msfs-tilted-section-b", z(c[2]))?;
         out(&zoom, "fig6-msfs-tilted-section-c", z(c[2] + r / 2.0))?;
     }
+    written.extend(early);
     // Orientation sets: the total workspace T, the workspace at the identity W(I) and the
     // inclusive workspace I over phi, theta, psi in [-5, 5] degrees, section z = 520, side by
     // side with the same axes: T ⊆ W(I) ⊆ I. A slab around the plane keeps the run short.

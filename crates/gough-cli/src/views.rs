@@ -129,7 +129,7 @@ pub fn minus_signs(s: &str) -> String {
 }
 
 /// MSFS ball (radius: the proved lower end) and touching points.
-fn msfs_ball(r: &MsfsReport) -> Option<(Ball, Vec<[f64; 3]>)> {
+pub fn msfs_ball(r: &MsfsReport) -> Option<(Ball, Vec<[f64; 3]>)> {
     let center = r.center()?;
     let radius = r.radius()?.lo;
     Some((Ball { center, radius }, r.touching_points().to_vec()))
