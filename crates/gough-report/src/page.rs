@@ -81,7 +81,19 @@ pub fn render_html(data: &ReportData) -> Result<String, ReportError> {
             note = esc(&t.note),
         );
     }
-    h.push_str("</fieldset>\n<fieldset id=\"views\"><legend>View</legend>\n");
+    h.push_str("</fieldset>\n");
+    if let Some((lo, hi)) = height_range(data) {
+        let _ = writeln!(
+            h,
+            "<div id=\"colourbar\" title=\"Workspace boundary boxes are coloured by the height of their centre\">\
+             <span class=\"cb-label\">boundary boxes by height z</span>\
+             <div class=\"cb-ramp\"></div>\
+             <span class=\"cb-lo\">{} mm</span><span class=\"cb-hi\">{} mm</span></div>",
+            esc(&format_mm(lo)),
+            esc(&format_mm(hi))
+        );
+    }
+    h.push_str("<fieldset id=\"views\"><legend>View</legend>\n");
     for (v, label) in [
         ("iso", "Reset"),
         ("top", "Top"),
@@ -513,4 +525,39 @@ fn counts_line(c: &Counts) -> String {
         count(c.outer),
         count(c.pending)
     )
+}
+
+/// The z range the 3D view's height colours span (as the viewer frames it: the workspace
+/// boxes, else the singular ones, with the ball and the touching points); `None` without
+/// workspace boundary boxes.
+fn height_range(data: &ReportData) -> Option<(f64, f64)> {
+    let ws = data.workspace.as_ref()?;
+    if ws.boundary.is_empty() {
+        return None;
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for b in ws.boundary.iter().chain(&ws.inner) {
+        lo = lo.min(b[4]);
+        hi = hi.max(b[5]);
+    }
+    if let Some(m) = &data.msfs {
+        if let (Some(c), Some(r)) = (m.center, m.radius.as_ref().map(|r| r.lo)) {
+            if r > 0.0 {
+                lo = lo.min(c[2] - r);
+                hi = hi.max(c[2] + r);
+            }
+        }
+        for p in &m.touching_points {
+            lo = lo.min(p[2]);
+            hi = hi.max(p[2]);
+        }
+    }
+    (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+}
+
+/// A height in mm, to 0.1 mm with a proper minus sign.
+fn format_mm(v: f64) -> String {
+    let r = (v * 10.0).round() / 10.0;
+    let r = if r == 0.0 { 0.0 } else { r };
+    format!("{r:.1}").replace('-', "\u{2212}")
 }

@@ -565,3 +565,38 @@ fn radius_keeps_its_certified_digits_and_legend_rows_read_as_sentences() {
         assert!(html.contains(row), "{row}");
     }
 }
+
+#[test]
+fn colour_bar_spans_the_framed_heights() {
+    let mut data = full();
+    let html = render_html(&data).unwrap();
+    // Boxes span z ∈ [500, 502]; the ball and touching points may widen it.
+    let (mut lo, mut hi) = (500.0f64, 502.0f64);
+    if let Some(m) = &data.msfs {
+        if let (Some(c), Some(r)) = (m.center, m.radius.as_ref().map(|r| r.lo)) {
+            lo = lo.min(c[2] - r);
+            hi = hi.max(c[2] + r);
+        }
+        for p in &m.touching_points {
+            lo = lo.min(p[2]);
+            hi = hi.max(p[2]);
+        }
+    }
+    let fmt = |v: f64| format!("{:.1} mm", (v * 10.0).round() / 10.0).replace('-', "\u{2212}");
+    assert!(html.contains("id=\"colourbar\""), "no colour bar");
+    assert!(
+        html.contains(&format!("<span class=\"cb-lo\">{}</span>", fmt(lo))),
+        "{}",
+        fmt(lo)
+    );
+    assert!(
+        html.contains(&format!("<span class=\"cb-hi\">{}</span>", fmt(hi))),
+        "{}",
+        fmt(hi)
+    );
+    // No boundary boxes: no bar.
+    if let Some(w) = data.workspace.as_mut() {
+        w.boundary.clear();
+    }
+    assert!(!render_html(&data).unwrap().contains("id=\"colourbar\""));
+}
