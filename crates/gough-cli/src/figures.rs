@@ -241,6 +241,32 @@ pub fn run(mut a: FiguresArgs) -> Result<u8> {
     crate::common::atomically(&png, |tmp| Ok(slices_png_row(&specs, tmp)?))?;
     outln!("wrote {}", png.display())?;
     written.push(png);
+    // Static 3D pictures like the paper's Figs. 3(b), 4(b) and 5: the workspace's boundary
+    // boxes with the MSFS at the identity, and at the tilted orientation with the singular
+    // boxes near the workspace.
+    for (name, euler, eps, title) in [
+        (
+            "fig3b-workspace-identity-3d",
+            None,
+            8.0,
+            "workspace boundary boxes and the MSFS, identity".to_string(),
+        ),
+        (
+            "fig4b-singularity-tilted-3d",
+            Some(a.euler.as_str()),
+            4.0,
+            format!(
+                "workspace boundary, singular boxes (det J may vanish) and the MSFS, euler ({})",
+                a.euler
+            ),
+        ),
+    ] {
+        let scene = view(&a, euler, None, eps, true).compute()?;
+        let png = a.out_dir.join(format!("{name}.png"));
+        crate::views::view3d(&scene, &title, &png)?;
+        outln!("wrote {}", png.display())?;
+        written.push(png);
+    }
     // The orientation workspace at the point (0, 0, 520): the largest Euler box (phi, theta) at
     // psi 0 and the largest tilt cone at torsion 0 kept in the workspace and non-singular.
     for (name, shape) in [

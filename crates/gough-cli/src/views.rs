@@ -999,3 +999,57 @@ pub fn report(a: ReportArgs) -> Result<u8> {
     )?;
     Ok(crate::exit::OK)
 }
+
+/// A static 3D picture (PNG) of a scene: the workspace's boundary boxes, the singular boxes
+/// within the workspace's bounding box (plus 10 %), and the MSFS ball.
+pub fn view3d(scene: &Scene, title: &str, png: &Path) -> Result<()> {
+    use gough_core::{IntervalBox, Status};
+    let boundary: Vec<IntervalBox> = scene
+        .ws
+        .boxes
+        .iter()
+        .filter(|(_, s, _)| *s == Status::Boundary)
+        .map(|(b, _, _)| *b)
+        .collect();
+    let frame = boundary.iter().copied().reduce(|a, b| a.hull(&b));
+    let singular: Vec<IntervalBox> = match (&scene.sing, frame) {
+        (Some(p), Some(f)) => {
+            let grow = 0.1 * f.edges().iter().map(|e| e.wid()).fold(0.0, f64::max);
+            let near = IntervalBox::from_bounds(
+                &f.edges()
+                    .iter()
+                    .map(|e| (e.inf() - grow, e.sup() + grow))
+                    .collect::<Vec<_>>(),
+            )
+            .ok();
+            p.boxes
+                .iter()
+                .filter(|(b, s, _)| {
+                    *s == Status::Boundary && near.is_some_and(|n| !n.intersection(b).is_empty())
+                })
+                .map(|(b, _, _)| *b)
+                .collect()
+        }
+        _ => Vec::new(),
+    };
+    let balls: Vec<gough_viz::Ball> = scene
+        .msfs
+        .as_ref()
+        .and_then(msfs_ball)
+        .map(|(b, _)| vec![b])
+        .unwrap_or_default();
+    let spec = gough_viz::view3d::View3dSpec {
+        title: title.to_string(),
+        layers: vec![
+            (&boundary[..], gough_viz::class_rgb(Status::Boundary)),
+            (&singular[..], gough_viz::SINGULAR_RGB),
+        ],
+        balls: &balls,
+        ball_rgb: [0x00, 0x72, 0xB2],
+        width: 900,
+        height: 700,
+        azimuth_deg: -60.0,
+        elevation_deg: 25.0,
+    };
+    atomically(png, |tmp| Ok(gough_viz::view3d::view3d_png(&spec, tmp)?))
+}

@@ -247,7 +247,7 @@ pub fn slices_png_row(specs: &[SliceSpec], path: &Path) -> Result<(), VizError> 
     write_png(path, w, h, &buf)
 }
 
-fn write_png(path: &Path, w: u32, h: u32, buf: &[u8]) -> Result<(), VizError> {
+pub(crate) fn write_png(path: &Path, w: u32, h: u32, buf: &[u8]) -> Result<(), VizError> {
     let file = File::create(path).map_err(|e| VizError::write(path, e))?;
     let mut enc = png::Encoder::new(BufWriter::new(file), w, h);
     enc.set_color(png::ColorType::Rgb);
