@@ -15,6 +15,8 @@ mod msfs;
 mod orientation;
 mod output;
 mod paving;
+mod sweep;
+mod sweep_plot;
 mod views;
 
 use anyhow::Result;
@@ -59,6 +61,11 @@ enum Cmd {
     /// Orientation workspace at a point: the largest box or cone of orientations that keeps the
     /// pose in the workspace and non-singular (certified bracket, degrees).
     Orientation(orientation::OrientationArgs),
+    /// Runs over a grid (or a list) of orientations: one CSV/JSON row per case, in parallel.
+    Sweep {
+        #[command(subcommand)]
+        cmd: sweep::SweepCmd,
+    },
     /// 2D slices (SVG/PNG) of the workspace, singular boxes and MSFS.
     Plot(views::PlotArgs),
     /// 3D export (VTK or PLY) of the boundary covers and the MSFS ball.
@@ -91,6 +98,7 @@ fn main() -> ExitCode {
         Cmd::Singularity(a) => paving::run(a, paving::Kind::Singularity),
         Cmd::Msfs(a) => msfs::run(a),
         Cmd::Orientation(a) => orientation::run(a),
+        Cmd::Sweep { cmd } => sweep::run(cmd),
         Cmd::Plot(a) => views::plot(a),
         Cmd::Export(a) => views::export(a),
         Cmd::Report(a) => views::report(a),

@@ -78,6 +78,7 @@ pub mod plane;
 pub mod ply;
 pub mod slice;
 mod style;
+pub mod sweep;
 pub mod vtk;
 pub mod vtu;
 
