@@ -696,12 +696,16 @@ fn finish(
     elapsed: f64,
 ) -> Result<u8> {
     write_rows(a, text)?;
+    let workers = match crate::common::threads(a.threads) {
+        0 => std::thread::available_parallelism().map_or(1, usize::from),
+        t => t,
+    }
+    .min(n)
+    .max(1);
     let mut line = format!(
-        "sweep: {n} cases in {elapsed:.3} s on {} threads",
-        match crate::common::threads(a.threads) {
-            0 => std::thread::available_parallelism().map_or(1, usize::from),
-            t => t,
-        }
+        "sweep: {n} case{} in {elapsed:.3} s on {workers} thread{}",
+        if n == 1 { "" } else { "s" },
+        if workers == 1 { "" } else { "s" }
     );
     if unconverged > 0 {
         line.push_str(&format!(
