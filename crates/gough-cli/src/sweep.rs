@@ -471,6 +471,15 @@ fn workspace_case(
     row
 }
 
+/// The worker count of `--threads` (0: all cores), resolved once (the cap warns once).
+fn workers(a: &SweepArgs) -> usize {
+    static RESOLVED: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *RESOLVED.get_or_init(|| match crate::common::threads(a.threads) {
+        0 => std::thread::available_parallelism().map_or(1, usize::from),
+        t => t,
+    })
+}
+
 /// Runs `f` on every case with `--threads` workers (each case on one of them); results in
 /// case order.
 ///
@@ -482,12 +491,7 @@ fn run_all<R: Send>(
     cases: &[Case],
     f: impl Fn(usize, &Case) -> R + Sync,
 ) -> Result<Vec<R>> {
-    let threads = match crate::common::threads(a.threads) {
-        0 => std::thread::available_parallelism().map_or(1, usize::from),
-        t => t,
-    }
-    .min(cases.len())
-    .max(1);
+    let threads = workers(a).min(cases.len()).max(1);
     let pb = if a.quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
@@ -696,12 +700,7 @@ fn finish(
     elapsed: f64,
 ) -> Result<u8> {
     write_rows(a, text)?;
-    let workers = match crate::common::threads(a.threads) {
-        0 => std::thread::available_parallelism().map_or(1, usize::from),
-        t => t,
-    }
-    .min(n)
-    .max(1);
+    let workers = workers(a).min(n).max(1);
     let mut line = format!(
         "sweep: {n} case{} in {elapsed:.3} s on {workers} thread{}",
         if n == 1 { "" } else { "s" },
@@ -789,12 +788,7 @@ fn run_msfs(a: &SweepMsfsArgs) -> Result<u8> {
 fn run_workspace(a: &SweepWorkspaceArgs) -> Result<u8> {
     let c = &a.common;
     crate::paving::check_eps("--eps", a.eps)?;
-    let threads = crate::common::threads(c.threads);
-    let workers = if threads == 0 {
-        std::thread::available_parallelism().map_or(1, usize::from)
-    } else {
-        threads
-    };
+    let workers = workers(c);
     let max_memory = match a.max_memory {
         Some(_) => crate::common::max_memory(a.max_memory)?,
         None => gough_robot::model::default_max_memory() / workers as u64,
