@@ -223,6 +223,13 @@ impl ModelArgs {
         } else if let Some(q) = &self.quaternion {
             Orientation::parse_quaternion(q).context("--quaternion")?
         } else if let Some(e) = &self.euler {
+            if e.contains(':') {
+                return Err(bad(format!(
+                    "--euler {e}: one orientation phi,theta,psi; for a grid of orientations use \
+                     `gough sweep msfs|workspace --euler {e}` (a range of orientations as one \
+                     set: --euler-range)"
+                )));
+            }
             let conv = if self.euler_convention.is_empty() {
                 "zyx"
             } else {

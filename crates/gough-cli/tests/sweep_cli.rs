@@ -229,6 +229,9 @@ fn grid_end_included_and_bad_grids_refused() {
         }
     }
     assert!(!d.join("bad.json").exists());
+    // A single run points to the sweep.
+    let o = ok(&["msfs", "-q", "--euler", "0:30:5,0,0"], d, 2);
+    assert!(stderr(&o).contains("gough sweep"), "{}", stderr(&o));
 }
 
 #[test]
