@@ -223,7 +223,7 @@ mod tests {
         r.next_frame(&mut img).unwrap();
         let px: Vec<[u8; 3]> = img.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
         // The top face's colour and some of the ball's appear.
-        assert!(px.iter().any(|&p| p == [0, 158, 115]), "no box colour");
+        assert!(px.contains(&[0, 158, 115]), "no box colour");
         assert!(
             px.iter().filter(|p| p[2] > 150 && p[0] < 150).count() > 50,
             "no ball"
