@@ -652,6 +652,12 @@ impl PyPaving {
     fn region_is_default(&self) -> bool {
         self.paving.report.region_is_default
     }
+    /// Which default region was used: ``"upper component"``, or ``"whole workspace"`` when
+    /// the upper component is empty; ``None`` for a given region.
+    #[getter]
+    fn region_default(&self) -> Option<&'static str> {
+        self.paving.report.region_default.map(gough_robot::RegionDefault::name)
+    }
     /// No box is pending (no budget ran out).
     #[getter]
     fn converged(&self) -> bool {
@@ -1029,6 +1035,12 @@ impl PyMsfs {
     fn region_is_default(&self) -> bool {
         self.report.region_is_default
     }
+    /// Which default region was used: ``"upper component"``, or ``"whole workspace"`` when
+    /// the upper component is empty; ``None`` for a given region.
+    #[getter]
+    fn region_default(&self) -> Option<&'static str> {
+        self.report.region_default.map(gough_robot::RegionDefault::name)
+    }
     /// The ball, not only its centre, had to lie in the region.
     #[getter]
     fn ball_in_region(&self) -> bool {
@@ -1202,7 +1214,8 @@ fn orientation_workspace<'py>(
 }
 
 /// The default region of a robot at an orientation: a box proved to contain the upper
-/// workspace component, ``((x0, x1), (y0, y1), (z0, z1))`` in mm.
+/// workspace component, or the whole workspace when that component is empty,
+/// ``((x0, x1), (y0, y1), (z0, z1))`` in mm.
 #[pyfunction]
 #[pyo3(signature = (robot = None, orientation = None))]
 fn default_region(

@@ -159,7 +159,8 @@ pub struct ModelArgs {
     pub euler_convention: String,
 
     /// Region x0:x1,y0:y1,z0:z1 in mm; default: a box proved to contain the upper workspace
-    /// component (z ≥ every shell centre), from the stroke spheres.
+    /// component (z ≥ every shell centre), from the stroke spheres, or, when that component is
+    /// empty (legs pointing downwards), one proved to contain the whole workspace.
     #[arg(long, value_name = "X0:X1,Y0:Y1,Z0:Z1", allow_hyphen_values = true)]
     pub region: Option<String>,
 }
@@ -409,8 +410,9 @@ pub fn robot_check(path: &Path) -> Result<u8> {
     }
     match Model::new(robot, Orientation::identity(), None) {
         Ok(m) => outln!(
-            "default region at identity: {}",
-            crate::output::region_text(&region_of(m.region()))
+            "default region at identity: {}{}",
+            crate::output::region_text(&region_of(m.region())),
+            crate::output::region_default_text(m.region_default())
         )?,
         Err(e) => outln!("default region at identity: {e}")?,
     }

@@ -253,7 +253,14 @@ fn fmt_angle(v: f64) -> String {
 
 /// The one-line text summary.
 pub fn summary(r: &MsfsReport) -> String {
-    let (robot, orient, t) = (&r.robot.name, &r.orientation.label, r.elapsed_s);
+    let (robot, t) = (&r.robot.name, r.elapsed_s);
+    // A default region that is not the usual upper component is named after the orientation.
+    let orient = match r.region_default {
+        Some(d @ gough_robot::RegionDefault::WholeWorkspace) => {
+            format!("{} | default region: {}", r.orientation.label, d.name())
+        }
+        _ => r.orientation.label.clone(),
+    };
     match &r.result {
         MsfsResult::Certified(c) if !c.feasible => match c.radius {
             Some(rad) => format!(

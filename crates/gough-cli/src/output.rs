@@ -1,7 +1,7 @@
 //! Text and box-stream writers shared by the commands.
 
 use gough_core::{IntervalBox, Sink, Status};
-use gough_robot::{PavedBox, Region};
+use gough_robot::{PavedBox, Region, RegionDefault};
 use std::io::Write;
 
 /// `x 0:1, y 0:1, z 0:1 mm`.
@@ -10,6 +10,12 @@ pub fn region_text(r: &Region) -> String {
         "x {}:{}, y {}:{}, z {}:{} mm",
         r[0][0], r[0][1], r[1][0], r[1][1], r[2][0], r[2][1]
     )
+}
+
+/// ` (default: upper component)` or ` (default: whole workspace)` after a default region;
+/// nothing after a given one.
+pub fn region_default_text(d: Option<RegionDefault>) -> String {
+    d.map_or(String::new(), |d| format!(" (default: {})", d.name()))
 }
 
 /// Output format for box lists.

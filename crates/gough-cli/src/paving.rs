@@ -190,11 +190,12 @@ pub fn summary_line(r: &PavingReport) -> String {
         "volume in"
     };
     format!(
-        "{} robot {} | {} | region {} | eps {} mm | method {}: {counts} | {volume} [{:.6e}, {:.6e}] mm^3 | {:.3} s{}",
+        "{} robot {} | {} | region {}{} | eps {} mm | method {}: {counts} | {volume} [{:.6e}, {:.6e}] mm^3 | {:.3} s{}",
         r.command,
         r.robot.name,
         r.orientation.label.clone() + &r.mode.map_or(String::new(), |m| format!(" | mode {}", m.name())),
         output::region_text(&r.region),
+        output::region_default_text(r.region_default),
         r.eps,
         r.method,
         r.volume.inner,

@@ -186,3 +186,64 @@ fn ball_in_region_radius_is_half_the_z_extent() {
         "[{lo}, {hi}]"
     );
 }
+
+const FLOOR_AND_FRAME: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../robots/floor-and-frame.toml"
+);
+
+/// Three legs hang from an overhead frame: the upper component is empty, and the default
+/// region is a box proved to contain the whole workspace, named in the JSON and the summary.
+#[test]
+fn legs_pointing_downwards_fall_back_to_the_whole_workspace() {
+    let (o, j) = msfs_json(&["--robot", FLOOR_AND_FRAME]);
+    assert_eq!(j["feasible"], true);
+    assert_eq!(j["region_is_default"], true);
+    assert_eq!(j["region_default"], "whole workspace");
+    let c = vec3(&j["center"]);
+    assert!(c[2] > 0.0 && c[2] < 600.0, "{c:?}");
+    let z = &j["region"][2];
+    assert!(
+        f(&z[0]) < c[2] && c[2] < f(&z[1]) && f(&z[1]) < 600.0,
+        "{z}"
+    );
+    assert!(f(&j["radius"]["lo"]) > 10.0);
+    let s = stdout(&o);
+    assert!(s.contains("| default region: whole workspace |"), "{s}");
+    // The paving and `robot check` say so too.
+    let dir = tempfile::tempdir().unwrap();
+    let w = gough(
+        &[
+            "workspace",
+            "--quiet",
+            "--robot",
+            FLOOR_AND_FRAME,
+            "--eps",
+            "20",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code(&w), 0, "{}", stderr(&w));
+    assert!(
+        stdout(&w).contains("mm (default: whole workspace) | eps 20 mm"),
+        "{}",
+        stdout(&w)
+    );
+    let r = gough(&["robot", "check", FLOOR_AND_FRAME], dir.path());
+    assert!(
+        stdout(&r).contains("(default: whole workspace)"),
+        "{}",
+        stdout(&r)
+    );
+}
+
+/// The usual robots keep the upper component; a given region has no `region_default`.
+#[test]
+fn region_default_names_the_upper_component() {
+    let (o, j) = msfs_json(&[]);
+    assert_eq!(j["region_default"], "upper component");
+    assert!(!stdout(&o).contains("default region"), "{}", stdout(&o));
+    let (_, j) = msfs_json(&["--region", CASE_B]);
+    assert_eq!(j["region_is_default"], false);
+    assert!(j.get("region_default").is_none(), "{j}");
+}

@@ -271,6 +271,8 @@ struct MsfsDocument {
     #[schemars(with = "Option<serde_json::Value>")]
     region_is_default: Option<IgnoredAny>,
     #[schemars(with = "Option<serde_json::Value>")]
+    region_default: Option<IgnoredAny>,
+    #[schemars(with = "Option<serde_json::Value>")]
     ball_in_region: Option<IgnoredAny>,
 }
 

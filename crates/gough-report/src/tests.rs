@@ -404,6 +404,7 @@ fn reads_the_data_the_cli_wrote() {
         "singular_cover_boxes": 0, "centre_boxes": 917, "schema_version": 1,
         "command": "msfs", "robot": v["robot"].clone(), "orientation": v["orientation"].clone(),
         "region": [[-300, 300], [-300, 300], [300, 700]], "region_is_default": true,
+        "region_default": "upper component",
         "ball_in_region": false, "elapsed_s": 0.04
     });
     let d = ReportData::from_json_str(&v.to_string()).unwrap();

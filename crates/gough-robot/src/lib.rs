@@ -15,7 +15,7 @@
 //! | exact test of det J ≡ 0 (Fichter's torsion, architecturally singular robots) | [`exact::det_identically_zero`] | — |
 //! | certified MSFS: radius bracket, global over the region | [`Model::msfs`] ([`msfs::certified_msfs`]) | — (the paper's is greedy) |
 //! | the paper's MSFS: Alg. A + Alg. B/C | [`Model::paper_msfs`] ([`msfs::paper_msfs`]) | Tables I–III, Eq. (6) |
-//! | a region proved to contain the upper workspace component | [`default_region`] | — |
+//! | a region proved to contain the upper workspace component, or else the whole workspace | [`default_region`], [`default_region_any`] | — |
 //! | total / inclusive orientation workspaces, det J sign over box × orientation set | [`Model::with_orientation_set`], [`set_predicates`] | — (Merlet) |
 //! | certified orientation workspace at a point (largest singularity-free box or cone of orientations) | [`orientation_workspace`] | — (Jiang–Gosselin) |
 //!
@@ -67,7 +67,8 @@ pub use orientation_ws::{
     OrientationWsReport, Shape,
 };
 pub use predicates::{
-    default_region, parse_region, RegionError, Singularity, Workspace, WorkspaceMethod,
+    default_region, default_region_any, parse_region, whole_workspace_region, RegionDefault,
+    RegionError, Singularity, Workspace, WorkspaceMethod,
 };
 pub use robot::{JointLimit, Leg, Robot, RobotError};
 pub use set_predicates::SetMode;

@@ -17,7 +17,9 @@ use crate::msfs::{
 };
 use crate::orientation::Orientation;
 use crate::orientation_set::OrientationSet;
-use crate::predicates::{default_region, RegionError, Singularity, Workspace, WorkspaceMethod};
+use crate::predicates::{
+    default_region_any, RegionDefault, RegionError, Singularity, Workspace, WorkspaceMethod,
+};
 use crate::robot::Robot;
 use crate::set_predicates::{SetMode, SetSingularity, SetTree, SetWorkspaceSep};
 use gough_core::{
@@ -57,7 +59,8 @@ pub struct Model {
     workspace: Workspace,
     cubic: DetCubic,
     region: IntervalBox,
-    region_is_default: bool,
+    /// Which default the region is, `None` for a region given by the caller.
+    region_default: Option<RegionDefault>,
     det_zero: bool,
     /// det J ≡ 0 at the identity although not provable at this orientation: a hint that the
     /// robot is architecturally singular.
@@ -72,6 +75,44 @@ struct SetModel {
     set: OrientationSet,
     mode: SetMode,
     tree: Arc<SetTree>,
+}
+
+/// The default region over an orientation set (see [`Model::with_orientation_set`]).
+fn set_default_region(
+    robot: &Robot,
+    set: &OrientationSet,
+    tree: &SetTree,
+) -> Result<(IntervalBox, RegionDefault), RegionError> {
+    let workspaces: Vec<Workspace> = tree
+        .cover(SET_REGION_DEPTH)
+        .iter()
+        .map(|n| Workspace::new(robot, &set.enclose(&n.angles)))
+        .collect();
+    let hull = |f: fn(&Workspace) -> Result<IntervalBox, RegionError>,
+                empty: RegionError|
+     -> Result<Option<IntervalBox>, RegionError> {
+        let mut hull: Option<IntervalBox> = None;
+        for ws in &workspaces {
+            match f(ws) {
+                Ok(r) => hull = Some(hull.map_or(r, |h| h.hull(&r))),
+                Err(e) if e == empty => {}
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(hull)
+    };
+    if let Some(h) = hull(
+        crate::predicates::default_region,
+        RegionError::EmptyWorkspace,
+    )? {
+        return Ok((h, RegionDefault::UpperComponent));
+    }
+    hull(
+        crate::predicates::whole_workspace_region,
+        RegionError::EmptyWholeWorkspace,
+    )?
+    .map(|h| (h, RegionDefault::WholeWorkspace))
+    .ok_or(RegionError::EmptyWholeWorkspace)
 }
 
 /// The message of the paper's MSFS over an orientation set.
@@ -278,6 +319,10 @@ pub struct PavingReport {
     pub orientation: OrientationInfo,
     pub region: Region,
     pub region_is_default: bool,
+    /// Which default region was used (`"upper component"`, or `"whole workspace"` when the
+    /// upper component is empty); absent for a region given by the caller.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region_default: Option<RegionDefault>,
     pub eps: f64,
     pub method: String,
     pub order: Order,
@@ -491,6 +536,10 @@ pub struct MsfsReport {
     pub orientation: OrientationInfo,
     pub region: Region,
     pub region_is_default: bool,
+    /// Which default region was used (`"upper component"`, or `"whole workspace"` when the
+    /// upper component is empty); absent for a region given by the caller.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region_default: Option<RegionDefault>,
     /// The ball, not only its centre, must lie in the region.
     pub ball_in_region: bool,
     /// Worker threads that ran.
@@ -651,8 +700,10 @@ pub const MEMORY_NOTE: &str = "stopped at the memory budget: the rest is Pending
                                eps, depth-first order or a larger budget goes further)";
 
 impl Model {
-    /// A model; `region` `None` means the default region (a box proved to contain the upper
-    /// workspace component, see [`default_region`]).
+    /// A model; `region` `None` means the default region: a box proved to contain the upper
+    /// workspace component ([`crate::default_region`]), or, when that component is empty (e.g.
+    /// legs pointing downwards), one proved to contain the whole workspace
+    /// ([`crate::whole_workspace_region`]); see [`default_region_any`].
     pub fn new(
         robot: Robot,
         orientation: Orientation,
@@ -660,14 +711,17 @@ impl Model {
     ) -> Result<Self, ModelError> {
         let workspace = Workspace::new(&robot, &orientation);
         let cubic = DetCubic::new(&robot, &orientation);
-        let (region, region_is_default) = match region {
+        let (region, region_default) = match region {
             Some(r) if r.dim() != 3 || r.is_empty() => {
                 return Err(ModelError::Option(
                     "the region must be a non-empty 3-dimensional box".into(),
                 ))
             }
-            Some(r) => (r, false),
-            None => (default_region(&workspace)?, true),
+            Some(r) => (r, None),
+            None => {
+                let (r, kind) = default_region_any(&workspace)?;
+                (r, Some(kind))
+            }
         };
         let exact = det_identically_zero(&robot, &orientation);
         let det_zero = exact == Some(true);
@@ -679,7 +733,7 @@ impl Model {
             workspace,
             cubic,
             region,
-            region_is_default,
+            region_default,
             det_zero,
             arch_hint,
             set: None,
@@ -691,7 +745,8 @@ impl Model {
     /// `region` `None` means the hull of the default regions of the set's sub-boxes at depth
     /// [`SET_REGION_DEPTH`]: each contains `W(Q) ∩ {z ≥ max_i c_i,z(Q)}` for every Q of its
     /// sub-box (interval centres), so the hull contains the upper component of the inclusive
-    /// workspace, hence of the total one.
+    /// workspace, hence of the total one. When every sub-box's upper component is empty, the
+    /// hull of boxes proved to contain the whole workspace of each sub-box (every component).
     pub fn with_orientation_set(
         robot: Robot,
         set: OrientationSet,
@@ -706,27 +761,18 @@ impl Model {
             return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
         }
         let tree = Arc::new(SetTree::new(&robot, set));
-        let region_is_default = region.is_none();
-        let region = match region {
-            Some(r) => Some(r),
+        let (region, region_default) = match region {
+            Some(r) => (Some(r), None),
             None => {
-                let mut hull: Option<IntervalBox> = None;
-                for n in tree.cover(SET_REGION_DEPTH) {
-                    let ws = Workspace::new(&robot, &set.enclose(&n.angles));
-                    match default_region(&ws) {
-                        Ok(r) => hull = Some(hull.map_or(r, |h| h.hull(&r))),
-                        Err(RegionError::EmptyWorkspace) => {}
-                        Err(e) => return Err(e.into()),
-                    }
-                }
-                Some(hull.ok_or(RegionError::EmptyWorkspace)?)
+                let (r, kind) = set_default_region(&robot, &set, &tree)?;
+                (Some(r), Some(kind))
             }
         };
         // The enclosure of the whole set (thin for a degenerate set, so that the exact
         // det J ≡ 0 test applies there as for one orientation).
         let orientation = set.enclose(&set.angles());
         let mut m = Self::new(robot, orientation, region)?;
-        m.region_is_default = region_is_default;
+        m.region_default = region_default;
         m.set = Some(SetModel { set, mode, tree });
         Ok(m)
     }
@@ -783,7 +829,12 @@ impl Model {
     }
     #[must_use]
     pub fn region_is_default(&self) -> bool {
-        self.region_is_default
+        self.region_default.is_some()
+    }
+    /// Which default region the model uses, `None` for a region given by the caller.
+    #[must_use]
+    pub fn region_default(&self) -> Option<RegionDefault> {
+        self.region_default
     }
 
     /// The separator a paving of `target` uses.
@@ -921,7 +972,8 @@ impl Model {
             robot: self.robot.clone(),
             orientation: OrientationInfo::new(&self.orientation),
             region: region_of(&self.region),
-            region_is_default: self.region_is_default,
+            region_is_default: self.region_default.is_some(),
+            region_default: self.region_default,
             eps: opts.eps,
             method: opts.target.method_name().into(),
             order: opts.order,
@@ -987,7 +1039,8 @@ impl Model {
             robot: self.robot.clone(),
             orientation: OrientationInfo::new(&self.orientation),
             region: region_of(&self.region),
-            region_is_default: self.region_is_default,
+            region_is_default: self.region_default.is_some(),
+            region_default: self.region_default,
             ball_in_region,
             threads: resolve_threads(threads),
             elapsed_s: start.elapsed().as_secs_f64(),

@@ -10,6 +10,8 @@ use gough_core::{
     iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepCone, SepFromTest, SepInter,
     SepShell, SepThenTest, Separator, Test, Verdict,
 };
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// How the workspace is classified.
@@ -283,6 +285,37 @@ pub enum RegionError {
     NonFinite,
     #[error("the upper workspace component is empty for this robot and orientation")]
     EmptyWorkspace,
+    /// No default region at all: the upper component is empty and the whole workspace is
+    /// proved empty (the shells have no common point).
+    #[error(
+        "the upper workspace component is empty for this robot and orientation, and so is the \
+         whole workspace (the leg strokes cannot all be met)"
+    )]
+    EmptyWholeWorkspace,
+}
+
+/// Which box a default region is: see [`default_region_any`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub enum RegionDefault {
+    /// A box proved to contain the upper workspace component `W ∩ { z ≥ max_i c_i,z }`
+    /// ([`default_region`]).
+    #[serde(rename = "upper component")]
+    UpperComponent,
+    /// A box proved to contain the whole workspace W, every component
+    /// ([`whole_workspace_region`]): the default when the upper component is empty.
+    #[serde(rename = "whole workspace")]
+    WholeWorkspace,
+}
+
+impl RegionDefault {
+    /// `upper component` or `whole workspace`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::UpperComponent => "upper component",
+            Self::WholeWorkspace => "whole workspace",
+        }
+    }
 }
 
 /// Parses `x0:x1,y0:y1,z0:z1` (mm).
@@ -358,16 +391,42 @@ pub fn default_region(ws: &Workspace) -> Result<IntervalBox, RegionError> {
         .map(|c| c[2].inf())
         .fold(f64::NEG_INFINITY, f64::max);
     b[2].0 = b[2].0.max(zmin);
-    if b.iter().any(|(lo, hi)| !(lo < hi)) {
-        return Err(RegionError::EmptyWorkspace);
+    contract_and_round(ws, &b).ok_or(RegionError::EmptyWorkspace)
+}
+
+/// A box that provably contains the whole workspace W (every component, whatever the legs'
+/// directions): the bounding box of the six outer balls ([`workspace_bbox`]), contracted by the
+/// shell contractors and rounded outward to 1 µm, as [`default_region`] does.
+pub fn whole_workspace_region(ws: &Workspace) -> Result<IntervalBox, RegionError> {
+    contract_and_round(ws, &outer_ball_bounds(ws)).ok_or(RegionError::EmptyWholeWorkspace)
+}
+
+/// The default region and which one it is: [`default_region`] (the upper component) when that
+/// is non-empty, else [`whole_workspace_region`] (general geometries, e.g. platforms whose
+/// legs point downwards in the workspace).
+pub fn default_region_any(ws: &Workspace) -> Result<(IntervalBox, RegionDefault), RegionError> {
+    match default_region(ws) {
+        Ok(r) => Ok((r, RegionDefault::UpperComponent)),
+        Err(RegionError::EmptyWorkspace) => {
+            whole_workspace_region(ws).map(|r| (r, RegionDefault::WholeWorkspace))
+        }
+        Err(e) => Err(e),
     }
-    let mut x = IntervalBox::from_bounds(&b).map_err(|_| RegionError::EmptyWorkspace)?;
+}
+
+/// The box `b` contracted by the six shell contractors (8 rounds) and rounded outward to
+/// 1 µm; `None` when it is (proved) empty.
+fn contract_and_round(ws: &Workspace, b: &[(f64, f64); 3]) -> Option<IntervalBox> {
+    if b.iter().any(|(lo, hi)| !(lo < hi)) {
+        return None;
+    }
+    let mut x = IntervalBox::from_bounds(b).ok()?;
     for _ in 0..8 {
         for i in 0..6 {
             ws.shell_ctc(i, false).contract(&mut x);
         }
         if x.is_empty() {
-            return Err(RegionError::EmptyWorkspace);
+            return None;
         }
     }
     let r: Vec<(f64, f64)> = x
@@ -380,5 +439,5 @@ pub fn default_region(ws: &Workspace) -> Result<IntervalBox, RegionError> {
             )
         })
         .collect();
-    IntervalBox::from_bounds(&r).map_err(|_| RegionError::EmptyWorkspace)
+    IntervalBox::from_bounds(&r).ok()
 }

@@ -439,7 +439,7 @@ fn check_robot_text(text: &str, rng: &mut Rng) -> Result<bool, String> {
     }
     match Model::new(robot, Orientation::identity(), None) {
         Ok(m) => check_model(&m, rng)?,
-        Err(ModelError::Region(RegionError::EmptyWorkspace)) => {}
+        Err(ModelError::Region(RegionError::EmptyWholeWorkspace)) => {}
         Err(e) => return Err(format!("Model::new with the default region: {e}")),
     }
     Ok(true)

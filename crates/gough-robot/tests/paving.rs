@@ -8,7 +8,8 @@ use gough_core::{
 };
 use gough_robot::kin::{det6_lu, jacobian, leg_lengths_sq};
 use gough_robot::{
-    default_region, DetMethod, Orientation, Robot, Singularity, Workspace, WorkspaceMethod,
+    default_region, default_region_any, whole_workspace_region, DetMethod, Model, Orientation,
+    RegionDefault, RegionError, Robot, Singularity, Workspace, WorkspaceMethod,
 };
 
 /// Sampling in 3D boxes with the shared generator.
@@ -634,4 +635,126 @@ fn reference_workspace_volume() {
         checked += 1;
     }
     assert!(checked >= 1);
+}
+
+/// Legs 1, 3, 5 from floor joints, legs 2, 4, 6 from frame joints 600 mm higher: three legs
+/// point downwards everywhere in the workspace, whose upper component is empty.
+fn floor_and_frame() -> Robot {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../robots/floor-and-frame.toml"
+    );
+    Robot::from_file(std::path::Path::new(path)).expect("robots/floor-and-frame.toml")
+}
+
+#[test]
+fn default_region_is_unchanged_when_the_upper_component_is_not_empty() {
+    let r = Robot::table4();
+    for o in orientations() {
+        let ws = Workspace::new(&r, &o);
+        let (region, kind) = default_region_any(&ws).expect("default region");
+        assert_eq!(kind, RegionDefault::UpperComponent);
+        assert_eq!(region, default_region(&ws).unwrap());
+        let m = Model::new(r.clone(), o.clone(), None).unwrap();
+        assert_eq!(m.region(), &region);
+        assert!(m.region_is_default());
+        assert_eq!(m.region_default(), Some(RegionDefault::UpperComponent));
+        // The whole-workspace box contains the upper component's.
+        let whole = whole_workspace_region(&ws).unwrap();
+        assert!((0..3).all(|k| whole.get(k).inf() <= region.get(k).inf()
+            && whole.get(k).sup() >= region.get(k).sup()));
+    }
+    let given = Model::new(r, Orientation::identity(), Some(modest_box())).unwrap();
+    assert!(!given.region_is_default());
+    assert_eq!(given.region_default(), None);
+}
+
+#[test]
+fn legs_pointing_downwards_get_a_region_containing_the_whole_workspace() {
+    let r = floor_and_frame();
+    for (k, o) in [
+        Orientation::identity(),
+        euler(),
+        Orientation::from_euler_deg(-20.0, 10.0, 15.0).unwrap(),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let ws = Workspace::new(&r, o);
+        assert_eq!(
+            default_region(&ws),
+            Err(RegionError::EmptyWorkspace),
+            "{}",
+            o.label
+        );
+        let (region, kind) = default_region_any(&ws).expect("a default region");
+        assert_eq!(kind, RegionDefault::WholeWorkspace);
+        let m = Model::new(r.clone(), o.clone(), None).expect("model");
+        assert_eq!(m.region(), &region);
+        assert_eq!(m.region_default(), Some(RegionDefault::WholeWorkspace));
+        // Every sampled workspace point (in the balls' box, any z) is in the region.
+        let q = o.mid();
+        let mut rng = Rng::new(70 + k as u64);
+        let mut hits = 0;
+        for _ in 0..200_000 {
+            let p = [
+                rng.range(-500.0, 500.0),
+                rng.range(-500.0, 500.0),
+                rng.range(-500.0, 1100.0),
+            ];
+            if in_strokes_loose(&r, &q, p) {
+                hits += 1;
+                assert!(
+                    region.contains_point(&p),
+                    "{}: workspace point {p:?} outside the default region {region}",
+                    o.label
+                );
+                // Floor legs point upwards, frame legs downwards.
+                assert!(p[2] < 600.0 && p[2] > 0.0, "{p:?}");
+            }
+        }
+        assert!(hits > 500, "{}: only {hits} workspace samples", o.label);
+        // The paving of the default region finds the workspace.
+        let (s, _) = pave_ws(&ws, WorkspaceMethod::Contract, &region, 8.0, 1);
+        assert!(s.counts.inner > 0, "{}: {:?}", o.label, s.counts);
+    }
+}
+
+#[test]
+fn a_provably_empty_workspace_has_no_default_region() {
+    let mut r = floor_and_frame();
+    // The frame 1000 mm above the floor: floor and frame legs (at most 450 mm) cannot meet.
+    for (i, leg) in r.legs.iter_mut().enumerate() {
+        if i % 2 == 1 {
+            leg.base[2] = 1000.0;
+        }
+    }
+    let ws = Workspace::new(&r, &Orientation::identity());
+    assert_eq!(
+        default_region_any(&ws),
+        Err(RegionError::EmptyWholeWorkspace)
+    );
+    let e = Model::new(r, Orientation::identity(), None).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("the upper workspace component is empty"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_orientation_set_falls_back_to_the_whole_workspace_too() {
+    let set = gough_robot::OrientationSet::parse_euler_range("-5:5,-5:5,-5:5").unwrap();
+    let m = Model::with_orientation_set(floor_and_frame(), set, gough_robot::SetMode::Total, None)
+        .expect("model over the set");
+    assert_eq!(m.region_default(), Some(RegionDefault::WholeWorkspace));
+    // It contains the whole-workspace box at the set's centre.
+    let ws = Workspace::new(&floor_and_frame(), &Orientation::identity());
+    let at_identity = whole_workspace_region(&ws).unwrap();
+    let r = m.region();
+    assert!((0..3).all(|k| r.get(k).inf() <= at_identity.get(k).inf()
+        && r.get(k).sup() >= at_identity.get(k).sup()));
+    let t4 = Model::with_orientation_set(Robot::table4(), set, gough_robot::SetMode::Total, None)
+        .unwrap();
+    assert_eq!(t4.region_default(), Some(RegionDefault::UpperComponent));
 }

@@ -139,6 +139,10 @@ class Paving:
     def region_is_default(self) -> bool:
         """Whether the region is the default one."""
     @property
+    def region_default(self) -> Optional[str]:
+        """``"upper component"`` or ``"whole workspace"`` (the upper component is empty);
+        ``None`` for a given region."""
+    @property
     def converged(self) -> bool:
         """No box is pending."""
     @property
@@ -229,6 +233,10 @@ class MsfsResult:
     def region_is_default(self) -> bool:
         """Whether the region is the default one."""
     @property
+    def region_default(self) -> Optional[str]:
+        """``"upper component"`` or ``"whole workspace"`` (the upper component is empty);
+        ``None`` for a given region."""
+    @property
     def ball_in_region(self) -> bool:
         """The ball had to lie in the region."""
     @property
@@ -313,7 +321,8 @@ def orientation_workspace(
 def default_region(
     robot: Optional[Robot] = None, orientation: Optional[Orientation] = None
 ) -> RegionTuple:
-    """The default region: a box proved to contain the upper workspace component (mm)."""
+    """The default region: a box proved to contain the upper workspace component, or the
+    whole workspace when that component is empty (mm)."""
 
 def plot_slice(
     paving: Paving,
