@@ -10,6 +10,7 @@ macro_rules! outln {
 
 mod checkpoint;
 mod common;
+mod completions;
 mod figures;
 mod msfs;
 mod orientation;
@@ -73,6 +74,10 @@ enum Cmd {
         #[command(subcommand)]
         cmd: RobotCmd,
     },
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) on stdout.
+    Completions(completions::CompletionsArgs),
+    /// Print the man page gough(1) (roff) on stdout, or write one page per command with --dir.
+    Man(completions::ManArgs),
 }
 
 #[derive(Subcommand)]
@@ -98,6 +103,8 @@ fn main() -> ExitCode {
         Cmd::Robot {
             cmd: RobotCmd::Check { file },
         } => common::robot_check(&file),
+        Cmd::Completions(a) => completions::completions(&a),
+        Cmd::Man(a) => completions::man(&a),
     };
     // Flush what is buffered: a full or closed stdout is an error, not a panic at exit.
     let r = r.and_then(|code| {
