@@ -758,3 +758,42 @@ fn an_orientation_set_falls_back_to_the_whole_workspace_too() {
         .unwrap();
     assert_eq!(t4.region_default(), Some(RegionDefault::UpperComponent));
 }
+
+/// Platform points above the base points: legs 2, 4, 6 end on a mast 600 mm above the
+/// platform's origin, which works below the base joints, so legs 1, 3, 5 point downwards.
+#[test]
+fn platform_points_above_the_base_points() {
+    let mut text = String::from("name = 'mast'\n");
+    for i in 0..6 {
+        let a = (60.0 * i as f64).to_radians();
+        let pa = (60.0 * i as f64 + if i % 2 == 0 { 25.0 } else { -25.0 }).to_radians();
+        let bz = if i % 2 == 0 { 0.0 } else { 600.0 };
+        text += &format!(
+            "[[legs]]\nbase = [{}, {}, 0]\nplatform = [{}, {}, {bz}]\nstroke = [250, 450]\n",
+            250.0 * a.cos(),
+            250.0 * a.sin(),
+            100.0 * pa.cos(),
+            100.0 * pa.sin()
+        );
+    }
+    let r = Robot::from_toml_str(&text).expect("robot");
+    let m = Model::new(r.clone(), Orientation::identity(), None).expect("a default region");
+    assert_eq!(m.region_default(), Some(RegionDefault::WholeWorkspace));
+    let z = m.region().get(2);
+    assert!(z.sup() < 0.0 && z.inf() > -600.0, "{z:?}");
+    let mut rng = Rng::new(90);
+    let q = Orientation::identity().mid();
+    let mut hits = 0;
+    for _ in 0..100_000 {
+        let p = [
+            rng.range(-500.0, 500.0),
+            rng.range(-500.0, 500.0),
+            rng.range(-1100.0, 500.0),
+        ];
+        if in_strokes_loose(&r, &q, p) {
+            hits += 1;
+            assert!(m.region().contains_point(&p), "{p:?}");
+        }
+    }
+    assert!(hits > 200, "{hits}");
+}
