@@ -1,5 +1,7 @@
 """The Python API: numpy shapes and dtypes, attributes, class codes, reprs."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -175,3 +177,14 @@ def test_det_identically_zero():
     s = gough.msfs(orientation=q)
     assert not s.feasible and "det J vanishes identically" in s.reason
     assert gough.msfs().reason is None
+
+
+def test_region_default_names_the_default_used():
+    assert gough.workspace(eps=32.0).region_default == "upper component"
+    assert gough.workspace(region=REGION, eps=32.0).region_default is None
+    # Three legs hang from a frame above the floor joints: the upper component is empty.
+    robot = gough.Robot.from_file(Path(__file__).parents[2] / "robots" / "floor-and-frame.toml")
+    p = gough.workspace(robot, eps=20.0)
+    assert p.region_is_default and p.region_default == "whole workspace"
+    assert p.region == gough.default_region(robot)
+    assert p.counts["inner"] > 0
