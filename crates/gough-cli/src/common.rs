@@ -396,10 +396,9 @@ pub fn robot_check(path: &Path) -> Result<u8> {
     }
     if robot.has_limits() {
         outln!(
-            "passive-joint limits / leg interference: workspace pavings (over an orientation \
-             set: total ones) and the certified MSFS honour them; the paper's MSFS, the \
-             inclusive mode, the MSFS over a set and the orientation workspace are not \
-             available for this robot"
+            "passive-joint limits / leg interference: workspace pavings (also over an \
+             orientation set) and the certified MSFS honour them; the paper's MSFS, the MSFS \
+             over a set and the orientation workspace are not available for this robot"
         )?;
     }
     if robot.is_family() {

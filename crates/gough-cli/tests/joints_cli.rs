@@ -18,7 +18,7 @@ fn robot_check_prints_the_limits() {
     for s in [
         "leg 1: base joint angle <= 20 deg from axis (0, 0, 1) (fixed frame)",
         "leg 6: platform joint angle <= 20 deg from axis (0, 0, 1) (moving frame)",
-        "passive-joint limits / leg interference: workspace pavings (over an orientation set: total ones) and the certified MSFS honour them",
+        "passive-joint limits / leg interference: workspace pavings (also over an orientation set) and the certified MSFS honour them",
     ] {
         assert!(out.contains(s), "{s:?} missing from\n{out}");
     }
@@ -66,15 +66,11 @@ fn the_paper_msfs_is_refused_and_the_paving_honours_the_limits() {
         &["msfs", "--quiet", "--method", "paper", "--robot", JOINTS][..],
         &["orientation", "--robot", JOINTS, "--at", "0,0,520"][..],
         &[
-            "workspace",
+            "msfs",
             "--quiet",
             "--robot",
             JOINTS,
             "--euler-range=-5:5,-5:5,0:0",
-            "--mode",
-            "inclusive",
-            "--eps",
-            "16",
         ][..],
     ] {
         let o = gough(args);

@@ -132,11 +132,11 @@ pub const FAMILY_UNSUPPORTED: &str = "tolerances are not supported by the paper'
 /// The message of analyses that do not honour passive-joint limits yet.
 pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, base_joint or \
                                       platform_joint) and leg interference (leg_diameter, \
-                                      diameter) are honoured by workspace pavings (over an \
-                                      orientation set: total ones), singularity pavings and the \
-                                      certified MSFS at one orientation: the paper's MSFS, the \
-                                      inclusive mode, the MSFS over a set and the orientation \
-                                      workspace are not available for such a robot yet";
+                                      diameter) are honoured by workspace pavings (also over an \
+                                      orientation set), singularity pavings and the certified \
+                                      MSFS at one orientation: the paper's MSFS, the MSFS over a \
+                                      set and the orientation workspace are not available for \
+                                      such a robot yet";
 
 /// Refuses a robot with passive-joint limits.
 fn refuse_joints(robot: &Robot) -> Result<(), ModelError> {
@@ -775,10 +775,6 @@ impl Model {
         mode: SetMode,
         region: Option<IntervalBox>,
     ) -> Result<Self, ModelError> {
-        if mode == SetMode::Inclusive {
-            // Total pavings honour pose limits; the inclusive mode does not yet.
-            refuse_joints(&robot)?;
-        }
         if robot.is_family() {
             return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
         }

@@ -792,12 +792,23 @@ impl<'a> SetWorkspaceSep<'a> {
         let empty = IntervalBox::empty(x.dim());
         let mut x_in = *x;
         let mut slack = 0.0;
-        if !self.tree.root.thin {
+        // With pose limits the inside proofs from the strokes alone do not hold: only the one
+        // at Q* is kept, when every limit holds on the whole box at Q* (then
+        // x \ x_in ⊆ W(Q*) ∩ L(Q*) ⊆ I). The outside proofs stand (I with limits ⊆ I).
+        let limits = self.tree.robot.has_limits();
+        if !self.tree.root.thin || limits {
             // W(Q*) ⊆ I at the orientation Q* of the set that suits the box's midpoint best.
-            let (a, s) = self.best_angles(&x.midpoint());
+            let (a, s) = if self.tree.root.thin {
+                (OrientationSet::mid(&self.tree.set.angles()), 0.0)
+            } else {
+                self.best_angles(&x.midpoint())
+            };
             slack = s;
-            let centers = Workspace::new(&self.tree.robot, &self.tree.set.at(a)).centers;
-            x_in = self.all_legs(x, &centers).0;
+            let ws = Workspace::new(&self.tree.robot, &self.tree.set.at(a));
+            x_in = self.all_legs(x, &ws.centers).0;
+            if limits && limits_verdict(&ws, x) != Verdict::Inner {
+                x_in = *x;
+            }
             if x_in.is_empty() {
                 return (empty, *x);
             }
@@ -805,7 +816,9 @@ impl<'a> SetWorkspaceSep<'a> {
         let xin = &mut x_in;
         let visit = |n: &'a Node, parent: &IntervalBox| -> Step {
             let (a, o) = self.all_legs(x, &n.centers);
-            *xin = xin.intersection(&a);
+            if !limits {
+                *xin = xin.intersection(&a);
+            }
             if xin.is_empty() {
                 return Step::Decisive;
             }
@@ -814,7 +827,9 @@ impl<'a> SetWorkspaceSep<'a> {
                 return Step::Decided;
             }
             let (mi, _) = self.all_legs(x, &n.mid_centers);
-            *xin = xin.intersection(&mi);
+            if !limits {
+                *xin = xin.intersection(&mi);
+            }
             if xin.is_empty() {
                 return Step::Decisive;
             }
@@ -822,7 +837,9 @@ impl<'a> SetWorkspaceSep<'a> {
                 // W(Q_corner) ⊆ I too.
                 let j = self.best_corner(x, n);
                 let (ci, _) = self.all_legs(x, &n.corner_centers[j]);
-                *xin = xin.intersection(&ci);
+                if !limits {
+                    *xin = xin.intersection(&ci);
+                }
                 if xin.is_empty() {
                     return Step::Decisive;
                 }
@@ -831,7 +848,9 @@ impl<'a> SetWorkspaceSep<'a> {
             let g = if !n.thin {
                 let seps: Vec<SepShell> = (0..6).map(|i| self.mean_value_shell(x, i, n)).collect();
                 let (a, o) = gough_core::SepInter(seps).separate(x);
-                *xin = xin.intersection(&a);
+                if !limits {
+                    *xin = xin.intersection(&a);
+                }
                 if xin.is_empty() {
                     return Step::Decisive;
                 }

@@ -356,10 +356,7 @@ fn analyses_that_ignore_the_limits_refuse_them() {
         .unwrap_err();
     assert!(joints(&e), "{e}");
     let set = OrientationSet::parse_euler_range("-5:5,-5:5,0:0").unwrap();
-    // Total pavings honour them (below); the inclusive mode and the MSFS over a set refuse.
-    let e = Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Inclusive, None)
-        .unwrap_err();
-    assert!(joints(&e), "{e}");
+    // Pavings over a set honour them (below); the MSFS over a set refuses.
     let m = Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Total, None).unwrap();
     let e = m.msfs(&MsfsOptions::default()).unwrap_err();
     assert!(joints(&e), "{e}");
@@ -476,4 +473,81 @@ fn total_pavings_over_a_set_honour_the_limits() {
         v.inner_plus_boundary < free.inner,
         "the limits cut the total workspace"
     );
+}
+
+/// The largest smallest-slack over the orientations of `[-2, 2]³` (a 9³ grid, then a compass
+/// search from the best), f64.
+fn best_slack(r: &Robot, x: [f64; 3]) -> f64 {
+    let f = |a: [f64; 3]| {
+        let q = Orientation::from_euler_deg(a[0], a[1], a[2]).unwrap().mid();
+        slacks(r, q, x).into_iter().fold(f64::INFINITY, f64::min)
+    };
+    let mut best = (f64::NEG_INFINITY, [0.0; 3]);
+    for i in 0..9 {
+        for j in 0..9 {
+            for k in 0..9 {
+                let a = [i, j, k].map(|v| -2.0 + 0.5 * f64::from(v));
+                let v = f(a);
+                if v > best.0 {
+                    best = (v, a);
+                }
+            }
+        }
+    }
+    let mut step = 0.25;
+    while step > 1e-4 {
+        let mut moved = false;
+        for d in 0..6 {
+            let mut a = best.1;
+            a[d / 2] = (a[d / 2] + if d % 2 == 0 { step } else { -step }).clamp(-2.0, 2.0);
+            let v = f(a);
+            if v > best.0 {
+                best = (v, a);
+                moved = true;
+            }
+        }
+        if !moved {
+            step /= 2.0;
+        }
+    }
+    best.0
+}
+
+#[test]
+fn inclusive_pavings_over_a_set_honour_the_limits() {
+    let r = Robot::from_toml_str(JOINTS).unwrap();
+    let set = OrientationSet::parse_euler_range("-2:2,-2:2,-2:2").unwrap();
+    let pave_set = |robot: &Robot| {
+        let m = Model::with_orientation_set(
+            robot.clone(),
+            set,
+            gough_robot::SetMode::Inclusive,
+            Some(modest_box()),
+        )
+        .unwrap();
+        let mut opts = PavingOptions::new(PavingTarget::Workspace(WorkspaceMethod::Contract));
+        opts.eps = 8.0;
+        opts.threads = 2;
+        m.paving(&opts, true, &mut gough_core::Discard).unwrap()
+    };
+    let p = pave_set(&r);
+    // Points of Inner boxes are feasible at some orientation of the set.
+    let inner: Vec<_> = p
+        .boxes
+        .iter()
+        .filter(|(_, s, _)| *s == Status::Inner)
+        .map(|(b, _, _)| b)
+        .collect();
+    assert!(inner.len() > 20, "{}", inner.len());
+    for b in inner.iter().step_by(inner.len() / 20) {
+        let m = b.midpoint();
+        let s = best_slack(&r, [m[0], m[1], m[2]]);
+        assert!(s >= -1e-6, "{m:?}: {s}");
+    }
+    // I with limits ⊆ I without them; W(identity) with limits ⊆ I with limits.
+    let v = p.report.volume;
+    let free = pave_set(&Robot::table4()).report.volume;
+    let one = pave(&r, 8.0).report.volume;
+    assert!(v.inner <= free.inner_plus_boundary, "{v:?} {free:?}");
+    assert!(one.inner <= v.inner_plus_boundary, "{v:?} {one:?}");
 }
