@@ -766,23 +766,22 @@ fn run_msfs(a: &SweepMsfsArgs) -> Result<u8> {
     let rows = run_all(c, &cases, |i, k| msfs_case(i, k, region, &opts))?;
     let elapsed = start.elapsed().as_secs_f64();
     let text = render(c, &rows, MSFS_HEADER, msfs_csv)?;
-    if let Some(p) = &c.plot {
-        let pts: Vec<crate::sweep_plot::Point> = rows
-            .iter()
-            .map(|r| crate::sweep_plot::Point {
-                euler: [r.phi, r.theta, r.psi],
-                lo: r.lo,
-                hi: r.hi,
-            })
-            .collect();
-        crate::sweep_plot::draw(p, &pts, &swept(&cases), "MSFS radius", "mm")?;
-    }
-    let errors = rows.iter().filter(|r| !r.error.is_empty()).count();
-    let unconverged = rows
+    let points = rows
         .iter()
-        .filter(|r| r.error.is_empty() && !r.converged)
-        .count();
-    finish(c, &text, errors, unconverged, rows.len(), elapsed)
+        .map(|r| point_of(r.phi, r.theta, r.psi, r.lo, r.hi));
+    let status: Vec<_> = rows
+        .iter()
+        .map(|r| (r.error.is_empty(), r.converged))
+        .collect();
+    conclude(
+        c,
+        &cases,
+        &text,
+        points,
+        &status,
+        elapsed,
+        ("MSFS radius", "mm"),
+    )
 }
 
 fn run_workspace(a: &SweepWorkspaceArgs) -> Result<u8> {
@@ -809,23 +808,55 @@ fn run_workspace(a: &SweepWorkspaceArgs) -> Result<u8> {
     let rows = run_all(c, &cases, |i, k| workspace_case(i, k, region, &opts))?;
     let elapsed = start.elapsed().as_secs_f64();
     let text = render(c, &rows, WORKSPACE_HEADER, workspace_csv)?;
-    if let Some(p) = &c.plot {
-        let pts: Vec<crate::sweep_plot::Point> = rows
-            .iter()
-            .map(|r| crate::sweep_plot::Point {
-                euler: [r.phi, r.theta, r.psi],
-                lo: r.volume_lo,
-                hi: r.volume_hi,
-            })
-            .collect();
-        crate::sweep_plot::draw(p, &pts, &swept(&cases), "workspace volume", "mm^3")?;
-    }
-    let errors = rows.iter().filter(|r| !r.error.is_empty()).count();
-    let unconverged = rows
+    let points = rows
         .iter()
-        .filter(|r| r.error.is_empty() && !r.converged)
-        .count();
-    finish(c, &text, errors, unconverged, rows.len(), elapsed)
+        .map(|r| point_of(r.phi, r.theta, r.psi, r.volume_lo, r.volume_hi));
+    let status: Vec<_> = rows
+        .iter()
+        .map(|r| (r.error.is_empty(), r.converged))
+        .collect();
+    conclude(
+        c,
+        &cases,
+        &text,
+        points,
+        &status,
+        elapsed,
+        ("workspace volume", "mm^3"),
+    )
+}
+
+fn point_of(
+    phi: f64,
+    theta: f64,
+    psi: f64,
+    lo: Option<f64>,
+    hi: Option<f64>,
+) -> crate::sweep_plot::Point {
+    crate::sweep_plot::Point {
+        euler: [phi, theta, psi],
+        lo,
+        hi,
+    }
+}
+
+/// The plot (when asked) and the output of a sweep; `status` per row: (ran, converged).
+fn conclude(
+    c: &SweepArgs,
+    cases: &[Case],
+    text: &str,
+    points: impl Iterator<Item = crate::sweep_plot::Point>,
+    status: &[(bool, bool)],
+    elapsed: f64,
+    (what, unit): (&str, &str),
+) -> Result<u8> {
+    if let Some(p) = &c.plot {
+        let pts: Vec<_> = points.collect();
+        crate::sweep_plot::draw(p, &pts, &swept(cases), what, unit)?;
+    }
+    let errors = status.iter().filter(|s| !s.0).count();
+    let unconverged = status.iter().filter(|s| s.0 && !s.1).count();
+    finish(c, text, errors, unconverged, status.len(), elapsed)
 }
 
 #[cfg(test)]

@@ -70,21 +70,6 @@ pub fn closest_params(r: [f64; 3], d1: [f64; 3], d2: [f64; 3]) -> (f64, f64) {
     }
 }
 
-/// f64 distance between the segments of legs `i` and `j` at pose `(p, q)` (nominal robot;
-/// heuristics and tests).
-#[must_use]
-pub fn segment_distance_f64(robot: &Robot, q: &M3<f64>, p: [f64; 3], i: usize, j: usize) -> f64 {
-    let u = kin::platform_points::<f64>(robot, q);
-    let a = |k: usize| robot.legs[k].base;
-    let (ai, aj) = (a(i), a(j));
-    let r = [0, 1, 2].map(|k| ai[k] - aj[k]);
-    let d1 = [0, 1, 2].map(|k| p[k] + u[i][k] - ai[k]);
-    let d2 = [0, 1, 2].map(|k| p[k] + u[j][k] - aj[k]);
-    let (s, t) = closest_params(r, d1, d2);
-    let v = [0, 1, 2].map(|k| r[k] + s * d1[k] - t * d2[k]);
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
 /// `[lo, hi]` bounds of an f64 expression evaluated with every operation rounded outward.
 #[derive(Clone, Copy)]
 struct Lh(f64, f64);

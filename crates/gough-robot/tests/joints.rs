@@ -429,19 +429,7 @@ fn a_family_with_limits_holds_for_sampled_members() {
 fn total_pavings_over_a_set_honour_the_limits() {
     let r = Robot::from_toml_str(JOINTS).unwrap();
     let set = OrientationSet::parse_euler_range("-2:2,-2:2,-2:2").unwrap();
-    let pave_set = |robot: &Robot| {
-        let m = Model::with_orientation_set(
-            robot.clone(),
-            set,
-            gough_robot::SetMode::Total,
-            Some(modest_box()),
-        )
-        .unwrap();
-        let mut opts = PavingOptions::new(PavingTarget::Workspace(WorkspaceMethod::Contract));
-        opts.eps = 8.0;
-        opts.threads = 2;
-        m.paving(&opts, true, &mut gough_core::Discard).unwrap()
-    };
+    let pave_set = |robot: &Robot| pave_over_set(robot, set, gough_robot::SetMode::Total);
     let p = pave_set(&r);
     // Points of Inner boxes satisfy every constraint at orientations drawn in the set.
     let mut rng = Rng::new(21);
@@ -517,19 +505,7 @@ fn best_slack(r: &Robot, x: [f64; 3]) -> f64 {
 fn inclusive_pavings_over_a_set_honour_the_limits() {
     let r = Robot::from_toml_str(JOINTS).unwrap();
     let set = OrientationSet::parse_euler_range("-2:2,-2:2,-2:2").unwrap();
-    let pave_set = |robot: &Robot| {
-        let m = Model::with_orientation_set(
-            robot.clone(),
-            set,
-            gough_robot::SetMode::Inclusive,
-            Some(modest_box()),
-        )
-        .unwrap();
-        let mut opts = PavingOptions::new(PavingTarget::Workspace(WorkspaceMethod::Contract));
-        opts.eps = 8.0;
-        opts.threads = 2;
-        m.paving(&opts, true, &mut gough_core::Discard).unwrap()
-    };
+    let pave_set = |robot: &Robot| pave_over_set(robot, set, gough_robot::SetMode::Inclusive);
     let p = pave_set(&r);
     // Points of Inner boxes are feasible at some orientation of the set.
     let inner: Vec<_> = p
@@ -550,4 +526,13 @@ fn inclusive_pavings_over_a_set_honour_the_limits() {
     let one = pave(&r, 8.0).report.volume;
     assert!(v.inner <= free.inner_plus_boundary, "{v:?} {free:?}");
     assert!(one.inner <= v.inner_plus_boundary, "{v:?} {one:?}");
+}
+
+/// A paving over `set` in `mode`, box A, eps 8.
+fn pave_over_set(robot: &Robot, set: OrientationSet, mode: gough_robot::SetMode) -> Paving {
+    let m = Model::with_orientation_set(robot.clone(), set, mode, Some(modest_box())).unwrap();
+    let mut opts = PavingOptions::new(PavingTarget::Workspace(WorkspaceMethod::Contract));
+    opts.eps = 8.0;
+    opts.threads = 2;
+    m.paving(&opts, true, &mut gough_core::Discard).unwrap()
 }

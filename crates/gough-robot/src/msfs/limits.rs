@@ -313,6 +313,21 @@ impl Limits {
         })
     }
 
+    /// `g` (the radius enclosure of the strokes over the centres `cb`) met with the joint and
+    /// interference distances (those refined to `gap` within `budget` cells per pair; limits
+    /// proved farther than `g`'s upper end are not refined).
+    #[must_use]
+    pub fn distances(&self, cb: &IntervalBox, g: Interval, gap: f64, budget: u32) -> Interval {
+        let mut g = g;
+        if let Some(d) = self.joint_distance(cb, g.sup()) {
+            g = g.min(d);
+        }
+        if let Some(d) = self.interference_distance(cb, gap, budget, g.sup()) {
+            g = g.min(d);
+        }
+        g
+    }
+
     /// The limits whose distance from `c` is within `slack` of `r`, with the touching points.
     #[must_use]
     pub fn actives(&self, c: [f64; 3], r: f64, slack: f64) -> Vec<(LimitKind, [f64; 3])> {

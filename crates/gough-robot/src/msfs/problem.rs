@@ -686,12 +686,7 @@ impl BallProblem for Problem<'_> {
             }
             // Refined to the box's size: the bound tightens as the centre boxes shrink.
             let gap = (0.5 * c.max_width()).max(self.opts.tol / (2.0 * TRY_BELOW));
-            if let Some(d) = l.joint_distance(c, g.sup()) {
-                g = g.min(d);
-            }
-            if let Some(d) = l.interference_distance(c, gap, BOX_DISTANCE_BUDGET, g.sup()) {
-                g = g.min(d);
-            }
+            g = l.distances(c, g, gap, BOX_DISTANCE_BUDGET);
         } else if !self.relevant {
             return g;
         }
@@ -798,14 +793,7 @@ impl Problem<'_> {
         if limits.test(cb) == Verdict::Outer {
             return point(-1.0);
         }
-        let mut g = g;
-        if let Some(d) = limits.joint_distance(cb, g.sup()) {
-            g = g.min(d);
-        }
-        let gap = self.opts.tol / (2.0 * TRY_BELOW);
-        if let Some(d) = limits.interference_distance(cb, gap, DISTANCE_BUDGET, g.sup()) {
-            g = g.min(d);
-        }
+        let g = limits.distances(cb, g, self.opts.tol / (2.0 * TRY_BELOW), DISTANCE_BUDGET);
         if g.sup() < 0.0 {
             return g;
         }
