@@ -11,6 +11,8 @@ macro_rules! outln {
 mod checkpoint;
 mod common;
 mod completions;
+mod design;
+mod design_plot;
 mod figures;
 mod msfs;
 mod orientation;
@@ -67,6 +69,12 @@ enum Cmd {
         #[command(subcommand)]
         cmd: sweep::SweepCmd,
     },
+    /// Optimum design over a family of geometries (design file): the certified best member
+    /// and design maps.
+    Design {
+        #[command(subcommand)]
+        cmd: design::DesignCmd,
+    },
     /// 2D slices (SVG/PNG) of the workspace, singular boxes and MSFS.
     Plot(views::PlotArgs),
     /// 3D export (VTK or PLY) of the boundary covers and the MSFS ball.
@@ -104,6 +112,7 @@ fn main() -> ExitCode {
         Cmd::Msfs(a) => msfs::run(a),
         Cmd::Orientation(a) => orientation::run(a),
         Cmd::Sweep { cmd } => sweep::run(cmd),
+        Cmd::Design { cmd } => design::run(cmd),
         Cmd::Plot(a) => views::plot(a),
         Cmd::Export(a) => views::export(a),
         Cmd::Report(a) => views::report(a),

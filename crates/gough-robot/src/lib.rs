@@ -39,6 +39,7 @@
 //! ```
 
 pub mod cubic;
+pub mod design;
 pub mod exact;
 pub mod interference;
 pub mod joints;

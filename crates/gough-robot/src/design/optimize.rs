@@ -1,0 +1,397 @@
+//! The certified global maximum of the MSFS over a family: branch and bound over centre ×
+//! design boxes ([`super::bound`] gives each node's upper bound), lower bounds from the
+//! certified MSFS of member designs.
+
+use super::bound::{mid, Bounder, Worst};
+use super::file::{Design, DesignError, DesignOrientation};
+use crate::model::{Model, MsfsReport};
+use crate::msfs::MsfsOptions;
+use crate::robot::Robot;
+use crate::set_predicates::SetMode;
+use gough_core::{point, IntervalBox};
+use rayon::prelude::*;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Nodes split per round (fixed, so that the search does not depend on the thread count).
+const BATCH: usize = 32;
+/// Nodes between two scheduled member evaluations, at first (then doubling).
+const FIRST_EVAL: u64 = 32;
+/// Nodes after an evaluation before a candidate that may close the gap is evaluated.
+const CLOSE_EVAL: u64 = 16;
+/// Smallest MSFS tolerance used for a member (mm).
+const MIN_MSFS_TOL: f64 = 1e-9;
+
+/// Options of [`optimize`].
+#[derive(Clone, Debug)]
+pub struct OptimizeOptions {
+    /// Stop when `hi − lo ≤ max(tol · hi, abs_tol)`.
+    pub tol: f64,
+    pub abs_tol: f64,
+    /// Nodes (centre × design boxes) budget.
+    pub max_boxes: u64,
+    pub time_limit: Option<Duration>,
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Default for OptimizeOptions {
+    fn default() -> Self {
+        Self {
+            tol: 1e-3,
+            abs_tol: 0.0,
+            max_boxes: 2_000_000,
+            time_limit: None,
+            cancel: None,
+        }
+    }
+}
+
+/// A member's certified objective.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// Every parameter.
+    pub design: Vec<f64>,
+    /// Proved: the member admits a ball of radius `lo` (0 when it admits none).
+    pub lo: f64,
+    /// No ball of the member is larger.
+    pub hi: f64,
+    pub converged: bool,
+}
+
+/// The search's state, for progress reports.
+#[derive(Clone, Copy, Debug)]
+pub struct OptimizeProgress {
+    pub lo: f64,
+    pub hi: f64,
+    pub nodes: u64,
+    pub open: usize,
+    pub evaluations: u64,
+}
+
+/// The result of [`optimize`].
+#[derive(Clone, Debug)]
+pub struct OptimizeReport {
+    /// The certified objective of `design`.
+    pub lo: f64,
+    /// No member of the family has a larger objective.
+    pub hi: f64,
+    pub converged: bool,
+    /// Why the search stopped early (a budget), when it did.
+    pub stop: Option<String>,
+    /// The best member found (every parameter).
+    pub design: Vec<f64>,
+    pub robot: Robot,
+    /// The certified MSFS of `robot` (its lower bound is `lo`).
+    pub msfs: MsfsReport,
+    /// The nominal member's objective (when it meets the design constraints).
+    pub nominal: Option<Evaluation>,
+    /// Every member evaluated, in order.
+    pub evaluated: Vec<Evaluation>,
+    pub region: IntervalBox,
+    pub nodes: u64,
+    pub open: usize,
+    pub elapsed_s: f64,
+}
+
+/// The certified MSFS of the member `d`.
+pub fn evaluate(
+    design: &Design,
+    region: &IntervalBox,
+    d: &[f64],
+    tol: f64,
+    cancel: Option<Arc<AtomicBool>>,
+) -> Result<(Evaluation, MsfsReport), DesignError> {
+    let robot = design.robot_at(d)?;
+    let model = match &design.objective.orientation {
+        DesignOrientation::Point(o) => Model::new(robot, o.clone(), Some(*region))?,
+        DesignOrientation::Set(s) => {
+            Model::with_orientation_set(robot, *s, SetMode::Total, Some(*region))?
+        }
+    };
+    let rep = model.msfs(&MsfsOptions {
+        tol,
+        ball_in_region: design.objective.ball_in_region,
+        threads: 1,
+        cancel,
+        ..MsfsOptions::default()
+    })?;
+    let (lo, hi) = match rep.radius() {
+        Some(r) => (r.lo.max(0.0), r.hi.unwrap_or(f64::INFINITY)),
+        None => (0.0, upper_of(&rep).max(0.0)),
+    };
+    let ev = Evaluation {
+        design: d.to_vec(),
+        lo,
+        hi,
+        converged: rep.converged(),
+    };
+    Ok((ev, rep))
+}
+
+fn upper_of(rep: &MsfsReport) -> f64 {
+    match &rep.result {
+        crate::model::MsfsResult::Certified(c) => c.radius_upper_bound.unwrap_or(0.0),
+        crate::model::MsfsResult::Paper(_) => f64::INFINITY,
+    }
+}
+
+struct Node {
+    id: u64,
+    x: Vec<[f64; 2]>,
+    ub: f64,
+    split: usize,
+    worst: Worst,
+}
+impl PartialEq for Node {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Node {}
+impl PartialOrd for Node {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Node {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // Largest bound first, then the older node.
+        self.ub.total_cmp(&o.ub).then(o.id.cmp(&self.id))
+    }
+}
+
+/// A child: its bounds, bound, split coordinate, worst angles, estimate and design midpoint.
+type Child = (Vec<[f64; 2]>, f64, usize, Worst, f64);
+
+/// The certified global maximum of the design's MSFS objective over its family.
+pub fn optimize(
+    design: &Design,
+    opts: &OptimizeOptions,
+    progress: &mut dyn FnMut(&OptimizeProgress),
+) -> Result<OptimizeReport, DesignError> {
+    if !(opts.tol.is_finite() && opts.tol >= 0.0 && opts.abs_tol.is_finite() && opts.abs_tol >= 0.0)
+        || (opts.tol == 0.0 && opts.abs_tol == 0.0)
+    {
+        return Err(DesignError::Objective(format!(
+            "the tolerances must be finite and >= 0, not both 0 (tol {}, abs_tol {})",
+            opts.tol, opts.abs_tol
+        )));
+    }
+    let start = Instant::now();
+    let region = design.region()?;
+    let rb = region.bounds();
+    let rarr = [[rb[0].0, rb[0].1], [rb[1].0, rb[1].1], [rb[2].0, rb[2].1]];
+    let bounder = Bounder::new(design, rarr);
+    let tol_eff = |hi: f64| opts.abs_tol.max(opts.tol * hi.abs());
+    let cancelled = || {
+        opts.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
+    };
+    let mut evaluated: Vec<Evaluation> = Vec::new();
+    let mut best: Option<(Evaluation, MsfsReport)> = None;
+    let eval = |d: &[f64],
+                hi: f64,
+                evaluated: &mut Vec<Evaluation>,
+                best: &mut Option<(Evaluation, MsfsReport)>| {
+        let tol = (tol_eff(hi) / 4.0).max(MIN_MSFS_TOL);
+        let (ev, rep) = evaluate(design, &region, d, tol, opts.cancel.clone())?;
+        evaluated.push(ev.clone());
+        if best.as_ref().is_none_or(|(b, _)| ev.lo > b.lo) {
+            *best = Some((ev, rep));
+        }
+        Ok::<(), DesignError>(())
+    };
+    let meets = |d: &[f64]| {
+        let t: Vec<_> = d.iter().map(|&v| point(v)).collect();
+        design.constraints_hold(&design.geometry(&t, &[])) == Some(true)
+    };
+
+    if bounder.free.is_empty() {
+        // One member: its certified MSFS is the answer.
+        let d = design.nominal();
+        if !meets(&d) {
+            return Err(DesignError::Unsupported(
+                "the only member of the family does not meet the design constraints".into(),
+            ));
+        }
+        let tol = if opts.abs_tol > 0.0 {
+            opts.abs_tol
+        } else {
+            MsfsOptions::default().tol
+        };
+        let (ev, msfs) = evaluate(design, &region, &d, tol, opts.cancel.clone())?;
+        let (mut lo, mut hi) = (ev.lo, ev.hi);
+        let converged = msfs.converged() && hi - lo <= tol_eff(hi).max(tol);
+        if lo > hi {
+            (lo, hi) = (hi, lo);
+        }
+        let robot = design.robot_at(&d)?;
+        progress(&OptimizeProgress {
+            lo,
+            hi,
+            nodes: 0,
+            open: 0,
+            evaluations: 1,
+        });
+        return Ok(OptimizeReport {
+            lo,
+            hi,
+            converged,
+            stop: (!converged).then(|| "the member's MSFS stopped on a budget".into()),
+            design: d,
+            robot,
+            msfs,
+            nominal: Some(ev.clone()),
+            evaluated: vec![ev],
+            region,
+            nodes: 0,
+            open: 0,
+            elapsed_s: start.elapsed().as_secs_f64(),
+        });
+    }
+    let root_x = bounder.root();
+    let root = bounder.bound(&root_x, &[[0.0; 3]; 12], true);
+    let nominal_d = design.nominal();
+    let mut nominal = None;
+    if meets(&nominal_d) {
+        eval(&nominal_d, root.ub.max(0.0), &mut evaluated, &mut best)?;
+        nominal = evaluated.last().cloned();
+    }
+    let mut heap = BinaryHeap::new();
+    let mut next_id = 1u64;
+    let lo_of = |b: &Option<(Evaluation, MsfsReport)>| b.as_ref().map_or(0.0, |(e, _)| e.lo);
+    if root.ub > lo_of(&best) {
+        heap.push(Node {
+            id: 0,
+            x: root_x,
+            ub: root.ub,
+            split: root.split,
+            worst: root.worst,
+        });
+    }
+    let mut cand: Option<(f64, Vec<f64>)> = None;
+    let mut nodes = 1u64;
+    let mut next_eval = FIRST_EVAL;
+    let mut last_eval = 0u64;
+    let mut stop = None;
+    loop {
+        let lo = lo_of(&best);
+        let hi = heap.peek().map_or(lo, |n: &Node| n.ub.max(lo)).max(0.0);
+        let evaluations = evaluated.len() as u64;
+        progress(&OptimizeProgress {
+            lo,
+            hi,
+            nodes,
+            open: heap.len(),
+            evaluations,
+        });
+        if hi - lo <= tol_eff(hi) || heap.is_empty() {
+            break;
+        }
+        if nodes >= opts.max_boxes {
+            stop = Some(format!("stopped at the node budget ({})", opts.max_boxes));
+            break;
+        }
+        if opts.time_limit.is_some_and(|t| start.elapsed() >= t) {
+            stop = Some("stopped at the time limit".into());
+            break;
+        }
+        if cancelled() {
+            stop = Some("stopped on request".into());
+            break;
+        }
+        if let Some((est, d)) = &cand {
+            let closing = *est >= hi - 0.5 * tol_eff(hi) && nodes >= last_eval + CLOSE_EVAL;
+            if (nodes >= next_eval || closing) && *est > lo + 0.5 * tol_eff(hi) {
+                let d = d.clone();
+                cand = None;
+                eval(&d, hi, &mut evaluated, &mut best)?;
+                last_eval = nodes;
+                if nodes >= next_eval {
+                    next_eval = nodes + nodes.max(FIRST_EVAL);
+                }
+                continue;
+            }
+        }
+        let mut batch = Vec::with_capacity(BATCH);
+        while batch.len() < BATCH {
+            match heap.pop() {
+                Some(n) if n.ub > lo => batch.push(n),
+                Some(_) => heap.clear(),
+                None => break,
+            }
+        }
+        let bounder = &bounder;
+        let children: Vec<Child> = batch
+            .par_iter()
+            .flat_map_iter(|n| {
+                let k = n.split;
+                let c = mid(n.x[k]);
+                let halves = if c > n.x[k][0] && c < n.x[k][1] {
+                    vec![[n.x[k][0], c], [c, n.x[k][1]]]
+                } else {
+                    Vec::new()
+                };
+                halves.into_iter().map(move |h| {
+                    let mut x = n.x.clone();
+                    x[k] = h;
+                    let b = bounder.bound(&x, &n.worst, false);
+                    (x, b.ub, b.split, b.worst, b.est)
+                })
+            })
+            .collect();
+        nodes += children.len() as u64;
+        let lo = lo_of(&best);
+        for (x, ub, split, worst, est) in children {
+            if ub > lo {
+                if cand.as_ref().is_none_or(|(e, _)| est > *e) {
+                    let d = bounder.polish(&x, &worst);
+                    if meets(&d) {
+                        cand = Some((est, d));
+                    }
+                }
+                heap.push(Node {
+                    id: next_id,
+                    x,
+                    ub,
+                    split,
+                    worst,
+                });
+                next_id += 1;
+            }
+        }
+    }
+    let lo = lo_of(&best);
+    let hi = heap.peek().map_or(lo, |n| n.ub.max(lo)).max(0.0);
+    let converged = stop.is_none() && hi - lo <= tol_eff(hi);
+    let (ev, msfs) = match best {
+        Some(b) => b,
+        None => {
+            return Err(DesignError::Unsupported(
+                "no member of the family meets the design constraints at a point tried; \
+                 loosen [constraints]"
+                    .into(),
+            ))
+        }
+    };
+    let robot = design.robot_at(&ev.design)?;
+    Ok(OptimizeReport {
+        lo,
+        hi,
+        converged,
+        stop,
+        design: ev.design,
+        robot,
+        msfs,
+        nominal,
+        evaluated,
+        region,
+        nodes,
+        open: heap.len(),
+        elapsed_s: start.elapsed().as_secs_f64(),
+    })
+}
