@@ -97,6 +97,7 @@ pub fn draw(path: &Path, pts: &[Point], swept: &[usize], quantity: &str, unit: &
                 x: &x,
                 lo: &lo,
                 hi: &hi,
+                marks: &[],
                 width: 900,
                 height: 600,
             };
@@ -130,6 +131,8 @@ pub fn draw(path: &Path, pts: &[Point], swept: &[usize], quantity: &str, unit: &
                 xs: &xs,
                 ys: &ys,
                 values: &v,
+                contours: 0,
+                marks: &[],
                 width: 900,
                 height: 650,
             };

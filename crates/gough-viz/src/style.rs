@@ -17,8 +17,10 @@ pub(crate) const PENDING: RGBColor = RGBColor(0xCC, 0x79, 0xA7);
 pub(crate) const BALL: RGBColor = RGBColor(0x00, 0x72, 0xB2);
 /// Light grey: outer boxes, outside cells (the background class).
 pub(crate) const OUTER: RGBColor = RGBColor(0xD3, 0xD3, 0xD3);
-/// Dark grey: the dashed frame of the region.
+/// Dark grey: the dashed frame of the region, marked parameter values.
 pub(crate) const REGION: RGBColor = RGBColor(0x59, 0x59, 0x59);
+/// Near-black: contour lines.
+pub(crate) const CONTOUR: RGBColor = RGBColor(0x1A, 0x1A, 0x1A);
 
 /// The colour of a class in the plots, as `[red, green, blue]`: inner `#009E73`, boundary
 /// `#E69F00`, pending `#CC79A7`, outer `#D3D3D3` (also the PLY face colours).
