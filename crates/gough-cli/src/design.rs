@@ -87,6 +87,9 @@ pub struct MapArgs {
     /// are marked.
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Label of the nominal design's mark on the plot.
+    #[arg(long, default_value = "nominal design")]
+    pub nominal_label: String,
     /// No progress indicator.
     #[arg(long, short)]
     pub quiet: bool,
@@ -528,7 +531,7 @@ fn run_map(a: &MapArgs) -> Result<u8> {
         })?;
     }
     if let Some(p) = &a.plot {
-        crate::design_plot::draw(&design, &r, p)?;
+        crate::design_plot::draw(&design, &r, p, &a.nominal_label)?;
     }
     let unconverged = r.points.iter().filter(|p| !p.converged).count();
     let best = r.best.map(|i| &r.points[i]);

@@ -3,7 +3,7 @@
 use crate::common::bad;
 use anyhow::{Context, Result};
 use gough_robot::design::{Design, MapReport};
-use gough_viz::sweep::{band_png, band_svg, heat_png, heat_svg, BandSpec, HeatSpec};
+use gough_viz::sweep::{band_png, band_svg, heat_png, heat_svg, BandSpec, HeatSpec, Mark};
 use std::path::Path;
 
 /// The unit of a parameter, for axis labels.
@@ -15,8 +15,38 @@ fn unit(name: &str) -> &'static str {
     }
 }
 
-/// Draws the map to `path` (`.svg`, else PNG).
-pub fn draw(design: &Design, r: &MapReport, path: &Path) -> Result<()> {
+/// The grid optimum and the nominal design (labelled `nominal`) as marks.
+fn marks(design: &Design, r: &MapReport, nominal: &str) -> Vec<Mark> {
+    let mut m = Vec::new();
+    let y = |v: &[f64]| v.get(1).copied().unwrap_or(0.0);
+    if let Some(b) = r.best.map(|i| &r.points[i]) {
+        let lo = b.bracket.map_or(0.0, |x| x[0]);
+        m.push(Mark {
+            x: b.values[0],
+            y: if r.vary.len() == 1 { lo } else { y(&b.values) },
+            label: format!("grid optimum ({} mm)", gough_viz::display_number(lo, 3)),
+        });
+    }
+    let nom: Vec<f64> = r
+        .vary
+        .iter()
+        .filter_map(|n| design.params.iter().find(|p| &p.name == n))
+        .map(|p| p.nominal)
+        .collect();
+    if nom.len() == r.vary.len() {
+        m.push(Mark {
+            x: nom[0],
+            y: y(&nom),
+            label: nominal.to_string(),
+        });
+    }
+    m
+}
+
+/// Draws the map to `path` (`.svg`, else PNG), marking the grid optimum and the nominal
+/// design (labelled `nominal`).
+pub fn draw(design: &Design, r: &MapReport, path: &Path, nominal: &str) -> Result<()> {
+    let marks = marks(design, r, nominal);
     let is_svg = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
@@ -49,6 +79,7 @@ pub fn draw(design: &Design, r: &MapReport, path: &Path) -> Result<()> {
                 x: &x,
                 lo: &lo,
                 hi: &hi,
+                marks: &marks,
                 width: 900,
                 height: 600,
             };
@@ -68,6 +99,8 @@ pub fn draw(design: &Design, r: &MapReport, path: &Path) -> Result<()> {
                 xs: &r.axes[0],
                 ys: &r.axes[1],
                 values: &v,
+                contours: 8,
+                marks: &marks,
                 width: 900,
                 height: 650,
             };

@@ -12,7 +12,7 @@
 //! is that of the strokes (and region), valid for every member of the box.
 
 use super::family::Geometry;
-use super::file::{Design, DesignOrientation};
+use super::file::{Constraints, Design, DesignOrientation};
 use crate::kin::{rotate, M3};
 use crate::orientation_set::OrientationSet;
 use gough_core::{point, Interval};
@@ -191,7 +191,8 @@ impl<'a> Bounder<'a> {
             worst: *start,
             split: 0,
         };
-        if self.design.constraints_hold(&g) == Some(false) {
+        let held = self.design.constraints_hold(&g);
+        if held == Some(false) {
             return infeasible;
         }
         let m: Vec<f64> = x.iter().map(|&r| mid(r)).collect();
@@ -282,6 +283,23 @@ impl<'a> Bounder<'a> {
                     .unwrap_or(split);
             }
         }
+        if held.is_none() {
+            // Undecided design constraints: split the design coordinate widest relative to
+            // its range, when that is at least the centre's relative width.
+            let rel = |k: usize| {
+                let r = if k < 3 {
+                    self.region[k]
+                } else {
+                    self.design.params[self.free[k - 3]].range
+                };
+                (x[k][1] - x[k][0]) / (r[1] - r[0])
+            };
+            let by = |a: &usize, b: &usize| rel(*a).total_cmp(&rel(*b));
+            let centre = (0..3).map(rel).fold(0.0, f64::max);
+            if let Some(k) = (3..n).max_by(by).filter(|&k| rel(k) >= centre) {
+                split = k;
+            }
+        }
         if self.design.objective.ball_in_region {
             for k in 0..3 {
                 let lo = (cx[k] - point(self.region[k][0])).sup();
@@ -315,9 +333,13 @@ impl Bounder<'_> {
             })
             .collect();
         let mut d = self.design_mid(x);
+        let constrained = self.design.constraints != Constraints::default();
         let f = |y: &[f64], d: &mut Vec<f64>| {
             for (j, &k) in self.free.iter().enumerate() {
                 d[k] = y[3 + j];
+            }
+            if constrained && !self.design.meets(d) {
+                return f64::NEG_INFINITY;
             }
             let legs = self.design.family.legs_f64(d);
             let c = [y[0], y[1], y[2]];

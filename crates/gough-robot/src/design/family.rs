@@ -282,6 +282,13 @@ impl Design {
         }
     }
 
+    /// The member `d` meets the design constraints (proved).
+    #[must_use]
+    pub fn meets(&self, d: &[f64]) -> bool {
+        let t: Vec<Interval> = d.iter().map(|&v| point(v)).collect();
+        self.constraints_hold(&self.geometry(&t, &[])) == Some(true)
+    }
+
     /// The region of the objective: the given one, or a box containing, for every member and
     /// every orientation `Q` of the objective, `W(Q) ∩ {z ≥ max_i c_i,z(Q)}` (the upper
     /// component): `[max_i(inf c_i − sup ρ_max), min_i(sup c_i + sup ρ_max)]` per axis, its

@@ -3,7 +3,7 @@
 
 use super::file::{Design, DesignError};
 use super::optimize::evaluate;
-use gough_core::{point, IntervalBox};
+use gough_core::IntervalBox;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -135,9 +135,7 @@ pub fn map(
                 d[k] = v;
                 values.push(v);
             }
-            let t: Vec<_> = d.iter().map(|&v| point(v)).collect();
-            let ok = design.constraints_hold(&design.geometry(&t, &[])) == Some(true);
-            let out = if ok {
+            let out = if design.meets(&d) {
                 let (ev, _) = evaluate(design, &region, &d, opts.tol, opts.cancel.clone())?;
                 MapPoint {
                     values,

@@ -8,7 +8,7 @@ use crate::model::{Model, MsfsReport};
 use crate::msfs::MsfsOptions;
 use crate::robot::Robot;
 use crate::set_predicates::SetMode;
-use gough_core::{point, IntervalBox};
+use gough_core::IntervalBox;
 use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -18,8 +18,10 @@ use std::time::{Duration, Instant};
 
 /// Nodes split per round (fixed, so that the search does not depend on the thread count).
 const BATCH: usize = 32;
-/// Nodes between two scheduled member evaluations, at first (then doubling).
+/// Nodes between two scheduled member evaluations, at first (then a quarter of the nodes so
+/// far, at most `MAX_EVAL_GAP`: a few seconds of nodes per member MSFS).
 const FIRST_EVAL: u64 = 32;
+const MAX_EVAL_GAP: u64 = 20_000;
 /// Nodes after an evaluation before a candidate that may close the gap is evaluated.
 const CLOSE_EVAL: u64 = 16;
 /// Smallest MSFS tolerance used for a member (mm).
@@ -205,10 +207,7 @@ pub fn optimize(
         }
         Ok::<(), DesignError>(())
     };
-    let meets = |d: &[f64]| {
-        let t: Vec<_> = d.iter().map(|&v| point(v)).collect();
-        design.constraints_hold(&design.geometry(&t, &[])) == Some(true)
-    };
+    let meets = |d: &[f64]| design.meets(d);
 
     if bounder.free.is_empty() {
         // One member: its certified MSFS is the answer.
@@ -312,7 +311,7 @@ pub fn optimize(
                 eval(&d, hi, &mut evaluated, &mut best)?;
                 last_eval = nodes;
                 if nodes >= next_eval {
-                    next_eval = nodes + nodes.max(FIRST_EVAL);
+                    next_eval = nodes + (nodes / 4).clamp(FIRST_EVAL, MAX_EVAL_GAP);
                 }
                 continue;
             }
