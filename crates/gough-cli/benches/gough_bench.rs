@@ -5,6 +5,7 @@
 //! same invocation and prints the ratios of that run (see the README's benchmark section).
 
 use gough_core::{Counts, Discard, Order};
+use gough_robot::design::{optimize, Design, OptimizeOptions};
 use gough_robot::orientation_set::OrientationSet;
 use gough_robot::set_predicates::SetMode;
 use gough_robot::{orientation_workspace, OrientationWsOptions, Shape};
@@ -35,6 +36,22 @@ const CASES: &[(&str, &str)] = &[
     (
         "msfs-robust",
         "certified robust MSFS, robots/table4-tolerances.toml, identity, tol 1e-6",
+    ),
+    (
+        "design-2-1e-3",
+        "design optimize designs/semi-regular-2.toml (2 free parameters), relative tol 1e-3",
+    ),
+    (
+        "design-2-1e-6",
+        "design optimize designs/semi-regular-2.toml, relative tol 1e-6",
+    ),
+    (
+        "design-4-1e-3",
+        "design optimize designs/semi-regular-4.toml (4 free parameters), relative tol 1e-3",
+    ),
+    (
+        "design-4-1e-6",
+        "design optimize designs/semi-regular-4.toml, relative tol 1e-6 (time limit 600 s)",
     ),
     (
         "ws-a-eps2-plain",
@@ -132,6 +149,8 @@ fn peak_kb() -> u64 {
 /// Table IV with 20° passive-joint limits at base and platform.
 const JOINTS_TOML: &str = include_str!("../../../robots/table4-joints.toml");
 const TOLERANCE_TOML: &str = include_str!("../../../robots/table4-tolerances.toml");
+const DESIGN2_TOML: &str = include_str!("../../../designs/semi-regular-2.toml");
+const DESIGN4_TOML: &str = include_str!("../../../designs/semi-regular-4.toml");
 const LEGS_TOML: &str = include_str!("../../../robots/table4-legs.toml");
 
 fn paving(
@@ -308,6 +327,32 @@ fn run_case(name: &str) -> String {
                 t.elapsed().as_secs_f64()
             )
         }
+        m if m.starts_with("design-") => {
+            let text = if m.starts_with("design-2") {
+                DESIGN2_TOML
+            } else {
+                DESIGN4_TOML
+            };
+            let d = Design::from_toml_str(text, None).expect("design");
+            let opts = OptimizeOptions {
+                tol: if m.ends_with("1e-6") { 1e-6 } else { 1e-3 },
+                time_limit: Some(std::time::Duration::from_secs(600)),
+                ..OptimizeOptions::default()
+            };
+            let t = Instant::now();
+            let r = optimize(&d, &opts, &mut |_| {}).expect("optimize");
+            let s = t.elapsed().as_secs_f64();
+            format!(
+                "\"r_lo\":{},\"r_hi\":{},\"seconds\":{s},\"converged\":{},\"nodes\":{},\"members\":{},\"boxes_per_s\":{},\"nominal_lo\":{}",
+                r.lo,
+                r.hi,
+                r.converged,
+                r.nodes,
+                r.evaluated.len(),
+                r.nodes as f64 / s,
+                r.nominal.map_or(f64::NAN, |e| e.lo)
+            )
+        }
         m if m.starts_with("msfs-") || m.starts_with("paper-") => {
             let euler = match m.split_once('-').map(|x| x.1) {
                 Some("identity") => [0.0, 0.0, 0.0],
@@ -471,6 +516,29 @@ fn main() {
                     t / t1
                 );
             }
+        }
+    }
+    for c in [
+        "design-2-1e-3",
+        "design-2-1e-6",
+        "design-4-1e-3",
+        "design-4-1e-6",
+    ] {
+        if let Some(r) = rows.iter().find(|r| r["case"] == c) {
+            let n = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+            println!(
+                "  {c}: [{:.9}, {:.9}] mm (relative width {:.1e}, converged {}) in {:.1} s; {} nodes ({:.0}/s), {} member MSFS ({:.2}/s); Table IV member {:.9} mm, Table IV at identity 24.99985 mm",
+                n("r_lo"),
+                n("r_hi"),
+                (n("r_hi") - n("r_lo")) / n("r_hi"),
+                r["converged"],
+                n("seconds"),
+                r["nodes"],
+                n("boxes_per_s"),
+                r["members"],
+                n("members") / n("seconds"),
+                n("nominal_lo")
+            );
         }
     }
     if let Some(t) = get("msfs-robust", "seconds") {

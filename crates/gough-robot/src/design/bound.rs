@@ -320,29 +320,47 @@ impl<'a> Bounder<'a> {
 }
 
 impl Bounder<'_> {
-    /// A member of the node's design box with a large f64 estimate (pattern search over the
-    /// node's centres and designs from its midpoint, with the node's worst orientations): the
-    /// candidate whose MSFS is then certified.
-    pub fn polish(&self, x: &[[f64; 2]], worst: &Worst) -> Vec<f64> {
-        let n = self.dim();
-        let qs: Vec<M3<f64>> = (0..12)
-            .map(|j| match (&self.point_q, &self.set) {
-                (Some((_, qf)), _) => *qf,
-                (None, Some(set)) => set.matrix_f64(worst[j]),
-                (None, None) => unreachable!("an objective has an orientation"),
-            })
-            .collect();
-        let mut d = self.design_mid(x);
-        let constrained = self.design.constraints != Constraints::default();
-        let f = |y: &[f64], d: &mut Vec<f64>| {
-            for (j, &k) in self.free.iter().enumerate() {
-                d[k] = y[3 + j];
-            }
-            if constrained && !self.design.meets(d) {
-                return f64::NEG_INFINITY;
-            }
-            let legs = self.design.family.legs_f64(d);
-            let c = [y[0], y[1], y[2]];
+    /// f64 estimate of the objective of member `d` near the centre `c0`: the largest
+    /// `min_j s_j(c, Q_j, d)` found over centres in `cb` by sequential linear programming from
+    /// `c0`, with `Q_j` the member's worst orientations at `c0` (searched from the node's
+    /// `worst`); −∞ when `d` fails the design constraints.
+    fn estimate(&self, d: &[f64], worst: &Worst, cb: &[[f64; 2]], c0: [f64; 3]) -> f64 {
+        if self.design.constraints != Constraints::default() && !self.design.meets(d) {
+            return f64::NEG_INFINITY;
+        }
+        let legs = self.design.family.legs_f64(d);
+        // The worst orientations of this member at the current centre (from the node's),
+        // then sequential linear programming over the region from there; twice.
+        let thin: Vec<Interval> = d.iter().map(|&v| point(v)).collect();
+        let g = self.design.geometry(&thin, &[]);
+        let mut start = *worst;
+        let (mut c, mut val) = (c0, f64::NEG_INFINITY);
+        for _ in 0..2 {
+            let qs: Vec<M3<f64>> = (0..12)
+                .map(|j| match (&self.point_q, &self.set) {
+                    (Some((_, qf)), _) => *qf,
+                    (None, Some(set)) => {
+                        start[j] = self.worst_angles(set, &g, c, j, start[j], false);
+                        set.matrix_f64(start[j])
+                    }
+                    (None, None) => unreachable!("an objective has an orientation"),
+                })
+                .collect();
+            (c, val) = self.slp(&legs, &qs, cb, c);
+        }
+        val
+    }
+
+    /// Sequential linear programming for `max_c min_j s_j(c, Q_j)` over the region, from
+    /// `c0` with a first trust region the size of `cb`.
+    fn slp(
+        &self,
+        legs: &[([f64; 3], [f64; 3], [f64; 2]); 6],
+        qs: &[M3<f64>],
+        cb: &[[f64; 2]],
+        c0: [f64; 3],
+    ) -> ([f64; 3], f64) {
+        let f = |c: [f64; 3]| {
             let mut v = f64::INFINITY;
             for j in 0..12 {
                 let (a, b, rho) = legs[j / 2];
@@ -359,38 +377,165 @@ impl Bounder<'_> {
             }
             v
         };
-        let mut y: Vec<f64> = x.iter().map(|&r| mid(r)).collect();
-        let mut val = f(&y, &mut d);
-        let mut step: Vec<f64> = x.iter().map(|r| 0.25 * (r[1] - r[0])).collect();
-        for _ in 0..POLISH_HALVINGS {
-            let mut moved = true;
-            let mut rounds = 0;
-            while moved && rounds < 64 {
-                moved = false;
-                rounds += 1;
-                for k in 0..n {
-                    for s in [-1.0, 1.0] {
-                        let mut z = y.clone();
-                        z[k] = (z[k] + s * step[k]).clamp(x[k][0], x[k][1]);
-                        let v = f(&z, &mut d);
-                        if v > val {
-                            (y, val) = (z, v);
-                            moved = true;
-                        }
+        // Sequential linear programming with a trust region inside `cb`.
+        let grad = |c: [f64; 3]| -> Vec<(f64, [f64; 3])> {
+            (0..12)
+                .map(|j| {
+                    let (a, b, rho) = legs[j / 2];
+                    let qb = rotate(&qs[j], b);
+                    let v = [0, 1, 2].map(|k| c[k] - a[k] + qb[k]);
+                    let r = norm(v);
+                    let u = v.map(|x| x / r);
+                    if j % 2 == 0 {
+                        (r - rho[0], u)
+                    } else {
+                        (rho[1] - r, u.map(|x| -x))
                     }
-                }
-            }
-            for s in &mut step {
-                *s *= 0.5;
+                })
+                .collect()
+        };
+        let rg = &self.region;
+        let (mut c, mut val) = (c0, f(c0));
+        let mut delta: [f64; 3] = std::array::from_fn(|k| (0.5 * (cb[k][1] - cb[k][0])).max(1.0));
+        for _ in 0..SLP_STEPS {
+            let lo: [f64; 3] = std::array::from_fn(|k| (rg[k][0] - c[k]).max(-delta[k]));
+            let hi: [f64; 3] = std::array::from_fn(|k| (rg[k][1] - c[k]).min(delta[k]));
+            let pieces = grad(c);
+            let step = maxmin_lp(&pieces, lo, hi);
+            let z = [0, 1, 2].map(|k| (c[k] + step[k]).clamp(rg[k][0], rg[k][1]));
+            let v = f(z);
+            if v > val {
+                (c, val) = (z, v);
+            } else {
+                delta = delta.map(|d| 0.5 * d);
             }
         }
-        f(&y, &mut d);
-        d
+        (c, val)
+    }
+
+    /// A member of the node's design box with a large f64 estimate ([`Self::estimate`] with
+    /// the node's worst orientations), the candidate whose MSFS is then certified: the best
+    /// of the design midpoint, the midpoint moved to either end in each free parameter, and
+    /// the midpoint moved to the better end in every parameter.
+    pub fn polish(&self, x: &[[f64; 2]], worst: &Worst) -> (Vec<f64>, f64) {
+        let c0 = [mid(x[0]), mid(x[1]), mid(x[2])];
+        let m = self.design_mid(x);
+        let est = |d: &[f64]| self.estimate(d, worst, &x[..3], c0);
+        let em = est(&m);
+        let mut best = (m.clone(), em);
+        let mut greedy = m.clone();
+        for (j, &k) in self.free.iter().enumerate() {
+            let mut side = (m[k], em);
+            for e in x[3 + j] {
+                let mut d = m.clone();
+                d[k] = e;
+                let v = est(&d);
+                if v > side.1 {
+                    side = (e, v);
+                }
+                if v > best.1 {
+                    best = (d, v);
+                }
+            }
+            greedy[k] = side.0;
+        }
+        let v = est(&greedy);
+        if v > best.1 {
+            best = (greedy, v);
+        }
+        best
     }
 }
 
-/// Halvings of the polishing steps.
-const POLISH_HALVINGS: u32 = 24;
+impl Bounder<'_> {
+    /// Coordinate ascent of [`Self::estimate`] from the member `d` (centre `c0`) over the
+    /// whole family: each free parameter tried at its range's ends and halfway to them.
+    pub fn improve(&self, d: &[f64], c0: [f64; 3], worst: &Worst) -> (Vec<f64>, f64) {
+        let cb = [[c0[0], c0[0]], [c0[1], c0[1]], [c0[2], c0[2]]];
+        let est = |d: &[f64]| self.estimate(d, worst, &cb, c0);
+        let mut best = (d.to_vec(), est(d));
+        for &k in &self.free {
+            let r = self.design.params[k].range;
+            let x = best.0[k];
+            for v in [r[0], 0.5 * (r[0] + x), 0.5 * (x + r[1]), r[1]] {
+                let mut e = best.0.clone();
+                e[k] = v;
+                let val = est(&e);
+                if val > best.1 {
+                    best = (e, val);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Trust-region steps of the f64 estimate of a member's objective.
+const SLP_STEPS: usize = 25;
+
+/// The step u in `[lo, hi]` maximising `min_j (s_j + g_j·u)`, a linear programme in
+/// `(u, t)`: its optimum is a vertex where four of the pieces and box faces are active, so
+/// the vertices are enumerated (4 × 4 solves; 18 constraints).
+fn maxmin_lp(pieces: &[(f64, [f64; 3])], lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
+    // Rows a·(u, t) ≤ α.
+    let mut rows: Vec<([f64; 4], f64)> = pieces
+        .iter()
+        .map(|(s, g)| ([-g[0], -g[1], -g[2], 1.0], *s))
+        .collect();
+    for k in 0..3 {
+        let mut e = [0.0; 4];
+        e[k] = 1.0;
+        rows.push((e, hi[k]));
+        e[k] = -1.0;
+        rows.push((e, -lo[k]));
+    }
+    let n = rows.len();
+    let (mut best, mut bt) = ([0.0; 3], f64::NEG_INFINITY);
+    let scale = rows.iter().map(|r| r.1.abs()).fold(1.0, f64::max);
+    for i0 in 0..n {
+        for i1 in i0 + 1..n {
+            for i2 in i1 + 1..n {
+                for i3 in i2 + 1..n {
+                    let Some(x) = solve4([rows[i0], rows[i1], rows[i2], rows[i3]]) else {
+                        continue;
+                    };
+                    if x[3] <= bt {
+                        continue;
+                    }
+                    let ok = rows.iter().all(|(a, al)| {
+                        a[0] * x[0] + a[1] * x[1] + a[2] * x[2] + a[3] * x[3] <= al + 1e-9 * scale
+                    });
+                    if ok {
+                        (best, bt) = ([x[0], x[1], x[2]], x[3]);
+                    }
+                }
+            }
+        }
+    }
+    best
+}
+
+/// The solution of four equations `a·x = α` (Gaussian elimination with partial pivoting),
+/// `None` when singular.
+fn solve4(r: [([f64; 4], f64); 4]) -> Option<[f64; 4]> {
+    let mut m: [[f64; 5]; 4] = r.map(|(a, al)| [a[0], a[1], a[2], a[3], al]);
+    for col in 0..4 {
+        let p = (col..4).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
+        if m[p][col].abs() < 1e-12 {
+            return None;
+        }
+        m.swap(col, p);
+        for row in 0..4 {
+            if row != col {
+                let f = m[row][col] / m[col][col];
+                for k in col..5 {
+                    m[row][k] -= f * m[col][k];
+                }
+            }
+        }
+    }
+    Some(std::array::from_fn(|k| m[k][4] / m[k][k]))
+}
 
 /// The midpoint of `[lo, hi]`.
 pub fn mid(r: [f64; 2]) -> f64 {

@@ -22,8 +22,8 @@ const BATCH: usize = 32;
 /// far, at most `MAX_EVAL_GAP`: a few seconds of nodes per member MSFS).
 const FIRST_EVAL: u64 = 32;
 const MAX_EVAL_GAP: u64 = 20_000;
-/// Nodes after an evaluation before a candidate that may close the gap is evaluated.
-const CLOSE_EVAL: u64 = 16;
+/// Best-bound nodes whose polished members are candidates at an evaluation.
+const CANDIDATE_NODES: usize = 4;
 /// Smallest MSFS tolerance used for a member (mm).
 const MIN_MSFS_TOL: f64 = 1e-9;
 
@@ -165,8 +165,8 @@ impl Ord for Node {
     }
 }
 
-/// A child: its bounds, bound, split coordinate, worst angles, estimate and design midpoint.
-type Child = (Vec<[f64; 2]>, f64, usize, Worst, f64);
+/// A child: its bounds, bound, split coordinate and worst angles.
+type Child = (Vec<[f64; 2]>, f64, usize, Worst);
 
 /// The certified global maximum of the design's MSFS objective over its family.
 pub fn optimize(
@@ -272,10 +272,8 @@ pub fn optimize(
             worst: root.worst,
         });
     }
-    let mut cand: Option<(f64, Vec<f64>)> = None;
     let mut nodes = 1u64;
     let mut next_eval = FIRST_EVAL;
-    let mut last_eval = 0u64;
     let mut stop = None;
     loop {
         let lo = lo_of(&best);
@@ -303,17 +301,38 @@ pub fn optimize(
             stop = Some("stopped on request".into());
             break;
         }
-        if let Some((est, d)) = &cand {
-            let closing = *est >= hi - 0.5 * tol_eff(hi) && nodes >= last_eval + CLOSE_EVAL;
-            if (nodes >= next_eval || closing) && *est > lo + 0.5 * tol_eff(hi) {
-                let d = d.clone();
-                cand = None;
-                eval(&d, hi, &mut evaluated, &mut best)?;
-                last_eval = nodes;
-                if nodes >= next_eval {
-                    next_eval = nodes + (nodes / 4).clamp(FIRST_EVAL, MAX_EVAL_GAP);
+        if nodes >= next_eval {
+            next_eval = nodes + (nodes / 4).clamp(FIRST_EVAL, MAX_EVAL_GAP);
+            // Candidates: the best-bound nodes polished, and the incumbent improved.
+            let mut tops = Vec::with_capacity(CANDIDATE_NODES);
+            while tops.len() < CANDIDATE_NODES {
+                match heap.pop() {
+                    Some(n) => tops.push(n),
+                    None => break,
                 }
-                continue;
+            }
+            let mut cands: Vec<(Vec<f64>, f64)> = tops
+                .par_iter()
+                .map(|n| bounder.polish(&n.x, &n.worst))
+                .collect();
+            if let (Some((b, rep)), Some(top)) = (&best, tops.first()) {
+                if let Some(c) = rep.center() {
+                    cands.push(bounder.improve(&b.design, c, &top.worst));
+                }
+            }
+            heap.extend(tops);
+            let pick = cands
+                .into_iter()
+                .filter(|(d, _)| !evaluated.iter().any(|e| &e.design == d))
+                .fold(None::<(Vec<f64>, f64)>, |acc, c| match acc {
+                    Some(a) if a.1 >= c.1 => Some(a),
+                    _ => Some(c),
+                });
+            if let Some((d, est)) = pick {
+                if est > lo + 0.1 * tol_eff(hi) && meets(&d) {
+                    eval(&d, hi, &mut evaluated, &mut best)?;
+                    continue;
+                }
             }
         }
         let mut batch = Vec::with_capacity(BATCH);
@@ -339,20 +358,14 @@ pub fn optimize(
                     let mut x = n.x.clone();
                     x[k] = h;
                     let b = bounder.bound(&x, &n.worst, false);
-                    (x, b.ub, b.split, b.worst, b.est)
+                    (x, b.ub, b.split, b.worst)
                 })
             })
             .collect();
         nodes += children.len() as u64;
         let lo = lo_of(&best);
-        for (x, ub, split, worst, est) in children {
+        for (x, ub, split, worst) in children {
             if ub > lo {
-                if cand.as_ref().is_none_or(|(e, _)| est > *e) {
-                    let d = bounder.polish(&x, &worst);
-                    if meets(&d) {
-                        cand = Some((est, d));
-                    }
-                }
                 heap.push(Node {
                     id: next_id,
                     x,
