@@ -5,10 +5,10 @@ use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use gough_robot::design::{
     map, optimize, Design, DesignError, Evaluation, MapOptions, MapReport, OptimizeOptions,
-    OptimizeReport,
+    OptimizeReport, Optimum,
 };
 use gough_robot::model::region_of;
-use gough_robot::{MsfsReport, Region, Robot};
+use gough_robot::{Region, Robot};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -206,7 +206,7 @@ struct OptimizeJson<'a> {
     robot_file: String,
     robot: &'a Robot,
     /// The certified MSFS of the optimum (centre, active constraints).
-    optimum: &'a MsfsReport,
+    optimum: &'a Optimum,
     #[serde(skip_serializing_if = "Option::is_none")]
     nominal: Option<Member>,
     evaluated: Vec<Member>,
@@ -266,8 +266,13 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
     let r = with_threads(threads, || {
         optimize(&design, &opts, &mut |p| {
             pb.set_message(format!(
-                "objective in [{:.6}, {:.6}] mm | {} nodes, {} open | {} members certified",
-                p.lo, p.hi, p.nodes, p.open, p.evaluations
+                "objective in [{:.6}, {:.6}] {} | {} nodes, {} open | {} members certified",
+                p.lo,
+                p.hi,
+                design.objective.kind.unit(),
+                p.nodes,
+                p.open,
+                p.evaluations
             ));
         })
     })?
@@ -315,7 +320,7 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
             design: values(&design, &r.design),
             robot_file: robot_path.display().to_string(),
             robot: &r.robot,
-            optimum: &r.msfs,
+            optimum: &r.optimum,
             nominal: r.nominal.as_ref().map(|e| member(&design, e)),
             evaluated: r.evaluated.iter().map(|e| member(&design, e)).collect(),
             nodes: r.nodes,
@@ -330,7 +335,7 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
         })?;
     }
     let mut line = format!(
-        "design optimize [{}] {} ({}) | maximize {} over {} | objective in [{:.9}, {:.9}] mm{} | ",
+        "design optimize [{}] {} ({}) | maximize {} over {} | objective in [{:.9}, {:.9}] {}{} | ",
         design.family.name(),
         design.name,
         design.params.iter().filter(|p| p.is_free()).count(),
@@ -338,6 +343,7 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
         design.objective.orientation.label(),
         r.lo,
         r.hi,
+        design.objective.kind.unit(),
         if r.converged { "" } else { " (not converged)" },
     );
     let free: Vec<String> = design
@@ -349,7 +355,12 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
         .collect();
     line.push_str(&format!("best: {} | ", free.join(", ")));
     if let Some(n) = &r.nominal {
-        line.push_str(&format!("nominal: [{:.9}, {:.9}] mm | ", n.lo, n.hi));
+        line.push_str(&format!(
+            "nominal: [{:.9}, {:.9}] {} | ",
+            n.lo,
+            n.hi,
+            design.objective.kind.unit()
+        ));
     }
     line.push_str(&format!(
         "{} nodes, {} members certified | robot file {} | {:.3} s",
@@ -544,7 +555,7 @@ fn run_map(a: &MapArgs) -> Result<u8> {
         best.map_or_else(
             || "none (every point fails the design constraints)".into(),
             |p| format!(
-                "{} → [{:.6}, {:.6}] mm",
+                "{} → [{:.6}, {:.6}] {}",
                 p.values
                     .iter()
                     .zip(&r.vary)
@@ -552,7 +563,8 @@ fn run_map(a: &MapArgs) -> Result<u8> {
                     .collect::<Vec<_>>()
                     .join(", "),
                 p.bracket.map_or(0.0, |b| b[0]),
-                p.bracket.map_or(0.0, |b| b[1])
+                p.bracket.map_or(0.0, |b| b[1]),
+                design.objective.kind.unit()
             )
         ),
         r.elapsed_s,

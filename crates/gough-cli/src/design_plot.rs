@@ -24,7 +24,11 @@ fn marks(design: &Design, r: &MapReport, nominal: &str) -> Vec<Mark> {
         m.push(Mark {
             x: b.values[0],
             y: if r.vary.len() == 1 { lo } else { y(&b.values) },
-            label: format!("grid optimum ({} mm)", gough_viz::display_number(lo, 3)),
+            label: format!(
+                "grid optimum ({} {})",
+                gough_viz::display_number(lo, 3),
+                design.objective.kind.unit()
+            ),
         });
     }
     let nom: Vec<f64> = r
@@ -75,7 +79,7 @@ pub fn draw(design: &Design, r: &MapReport, path: &Path, nominal: &str) -> Resul
             let spec = BandSpec {
                 title,
                 x_label: format!("{p} [{}]", unit(p)),
-                y_label: "objective [mm]".into(),
+                y_label: format!("objective [{}]", design.objective.kind.unit()),
                 x: &x,
                 lo: &lo,
                 hi: &hi,
@@ -95,7 +99,7 @@ pub fn draw(design: &Design, r: &MapReport, path: &Path, nominal: &str) -> Resul
                 title,
                 x_label: format!("{px} [{}]", unit(px)),
                 y_label: format!("{py} [{}]", unit(py)),
-                value_label: "objective lower bound [mm]".into(),
+                value_label: format!("objective lower bound [{}]", design.objective.kind.unit()),
                 xs: &r.axes[0],
                 ys: &r.axes[1],
                 values: &v,

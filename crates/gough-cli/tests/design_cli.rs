@@ -144,7 +144,7 @@ fn bad_design_files_exit_2_with_a_message() {
         ),
         (
             FAMILY.replace("\"msfs\"", "\"total-workspace-volume\""),
-            "not available",
+            "orientation set",
         ),
     ] {
         std::fs::write(dir.path().join("bad.toml"), text).unwrap();

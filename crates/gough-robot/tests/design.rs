@@ -230,7 +230,7 @@ fn bad_design_files_are_refused() {
         ),
         (
             base.replace("\"msfs\"", "\"total-workspace-volume\""),
-            "not available",
+            "orientation set",
         ),
         (base.replace("platform_radius = [60, 100]\n", ""), "missing"),
         (
@@ -285,7 +285,10 @@ fn the_optimum_bounds_every_sampled_member_and_is_certified() {
         }
     }
     // Its certified objective is lo.
-    assert_eq!(r.msfs.radius().unwrap().lo, r.lo);
+    let gough_robot::design::Optimum::Msfs(m) = &r.optimum else {
+        panic!("an MSFS objective")
+    };
+    assert_eq!(m.radius().unwrap().lo, r.lo);
     // No sampled member has a certified objective above hi.
     let region = d.region().unwrap();
     let mut rng = Rng::new(5);
@@ -428,4 +431,80 @@ fn the_reference_grid_lies_under_the_bracket_and_inside_the_map() {
             p.values
         );
     }
+}
+
+/// The 2-parameter family with the volume objective at one orientation, box A, eps 4.
+fn volume_family(extra: &str) -> String {
+    two_param(5.0, extra)
+        .replace("\"msfs\"", "\"total-workspace-volume\"")
+        .replace("{ tilt_max = 5 }", "{ euler = [10, 5, 0] }\neps = 4")
+        .replace(
+            "[[-250, 250], [-250, 250], [300, 700]]",
+            "[[-150, 150], [-150, 150], [400, 560]]",
+        )
+}
+
+#[test]
+fn the_volume_optimum_bounds_every_sampled_member() {
+    let d = Design::from_toml_str(&volume_family(""), None).unwrap();
+    let opts = OptimizeOptions {
+        max_boxes: 24,
+        ..OptimizeOptions::default()
+    };
+    let r = optimize(&d, &opts, &mut |_| {}).unwrap();
+    assert!(r.lo <= r.hi);
+    let gough_robot::design::Optimum::Volume(p) = &r.optimum else {
+        panic!("a volume objective")
+    };
+    assert_eq!(p.volume.inner, r.lo);
+    // Every sampled member's proved inner volume is at most hi.
+    let region = d.region().unwrap();
+    let mut rng = Rng::new(9);
+    for _ in 0..6 {
+        let mut q = d.nominal();
+        q[0] = rng.range(120.0, 160.0);
+        q[2] = rng.range(60.0, 100.0);
+        let m = gough_robot::Model::new(
+            d.robot_at(&q).unwrap(),
+            gough_robot::Orientation::from_euler_deg(10.0, 5.0, 0.0).unwrap(),
+            Some(region),
+        )
+        .unwrap();
+        let opts = gough_robot::PavingOptions {
+            eps: 2.0,
+            ..gough_robot::PavingOptions::new(gough_robot::PavingTarget::Workspace(
+                gough_robot::WorkspaceMethod::Contract,
+            ))
+        };
+        let v = m.pave(&opts, &mut gough_core::Discard).unwrap().volume;
+        assert!(
+            v.inner <= r.hi,
+            "member {q:?}: {} above hi {}",
+            v.inner,
+            r.hi
+        );
+    }
+}
+
+#[test]
+fn one_member_volume_holds_the_reference_volume() {
+    // Table IV (to 0.005 mm) at the identity on box A: 1989711.14 ± 10 mm³ (independent).
+    let one = volume_family("")
+        .replace("[120, 160]", "136.013")
+        .replace("[60, 100]", "78.924")
+        .replace("euler = [10, 5, 0]", "euler = [0, 0, 0]")
+        .replace(
+            "[nominal]\nbase_radius = 136.013\nplatform_radius = 78.924\n",
+            "",
+        );
+    let d = Design::from_toml_str(&one, None).unwrap();
+    let r = optimize(&d, &OptimizeOptions::default(), &mut |_| {}).unwrap();
+    let v = reference("workspace_volume.json");
+    let want = v["cases"][0]["value"].as_f64().unwrap();
+    assert!(
+        r.lo <= want + 2000.0 && want - 2000.0 <= r.hi,
+        "[{}, {}] vs {want}",
+        r.lo,
+        r.hi
+    );
 }

@@ -380,12 +380,24 @@ impl Design {
                 return Err(bad(&q.name, "values beyond ±1e6 are refused".into()));
             }
         }
-        if self.objective.kind == super::ObjectiveKind::TotalWorkspaceVolume {
-            return Err(DesignError::Unsupported(
-                "objective \"total-workspace-volume\" is not available yet (it needs the total \
-                 orientation workspace of a family of robots); use maximize = \"msfs\""
-                    .into(),
-            ));
+        let o = &self.objective;
+        if o.kind == super::ObjectiveKind::TotalWorkspaceVolume {
+            if matches!(o.orientation, DesignOrientation::Set(_)) {
+                return Err(DesignError::Unsupported(
+                    super::VOLUME_SET_UNSUPPORTED.into(),
+                ));
+            }
+            if o.ball_in_region {
+                return Err(DesignError::Objective(
+                    "ball_in_region applies to maximize = \"msfs\"".into(),
+                ));
+            }
+        }
+        if !(o.eps.is_finite() && o.eps > 0.0) {
+            return Err(DesignError::Objective(format!(
+                "eps must be a positive number of mm, got {}",
+                o.eps
+            )));
         }
         self.robot_at(&self.nominal())?;
         Ok(())

@@ -8,6 +8,9 @@ use gough_core::IntervalBox;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
+/// Paving stop width (mm) of the volume objective, by default.
+pub const DEFAULT_EPS: f64 = 2.0;
+
 /// Largest design file read.
 const MAX_FILE_BYTES: u64 = 1 << 20;
 
@@ -75,6 +78,15 @@ pub enum ObjectiveKind {
 }
 
 impl ObjectiveKind {
+    /// The unit of the objective's values.
+    #[must_use]
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Msfs => "mm",
+            Self::TotalWorkspaceVolume => "mm³",
+        }
+    }
+
     /// The name in design files.
     #[must_use]
     pub fn name(self) -> &'static str {
@@ -112,6 +124,8 @@ pub struct Objective {
     /// ([`super::Design::region`]).
     pub region: Option<IntervalBox>,
     pub ball_in_region: bool,
+    /// Paving stop width (mm) of the volume objective.
+    pub eps: f64,
 }
 
 /// Design constraints, each optional (`g(d) ≥ 0` form, checked in interval arithmetic).
@@ -156,6 +170,7 @@ struct ObjectiveData {
     orientation: OrientationData,
     region: Option<[[f64; 2]; 3]>,
     ball_in_region: Option<bool>,
+    eps: Option<f64>,
 }
 
 #[derive(serde::Deserialize)]
@@ -349,6 +364,7 @@ impl Design {
                 orientation,
                 region,
                 ball_in_region: d.objective.ball_in_region.unwrap_or(false),
+                eps: d.objective.eps.unwrap_or(DEFAULT_EPS),
             },
             constraints,
         };

@@ -1,7 +1,7 @@
 //! The objective on a grid of one or two design parameters, the others at their nominal
 //! values.
 
-use super::file::{Design, DesignError};
+use super::file::{Design, DesignError, ObjectiveKind};
 use super::optimize::evaluate;
 use gough_core::IntervalBox;
 use rayon::prelude::*;
@@ -16,7 +16,7 @@ pub struct MapOptions {
     pub vary: Vec<String>,
     /// Grid values per varied parameter (≥ 1; 1 means the midpoint of its range).
     pub steps: Vec<usize>,
-    /// MSFS tolerance per grid point (mm).
+    /// MSFS tolerance per grid point (mm; the volume objective uses the design's `eps`).
     pub tol: f64,
     pub cancel: Option<Arc<AtomicBool>>,
 }
@@ -136,7 +136,11 @@ pub fn map(
                 values.push(v);
             }
             let out = if design.meets(&d) {
-                let (ev, _) = evaluate(design, &region, &d, opts.tol, opts.cancel.clone())?;
+                let ev = if design.objective.kind == ObjectiveKind::TotalWorkspaceVolume {
+                    super::volume::member(design, &region, &d)?.0
+                } else {
+                    evaluate(design, &region, &d, opts.tol, opts.cancel.clone())?.0
+                };
                 MapPoint {
                     values,
                     bracket: Some([ev.lo, ev.hi]),

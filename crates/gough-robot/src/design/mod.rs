@@ -7,6 +7,7 @@ mod family;
 mod file;
 mod map;
 mod optimize;
+mod volume;
 
 pub use bound::{Bounder, NodeBound};
 pub use family::{Family, Geometry, SEMI_REGULAR_PARAMS};
@@ -15,5 +16,6 @@ pub use file::{
 };
 pub use map::{map, MapOptions, MapPoint, MapReport};
 pub use optimize::{
-    evaluate, optimize, Evaluation, OptimizeOptions, OptimizeProgress, OptimizeReport,
+    evaluate, optimize, Evaluation, OptimizeOptions, OptimizeProgress, OptimizeReport, Optimum,
 };
+pub use volume::VOLUME_SET_UNSUPPORTED;

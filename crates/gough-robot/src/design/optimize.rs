@@ -3,7 +3,7 @@
 //! certified MSFS of member designs.
 
 use super::bound::{mid, Bounder, Worst};
-use super::file::{Design, DesignError, DesignOrientation};
+use super::file::{Design, DesignError, DesignOrientation, ObjectiveKind};
 use crate::model::{Model, MsfsReport};
 use crate::msfs::MsfsOptions;
 use crate::robot::Robot;
@@ -37,6 +37,25 @@ pub struct OptimizeOptions {
     pub max_boxes: u64,
     pub time_limit: Option<Duration>,
     pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl OptimizeOptions {
+    /// Why a search that processed `nodes` since `start` must stop (a budget), if it must.
+    pub(super) fn budget_stop(&self, nodes: u64, start: Instant) -> Option<String> {
+        if nodes >= self.max_boxes {
+            Some(format!("stopped at the node budget ({})", self.max_boxes))
+        } else if self.time_limit.is_some_and(|t| start.elapsed() >= t) {
+            Some("stopped at the time limit".into())
+        } else if self
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
+        {
+            Some("stopped on request".into())
+        } else {
+            None
+        }
+    }
 }
 
 impl Default for OptimizeOptions {
@@ -73,6 +92,14 @@ pub struct OptimizeProgress {
     pub evaluations: u64,
 }
 
+/// The certified result of the optimum member: its MSFS, or its workspace paving.
+#[derive(Clone, Debug, serde::Serialize)]
+#[serde(untagged)]
+pub enum Optimum {
+    Msfs(Box<MsfsReport>),
+    Volume(Box<crate::model::PavingReport>),
+}
+
 /// The result of [`optimize`].
 #[derive(Clone, Debug)]
 pub struct OptimizeReport {
@@ -86,8 +113,8 @@ pub struct OptimizeReport {
     /// The best member found (every parameter).
     pub design: Vec<f64>,
     pub robot: Robot,
-    /// The certified MSFS of `robot` (its lower bound is `lo`).
-    pub msfs: MsfsReport,
+    /// The certified result of `robot` (its lower bound is `lo`).
+    pub optimum: Optimum,
     /// The nominal member's objective (when it meets the design constraints).
     pub nominal: Option<Evaluation>,
     /// Every member evaluated, in order.
@@ -140,30 +167,36 @@ fn upper_of(rep: &MsfsReport) -> f64 {
     }
 }
 
-struct Node {
-    id: u64,
-    x: Vec<[f64; 2]>,
-    ub: f64,
-    split: usize,
-    worst: Worst,
+/// A heap entry: the largest bound first, then the older entry (smaller id).
+pub(super) struct Ranked<T> {
+    pub ub: f64,
+    pub id: u64,
+    pub item: T,
 }
-impl PartialEq for Node {
+impl<T> PartialEq for Ranked<T> {
     fn eq(&self, o: &Self) -> bool {
         self.cmp(o) == Ordering::Equal
     }
 }
-impl Eq for Node {}
-impl PartialOrd for Node {
+impl<T> Eq for Ranked<T> {}
+impl<T> PartialOrd for Ranked<T> {
     fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
         Some(self.cmp(o))
     }
 }
-impl Ord for Node {
+impl<T> Ord for Ranked<T> {
     fn cmp(&self, o: &Self) -> Ordering {
-        // Largest bound first, then the older node.
         self.ub.total_cmp(&o.ub).then(o.id.cmp(&self.id))
     }
 }
+
+/// A node: centre × design bounds, split coordinate, worst angles.
+struct Cell {
+    x: Vec<[f64; 2]>,
+    split: usize,
+    worst: Worst,
+}
+type Node = Ranked<Cell>;
 
 /// A child: its bounds, bound, split coordinate and worst angles.
 type Child = (Vec<[f64; 2]>, f64, usize, Worst);
@@ -182,17 +215,15 @@ pub fn optimize(
             opts.tol, opts.abs_tol
         )));
     }
+    if design.objective.kind == ObjectiveKind::TotalWorkspaceVolume {
+        return super::volume::optimize_volume(design, opts, progress);
+    }
     let start = Instant::now();
     let region = design.region()?;
     let rb = region.bounds();
     let rarr = [[rb[0].0, rb[0].1], [rb[1].0, rb[1].1], [rb[2].0, rb[2].1]];
     let bounder = Bounder::new(design, rarr);
     let tol_eff = |hi: f64| opts.abs_tol.max(opts.tol * hi.abs());
-    let cancelled = || {
-        opts.cancel
-            .as_ref()
-            .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
-    };
     let mut evaluated: Vec<Evaluation> = Vec::new();
     let mut best: Option<(Evaluation, MsfsReport)> = None;
     let eval = |d: &[f64],
@@ -243,7 +274,7 @@ pub fn optimize(
             stop: (!converged).then(|| "the member's MSFS stopped on a budget".into()),
             design: d,
             robot,
-            msfs,
+            optimum: Optimum::Msfs(Box::new(msfs)),
             nominal: Some(ev.clone()),
             evaluated: vec![ev],
             region,
@@ -266,10 +297,12 @@ pub fn optimize(
     if root.ub > lo_of(&best) {
         heap.push(Node {
             id: 0,
-            x: root_x,
             ub: root.ub,
-            split: root.split,
-            worst: root.worst,
+            item: Cell {
+                x: root_x,
+                split: root.split,
+                worst: root.worst,
+            },
         });
     }
     let mut nodes = 1u64;
@@ -289,16 +322,8 @@ pub fn optimize(
         if hi - lo <= tol_eff(hi) || heap.is_empty() {
             break;
         }
-        if nodes >= opts.max_boxes {
-            stop = Some(format!("stopped at the node budget ({})", opts.max_boxes));
-            break;
-        }
-        if opts.time_limit.is_some_and(|t| start.elapsed() >= t) {
-            stop = Some("stopped at the time limit".into());
-            break;
-        }
-        if cancelled() {
-            stop = Some("stopped on request".into());
+        if let Some(s) = opts.budget_stop(nodes, start) {
+            stop = Some(s);
             break;
         }
         if nodes >= next_eval {
@@ -313,11 +338,11 @@ pub fn optimize(
             }
             let mut cands: Vec<(Vec<f64>, f64)> = tops
                 .par_iter()
-                .map(|n| bounder.polish(&n.x, &n.worst))
+                .map(|n| bounder.polish(&n.item.x, &n.item.worst))
                 .collect();
             if let (Some((b, rep)), Some(top)) = (&best, tops.first()) {
                 if let Some(c) = rep.center() {
-                    cands.push(bounder.improve(&b.design, c, &top.worst));
+                    cands.push(bounder.improve(&b.design, c, &top.item.worst));
                 }
             }
             heap.extend(tops);
@@ -347,17 +372,17 @@ pub fn optimize(
         let children: Vec<Child> = batch
             .par_iter()
             .flat_map_iter(|n| {
-                let k = n.split;
-                let c = mid(n.x[k]);
-                let halves = if c > n.x[k][0] && c < n.x[k][1] {
-                    vec![[n.x[k][0], c], [c, n.x[k][1]]]
+                let (k, x0) = (n.item.split, &n.item.x);
+                let c = mid(x0[k]);
+                let halves = if c > x0[k][0] && c < x0[k][1] {
+                    vec![[x0[k][0], c], [c, x0[k][1]]]
                 } else {
                     Vec::new()
                 };
                 halves.into_iter().map(move |h| {
-                    let mut x = n.x.clone();
+                    let mut x = x0.clone();
                     x[k] = h;
-                    let b = bounder.bound(&x, &n.worst, false);
+                    let b = bounder.bound(&x, &n.item.worst, false);
                     (x, b.ub, b.split, b.worst)
                 })
             })
@@ -368,10 +393,8 @@ pub fn optimize(
             if ub > lo {
                 heap.push(Node {
                     id: next_id,
-                    x,
                     ub,
-                    split,
-                    worst,
+                    item: Cell { x, split, worst },
                 });
                 next_id += 1;
             }
@@ -398,7 +421,7 @@ pub fn optimize(
         stop,
         design: ev.design,
         robot,
-        msfs,
+        optimum: Optimum::Msfs(Box::new(msfs)),
         nominal,
         evaluated,
         region,
