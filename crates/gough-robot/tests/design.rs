@@ -508,3 +508,61 @@ fn one_member_volume_holds_the_reference_volume() {
         r.hi
     );
 }
+
+#[test]
+fn a_general_family_has_the_robot_files_intervals_as_parameters() {
+    // Leg 1's longest length free: the ball grows with it until other legs bind (a flat
+    // objective above that, which the search must still bound everywhere).
+    let robot = gough_robot::robot::TABLE4_TOML.replacen(
+        "stroke = [454.5, 504.5]",
+        "stroke = [454.5, [495, 508]]",
+        1,
+    );
+    let dir = std::env::temp_dir().join(format!("gough-design-general-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("r.toml"), robot).unwrap();
+    let text = r#"
+name = "general"
+family = "general"
+robot = "r.toml"
+[objective]
+maximize = "msfs"
+orientation = { tilt_max = 5 }
+region = [[-250, 250], [-250, 250], [300, 700]]
+"#;
+    let d = Design::from_toml_str(text, Some(&dir)).unwrap();
+    let free: Vec<&str> = d
+        .free()
+        .iter()
+        .map(|&k| d.params[k].name.as_str())
+        .collect();
+    assert_eq!(free, ["leg1.stroke.max"]);
+    let opts = OptimizeOptions {
+        tol: 1e-2,
+        ..OptimizeOptions::default()
+    };
+    let r = optimize(&d, &opts, &mut |_| {}).unwrap();
+    assert!(r.converged && r.lo <= r.hi);
+    // d* is a member: the robot's values are its parameters.
+    for (i, l) in r.robot.legs.iter().enumerate() {
+        let p = &r.design[8 * i..8 * i + 8];
+        assert_eq!(l.base, [p[0], p[1], p[2]]);
+        assert_eq!(l.platform, [p[3], p[4], p[5]]);
+        assert_eq!(l.stroke, [p[6], p[7]]);
+    }
+    for (q, v) in d.params.iter().zip(&r.design) {
+        assert!(q.range[0] <= *v && *v <= q.range[1], "{}", q.name);
+    }
+    // Sampled members stay under hi.
+    let region = d.region().unwrap();
+    let mut rng = Rng::new(21);
+    for _ in 0..4 {
+        let mut p = d.nominal();
+        for &k in &d.free() {
+            p[k] = rng.range(d.params[k].range[0], d.params[k].range[1]);
+        }
+        let (e, _) = evaluate(&d, &region, &p, 1e-4, None).unwrap();
+        assert!(e.lo <= r.hi, "{p:?}: {} above {}", e.lo, r.hi);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
