@@ -26,9 +26,6 @@ pub struct NodeBound {
     /// Upper bound of the MSFS over the node (−∞: no member of the node meets the design
     /// constraints).
     pub ub: f64,
-    /// f64 estimate at the node's midpoint (heuristic: min of the slacks at the worst
-    /// orientations found).
-    pub est: f64,
     pub worst: Worst,
     /// Coordinate to split (smear of the binding constraint).
     pub split: usize,
@@ -187,7 +184,6 @@ impl<'a> Bounder<'a> {
         let g = self.design.geometry(&dbox, &self.free);
         let infeasible = NodeBound {
             ub: f64::NEG_INFINITY,
-            est: f64::NEG_INFINITY,
             worst: *start,
             split: 0,
         };
@@ -209,23 +205,21 @@ impl<'a> Bounder<'a> {
         let cp: [Interval; 3] = cm.map(point);
         let mut worst = *start;
         let mut ub = f64::INFINITY;
-        let mut est = f64::INFINITY;
         let mut split = (0..n)
             .max_by(|&a, &b| (x[a][1] - x[a][0]).total_cmp(&(x[b][1] - x[b][0])))
             .unwrap_or(0);
         let mut best_ub = f64::INFINITY;
         for j in 0..12 {
             let i = j / 2;
-            let (qi, qf) = match (&self.point_q, &self.set) {
-                (Some((qi, qf)), _) => (*qi, *qf),
+            let qi = match (&self.point_q, &self.set) {
+                (Some((qi, _)), _) => *qi,
                 (None, Some(set)) => {
                     let a = self.worst_angles(set, &gm, cm, j, start[j], global);
                     worst[j] = a;
-                    (set.enclose(&a.map(|v| [v, v])).q, set.matrix_f64(a))
+                    set.enclose(&a.map(|v| [v, v])).q
                 }
                 (None, None) => unreachable!("an objective has an orientation"),
             };
-            est = est.min(Self::slack_f64(&gm, &qf, cm, j));
             // Natural form over the node.
             let qb = rotate(&qi, g.b[i]);
             let v: [Interval; 3] = std::array::from_fn(|k| cx[k] - g.a[i][k] + qb[k]);
@@ -305,17 +299,9 @@ impl<'a> Bounder<'a> {
                 let lo = (cx[k] - point(self.region[k][0])).sup();
                 let hi = (point(self.region[k][1]) - cx[k]).sup();
                 ub = ub.min(lo).min(hi);
-                est = est
-                    .min(cm[k] - self.region[k][0])
-                    .min(self.region[k][1] - cm[k]);
             }
         }
-        NodeBound {
-            ub,
-            est,
-            worst,
-            split,
-        }
+        NodeBound { ub, worst, split }
     }
 }
 
