@@ -346,24 +346,8 @@ impl Bounder<'_> {
         cb: &[[f64; 2]],
         c0: [f64; 3],
     ) -> ([f64; 3], f64) {
-        let f = |c: [f64; 3]| {
-            let mut v = f64::INFINITY;
-            for j in 0..12 {
-                let (a, b, rho) = legs[j / 2];
-                let qb = rotate(&qs[j], b);
-                let r = norm([0, 1, 2].map(|k| c[k] - a[k] + qb[k]));
-                v = v.min(if j % 2 == 0 { r - rho[0] } else { rho[1] - r });
-            }
-            if self.design.objective.ball_in_region {
-                for k in 0..3 {
-                    v = v
-                        .min(c[k] - self.region[k][0])
-                        .min(self.region[k][1] - c[k]);
-                }
-            }
-            v
-        };
-        // Sequential linear programming with a trust region inside `cb`.
+        // Sequential linear programming with a trust region inside `cb`: the slacks and
+        // their gradients at c.
         let grad = |c: [f64; 3]| -> Vec<(f64, [f64; 3])> {
             (0..12)
                 .map(|j| {
@@ -379,6 +363,17 @@ impl Bounder<'_> {
                     }
                 })
                 .collect()
+        };
+        let f = |c: [f64; 3]| {
+            let mut v = grad(c).iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+            if self.design.objective.ball_in_region {
+                for k in 0..3 {
+                    v = v
+                        .min(c[k] - self.region[k][0])
+                        .min(self.region[k][1] - c[k]);
+                }
+            }
+            v
         };
         let rg = &self.region;
         let (mut c, mut val) = (c0, f(c0));
