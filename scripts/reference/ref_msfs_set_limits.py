@@ -41,8 +41,15 @@ Checks and bounds:
     only lowers F, so earlier bounds stay valid);
   * the centre lies in the default region at every grid orientation (so the region is not
     active), and det J keeps one sign on 4000 samples of ball x S.
-Run from the repository root (writes data/reference/msfs_set_limits.json, ~2-3 min on one core):
-    python3 scripts/reference/ref_msfs_set_limits.py
+  * for joints and pairs, the distance at the worst orientation is also computed directly:
+    min |p - c| subject to the violated constraint itself (SLSQP, `direct_distance`).
+Cases (a robot file and a set; `cli` gives the matching `gough msfs` flags):
+  joints12_*: data/reference/table4-joints-12.toml (Table IV, 12 deg at both joints, axes e_z)
+  over [-2, 2]^2 x {0}, [0, 3]^2 x {0} (Euler) and tilt <= 2 deg, torsion 0; legs_euler19_21:
+  robots/table4-legs.toml (45 mm legs) over [19, 21]^2 x {0}.
+Run from the repository root (writes data/reference/msfs_set_limits.json, about 1 min on one
+core; the ids as arguments recompute some cases only):
+    python3 scripts/reference/ref_msfs_set_limits.py [ids]
 """
 import heapq
 import json
@@ -54,6 +61,8 @@ import tomllib
 
 import numpy as np
 from scipy.optimize import minimize
+
+from ref_interference import segment_distance
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -485,6 +494,38 @@ class Problem:
             out = np.minimum(out, f.min(1))
         return out
 
+    # ---- direct check of a joint / pair distance at one orientation
+    def direct(self, con, e, c, starts=12):
+        """min |p - c| over the infeasible positions of constraint con at orientation e, by SLSQP
+        on the constraint itself (angle(l, v) >= alpha, or segment distance <= D; the segment
+        distance by case analysis, ref_interference.py), from several starts near c."""
+        R = self.R
+        Q = self.S.rot(np.asarray(e)[None])[0]
+        if con[0] == "joint":
+            i, where, u, al = R.joints[con[1]]
+            v = u if where == "base" else Q @ u
+
+            def viol(p):  # >= 0 on the infeasible set
+                l = p + Q @ R.b[i] - R.a[i]
+                return math.acos(min(1.0, l @ v / np.linalg.norm(l))) - al
+        else:
+            i, j, D = R.pairs[con[1]]
+            ui, uj = Q @ R.b[i], Q @ R.b[j]
+
+            def viol(p):
+                p = np.atleast_2d(p)
+                return D - float(segment_distance(R.a[i][None], p + ui, R.a[j][None], p + uj)[0])
+        best = math.inf
+        rng = np.random.default_rng(1)
+        for k in range(starts):
+            x0 = c + rng.normal(size=3) * 10.0
+            r = minimize(lambda p: float(np.sum((p - c) ** 2)), x0, method="SLSQP",
+                         constraints=[{"type": "ineq", "fun": viol}],
+                         options={"ftol": 1e-15, "maxiter": 500})
+            if viol(r.x) >= -1e-9:
+                best = min(best, float(np.linalg.norm(r.x - c)))
+        return best
+
     # ---- det J sign on ball x S
     def det_signs(self, c, r, n=4000, seed=1):
         """signs of det J at n samples of ball x S (half on the sphere, a quarter of the
@@ -555,6 +596,13 @@ def solve(case, log):
             w = {"orientation": [float(x) for x in e], "slack_minus_value": float(v - value)}
             if st is not None:
                 w["s_t"] = [float(x) for x in st]
+            if oset.kind == "tilt":
+                q = oset.rot(e[None])[0]
+                w["euler"] = [math.degrees(math.atan2(q[2, 1], q[2, 2])),
+                              -math.degrees(math.asin(q[2, 0])),
+                              math.degrees(math.atan2(q[1, 0], q[0, 0]))]
+            if con[0] != "stroke":
+                w["direct_distance"] = pb.direct(con, e, c)
             worst_or[nm] = w
     signs, dratio = pb.det_signs(c, value)
     in_region = pb.default_region_contains(c)
@@ -606,6 +654,8 @@ CASES = [
      "cli": "--robot %s --euler-range=0:3,0:3,0:0" % J12},
     {"id": "joints12_tilt2", "robot": J12, "kind": "tilt", "box": [(0, 360), (0, 2), (0, 0)],
      "cli": "--robot %s --tilt-max 2 --torsion 0:0" % J12},
+    {"id": "legs_euler19_21", "robot": LEGS, "kind": "euler", "box": [(19, 21), (19, 21), (0, 0)],
+     "cli": "--robot %s --euler-range=19:21,19:21,0:0" % LEGS},
 ]
 
 
