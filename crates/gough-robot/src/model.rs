@@ -134,9 +134,9 @@ pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, ba
                                       platform_joint) and leg interference (leg_diameter, \
                                       diameter) are honoured by workspace pavings (also over an \
                                       orientation set), singularity pavings and the certified \
-                                      MSFS at one orientation: the paper's MSFS, the MSFS over a \
-                                      set and the orientation workspace are not available for \
-                                      such a robot yet";
+                                      MSFS (also over a set): the paper's MSFS and the \
+                                      orientation workspace are not available for such a robot \
+                                      yet";
 
 /// Refuses a robot with passive-joint limits.
 fn refuse_joints(robot: &Robot) -> Result<(), ModelError> {
@@ -1097,8 +1097,8 @@ impl Model {
         interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
-        // Families, joint limits and interference are honoured at one orientation
-        // (orientation sets refuse the latter two earlier).
+        // Families are honoured at one orientation; joint limits and interference also over
+        // a set.
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(
@@ -1110,8 +1110,6 @@ impl Model {
             if resume.is_some() {
                 return Err(ModelError::Option(SET_CHECKPOINT_UNSUPPORTED.into()));
             }
-            // Over a set, pose limits are honoured by total-workspace pavings only.
-            refuse_joints(&self.robot)?;
             return Ok(MsfsReportRun::Finished(Box::new(
                 self.set_msfs(s, opts, start)?,
             )));

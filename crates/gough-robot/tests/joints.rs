@@ -356,10 +356,14 @@ fn analyses_that_ignore_the_limits_refuse_them() {
         .unwrap_err();
     assert!(joints(&e), "{e}");
     let set = OrientationSet::parse_euler_range("-5:5,-5:5,0:0").unwrap();
-    // Pavings over a set honour them (below); the MSFS over a set refuses.
+    // Pavings over a set honour them (below), and so does the MSFS over a set (see
+    // tests/msfs_set_limits.rs).
     let m = Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Total, None).unwrap();
-    let e = m.msfs(&MsfsOptions::default()).unwrap_err();
-    assert!(joints(&e), "{e}");
+    let quick = MsfsOptions {
+        max_boxes: 50,
+        ..MsfsOptions::default()
+    };
+    assert!(m.msfs(&quick).is_ok());
     let e = gough_robot::orientation_ws::orientation_workspace(
         &r,
         [0.0, 0.0, 520.0],

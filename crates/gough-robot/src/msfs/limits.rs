@@ -6,9 +6,11 @@
 //! `{ x : angle(x − C, v) ≤ α }` (apex `C = a_i − Q b_i`, axis `v`). From `c` inside it, with
 //! `l = c − C` at angle `θ` from `v`, the nearest infeasible point is on the cone's surface in
 //! the plane of `v` and `l`, at distance `|l| sin(α − θ)`, or the apex when `α − θ > 90°`:
-//! `d_j(c) = |l| sin(min(α − θ, 90°))`, signed (negative outside the cone). It is enclosed in
+//! `d_j(c) = |l| sin(min(α − θ, 90°))`, signed: outside the cone it is `−|l| sin(θ − α)`, or
+//! `−|l|` when `θ − α > 90°` (the apex is nearest). It is enclosed in
 //! intervals (`sin(α − θ) = sin α cos θ − cos α sin θ`, `cos θ = l·v / (|l| |v|)`,
-//! `sin θ = √(1 − cos²θ)`, the case `α − θ > 90°` told by the sign of `cos(α − θ)`) over every
+//! `sin θ = √(1 − cos²θ)`, the cases `|α − θ| > 90°` told by the sign of `cos(α − θ)` and
+//! apart by the sign of `sin(α − θ)`) over every
 //! centre of a box, every member of a family and the interval Q: the lower end bounds every
 //! member's distance from below, the upper end from above.
 //!
@@ -141,28 +143,7 @@ impl Joint {
     /// The natural interval extension of `d_j` over centres `p` and apexes `center`.
     fn distance_natural(&self, p: &V3<Interval>, center: &V3<Interval>) -> Interval {
         let l: V3<Interval> = std::array::from_fn(|k| p[k] - center[k]);
-        let n = kin::norm2(l).sqrt();
-        if !(n.inf() > 0.0) {
-            return Interval::ENTIRE;
-        }
-        let dot = l[0] * self.axis[0] + l[1] * self.axis[1] + l[2] * self.axis[2];
-        let cos = (dot / (n * self.axis_norm)).intersection(gough_core::iv(-1.0, 1.0));
-        if cos.is_empty() {
-            return Interval::ENTIRE;
-        }
-        // θ ∈ [0, π]: sin θ = sqrt(1 − cos²θ) ≥ 0.
-        let sin = (point(1.0) - cos.sqr()).max(point(0.0)).sqrt();
-        let sin_gap = self.sin_a * cos - self.cos_a * sin;
-        let cos_gap = self.cos_a * cos + self.sin_a * sin;
-        if cos_gap.inf() >= 0.0 {
-            // α − θ ≤ 90°.
-            n * sin_gap
-        } else if cos_gap.sup() < 0.0 {
-            // α − θ > 90°: the apex is nearest.
-            n
-        } else {
-            (n * sin_gap).convex_hull(n)
-        }
+        cone_distance(&l, &self.axis, self.axis_norm, self.sin_a, self.cos_a)
     }
 
     /// f64 point of the cone's surface nearest to `c` (inside the cone; touching points).
@@ -181,6 +162,49 @@ impl Joint {
         let d = [0, 1, 2].map(|k| co * v[k] + s * w[k]);
         let t = (l[0] * d[0] + l[1] * d[1] + l[2] * d[2]).max(0.0);
         [0, 1, 2].map(|k| self.center_f[k] + t * d[k])
+    }
+}
+
+/// The natural interval extension of the signed distance from `l` (relative to the apex) to
+/// the outside of the cone of axis `axis` (`|axis|` = `axis_norm`) and half-angle α
+/// (`sin α`, `cos α`): `|l| sin(α − θ)`, θ = angle(l, axis), while `|α − θ| ≤ 90°`, else
+/// `±|l|` (the apex is nearest; negative outside); `(−∞, +∞)` where `|l|` may vanish.
+pub(super) fn cone_distance(
+    l: &V3<Interval>,
+    axis: &V3<Interval>,
+    axis_norm: Interval,
+    sin_a: Interval,
+    cos_a: Interval,
+) -> Interval {
+    let n = kin::norm2(*l).sqrt();
+    if !(n.inf() > 0.0) {
+        return Interval::ENTIRE;
+    }
+    let dot = l[0] * axis[0] + l[1] * axis[1] + l[2] * axis[2];
+    let cos = (dot / (n * axis_norm)).intersection(gough_core::iv(-1.0, 1.0));
+    if cos.is_empty() {
+        return Interval::ENTIRE;
+    }
+    // θ ∈ [0, π]: sin θ = sqrt(1 − cos²θ) ≥ 0.
+    let sin = (point(1.0) - cos.sqr()).max(point(0.0)).sqrt();
+    let sin_gap = sin_a * cos - cos_a * sin;
+    let cos_gap = cos_a * cos + sin_a * sin;
+    // |α − θ| > 90°: the apex is nearest, from inside (α − θ > 90°, sin > 0) or from outside
+    // (α − θ < −90°, sin < 0).
+    let apex = if sin_gap.inf() > 0.0 {
+        n
+    } else if sin_gap.sup() < 0.0 {
+        -n
+    } else {
+        (-n).convex_hull(n)
+    };
+    if cos_gap.inf() >= 0.0 {
+        // |α − θ| ≤ 90°.
+        n * sin_gap
+    } else if cos_gap.sup() < 0.0 {
+        apex
+    } else {
+        (n * sin_gap).convex_hull(apex)
     }
 }
 

@@ -26,6 +26,7 @@ mod paper;
 mod problem;
 mod robust;
 pub mod set;
+mod set_limits;
 
 pub use paper::{paper_msfs, PaperMsfs};
 pub use problem::{

@@ -171,7 +171,7 @@ pub enum Active {
     BaseJoint {
         leg: usize,
         point: [f64; 3],
-        /// Always absent (pose limits are not available over orientation sets).
+        /// Over an orientation set: the orientation where the limit touches.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         orientation: Option<[f64; 3]>,
     },
@@ -179,7 +179,7 @@ pub enum Active {
     PlatformJoint {
         leg: usize,
         point: [f64; 3],
-        /// Always absent.
+        /// Over an orientation set: the orientation where the limit touches.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         orientation: Option<[f64; 3]>,
     },
@@ -187,7 +187,7 @@ pub enum Active {
     Interference {
         legs: [usize; 2],
         point: [f64; 3],
-        /// Always absent.
+        /// Over an orientation set: the orientation where the legs touch.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         orientation: Option<[f64; 3]>,
     },

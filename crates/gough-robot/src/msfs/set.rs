@@ -30,6 +30,7 @@
 //!   angles; Fichter's psi = 90°) is detected with [`crate::exact`]: no ball is admissible.
 
 use super::certify::{c3, has_proved_zero, project, zero_toward};
+use super::limits::LimitKind;
 use super::problem::{
     radius_cap, region_actives, Active, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK,
     CELLS_PER_EPS, COVER_EPS_DIV, COVER_EPS_MIN, PROOF_REL_WIDTH, SING_ACTIVE_REL, TRY_BELOW,
@@ -41,6 +42,7 @@ use crate::orientation_set::{AngleBox, OrientationSet};
 use crate::predicates::Workspace;
 use crate::robot::Robot;
 use crate::set_predicates::{Node, SetTree};
+use super::set_limits::SetLimits;
 use gough_core::ball::{
     ball_cube, dist_range, free_radius, maximize_with, BallProblem, BallProver, BoxGrid,
     BoxVerdict, FreeTest, SearchOptions, Witnesses,
@@ -64,6 +66,8 @@ const ANGLE_NODE_BUDGET: u32 = 4_000;
 const DET_NODE_BUDGET: u32 = 64;
 /// Deepest orientation node the det J tests use.
 const DET_MAX_DEPTH: u32 = 18;
+/// Angle sub-boxes one bracket of the pose limits' distance may evaluate.
+const LIMIT_NODE_BUDGET: u32 = 4_000;
 /// Sweeps of the f64 coordinate search for a worst orientation.
 const SWEEPS: usize = 30;
 /// Samples of the 1D search along one angle.
@@ -390,6 +394,8 @@ pub struct SetProblem<'a> {
     start_thin: Vec<M3<Interval>>,
     warm: [[f64; 3]; 12],
     work: Arc<AtomicU64>,
+    /// Joint limits and leg interference (`None`: the robot has none).
+    limits: Option<SetLimits>,
 }
 
 /// The sign of det J on `x × n` (true: positive), refining the node within `budget`.
@@ -573,6 +579,7 @@ impl<'a> SetProblem<'a> {
         let start_thin: Vec<M3<Interval>> = starts.iter().map(|a| set.at(*a).q).collect();
         let root_centers = Workspace::new(robot, &set.enclose(&b)).centers;
         let warm = [OrientationSet::mid(&b); 12];
+        let limits = SetLimits::new(robot, set, &starts);
         Ok(Self {
             tree,
             set,
@@ -591,6 +598,7 @@ impl<'a> SetProblem<'a> {
             start_thin,
             warm,
             work: Arc::new(AtomicU64::new(0)),
+            limits,
         })
     }
 
@@ -1055,6 +1063,29 @@ impl<'a> SetProblem<'a> {
                 }
             }
         }
+        if let Some(l) = &mut self.limits {
+            let b = l.bracket(c, f64::INFINITY, slack / 4.0, LIMIT_NODE_BUDGET);
+            for (kind, point, a) in l.actives(c, r, slack, b.worst) {
+                let orientation = Some(euler_angles(&self.set, a));
+                out.push(match kind {
+                    LimitKind::BaseJoint(i) => Active::BaseJoint {
+                        leg: i + 1,
+                        point,
+                        orientation,
+                    },
+                    LimitKind::PlatformJoint(i) => Active::PlatformJoint {
+                        leg: i + 1,
+                        point,
+                        orientation,
+                    },
+                    LimitKind::Interference(i, j) => Active::Interference {
+                        legs: [i + 1, j + 1],
+                        point,
+                        orientation,
+                    },
+                });
+            }
+        }
         if self.opts.ball_in_region {
             out.extend(region_actives(&self.region, c, r, slack));
         }
@@ -1068,9 +1099,17 @@ impl BallProblem for SetProblem<'_> {
         if g.sup() < 0.0 {
             return g;
         }
+        if self.limits.as_ref().is_some_and(|l| l.outer(c)) {
+            // Every centre of the box violates a limit at some orientation: no ball.
+            return point(-1.0);
+        }
         let (u, _) = self.upper_gt(c);
         let mut up = u.min(g.sup());
         let mut lo = g.inf();
+        if let Some(l) = &self.limits {
+            up = up.min(l.upper(c).0);
+            lo = lo.min(l.lower_box(c));
+        }
         if self.relevant {
             up = up.min(self.witnesses.upper(c).max(0.0));
             lo = lo.min(0.0);
@@ -1083,9 +1122,26 @@ impl BallProblem for SetProblem<'_> {
         if g.sup() < 0.0 {
             return g;
         }
+        if self.limits.as_ref().is_some_and(|l| l.outer(cb)) {
+            return point(-1.0);
+        }
         let c = c3(cb);
         let (u, _) = self.upper_gt(cb);
         let mut up = u.min(g.sup());
+        // The limits' bracket (+∞ without limits).
+        let mut lim = f64::INFINITY;
+        if let Some(l) = &mut self.limits {
+            let gap = self.opts.tol / (2.0 * TRY_BELOW);
+            up = up.min(l.upper(cb).0);
+            let margin = self.opts.tol / TRY_BELOW;
+            if up > best.max(0.0) {
+                let b = l.bracket(c, up - margin, gap, LIMIT_NODE_BUDGET);
+                up = up.min(b.hi);
+                lim = b.lo;
+            } else {
+                lim = l.lower_box(cb);
+            }
+        }
         if self.relevant {
             if let Some(r) = nearest_ref(&self.refs, c) {
                 self.witnesses
@@ -1094,11 +1150,11 @@ impl BallProblem for SetProblem<'_> {
             up = up.min(self.witnesses.upper(cb).max(0.0));
         }
         if up <= best.max(0.0) {
-            return self.unproved(cb, g.inf(), up);
+            return self.unproved(cb, g.inf().min(lim), up);
         }
         let margin = self.opts.tol / TRY_BELOW;
         let l = self.lower_gt(c, up - margin).min(self.faces(cb).inf());
-        let l = l.max(g.inf());
+        let l = l.max(g.inf()).min(lim);
         if !self.relevant {
             return iv(l.min(up), up);
         }
