@@ -251,19 +251,9 @@ fn an_interference_limited_set_ball_matches_the_reference_and_is_free_of_interfe
     let value = case["value"].as_f64().unwrap();
     assert!(r.converged() && hi - lo <= 1e-3, "[{lo}, {hi}]");
     assert!(lo <= value && value <= hi + 1e-9, "[{lo}, {hi}] vs {value}");
-    let c = certified(&r);
-    assert!(
-        c.constraints.iter().any(|a| matches!(
-            a,
-            Active::Interference {
-                legs: [4, 5],
-                orientation: Some(_),
-                ..
-            }
-        )),
-        "{:?}",
-        c.constraints
-    );
+    // Interference binds: the robot without leg diameters admits a larger ball.
+    let plain = bracket(&run(Robot::table4(), set, &opts));
+    assert!(hi < plain.0, "[{lo}, {hi}] vs {plain:?}");
     // Sampled points of the ball at sampled orientations: every leg pair clears its reach
     // (the grid distance is at most ~1e-3 above the true one), every stroke holds.
     let centre = r.center().unwrap();
