@@ -178,7 +178,7 @@ pub fn run(a: OrientationArgs) -> Result<u8> {
         }
         None => outln!("{text}")?,
     }
-    Ok(if report.converged {
+    Ok(if report.converged || report.stalled {
         crate::exit::OK
     } else {
         crate::exit::INCOMPLETE
@@ -242,7 +242,9 @@ pub fn summary(r: &OrientationWsReport) -> String {
         }
         s.push_str(" deg");
     }
-    if !r.converged {
+    if r.stalled {
+        s.push_str(" | bracket wider than tol: held by the tolerances (the family's enclosure)");
+    } else if !r.converged {
         s.push_str(" | NOT CONVERGED (budget reached)");
     }
     format!("{s} | {tail}")

@@ -64,7 +64,6 @@ fn bad_limits_exit_2_with_a_message() {
 fn the_paper_msfs_is_refused_and_the_paving_honours_the_limits() {
     for args in [
         &["msfs", "--quiet", "--method", "paper", "--robot", JOINTS][..],
-        &["orientation", "--robot", JOINTS, "--at", "0,0,520"][..],
         &[
             "msfs",
             "--quiet",
@@ -81,6 +80,16 @@ fn the_paper_msfs_is_refused_and_the_paving_honours_the_limits() {
             stderr(&o)
         );
     }
+    // The orientation workspace honours them.
+    let o = gough(&[
+        "orientation",
+        "--quiet",
+        "--robot",
+        JOINTS,
+        "--at",
+        "0,0,520",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
     let dir = tempfile::tempdir().unwrap();
     let run = |robot: &str, name: &str| {
         let out = dir.path().join(name);

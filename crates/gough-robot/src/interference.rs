@@ -440,7 +440,13 @@ impl InterferenceTest {
     /// The test of `robot`'s legs at `q`; `None` when fewer than two legs have a diameter.
     #[must_use]
     pub fn new(robot: &Robot, q: &M3<Interval>) -> Option<Self> {
-        let u = kin::platform_points::<Interval>(robot, q);
+        Self::from_platform_points(robot, &kin::platform_points::<Interval>(robot, q))
+    }
+
+    /// The test with given enclosures `u_i ⊇ { Q b_i }` (e.g. a mean-value enclosure over a
+    /// set of rotations); `None` when fewer than two legs have a diameter.
+    #[must_use]
+    pub fn from_platform_points(robot: &Robot, u: &[V3<Interval>; 6]) -> Option<Self> {
         let a: [V3<Interval>; 6] = std::array::from_fn(|i| kin::base::<Interval>(&robot.legs[i]));
         let mut pairs = Vec::new();
         for i in 0..6 {
@@ -552,18 +558,41 @@ impl InterferenceTest {
     }
 }
 
+impl Pair {
+    /// Inner: no interference on the box; Outer: interference everywhere on it.
+    fn verdict(&self, p: &[Lh; 3]) -> Verdict {
+        let (lower, upper) = self.bounds(p, self.reach.sup());
+        if lower >= self.reach.sup() {
+            Verdict::Inner
+        } else if upper < self.reach.inf() {
+            Verdict::Outer
+        } else {
+            Verdict::Boundary
+        }
+    }
+}
+
+impl InterferenceTest {
+    /// The verdict of each checked pair on `x` (the legs 0-based), as in the [`Test`].
+    #[must_use]
+    pub fn verdicts(&self, x: &IntervalBox) -> Vec<((usize, usize), Verdict)> {
+        let p = position(x);
+        self.pairs
+            .iter()
+            .map(|pr| ((pr.i, pr.j), pr.verdict(&p)))
+            .collect()
+    }
+}
+
 impl Test for InterferenceTest {
     fn test(&self, x: &IntervalBox) -> Verdict {
         let p = position(x);
         let mut inner = true;
         for pr in &self.pairs {
-            let (lower, upper) = pr.bounds(&p, pr.reach.sup());
-            if lower >= pr.reach.sup() {
-                continue;
-            }
-            inner = false;
-            if upper < pr.reach.inf() {
-                return Verdict::Outer;
+            match pr.verdict(&p) {
+                Verdict::Inner => {}
+                Verdict::Outer => return Verdict::Outer,
+                Verdict::Boundary => inner = false,
             }
         }
         if inner {

@@ -37,6 +37,8 @@ fn cone(center: V3<Interval>, axis: V3<Interval>, axis0: [f64; 3], max_angle: f6
 #[derive(Clone, Debug)]
 pub struct JointTest {
     constraints: Vec<SepCone>,
+    /// Per constraint: the leg (0-based) and whether it is the platform joint.
+    labels: Vec<(usize, bool)>,
 }
 
 impl JointTest {
@@ -46,21 +48,38 @@ impl JointTest {
     pub fn new(robot: &Robot, q: &M3<Interval>, centers: &[V3<Interval>; 6]) -> Option<Self> {
         let exact = |v: [f64; 3]| v.map(point);
         let mut constraints = Vec::new();
-        for (leg, c) in robot.legs.iter().zip(centers) {
+        let mut labels = Vec::new();
+        for (i, (leg, c)) in robot.legs.iter().zip(centers).enumerate() {
             if let Some(JointLimit { axis, max_angle }) = leg.base_joint {
                 constraints.push(cone(*c, exact(axis), axis, max_angle));
+                labels.push((i, false));
             }
             if let Some(JointLimit { axis, max_angle }) = leg.platform_joint {
                 constraints.push(cone(*c, kin::rotate(q, exact(axis)), axis, max_angle));
+                labels.push((i, true));
             }
         }
-        (!constraints.is_empty()).then_some(Self { constraints })
+        (!constraints.is_empty()).then_some(Self {
+            constraints,
+            labels,
+        })
     }
 
     /// One separator per limit (base and platform limits of each leg, in leg order).
     #[must_use]
     pub fn separators(&self) -> &[SepCone] {
         &self.constraints
+    }
+
+    /// The verdict of each limit on `x`, with its leg (0-based) and whether it is the platform
+    /// joint (same order as [`JointTest::separators`]).
+    #[must_use]
+    pub fn verdicts(&self, x: &IntervalBox) -> Vec<(usize, bool, Verdict)> {
+        self.constraints
+            .iter()
+            .zip(&self.labels)
+            .map(|(c, &(leg, platform))| (leg, platform, c.test(x)))
+            .collect()
     }
 }
 

@@ -135,7 +135,7 @@ pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, ba
                                       diameter) are honoured by workspace pavings (also over an \
                                       orientation set), singularity pavings and the certified \
                                       MSFS at one orientation: the paper's MSFS, the MSFS over a \
-                                      set and the orientation workspace are not available for \
+                                      set are not available for \
                                       such a robot yet";
 
 /// Refuses a robot with passive-joint limits.

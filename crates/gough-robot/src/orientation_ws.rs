@@ -5,8 +5,11 @@
 //! # Problem
 //!
 //! At a position p, an angle vector θ (a point of an [`OrientationSet`] box) is *feasible* when
-//! every leg length `ρ_i(p, Q(θ))` lies in its stroke and `det J(p, Q(θ))` has the sign σ of det
-//! J at the shape's centre θ₀. Shapes, with their norm ν:
+//! every leg length `ρ_i(p, Q(θ))` lies in its stroke, `det J(p, Q(θ))` has the sign σ of det
+//! J at the shape's centre θ₀, every passive-joint limit holds (`angle(l_i, u) ≤ α` at the base,
+//! `angle(l_i, Q w) ≤ α` at the platform, `l_i = p + Q b_i − a_i`) and no checked pair of legs
+//! interferes (segment distance at least the mean diameter). For a family of robots
+//! (tolerances) θ is feasible when it is so for every member. Shapes, with their norm ν:
 //! - **box** at torsion psi: θ = (phi, theta, psi), `Q = Rz(psi)·Ry(theta)·Rx(phi)`,
 //!   `ν(θ) = max(|phi|, |theta|)`; shape(α) = `{ν ≤ α}`, θ₀ = (0, 0, psi);
 //! - **cone** with torsion [T0, T1]: θ = (a, t, s), `Q = Rz(a)·Ry(t)·Rz(s − a)`, `ν(θ) = t`;
@@ -19,30 +22,43 @@
 //! # Certificate (branch and bound over angle sub-boxes B of D, best-first on `ν_lo(B)`)
 //!
 //! - **Discard** B when `B ∩ F = ∅` is proved: every `ρ_i²(B)` inside the inward-rounded
-//!   `[ρ_min², ρ_max²]`, and `σ·det J(B) > 0`. Both are enclosed twice and intersected: the
+//!   `[ρ_min², ρ_max²]`, every limit proved over `Q(B)` ([`JointTest`] and [`InterferenceTest`]
+//!   at p, with the shell centres and `Q b_i` enclosed over B; a joint limit undecided there also
+//!   in mean-value form, see [`Ctx::joint_mean_value`]), and `σ·det J(B) > 0`. For a family
+//!   every enclosure holds for every member (`a_i`, `b_i` as intervals, the outer stroke range
+//!   from `[inf ρ_min, sup ρ_max]`, the inner one from `[sup ρ_min, inf ρ_max]`). The strokes
+//!   and det J are enclosed twice and intersected: the
 //!   natural interval form over `Q(B)`, and the mean-value form
 //!   `f(θ) ∈ f(θ_m) + Σ_k ∂_k f(B)·(B_k − θ_m,k)` with `∂_k ρ_i² = 2 l_i·(∂Q/∂θ_k b_i)` and
 //!   `∂_k det J = Σ_i det(J with row i replaced by [∂_k u_i, ∂_k u_i × (p − a_i)])`
 //!   (`u_i = Q b_i`, row i of J is `[l_i, u_i × (p − a_i)]`). Each 6×6 interval determinant
 //!   is also enclosed as `det(J·C)/det C` for an f64 matrix C ≈ mid(J)⁻¹ (exact as given).
 //! - **Upper bound** U: θ ∈ F proved at one orientation (thin enclosure `set.at(θ)`): a leg with
-//!   `ρ_i²` outside the outward-rounded stroke range, or `σ·det J < 0`; then `α* ≤ ν(θ)`. A box
-//!   proved inside F gives its least-norm point. An f64 heuristic chooses the θ to try.
+//!   `ρ_i²` outside the outward-rounded stroke range, a limit proved violated, or
+//!   `σ·det J < 0`; then `α* ≤ ν(θ)`. For a family the proof is for one concrete member (the
+//!   nominal one or a corner of the tolerances, as an exact robot), or for all members at once;
+//!   a violation of the family's enclosure alone proves nothing. A box proved inside F gives
+//!   its least-norm point. An f64 heuristic (every constraint in f64) chooses the θ to try.
 //! - **Lower bound** L = least `ν_lo` of the boxes left undecided. Boxes with `ν_lo ≥ U` cannot
 //!   lower U and are dropped; a box proved inside F has `ν_lo ≥ U`. So a θ with `ν(θ) < L ≤ U`
 //!   lies in a discarded box, and is feasible.
 //!
 //! So `α* ∈ [L, U]`, and the search ends when `U − L ≤ tol`, or, with no violation found, when
-//! every box is discarded (then α* = cap, `capped`). A budget ends it with a wider bracket.
-//! Before the search: the pose at θ₀ must be proved in the workspace with det J of a proved sign
-//! (σ); det J ≡ 0 at an exactly known θ₀ (Fichter's torsion) is decided by
+//! every box is discarded (then α* = cap, `capped`). A budget ends it with a wider bracket. For a
+//! family the enclosure over the members does not shrink with the angles: a box left undecided
+//! where a sample orientation is undecided too is not split below [`FAMILY_STALL`] × `(U − ν_lo)`
+//! and stays in L (`stalled`).
+//! Before the search: the pose at θ₀ must be proved in the workspace, within its limits, with det
+//! J of a proved sign (σ); det J ≡ 0 at an exactly known θ₀ (Fichter's torsion) is decided by
 //! [`crate::exact::det_identically_zero`]. Otherwise the answer is `feasible: false`.
 
 use crate::exact::det_identically_zero;
+use crate::interference::{closest_params, InterferenceTest};
+use crate::joints::JointTest;
 use crate::kin::{self, M3};
 use crate::orientation_set::{AngleBox, OrientationSet, OrientationSetError};
 use crate::robot::Robot;
-use gough_core::{iv, point, sq_ranges, Interval};
+use gough_core::{iv, point, sq_ranges, Interval, IntervalBox, Verdict as GVerdict};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
@@ -56,6 +72,16 @@ pub const BOX_CAP: f64 = 90.0;
 pub const CONE_CAP: f64 = 180.0;
 /// Default bracket width (degrees).
 pub const DEFAULT_TOL: f64 = 1e-6;
+/// For a family: the constraints (least nominal margin in angle first) whose worst corner
+/// member is sought at a candidate orientation.
+const WORST_RANKED: usize = 4;
+/// For a family: an undecided box with a sample orientation undecided too (the family's
+/// enclosure, not the angles, is what is left) is not split once its width is below this
+/// fraction of `U − ν_lo`; it then bounds the bracket's lower end, and the search ends when
+/// the least key left reaches it.
+const FAMILY_STALL: f64 = 0.5;
+/// For a family that stalled: the boxes left (least key first) searched for witnesses.
+const FAMILY_WITNESS_BOXES: usize = 2000;
 /// Default budget of angle boxes.
 pub const DEFAULT_MAX_BOXES: u64 = 200_000;
 
@@ -195,6 +221,12 @@ pub enum Limit {
     RhoMax { leg: usize },
     /// det J with the sign opposite to the centre's.
     Singularity,
+    /// The base joint limit of leg `leg` (1-based).
+    BaseJoint { leg: usize },
+    /// The platform joint limit of leg `leg` (1-based).
+    PlatformJoint { leg: usize },
+    /// Legs `legs[0] < legs[1]` (1-based) interfere.
+    Interference { legs: [usize; 2] },
 }
 
 impl Limit {
@@ -205,6 +237,9 @@ impl Limit {
             Self::RhoMin { leg } => format!("leg {leg} at rho_min"),
             Self::RhoMax { leg } => format!("leg {leg} at rho_max"),
             Self::Singularity => "singularity".into(),
+            Self::BaseJoint { leg } => format!("leg {leg} base joint"),
+            Self::PlatformJoint { leg } => format!("leg {leg} platform joint"),
+            Self::Interference { legs } => format!("legs {}-{} interference", legs[0], legs[1]),
         }
     }
 }
@@ -256,8 +291,12 @@ pub struct OrientationWsReport {
     /// No infeasible orientation up to the cap: `alpha = [cap, cap]`.
     pub capped: bool,
     pub tol: f64,
-    /// `hi − lo ≤ tol` or capped (false: a budget stopped the search).
+    /// `hi − lo ≤ tol` or capped (false: a budget stopped the search, or `stalled`).
     pub converged: bool,
+    /// A family whose bracket is kept wider than `tol` by the enclosure over its members, not
+    /// by a budget (a larger budget does not narrow it; a smaller tolerance table does).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stalled: bool,
     /// The orientation proved infeasible at `alpha.hi`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub binding: Option<Binding>,
@@ -275,7 +314,7 @@ pub struct OrientationWsReport {
 pub enum AngleClass {
     /// Every orientation feasible.
     Inside,
-    /// Some leg out of its stroke at every orientation.
+    /// Some leg out of its stroke, or a pose limit violated, at every orientation.
     Outside,
     /// det J of the sign opposite to the centre's at every orientation (legs not proved out).
     Singular,
@@ -393,18 +432,49 @@ fn invert6(m: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
     inv.iter().flatten().all(|v| v.is_finite()).then_some(inv)
 }
 
-/// The robot at p, with the shape's set and σ.
+/// The robot at p, with the shape's set and σ. For a family, `a_i`, `b_i` and the stroke ranges
+/// are enclosures over every member (`outer` ⊇ and `inner` ⊆ every member's `[ρ_min², ρ_max²]`).
 struct Ctx<'a> {
     robot: &'a Robot,
     shape: Shape,
+    cap: f64,
     set: OrientationSet,
     p: [Interval; 3],
+    /// p as a point box.
+    px: IntervalBox,
+    /// `a_i`.
+    a: [[Interval; 3]; 6],
     /// `p − a_i`.
     pa: [[Interval; 3]; 6],
     b: [[Interval; 3]; 6],
     outer: [Interval; 6],
     inner: [Interval; 6],
     sigma: f64,
+    /// Joint limits or an interference check.
+    limits: bool,
+    /// The joint limits and interference pairs (f64 heuristics).
+    pose_limits: Vec<Limit>,
+    family: bool,
+}
+
+/// The enclosures of one box that the mean-value forms use.
+struct MeanValue<'a> {
+    q: &'a M3<Interval>,
+    qm: &'a M3<Interval>,
+    l: &'a [[Interval; 3]; 6],
+    lm: &'a [[Interval; 3]; 6],
+    d: &'a [M3<Interval>; 3],
+    du: &'a [[[Interval; 3]; 6]; 3],
+    off: &'a [Interval; 3],
+    vary: &'a [usize],
+}
+
+/// What the pose limits say over an interval rotation.
+enum LimitsVerdict {
+    Inside,
+    Out(Limit),
+    /// The limits not decided.
+    Unknown(Vec<Limit>),
 }
 
 fn dot(a: [Interval; 3], b: [Interval; 3]) -> Interval {
@@ -435,24 +505,267 @@ impl<'a> Ctx<'a> {
     ) -> Result<Self, OrientationWsError> {
         let set = shape.domain(cap)?;
         let pi = p.map(point);
+        // Outer range from [inf ρ_min, sup ρ_max] (rounded outward), inner range from
+        // [sup ρ_min, inf ρ_max] (rounded inward), as in `Workspace::new`.
         let both: [(Interval, Interval); 6] = std::array::from_fn(|i| {
-            let [lo, hi] = robot.legs[i].stroke;
-            sq_ranges(lo, hi)
+            let [lo, hi] = robot.legs[i].stroke_iv();
+            (
+                sq_ranges(lo.inf(), hi.sup()).0,
+                sq_ranges(lo.sup(), hi.inf()).1,
+            )
         });
+        let a: [[Interval; 3]; 6] = std::array::from_fn(|i| kin::base(&robot.legs[i]));
         Ok(Self {
             robot,
             shape,
+            cap,
             set,
             p: pi,
-            pa: std::array::from_fn(|i| {
-                let a = robot.legs[i].base;
-                [0, 1, 2].map(|k| pi[k] - point(a[k]))
-            }),
-            b: std::array::from_fn(|i| robot.legs[i].platform.map(point)),
+            px: IntervalBox::new(&pi)
+                .map_err(|e| OrientationWsError::Option(format!("the point: {e}")))?,
+            a,
+            pa: std::array::from_fn(|i| [0, 1, 2].map(|k| pi[k] - a[i][k])),
+            b: std::array::from_fn(|i| kin::platform(&robot.legs[i])),
             outer: both.map(|r| r.0),
             inner: both.map(|r| r.1),
             sigma: 1.0,
+            limits: robot.has_limits(),
+            pose_limits: constraints(robot)
+                .into_iter()
+                .filter(Limit::is_pose_limit)
+                .collect(),
+            family: robot.is_family(),
         })
+    }
+
+    /// The context of one member robot (same shape, point and σ).
+    fn member<'b>(&self, m: &'b Robot) -> Option<Ctx<'b>> {
+        let mut c = Ctx::new(m, self.shape, self.cap, self.p.map(|v| v.inf())).ok()?;
+        c.sigma = self.sigma;
+        Some(c)
+    }
+
+    /// The joint limits and the interference check at the interval rotation `q` (`u_i = Q b_i`
+    /// enclosed), with the existing certified tests ([`JointTest`], [`InterferenceTest`]) at
+    /// the point p: `Out` when one is violated at every rotation of `q` and every member,
+    /// `Inside` when all hold at all of them. `u` may be tighter than `Q b_i` over `q` (it must
+    /// enclose `Q b_i` for every rotation of the set and every member).
+    fn limits_verdict(&self, q: &M3<Interval>, u: &[[Interval; 3]; 6]) -> LimitsVerdict {
+        let centers: [[Interval; 3]; 6] =
+            std::array::from_fn(|i| [0, 1, 2].map(|k| self.a[i][k] - u[i][k]));
+        let x = &self.px;
+        let mut open = Vec::new();
+        if let Some(j) = JointTest::new(self.robot, q, &centers) {
+            for (i, platform, v) in j.verdicts(x) {
+                let leg = i + 1;
+                let l = if platform {
+                    Limit::PlatformJoint { leg }
+                } else {
+                    Limit::BaseJoint { leg }
+                };
+                match v {
+                    GVerdict::Outer => return LimitsVerdict::Out(l),
+                    GVerdict::Boundary => open.push(l),
+                    GVerdict::Inner => {}
+                }
+            }
+        }
+        if let Some(t) = InterferenceTest::from_platform_points(self.robot, u) {
+            for ((i, j), v) in t.verdicts(x) {
+                let l = Limit::Interference {
+                    legs: [i + 1, j + 1],
+                };
+                match v {
+                    GVerdict::Outer => return LimitsVerdict::Out(l),
+                    GVerdict::Boundary => open.push(l),
+                    GVerdict::Inner => {}
+                }
+            }
+        }
+        if open.is_empty() {
+            LimitsVerdict::Inside
+        } else {
+            LimitsVerdict::Unknown(open)
+        }
+    }
+
+    /// A joint limit `g = l·v − k|l| ≥ 0` (`v` the base axis or `Q w`, `k = cos α·|w|`, as in
+    /// [`JointTest`]) in mean-value form over the box:
+    /// `g(B) ⊆ g(θ_m) + Σ_k ∂_k g(B)·(B_k − θ_m,k)`, `∂_k g = ∂_k l·v + l·∂_k v − k (l·∂_k l)/|l|`
+    /// with `∂_k l = ∂_k u_i`, `∂_k v = (∂Q/∂θ_k) w`, every factor enclosed over the box (and
+    /// every member). `Some(true)`: the limit holds on the box; `Some(false)`: violated on all
+    /// of it; `None` for an interference pair or undecided.
+    fn joint_mean_value(&self, lim: Limit, f: &MeanValue) -> Option<bool> {
+        let (leg, platform) = match lim {
+            Limit::BaseJoint { leg } => (leg - 1, false),
+            Limit::PlatformJoint { leg } => (leg - 1, true),
+            _ => return None,
+        };
+        let jl = if platform {
+            self.robot.legs[leg].platform_joint
+        } else {
+            self.robot.legs[leg].base_joint
+        }?;
+        let w = jl.axis.map(point);
+        let (_, c) = gough_core::interval::sin_cos_deg(jl.max_angle);
+        let k = c * kin::norm2(w).sqrt();
+        let v = |q: &M3<Interval>| if platform { kin::rotate(q, w) } else { w };
+        let (l, lm) = (f.l[leg], f.lm[leg]);
+        let (vb, vm) = (v(f.q), v(f.qm));
+        let nl = kin::norm2(l).sqrt();
+        let mut g = dot(lm, vm) - k * kin::norm2(lm).sqrt();
+        for &j in f.vary {
+            let dl = f.du[j][leg];
+            let dv = if platform {
+                kin::rotate(&f.d[j], w)
+            } else {
+                [point(0.0); 3]
+            };
+            let dg = dot(dl, vb) + dot(l, dv) - k * dot(l, dl) / nl;
+            g += dg * f.off[j];
+        }
+        if g.is_empty() {
+            None
+        } else if g.inf() >= 0.0 {
+            Some(true)
+        } else if g.sup() < 0.0 {
+            Some(false)
+        } else {
+            None
+        }
+    }
+
+    /// The smear `|∂g/∂θ_k|·wid(B_k)` of undecided limits, by f64 central differences at the
+    /// midpoint (heuristic).
+    fn limit_smear(&self, b: &AngleBox, open: &[Limit]) -> [f64; 3] {
+        let m = OrientationSet::mid(b);
+        let p = self.p.map(|v| v.inf());
+        let mut sm = [0.0f64; 3];
+        for k in 0..3 {
+            let w = b[k][1] - b[k][0];
+            if w <= 0.0 {
+                continue;
+            }
+            let h = (0.25 * w).min(1e-3);
+            let (mut ap, mut am) = (m, m);
+            ap[k] += h;
+            am[k] -= h;
+            let (qp, qm) = (self.set.matrix_f64(ap), self.set.matrix_f64(am));
+            for l in open {
+                let g = (margin_f64(self.robot, &qp, p, *l, self.sigma)
+                    - margin_f64(self.robot, &qm, p, *l, self.sigma))
+                    / (2.0 * h);
+                if g.is_finite() {
+                    sm[k] += g.abs() * w;
+                }
+            }
+        }
+        sm
+    }
+
+    /// Every constraint of the robot (strokes, limits, singularity).
+    fn constraints(&self) -> Vec<Limit> {
+        constraints(self.robot)
+    }
+}
+
+/// Every constraint of a robot (strokes, limits, singularity).
+fn constraints(r: &Robot) -> Vec<Limit> {
+    {
+        let mut v = Vec::new();
+        for leg in 1..=6 {
+            v.push(Limit::RhoMin { leg });
+            v.push(Limit::RhoMax { leg });
+            if r.legs[leg - 1].base_joint.is_some() {
+                v.push(Limit::BaseJoint { leg });
+            }
+            if r.legs[leg - 1].platform_joint.is_some() {
+                v.push(Limit::PlatformJoint { leg });
+            }
+        }
+        if r.has_interference_check() {
+            for i in 0..6 {
+                for j in i + 1..6 {
+                    if r.legs[i].diameter.is_some() && r.legs[j].diameter.is_some() {
+                        v.push(Limit::Interference {
+                            legs: [i + 1, j + 1],
+                        });
+                    }
+                }
+            }
+        }
+        v.push(Limit::Singularity);
+        v
+    }
+}
+
+impl Ctx<'_> {
+    /// A member of the family that seems worst at θ (f64 heuristic): the constraint with the
+    /// least linearised worst-case margin over the tolerances, measured in angle (the margin
+    /// over its angle gradient), and the corner of the parameters that lowers it.
+    fn worst_member(&self, a: [f64; 3]) -> Option<Robot> {
+        if !self.family {
+            return None;
+        }
+        let nominal = self.robot.nominal();
+        let p = self.p.map(|v| v.inf());
+        let q = self.set.matrix_f64(a);
+        let h = 1e-4;
+        let qs: Vec<M3<f64>> = (0..3)
+            .flat_map(|k| {
+                let (mut ap, mut am) = (a, a);
+                ap[k] += h;
+                am[k] -= h;
+                [self.set.matrix_f64(ap), self.set.matrix_f64(am)]
+            })
+            .collect();
+        // The nominal margins in angle; the tolerances are weighed for the few least.
+        let mut ranked: Vec<(f64, Limit, f64, f64)> = self
+            .constraints()
+            .into_iter()
+            .map(|c| {
+                let m0 = margin_f64(&nominal, &q, p, c, self.sigma);
+                let g2: f64 = (0..3)
+                    .map(|k| {
+                        let d = (margin_f64(&nominal, &qs[2 * k], p, c, self.sigma)
+                            - margin_f64(&nominal, &qs[2 * k + 1], p, c, self.sigma))
+                            / (2.0 * h);
+                        d * d
+                    })
+                    .sum();
+                let g = g2.sqrt().max(1e-300);
+                (m0 / g, c, m0, g)
+            })
+            .filter(|t| t.0.is_finite())
+            .collect();
+        ranked.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut best: Option<(f64, Robot)> = None;
+        let mut m = nominal.clone();
+        for &(_, c, m0, g) in ranked.iter().take(WORST_RANKED) {
+            let mut corner = nominal.clone();
+            let mut worst = m0;
+            for i in c.legs() {
+                for (kind, k) in PARAMS {
+                    let (lo, hi) = param_bounds(self.robot, i, kind, k);
+                    if lo >= hi {
+                        continue;
+                    }
+                    let v0 = param_bounds(&nominal, i, kind, k).0;
+                    set_param(&mut m, i, kind, k, lo);
+                    let gl = margin_f64(&m, &q, p, c, self.sigma);
+                    set_param(&mut m, i, kind, k, hi);
+                    let gh = margin_f64(&m, &q, p, c, self.sigma);
+                    set_param(&mut m, i, kind, k, v0);
+                    set_param(&mut corner, i, kind, k, if gl < gh { lo } else { hi });
+                    worst += gl.min(gh) - m0;
+                }
+            }
+            let score = worst / g;
+            if score.is_finite() && best.as_ref().is_none_or(|(s, _)| score < *s) {
+                best = Some((score, corner));
+            }
+        }
+        best.map(|(_, r)| r)
     }
 
     fn legs(&self, q: &M3<Interval>) -> ([[Interval; 3]; 6], [[Interval; 3]; 6]) {
@@ -494,8 +807,8 @@ impl<'a> Ctx<'a> {
         let thin = OrientationSet::is_point(b);
         let vary: Vec<usize> = (0..3).filter(|&k| b[k][0] < b[k][1]).collect();
         let m = OrientationSet::mid(b);
-        let (um, lm, d, off) = if thin {
-            (u, l, None, [point(0.0); 3])
+        let (qm, um, lm, d, off) = if thin {
+            (q, u, l, None, [point(0.0); 3])
         } else {
             let qm = self.set.at(m).q;
             let (um, lm) = self.legs(&qm);
@@ -504,7 +817,7 @@ impl<'a> Ctx<'a> {
                 Shape::Cone { .. } => crate::orientation_set::tilt_torsion_derivatives(b),
             };
             let off = std::array::from_fn(|k| iv(b[k][0], b[k][1]) - point(m[k]));
-            (um, lm, Some(d), off)
+            (qm, um, lm, Some(d), off)
         };
         // ∂_k u_i over the box.
         let du: Option<[[[Interval; 3]; 6]; 3]> = d.map(|d| {
@@ -542,8 +855,57 @@ impl<'a> Ctx<'a> {
                 }
             }
         }
+        let mut lim_smear = [0.0f64; 3];
+        if self.limits {
+            // u_i in mean-value form too (tight in the azimuth of a cone).
+            let ut: [[Interval; 3]; 6] = match &du {
+                Some(du) => std::array::from_fn(|i| {
+                    std::array::from_fn(|c| {
+                        let mut v = um[i][c];
+                        for &k in &vary {
+                            v += du[k][i][c] * off[k];
+                        }
+                        meet(u[i][c], v)
+                    })
+                }),
+                None => u,
+            };
+            match self.limits_verdict(&q, &ut) {
+                LimitsVerdict::Out(lim) => return Verdict::Out(lim),
+                LimitsVerdict::Unknown(mut open) => {
+                    if let (Some(d), Some(du)) = (&d, &du) {
+                        let mf = MeanValue {
+                            q: &q,
+                            qm: &qm,
+                            l: &l,
+                            lm: &lm,
+                            d,
+                            du,
+                            off: &off,
+                            vary: &vary,
+                        };
+                        let mut left = Vec::new();
+                        for lim in open {
+                            match self.joint_mean_value(lim, &mf) {
+                                Some(true) => {}
+                                Some(false) => return Verdict::Out(lim),
+                                None => left.push(lim),
+                            }
+                        }
+                        open = left;
+                    }
+                    if !open.is_empty() {
+                        if !thin {
+                            lim_smear = self.limit_smear(b, &open);
+                        }
+                        all_in = false;
+                    }
+                }
+                LimitsVerdict::Inside => {}
+            }
+        }
         if !all_in && !full {
-            return Verdict::Unknown(smear);
+            return Verdict::Unknown(combine(smear, lim_smear));
         }
         let j: [[Interval; 6]; 6] = std::array::from_fn(|i| row(u[i], l[i], self.pa[i]));
         let mut det = kin::det6(&j);
@@ -580,7 +942,7 @@ impl<'a> Ctx<'a> {
         match self.det_verdict(det) {
             Some(false) => Verdict::Out(Limit::Singularity),
             Some(true) if all_in => Verdict::Inside,
-            _ => Verdict::Unknown(smear),
+            _ => Verdict::Unknown(combine(smear, lim_smear)),
         }
     }
 
@@ -596,6 +958,13 @@ impl<'a> Ctx<'a> {
                 return false;
             }
         }
+        if self.limits {
+            for c in &self.pose_limits {
+                if !(margin_f64(r, &q, p, *c, self.sigma) > 0.0) {
+                    return false;
+                }
+            }
+        }
         self.sigma * kin::det6_lu(&kin::jacobian(r, &q, p)) > 0.0
     }
 
@@ -607,9 +976,52 @@ impl<'a> Ctx<'a> {
         }
     }
 
+    /// A certified infeasible θ near an f64-infeasible one (see [`Ctx::refine_one`]). For a
+    /// family, of a concrete member (the nominal one or [`Ctx::worst_member`] at θ) as an exact
+    /// robot: that member violates a constraint at θ, so α* ≤ ν(θ).
+    fn refine(&self, a: [f64; 3]) -> Option<([f64; 3], Limit)> {
+        if !self.family {
+            return self.refine_one(a);
+        }
+        let mut members = vec![self.robot.nominal()];
+        members.extend(self.worst_member(a));
+        let mut best: Option<([f64; 3], Limit)> = None;
+        for m in &members {
+            let Some(c) = self.member(m) else { continue };
+            if c.feasible_f64(a) {
+                continue;
+            }
+            if let Some((t, l)) = c.refine_one(a) {
+                if best.is_none_or(|(b, _)| self.shape.norm(t) < self.shape.norm(b)) {
+                    best = Some((t, l));
+                }
+            }
+        }
+        best
+    }
+
+    /// For a family: the box is narrower than [`FAMILY_STALL`] × `gap` and the family's
+    /// enclosure decides neither way at one of its sample orientations (midpoint, least-norm
+    /// point, corners): splitting the angles cannot decide it there.
+    fn stalled(&self, b: &AngleBox, gap: f64) -> bool {
+        let w = (0..3).map(|k| b[k][1] - b[k][0]).fold(0.0, f64::max);
+        if !(w <= FAMILY_STALL * gap) {
+            return false;
+        }
+        self.samples(b)
+            .into_iter()
+            .any(|a| matches!(self.test(&a.map(|v| [v, v]), true), Verdict::Unknown(_)))
+    }
+
+    /// For a family: the f64 test of the member [`Ctx::worst_member`] at θ (heuristic).
+    fn worst_infeasible_f64(&self, a: [f64; 3]) -> bool {
+        self.worst_member(a)
+            .is_some_and(|m| self.member(&m).is_some_and(|c| !c.feasible_f64(a)))
+    }
+
     /// From an f64-infeasible θ: bisection on the segment from its foot, then certification
     /// just past the crossing. Returns a certified infeasible θ.
-    fn refine(&self, a: [f64; 3]) -> Option<([f64; 3], Limit)> {
+    fn refine_one(&self, a: [f64; 3]) -> Option<([f64; 3], Limit)> {
         let f = self.shape.foot(a);
         let at = |t: f64| -> [f64; 3] { std::array::from_fn(|k| f[k] + t * (a[k] - f[k])) };
         if !self.feasible_f64(f) {
@@ -680,6 +1092,110 @@ impl<'a> Ctx<'a> {
     }
 }
 
+impl Limit {
+    /// A joint limit or an interference pair.
+    fn is_pose_limit(&self) -> bool {
+        matches!(
+            self,
+            Self::BaseJoint { .. } | Self::PlatformJoint { .. } | Self::Interference { .. }
+        )
+    }
+
+    /// The legs (0-based) whose parameters the constraint depends on.
+    fn legs(&self) -> Vec<usize> {
+        match *self {
+            Self::RhoMin { leg }
+            | Self::RhoMax { leg }
+            | Self::BaseJoint { leg }
+            | Self::PlatformJoint { leg } => vec![leg - 1],
+            Self::Interference { legs } => vec![legs[0] - 1, legs[1] - 1],
+            Self::Singularity => (0..6).collect(),
+        }
+    }
+}
+
+/// The parameters of a leg: (0 base, 1 platform, 2 stroke; coordinate).
+const PARAMS: [(u8, usize); 8] = [
+    (0, 0),
+    (0, 1),
+    (0, 2),
+    (1, 0),
+    (1, 1),
+    (1, 2),
+    (2, 0),
+    (2, 1),
+];
+
+fn param_bounds(r: &Robot, i: usize, kind: u8, k: usize) -> (f64, f64) {
+    let b = r.legs[i].bounds();
+    let [lo, hi] = match kind {
+        0 => b.base[k],
+        1 => b.platform[k],
+        _ => b.stroke[k],
+    };
+    (lo, hi)
+}
+
+fn set_param(r: &mut Robot, i: usize, kind: u8, k: usize, v: f64) {
+    let l = &mut r.legs[i];
+    match kind {
+        0 => l.base[k] = v,
+        1 => l.platform[k] = v,
+        _ => l.stroke[k] = v,
+    }
+}
+
+/// The f64 margin of one constraint (positive: satisfied; heuristics only): strokes and
+/// interference in mm, joint limits in degrees, the singularity as `σ·det J`.
+fn margin_f64(r: &Robot, q: &M3<f64>, p: [f64; 3], c: Limit, sigma: f64) -> f64 {
+    let l = |i: usize| -> [f64; 3] {
+        let u = kin::rotate(q, r.legs[i].platform);
+        let a = r.legs[i].base;
+        [0, 1, 2].map(|k| p[k] + u[k] - a[k])
+    };
+    let len = |v: [f64; 3]| kin::norm2(v).sqrt();
+    let angle = |x: [f64; 3], y: [f64; 3]| {
+        let d = x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+        (d / (len(x) * len(y))).clamp(-1.0, 1.0).acos().to_degrees()
+    };
+    match c {
+        Limit::RhoMin { leg } => len(l(leg - 1)) - r.legs[leg - 1].stroke[0],
+        Limit::RhoMax { leg } => r.legs[leg - 1].stroke[1] - len(l(leg - 1)),
+        Limit::BaseJoint { leg } => r.legs[leg - 1]
+            .base_joint
+            .map_or(f64::INFINITY, |j| j.max_angle - angle(l(leg - 1), j.axis)),
+        Limit::PlatformJoint { leg } => r.legs[leg - 1].platform_joint.map_or(f64::INFINITY, |j| {
+            j.max_angle - angle(l(leg - 1), kin::rotate(q, j.axis))
+        }),
+        Limit::Interference { legs: [i, j] } => {
+            let (i, j) = (i - 1, j - 1);
+            let (Some(di), Some(dj)) = (r.legs[i].diameter, r.legs[j].diameter) else {
+                return f64::INFINITY;
+            };
+            let (ai, aj) = (r.legs[i].base, r.legs[j].base);
+            let w = [0, 1, 2].map(|k| ai[k] - aj[k]);
+            let (ei, ej) = (l(i), l(j));
+            let (s, t) = closest_params(w, ei, ej);
+            len([0, 1, 2].map(|k| w[k] + s * ei[k] - t * ej[k])) - 0.5 * (di + dj)
+        }
+        Limit::Singularity => sigma * kin::det6_lu(&kin::jacobian(r, q, p)),
+    }
+}
+
+/// The split smear of the strokes and det J with that of the limits, each scaled to a largest
+/// entry of 1.
+fn combine(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    let ma = a.iter().copied().fold(0.0, f64::max);
+    let mb = b.iter().copied().fold(0.0, f64::max);
+    if !(mb > 0.0 && mb.is_finite()) {
+        return a;
+    }
+    if !(ma > 0.0 && ma.is_finite()) {
+        return b;
+    }
+    std::array::from_fn(|k| a[k] / ma + b[k] / mb)
+}
+
 struct Item {
     key: f64,
     serial: u64,
@@ -743,11 +1259,6 @@ pub fn orientation_workspace(
     opts: &OrientationWsOptions,
 ) -> Result<OrientationWsReport, OrientationWsError> {
     let start = Instant::now();
-    if robot.has_limits() {
-        return Err(OrientationWsError::Option(
-            crate::model::JOINTS_UNSUPPORTED.into(),
-        ));
-    }
     check_point(p)?;
     check_shape(&opts.shape)?;
     if !(opts.tol.is_finite() && opts.tol > 0.0) {
@@ -779,6 +1290,7 @@ pub fn orientation_workspace(
         capped: false,
         tol: opts.tol,
         converged: true,
+        stalled: false,
         binding: None,
         det_sign: None,
         boxes: 0,
@@ -817,6 +1329,26 @@ pub fn orientation_workspace(
                 i + 1
             ));
             return finish(report);
+        }
+    }
+    if ctx.limits {
+        match ctx.limits_verdict(&oc.q, &uc) {
+            LimitsVerdict::Inside => {}
+            LimitsVerdict::Out(l) => {
+                report.reason = Some(format!(
+                    "the pose at the centre orientation violates a pose limit ({})",
+                    l.describe()
+                ));
+                return finish(report);
+            }
+            LimitsVerdict::Unknown(open) => {
+                report.reason = Some(format!(
+                    "the pose at the centre orientation is not proved to satisfy its pose limits                      ({} undecided: at the limit within rounding{})",
+                    open[0].describe(),
+                    if ctx.family { " or for some member" } else { "" }
+                ));
+                return finish(report);
+            }
         }
     }
     let d0 = ctx.det(&uc, &lc);
@@ -861,6 +1393,9 @@ pub fn orientation_workspace(
         if best.is_some() && top.key >= upper - opts.tol {
             break;
         }
+        if ctx.family && top.key >= stuck {
+            break;
+        }
         if boxes >= opts.max_boxes || opts.time_limit.is_some_and(|t| start.elapsed() >= t) {
             stopped = true;
             break;
@@ -881,12 +1416,18 @@ pub fn orientation_workspace(
             }
             Verdict::Unknown(sm) => sm,
         };
-        for s in ctx.samples(&b) {
-            if shape.norm(s) < upper && !ctx.feasible_f64(s) {
+        for (j, s) in ctx.samples(&b).into_iter().enumerate() {
+            if shape.norm(s) < upper
+                && (!ctx.feasible_f64(s) || ctx.family && j < 2 && ctx.worst_infeasible_f64(s))
+            {
                 if let Some((a, l)) = ctx.refine(s) {
                     update(a, l, &mut upper, &mut best);
                 }
             }
+        }
+        if ctx.family && ctx.stalled(&b, upper - item.key) {
+            stuck = stuck.min(item.key);
+            continue;
         }
         match ctx.split(&b, smear) {
             Some((l, h)) => {
@@ -901,10 +1442,29 @@ pub fn orientation_workspace(
             None => stuck = stuck.min(item.key),
         }
     }
+    // A stalled family: the boxes left are searched for witnesses only (they cannot raise L).
+    if ctx.family && !stopped && stuck < f64::INFINITY {
+        let mut rest: Vec<Item> = heap.drain().collect();
+        rest.sort_by(|x, y| x.key.total_cmp(&y.key));
+        for item in rest.iter().take(FAMILY_WITNESS_BOXES) {
+            if item.key >= upper || opts.time_limit.is_some_and(|t| start.elapsed() >= t) {
+                break;
+            }
+            for s in ctx.samples(&item.b) {
+                if shape.norm(s) < upper && (!ctx.feasible_f64(s) || ctx.worst_infeasible_f64(s)) {
+                    if let Some((a, l)) = ctx.refine(s) {
+                        update(a, l, &mut upper, &mut best);
+                    }
+                }
+            }
+        }
+        heap.extend(rest);
+    }
     let left = heap.peek().map_or(f64::INFINITY, |t| t.key);
     let lo = upper.min(left).min(stuck);
     report.boxes = boxes;
     report.converged = !stopped && stuck == f64::INFINITY;
+    report.stalled = !stopped && ctx.family && stuck < f64::INFINITY;
     match best {
         None if report.converged && lo == cap => {
             report.feasible = true;
@@ -956,11 +1516,6 @@ pub fn orientation_paving(
     eps: f64,
     max_cells: usize,
 ) -> Result<Option<AnglePaving>, OrientationWsError> {
-    if robot.has_limits() {
-        return Err(OrientationWsError::Option(
-            crate::model::JOINTS_UNSUPPORTED.into(),
-        ));
-    }
     check_point(p)?;
     check_shape(&shape)?;
     if !(half.is_finite() && half > 0.0 && eps.is_finite() && eps > 0.0) {

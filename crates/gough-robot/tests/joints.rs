@@ -360,15 +360,15 @@ fn analyses_that_ignore_the_limits_refuse_them() {
     let m = Model::with_orientation_set(r.clone(), set, gough_robot::SetMode::Total, None).unwrap();
     let e = m.msfs(&MsfsOptions::default()).unwrap_err();
     assert!(joints(&e), "{e}");
-    let e = gough_robot::orientation_ws::orientation_workspace(
+    // The orientation workspace honours them (see tests/orientation_ws.rs).
+    assert!(gough_robot::orientation_ws::orientation_workspace(
         &r,
         [0.0, 0.0, 520.0],
         &gough_robot::orientation_ws::OrientationWsOptions::new(
             gough_robot::orientation_ws::Shape::Box { psi: 0.0 },
         ),
     )
-    .unwrap_err();
-    assert!(e.to_string().contains("passive-joint limits"), "{e}");
+    .is_ok());
 }
 
 /// A member of a family: every value drawn in its bounds, the joint limits kept.

@@ -181,6 +181,7 @@ fn check_case(p: [f64; 3], shape: Shape) {
         Limit::RhoMin { leg } => assert!(rho[leg - 1] <= r.legs[leg - 1].stroke[0] + 1e-9),
         Limit::RhoMax { leg } => assert!(rho[leg - 1] >= r.legs[leg - 1].stroke[1] - 1e-9),
         Limit::Singularity => assert!(det * d0 <= 1e-9 * d0.abs()),
+        l => panic!("a plain robot has no pose limit: {l:?}"),
     }
 }
 
