@@ -4,7 +4,7 @@ use crate::common::{atomically, bad};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_robot::orientation_ws::{
-    orientation_paving, AngleClass, OrientationWsReport, BOX_CAP, DEFAULT_MAX_BOXES,
+    orientation_paving, AngleClass, OrientationWsReport, WitnessMember, BOX_CAP, DEFAULT_MAX_BOXES,
 };
 use gough_robot::{orientation_workspace, OrientationSet, OrientationWsOptions, Robot, Shape};
 use gough_viz::{display_number, plane_png, plane_svg, Cell, CellClass, Curve, PlaneSpec};
@@ -241,6 +241,13 @@ pub fn summary(r: &OrientationWsReport) -> String {
             ));
         }
         s.push_str(" deg");
+        if let Some(m) = b.member {
+            s.push_str(match m {
+                WitnessMember::EveryMember => " (every member)",
+                WitnessMember::Nominal => " (nominal member)",
+                WitnessMember::Corner => " (a tolerance corner member)",
+            });
+        }
     }
     if r.stalled {
         s.push_str(" | bracket wider than tol: held by the tolerances (the family's enclosure)");

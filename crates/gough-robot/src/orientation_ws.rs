@@ -244,6 +244,18 @@ impl Limit {
     }
 }
 
+/// For a family: whose violation the binding orientation proves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum WitnessMember {
+    /// Every member (the family's enclosure is violated as a whole).
+    EveryMember,
+    /// The nominal member.
+    Nominal,
+    /// A corner of the tolerances (every value at one end of its bounds).
+    Corner,
+}
+
 /// Azimuth, tilt and torsion (degrees) of a cone orientation.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TiltTorsionAngles {
@@ -263,6 +275,9 @@ pub struct Binding {
     /// The cone's own angles (cone only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tilt_torsion: Option<TiltTorsionAngles>,
+    /// For a family: the member proved to violate `limit` there.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub member: Option<WitnessMember>,
 }
 
 /// The `gough orientation --output` document.
@@ -979,21 +994,23 @@ impl Ctx<'_> {
     /// A certified infeasible θ near an f64-infeasible one (see [`Ctx::refine_one`]). For a
     /// family, of a concrete member (the nominal one or [`Ctx::worst_member`] at θ) as an exact
     /// robot: that member violates a constraint at θ, so α* ≤ ν(θ).
-    fn refine(&self, a: [f64; 3]) -> Option<([f64; 3], Limit)> {
+    fn refine(&self, a: [f64; 3]) -> Option<([f64; 3], Limit, WitnessMember)> {
         if !self.family {
-            return self.refine_one(a);
+            return self
+                .refine_one(a)
+                .map(|(t, l)| (t, l, WitnessMember::EveryMember));
         }
-        let mut members = vec![self.robot.nominal()];
-        members.extend(self.worst_member(a));
-        let mut best: Option<([f64; 3], Limit)> = None;
-        for m in &members {
+        let mut members = vec![(self.robot.nominal(), WitnessMember::Nominal)];
+        members.extend(self.worst_member(a).map(|m| (m, WitnessMember::Corner)));
+        let mut best: Option<([f64; 3], Limit, WitnessMember)> = None;
+        for (m, tag) in &members {
             let Some(c) = self.member(m) else { continue };
             if c.feasible_f64(a) {
                 continue;
             }
             if let Some((t, l)) = c.refine_one(a) {
-                if best.is_none_or(|(b, _)| self.shape.norm(t) < self.shape.norm(b)) {
-                    best = Some((t, l));
+                if best.is_none_or(|(b, _, _)| self.shape.norm(t) < self.shape.norm(b)) {
+                    best = Some((t, l, *tag));
                 }
             }
         }
@@ -1378,17 +1395,18 @@ pub fn orientation_workspace(
         b: root,
     });
     let mut upper = cap;
-    let mut best: Option<([f64; 3], Limit)> = None;
+    let mut best: Option<([f64; 3], Limit, WitnessMember)> = None;
     let mut stuck = f64::INFINITY;
     let mut stopped = false;
     let mut boxes = 0u64;
-    let update = |a: [f64; 3], l: Limit, upper: &mut f64, best: &mut Option<_>| {
-        let n = shape.norm(a);
-        if n < *upper || best.is_none() && n <= *upper {
-            *upper = n;
-            *best = Some((a, l));
-        }
-    };
+    let update =
+        |(a, l, m): ([f64; 3], Limit, WitnessMember), upper: &mut f64, best: &mut Option<_>| {
+            let n = shape.norm(a);
+            if n < *upper || best.is_none() && n <= *upper {
+                *upper = n;
+                *best = Some((a, l, m));
+            }
+        };
     while let Some(top) = heap.peek() {
         if best.is_some() && top.key >= upper - opts.tol {
             break;
@@ -1411,7 +1429,7 @@ pub fn orientation_workspace(
             Verdict::Out(l) => {
                 let a = shape.least_norm_point(&b);
                 let l = ctx.certify(a).unwrap_or(l);
-                update(a, l, &mut upper, &mut best);
+                update((a, l, WitnessMember::EveryMember), &mut upper, &mut best);
                 continue;
             }
             Verdict::Unknown(sm) => sm,
@@ -1420,8 +1438,8 @@ pub fn orientation_workspace(
             if shape.norm(s) < upper
                 && (!ctx.feasible_f64(s) || ctx.family && j < 2 && ctx.worst_infeasible_f64(s))
             {
-                if let Some((a, l)) = ctx.refine(s) {
-                    update(a, l, &mut upper, &mut best);
+                if let Some(w) = ctx.refine(s) {
+                    update(w, &mut upper, &mut best);
                 }
             }
         }
@@ -1452,8 +1470,8 @@ pub fn orientation_workspace(
             }
             for s in ctx.samples(&item.b) {
                 if shape.norm(s) < upper && (!ctx.feasible_f64(s) || ctx.worst_infeasible_f64(s)) {
-                    if let Some((a, l)) = ctx.refine(s) {
-                        update(a, l, &mut upper, &mut best);
+                    if let Some(w) = ctx.refine(s) {
+                        update(w, &mut upper, &mut best);
                     }
                 }
             }
@@ -1475,7 +1493,7 @@ pub fn orientation_workspace(
             report.feasible = true;
             report.alpha = Some(AlphaBracket { lo, hi: cap });
         }
-        Some((a, limit)) => {
+        Some((a, limit, member)) => {
             report.alpha = Some(AlphaBracket { lo, hi: upper });
             report.converged = report.converged && upper - lo <= opts.tol;
             report.feasible = upper > 0.0;
@@ -1498,6 +1516,7 @@ pub fn orientation_workspace(
                     tilt: a[1] + 0.0,
                     torsion: a[2] + 0.0,
                 }),
+                member: ctx.family.then_some(member),
             });
         }
     }
