@@ -208,3 +208,57 @@ fn a_budget_exits_3_with_the_bracket_so_far() {
     assert!(stdout(&o).contains("NOT CONVERGED"));
     drop(dir);
 }
+
+const REAL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/table4-real.toml");
+const JOINTS12: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../data/reference/table4-joints12.toml"
+);
+const LEGS59: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../data/reference/table4-legs59.toml"
+);
+
+#[test]
+fn limits_and_tolerances_are_honoured_and_the_limit_is_named() {
+    // A family with joint limits and interference: a robust bracket, held by the tolerances.
+    let (v, text) = run_json(&["--robot", REAL, "--at", "0,0,520"]);
+    let a = &v["alpha"];
+    let (lo, hi) = (a["lo"].as_f64().unwrap(), a["hi"].as_f64().unwrap());
+    assert!(v["feasible"] == true && 0.0 < lo && lo <= hi, "{v}");
+    assert!(
+        hi < 5.927829,
+        "the robust bracket lies below the nominal robot's: {hi}"
+    );
+    assert_eq!(v["stalled"], true);
+    let c = v["binding"]["constraint"].as_str().unwrap();
+    assert!(text.contains(&format!("limit: {c}")), "{text}");
+    assert!(text.contains("held by the tolerances"), "{text}");
+    // Joint limits and interference as the binding constraint, named as in the MSFS.
+    for (robot, at, kind, name) in [
+        (JOINTS12, "0,0,520", "platform_joint", "platform joint"),
+        (LEGS59, "0,0,530", "interference", "legs 2-3 interference"),
+    ] {
+        let (v, text) = run_json(&["--robot", robot, "--at", at]);
+        assert_eq!(v["converged"], true, "{v}");
+        assert_eq!(v["binding"]["limit"]["kind"], kind, "{v}");
+        let c = v["binding"]["constraint"].as_str().unwrap();
+        assert!(c.ends_with(name), "{c}");
+        assert!(text.contains(&format!("limit: {c}")), "{text}");
+    }
+    // A centre pose that violates a limit is answered with the reason.
+    let dir = tempfile::tempdir().unwrap();
+    let thick = dir.path().join("thick.toml");
+    let text = std::fs::read_to_string(LEGS59).unwrap();
+    std::fs::write(
+        &thick,
+        text.replace("leg_diameter = 59", "leg_diameter = 64"),
+    )
+    .unwrap();
+    let (v, text) = run_json(&["--robot", thick.to_str().unwrap(), "--at", "0,0,520"]);
+    assert_eq!(v["feasible"], false);
+    assert!(v.get("alpha").is_none(), "{v}");
+    let why = v["reason"].as_str().unwrap();
+    assert!(why.contains("legs 1-6 interference"), "{why}");
+    assert!(text.contains("not feasible"), "{text}");
+}
