@@ -584,6 +584,77 @@ impl InterferenceTest {
     }
 }
 
+impl InterferenceTest {
+    /// Certified lower bound of the segment distance of legs `legs` (0-based) at the point `p`
+    /// over a set of rotations, in mean-value form in the angles: with `E = p + e`,
+    /// `e_i = Q b_i − a_i`, and a fixed f64 direction n (closest points at the midpoint),
+    /// `δ_ij ≥ (n·w + min(0, n·E_i) − max(0, n·E_j))/|n|` as in the module docs, each `n·E`
+    /// enclosed as `n·(p + em_i) + Σ_k (n·de[k][i])·off[k]` (the scalar mean-value theorem:
+    /// `em_i ⊇ e_i(θ_m)`, `de[k][i] ⊇ ∂_k(Q b_i)` over the set, `off[k] ⊇ θ_k − θ_m,k`)
+    /// intersected with the stored enclosure. `None` for an unchecked pair; `0` when nothing
+    /// is proved.
+    #[must_use]
+    pub fn lower_bound_mean_value(
+        &self,
+        legs: (usize, usize),
+        p: [f64; 3],
+        em: &[V3<Interval>; 6],
+        de: &[[V3<Interval>; 6]],
+        off: &[Interval],
+    ) -> Option<f64> {
+        let pr = self.pairs.iter().find(|q| (q.i, q.j) == legs)?;
+        let pi = p.map(point);
+        let ne = |i: usize, box_e: &V3<Interval>, n: [Interval; 3]| {
+            let e: V3<Interval> = std::array::from_fn(|k| pi[k] + em[i][k]);
+            let mut v = dot_iv(n, e);
+            for (dk, ok) in de.iter().zip(off) {
+                v += dot_iv(n, dk[i]) * *ok;
+            }
+            let whole = dot_iv(n, std::array::from_fn(|k| pi[k] + box_e[k]));
+            let m = v.intersection(whole);
+            if m.is_empty() {
+                whole
+            } else {
+                m
+            }
+        };
+        let mid = |v: &V3<Interval>| v.map(|x| x.mid());
+        let wm = mid(&pr.w);
+        let d1: [f64; 3] = std::array::from_fn(|k| p[k] + em[pr.i][k].mid());
+        let d2: [f64; 3] = std::array::from_fn(|k| p[k] + em[pr.j][k].mid());
+        let (s, t) = closest_params(wm, d1, d2);
+        let v = [0, 1, 2].map(|k| wm[k] + s * d1[k] - t * d2[k]);
+        let len = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if !(len.is_finite() && len > 0.0) {
+            return Some(0.0);
+        }
+        let n = v.map(|x| point(x / len));
+        let zero = point(0.0);
+        let ni = ne(pr.i, &pr.ei, n);
+        let nj = ne(pr.j, &pr.ej, n);
+        let num = dot_iv(n, pr.w) + ni.min(zero) - nj.max(zero);
+        let lower = (num / kin::norm2(n).sqrt()).inf();
+        Some(if lower.is_finite() && lower > 0.0 {
+            lower
+        } else {
+            0.0
+        })
+    }
+
+    /// `D_ij` of a checked pair (0-based legs).
+    #[must_use]
+    pub fn reach(&self, legs: (usize, usize)) -> Option<Interval> {
+        self.pairs
+            .iter()
+            .find(|q| (q.i, q.j) == legs)
+            .map(|q| q.reach)
+    }
+}
+
+fn dot_iv(a: V3<Interval>, b: V3<Interval>) -> Interval {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
 impl Test for InterferenceTest {
     fn test(&self, x: &IntervalBox) -> Verdict {
         let p = position(x);

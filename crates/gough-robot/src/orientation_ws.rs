@@ -23,8 +23,9 @@
 //!
 //! - **Discard** B when `B ∩ F = ∅` is proved: every `ρ_i²(B)` inside the inward-rounded
 //!   `[ρ_min², ρ_max²]`, every limit proved over `Q(B)` ([`JointTest`] and [`InterferenceTest`]
-//!   at p, with the shell centres and `Q b_i` enclosed over B; a joint limit undecided there also
-//!   in mean-value form, see [`Ctx::joint_mean_value`]), and `σ·det J(B) > 0`. For a family
+//!   at p, with the shell centres and `Q b_i` enclosed over B; a limit undecided there also in
+//!   mean-value form in the angles: `Ctx::joint_mean_value`,
+//!   [`InterferenceTest::lower_bound_mean_value`]), and `σ·det J(B) > 0`. For a family
 //!   every enclosure holds for every member (`a_i`, `b_i` as intervals, the outer stroke range
 //!   from `[inf ρ_min, sup ρ_max]`, the inner one from `[sup ρ_min, inf ρ_max]`). The strokes
 //!   and det J are enclosed twice and intersected: the
@@ -900,7 +901,44 @@ impl Ctx<'_> {
                             vary: &vary,
                         };
                         let mut left = Vec::new();
+                        // Interference pairs: the lower bound in mean-value form in the angles.
+                        let pairs = open
+                            .iter()
+                            .any(|l| matches!(l, Limit::Interference { .. }))
+                            .then(|| {
+                                let em: [[Interval; 3]; 6] = std::array::from_fn(|k| {
+                                    std::array::from_fn(|c| um[k][c] - self.a[k][c])
+                                });
+                                let de: Vec<[[Interval; 3]; 6]> =
+                                    vary.iter().map(|&k| du[k]).collect();
+                                let of: Vec<Interval> = vary.iter().map(|&k| off[k]).collect();
+                                (
+                                    InterferenceTest::from_platform_points(self.robot, &ut),
+                                    em,
+                                    de,
+                                    of,
+                                )
+                            });
                         for lim in open {
+                            if let Limit::Interference { legs: [i, j] } = lim {
+                                let key = (i - 1, j - 1);
+                                let p = self.p.map(|v| v.inf());
+                                let proved = pairs.as_ref().is_some_and(|(t, em, de, of)| {
+                                    t.as_ref().is_some_and(|t| {
+                                        match (
+                                            t.lower_bound_mean_value(key, p, em, de, of),
+                                            t.reach(key),
+                                        ) {
+                                            (Some(lo), Some(r)) => lo >= r.sup(),
+                                            _ => false,
+                                        }
+                                    })
+                                });
+                                if !proved {
+                                    left.push(lim);
+                                }
+                                continue;
+                            }
                             match self.joint_mean_value(lim, &mf) {
                                 Some(true) => {}
                                 Some(false) => return Verdict::Out(lim),
