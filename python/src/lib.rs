@@ -1156,7 +1156,8 @@ fn msfs(
 }
 
 /// The certified orientation workspace at the point ``at`` (mm): the largest α such that every
-/// orientation of the shape keeps the pose in the workspace and non-singular, as
+/// orientation of the shape keeps the pose in the workspace, within its joint limits, free of
+/// leg interference and non-singular (for every member of a family), as
 /// ``gough orientation`` computes it. ``shape="box"``: (phi, theta) in [−α, α]² at ``psi``;
 /// ``shape="cone"``: every tilt up to α, torsion in ``torsion``. ``tol`` in degrees. Returns
 /// the CLI's JSON document as a dict (``alpha``: ``{"lo", "hi"}``, ``limit``, ``feasible``, …).

@@ -47,7 +47,7 @@
 //! So `α* ∈ [L, U]`, and the search ends when `U − L ≤ tol`, or, with no violation found, when
 //! every box is discarded (then α* = cap, `capped`). A budget ends it with a wider bracket. For a
 //! family the enclosure over the members does not shrink with the angles: a box left undecided
-//! where a sample orientation is undecided too is not split below [`FAMILY_STALL`] × `(U − ν_lo)`
+//! where a sample orientation is undecided too is not split below `FAMILY_STALL` × `(U − ν_lo)`
 //! and stays in L (`stalled`).
 //! Before the search: the pose at θ₀ must be proved in the workspace, within its limits, with det
 //! J of a proved sign (σ); det J ≡ 0 at an exactly known θ₀ (Fichter's torsion) is decided by
@@ -253,7 +253,8 @@ pub enum WitnessMember {
     EveryMember,
     /// The nominal member.
     Nominal,
-    /// A corner of the tolerances (every value at one end of its bounds).
+    /// A corner of the tolerances: the nominal member with every value of the legs the
+    /// constraint depends on at one end of its bounds.
     Corner,
 }
 
