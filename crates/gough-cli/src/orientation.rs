@@ -4,7 +4,7 @@ use crate::common::{atomically, bad};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use gough_robot::orientation_ws::{
-    orientation_paving, AngleClass, OrientationWsReport, BOX_CAP, DEFAULT_MAX_BOXES,
+    orientation_paving, AngleClass, OrientationWsReport, WitnessMember, BOX_CAP, DEFAULT_MAX_BOXES,
 };
 use gough_robot::{orientation_workspace, OrientationSet, OrientationWsOptions, Robot, Shape};
 use gough_viz::{display_number, plane_png, plane_svg, Cell, CellClass, Curve, PlaneSpec};
@@ -178,7 +178,7 @@ pub fn run(a: OrientationArgs) -> Result<u8> {
         }
         None => outln!("{text}")?,
     }
-    Ok(if report.converged {
+    Ok(if report.converged || report.stalled {
         crate::exit::OK
     } else {
         crate::exit::INCOMPLETE
@@ -241,8 +241,17 @@ pub fn summary(r: &OrientationWsReport) -> String {
             ));
         }
         s.push_str(" deg");
+        if let Some(m) = b.member {
+            s.push_str(match m {
+                WitnessMember::EveryMember => " (every member)",
+                WitnessMember::Nominal => " (nominal member)",
+                WitnessMember::Corner => " (a tolerance corner member)",
+            });
+        }
     }
-    if !r.converged {
+    if r.stalled {
+        s.push_str(" | bracket wider than tol: held by the tolerances (the family's enclosure)");
+    } else if !r.converged {
         s.push_str(" | NOT CONVERGED (budget reached)");
     }
     format!("{s} | {tail}")

@@ -18,7 +18,7 @@ fn robot_check_prints_the_limits() {
     for s in [
         "leg 1: base joint angle <= 20 deg from axis (0, 0, 1) (fixed frame)",
         "leg 6: platform joint angle <= 20 deg from axis (0, 0, 1) (moving frame)",
-        "passive-joint limits / leg interference: workspace pavings (also over an orientation set) and the certified MSFS honour them",
+        "passive-joint limits / leg interference: workspace pavings (also over an orientation set), the certified MSFS (also over a set) and the orientation workspace honour them",
     ] {
         assert!(out.contains(s), "{s:?} missing from\n{out}");
     }
@@ -62,25 +62,36 @@ fn bad_limits_exit_2_with_a_message() {
 
 #[test]
 fn the_paper_msfs_is_refused_and_the_paving_honours_the_limits() {
-    for args in [
-        &["msfs", "--quiet", "--method", "paper", "--robot", JOINTS][..],
-        &["orientation", "--robot", JOINTS, "--at", "0,0,520"][..],
-        &[
-            "msfs",
-            "--quiet",
-            "--robot",
-            JOINTS,
-            "--euler-range=-5:5,-5:5,0:0",
-        ][..],
-    ] {
-        let o = gough(args);
-        assert_eq!(code(&o), 2, "{args:?}");
-        assert!(
-            stderr(&o).contains("passive-joint limits"),
-            "{}",
-            stderr(&o)
-        );
-    }
+    let args = ["msfs", "--quiet", "--method", "paper", "--robot", JOINTS];
+    let o = gough(&args);
+    assert_eq!(code(&o), 2, "{args:?}");
+    assert!(
+        stderr(&o).contains("passive-joint limits"),
+        "{}",
+        stderr(&o)
+    );
+    // The MSFS over a set honours them: a joint limit touches at an orientation of the set.
+    let j12 = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/reference/table4-joints-12.toml"
+    );
+    let o = gough(&["msfs", "--quiet", "--robot", j12, "--euler-range=0:3,0:3,0:0"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("leg 5 base joint at (phi=0, theta=0, psi=0) deg"),
+        "{out}"
+    );
+    // The orientation workspace honours them.
+    let o = gough(&[
+        "orientation",
+        "--quiet",
+        "--robot",
+        JOINTS,
+        "--at",
+        "0,0,520",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
     let dir = tempfile::tempdir().unwrap();
     let run = |robot: &str, name: &str| {
         let out = dir.path().join(name);

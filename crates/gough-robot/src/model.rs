@@ -134,9 +134,8 @@ pub const JOINTS_UNSUPPORTED: &str = "passive-joint limits (a [joints] table, ba
                                       platform_joint) and leg interference (leg_diameter, \
                                       diameter) are honoured by workspace pavings (also over an \
                                       orientation set), singularity pavings and the certified \
-                                      MSFS (also over a set): the paper's MSFS and the \
-                                      orientation workspace are not available for such a robot \
-                                      yet";
+                                      MSFS (also over a set) and the orientation workspace: the \
+                                      paper's MSFS is not available for such a robot yet";
 
 /// Refuses a robot with passive-joint limits.
 fn refuse_joints(robot: &Robot) -> Result<(), ModelError> {
