@@ -75,7 +75,13 @@ fn the_paper_msfs_is_refused_and_the_paving_honours_the_limits() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../data/reference/table4-joints-12.toml"
     );
-    let o = gough(&["msfs", "--quiet", "--robot", j12, "--euler-range=0:3,0:3,0:0"]);
+    let o = gough(&[
+        "msfs",
+        "--quiet",
+        "--robot",
+        j12,
+        "--euler-range=0:3,0:3,0:0",
+    ]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     let out = stdout(&o);
     assert!(

@@ -197,7 +197,10 @@ fn a_tighter_joint_limit_never_admits_a_larger_ball_over_a_set() {
     let mut last_hi = f64::INFINITY;
     for alpha in [16.0, 13.0, 12.0, 11.5] {
         let (lo, hi) = bracket(&run(joints(alpha), set(), &opts));
-        assert!(lo <= last_hi, "{alpha}: lo {lo} above the looser limit's hi {last_hi}");
+        assert!(
+            lo <= last_hi,
+            "{alpha}: lo {lo} above the looser limit's hi {last_hi}"
+        );
         last_hi = hi;
     }
     // The limit binds: below the plain robot's ball.

@@ -35,6 +35,7 @@ use super::problem::{
     radius_cap, region_actives, Active, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK,
     CELLS_PER_EPS, COVER_EPS_DIV, COVER_EPS_MIN, PROOF_REL_WIDTH, SING_ACTIVE_REL, TRY_BELOW,
 };
+use super::set_limits::SetLimits;
 use crate::cubic::DetCubic;
 use crate::exact::det_identically_zero;
 use crate::kin::M3;
@@ -42,7 +43,6 @@ use crate::orientation_set::{AngleBox, OrientationSet};
 use crate::predicates::Workspace;
 use crate::robot::Robot;
 use crate::set_predicates::{Node, SetTree};
-use super::set_limits::SetLimits;
 use gough_core::ball::{
     ball_cube, dist_range, free_radius, maximize_with, BallProblem, BallProver, BoxGrid,
     BoxVerdict, FreeTest, SearchOptions, Witnesses,

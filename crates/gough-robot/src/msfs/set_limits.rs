@@ -185,9 +185,7 @@ impl SetLimits {
         let mid = OrientationSet::mid(a);
         let qm = self.set.at(mid).q;
         let dq = self.set.enclose_derivatives(a);
-        let h: [f64; 3] = std::array::from_fn(|k| {
-            (iv(a[k][0], a[k][1]) - point(mid[k])).mag()
-        });
+        let h: [f64; 3] = std::array::from_fn(|k| (iv(a[k][0], a[k][1]) - point(mid[k])).mag());
         let open: Vec<usize> = (0..3).filter(|&k| h[k] > 0.0).collect();
         let mut lb = f64::INFINITY;
         for j in &self.joints {
@@ -227,7 +225,11 @@ impl SetLimits {
                     best = second;
                 }
             }
-            lb = lb.min(if best.is_nan() { f64::NEG_INFINITY } else { best });
+            lb = lb.min(if best.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                best
+            });
         }
         lb
     }
@@ -423,9 +425,10 @@ mod tests {
         let text = include_str!("../../../../robots/table4-joints.toml");
         let mut rng = Rng::new(5);
         for alpha in ["12", "40", "120"] {
-            let robot =
-                Robot::from_toml_str(&text.replace("max_angle = 20", &format!("max_angle = {alpha}")))
-                    .unwrap();
+            let robot = Robot::from_toml_str(
+                &text.replace("max_angle = 20", &format!("max_angle = {alpha}")),
+            )
+            .unwrap();
             for set in [
                 OrientationSet::euler_range([-6.0, 4.0], [-3.0, 5.0], [-10.0, 10.0]).unwrap(),
                 OrientationSet::tilt_torsion(8.0, [0.0, 20.0]).unwrap(),
@@ -449,7 +452,10 @@ mod tests {
                     for _ in 0..20 {
                         let a: [f64; 3] = std::array::from_fn(|k| rng.range(n[k][0], n[k][1]));
                         let v = joints_f64(&robot, set.matrix_f64(a), c);
-                        assert!(lb <= v + 1e-9, "{alpha}: {lb} > {v} at {a:?} in {n:?}, c {c:?}");
+                        assert!(
+                            lb <= v + 1e-9,
+                            "{alpha}: {lb} > {v} at {a:?} in {n:?}, c {c:?}"
+                        );
                     }
                 }
             }
@@ -464,11 +470,17 @@ mod tests {
         let d = |l: [f64; 3]| cone_distance(&l.map(point), &v, n, s, c);
         // Straight down: the apex is nearest.
         let down = d([0.0, 0.0, -1.0]);
-        assert!(down.inf() <= -1.0 && down.sup() >= -1.0 && down.sup() < 0.0, "{down:?}");
+        assert!(
+            down.inf() <= -1.0 && down.sup() >= -1.0 && down.sup() < 0.0,
+            "{down:?}"
+        );
         // 30° off the axis: 10° outside.
         let out = d([0.5, 0.0, 3f64.sqrt() / 2.0]);
         let e = -(10f64.to_radians().sin());
-        assert!(out.inf() <= e && e <= out.sup() && out.sup() < 0.0, "{out:?}");
+        assert!(
+            out.inf() <= e && e <= out.sup() && out.sup() < 0.0,
+            "{out:?}"
+        );
         let inside = d([0.0, 0.0, 2.0]);
         let e = 2.0 * 20f64.to_radians().sin();
         assert!(inside.inf() <= e && e <= inside.sup(), "{inside:?}");
