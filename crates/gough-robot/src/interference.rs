@@ -35,6 +35,9 @@ struct Pair {
     reach: Interval,
 }
 
+/// Evaluations of the compass search for the segment parameters (a heuristic).
+const BEST_ST_EVALS: u32 = 400;
+
 /// f64 parameters `(s, t)` of the closest points of `[p1, p1 + d1]` and `[p2, p2 + d2]`
 /// (`r = p1 − p2`).
 #[must_use]
@@ -309,7 +312,7 @@ impl Pair {
     }
 
     /// f64 minimiser of `φ` at `c` (heuristic): the best of a 6 × 6 grid, then a compass
-    /// search in the unit square.
+    /// search in the unit square (axes and diagonals, at most [`BEST_ST_EVALS`] evaluations).
     fn best_st(&self, c: [f64; 3]) -> (f64, f64) {
         let mut best = (f64::INFINITY, (0.0, 1.0));
         for a in 0..=5 {
@@ -322,10 +325,22 @@ impl Pair {
             }
         }
         let mut step = 0.1;
-        while step > 1e-9 {
+        // Capped: near the diagonal s = t, φ may keep decreasing in ever smaller steps.
+        let mut evals = 0u32;
+        while step > 1e-9 && evals < BEST_ST_EVALS {
             let (s, t) = best.1;
             let mut moved = false;
-            for (ds, dt) in [(step, 0.0), (-step, 0.0), (0.0, step), (0.0, -step)] {
+            for (ds, dt) in [
+                (step, 0.0),
+                (-step, 0.0),
+                (0.0, step),
+                (0.0, -step),
+                (step, step),
+                (-step, -step),
+                (step, -step),
+                (-step, step),
+            ] {
+                evals += 1;
                 let (s2, t2) = ((s + ds).clamp(0.0, 1.0), (t + dt).clamp(0.0, 1.0));
                 let v = self.phi_f64(s2, t2, c);
                 if v < best.0 {

@@ -1064,7 +1064,8 @@ impl<'a> SetProblem<'a> {
             }
         }
         if let Some(l) = &mut self.limits {
-            let b = l.bracket(c, f64::INFINITY, slack / 4.0, LIMIT_NODE_BUDGET);
+            // Limits proved farther than r + 2 slack are not active.
+            let b = l.bracket(c, r + 2.0 * slack, slack / 4.0, LIMIT_NODE_BUDGET);
             for (kind, point, a) in l.actives(c, r, slack, b.worst) {
                 let orientation = Some(euler_angles(&self.set, a));
                 out.push(match kind {
@@ -1107,7 +1108,7 @@ impl BallProblem for SetProblem<'_> {
         let mut up = u.min(g.sup());
         let mut lo = g.inf();
         if let Some(l) = &self.limits {
-            up = up.min(l.upper(c).0);
+            up = up.min(l.upper(c, up).0);
             lo = lo.min(l.lower_box(c));
         }
         if self.relevant {
@@ -1132,7 +1133,7 @@ impl BallProblem for SetProblem<'_> {
         let mut lim = f64::INFINITY;
         if let Some(l) = &mut self.limits {
             let gap = self.opts.tol / (2.0 * TRY_BELOW);
-            up = up.min(l.upper(cb).0);
+            up = up.min(l.upper(cb, up).0);
             let margin = self.opts.tol / TRY_BELOW;
             if up > best.max(0.0) {
                 let b = l.bracket(c, up - margin, gap, LIMIT_NODE_BUDGET);

@@ -72,6 +72,19 @@ struct ConeLimit {
     convex: bool,
 }
 
+/// A proved upper bound of the limits' distance over the centres `cb` at one orientation
+/// (`l`), limits proved farther than `skip` left out (+∞ when all are).
+fn thin_upper(l: &Limits, cb: &IntervalBox, skip: f64) -> f64 {
+    let mut u = f64::INFINITY;
+    if let Some(d) = l.joint_distance(cb, skip) {
+        u = u.min(d.sup());
+    }
+    if let Some(d) = l.interference_distance(cb, f64::INFINITY, 0, skip) {
+        u = u.min(d.sup());
+    }
+    u
+}
+
 /// The lower end of `x` (−∞ when empty or NaN).
 fn lower_end(x: Interval) -> f64 {
     if x.is_empty() || x.inf().is_nan() {
@@ -245,17 +258,27 @@ impl SetLimits {
 
     /// A proved lower bound of `h_S` over the centres `cb` (over the whole set at once).
     pub fn lower_box(&self, cb: &IntervalBox) -> f64 {
-        self.root
-            .distances(cb, point(f64::MAX), f64::INFINITY, 0)
-            .inf()
+        let mut v = f64::INFINITY;
+        if let Some(d) = self.root.joint_distance(cb, f64::NEG_INFINITY) {
+            v = v.min(lower_end(d));
+        }
+        // Skipping every pair: the segment-distance lower bound only.
+        if let Some(d) = self
+            .root
+            .interference_distance(cb, f64::INFINITY, 0, f64::NEG_INFINITY)
+        {
+            v = v.min(lower_end(d));
+        }
+        v
     }
 
-    /// A proved upper bound of `h_S` over the centres `cb`, and the angles that gave it (an
-    /// interference upper bound is its value at one f64 choice of the segment parameters).
-    pub fn upper(&self, cb: &IntervalBox) -> (f64, [f64; 3]) {
+    /// A proved upper bound of `h_S` over the centres `cb` (+∞ or anything above `skip` when
+    /// every limit is proved farther than `skip`), and the angles that gave it (an interference
+    /// upper bound is its value at one f64 choice of the segment parameters).
+    pub fn upper(&self, cb: &IntervalBox, skip: f64) -> (f64, [f64; 3]) {
         let mut best = (f64::INFINITY, self.thin[0].0);
         for (a, l) in &self.thin {
-            let u = l.distances(cb, point(f64::MAX), f64::INFINITY, 0).sup();
+            let u = thin_upper(l, cb, skip);
             if u < best.0 {
                 best = (u, *a);
             }
@@ -287,7 +310,7 @@ impl SetLimits {
     /// above `target`, or the bracket is narrower than `gap`, or `max_nodes` are evaluated.
     pub fn bracket(&mut self, c: [f64; 3], target: f64, gap: f64, max_nodes: u32) -> LimitBracket {
         let cb = point_box(&c);
-        let (mut hi, mut worst) = self.upper(&cb);
+        let (mut hi, mut worst) = self.upper(&cb, target);
         let node_lb = |a: &AngleBox| -> f64 {
             let mut v = self.joints_lb(c, a);
             if self.has_pairs && v > f64::NEG_INFINITY {
@@ -340,9 +363,7 @@ impl SetLimits {
                 let lb = node_lb(&a).max(it.lb);
                 evals += 1;
                 let mid = OrientationSet::mid(&a);
-                let u = Self::at(&self.robot, &self.set, mid)
-                    .distances(&cb, point(f64::MAX), f64::INFINITY, 0)
-                    .sup();
+                let u = thin_upper(&Self::at(&self.robot, &self.set, mid), &cb, target);
                 if u < hi {
                     (hi, worst) = (u, mid);
                 }
