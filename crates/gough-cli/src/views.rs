@@ -195,12 +195,13 @@ pub struct Scene {
     pub extent: Option<[f64; 4]>,
 }
 
-/// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS for a
-/// family of robots (tolerances).
+/// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS and
+/// the MSFS over an orientation set for a family of robots (tolerances).
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),
                  Some(ModelError::Option(m)) if m == gough_robot::model::FAMILY_UNSUPPORTED
+                     || m == gough_robot::model::FAMILY_SET_UNSUPPORTED
                      || m == gough_robot::model::JOINTS_UNSUPPORTED)
     })
 }

@@ -160,6 +160,13 @@ fn bernstein_f64(c: &[f64; 64], lo: [f64; 3], w: [f64; 3]) -> [f64; 64] {
 /// Longest chain of roundings in [`bernstein_f64`] is 27 (9 per axis); 40 leaves slack.
 const GAMMA: f64 = 40.0 * f64::EPSILON / 2.0 / (1.0 - 40.0 * f64::EPSILON / 2.0);
 
+/// `rows` with row i replaced by `r`.
+fn with_row<T: Copy>(rows: &[[[T; 4]; 6]; 6], i: usize, r: [[T; 4]; 6]) -> [[[T; 4]; 6]; 6] {
+    let mut m = *rows;
+    m[i] = r;
+    m
+}
+
 /// Row `[l_i, u_i × l_i]` of J as six affine polynomials `c0 + cx x + cy y + cz z`, with
 /// `l_i = p + w`, `w = u_i − a_i`.
 fn row<T: Ring>(ui: [T; 3], a: [T; 3]) -> [[T; 4]; 6] {
@@ -185,6 +192,26 @@ pub struct DetCubic {
     /// For a family of robots: the first-order terms and the remainder (the coefficients
     /// above are then those of the nominal robot).
     family: Option<Box<Family>>,
+}
+
+/// The family terms Σ_k δ_k ∂_k det J + R over a set of orientations (see
+/// [`DetCubic::family_over_orientations`]).
+#[derive(Clone, Debug)]
+pub struct FamilyTerms {
+    terms: Vec<(Interval, DetCubic)>,
+    rest: DetCubic,
+}
+
+impl FamilyTerms {
+    /// `acc` plus the Bernstein ranges over `b` of the terms: with `acc` enclosing the nominal
+    /// member's det J on `b` over the orientations, an enclosure of every member's.
+    #[must_use]
+    pub fn add_bernstein(&self, mut acc: Interval, b: &IntervalBox) -> Interval {
+        for (d, p) in &self.terms {
+            acc += *d * p.bernstein_range(b);
+        }
+        acc + self.rest.bernstein_range(b)
+    }
 }
 
 /// The terms of det J over a family beyond the nominal cubic.
@@ -375,11 +402,113 @@ impl DetCubic {
         Self::from_coeffs(c)
     }
 
+    /// The family terms of det J over a set of orientations N (angles θ, midpoint θ_mid,
+    /// `off = N − θ_mid`), in mean-value form in the angles: `at_mid` is [`DetCubic::new`] of the
+    /// family at the thin midpoint rotation, `node` at the enclosure `q` of Q over N, `dq` the
+    /// enclosures of `∂Q/∂θ_l` over N. For every Q(θ) of N,
+    /// det J = P⁰(Q) + Σ_k δ_k ∂_k det J(Q) + R(Q); each `∂_k det J(Q(θ))` lies in
+    /// `∂_k(θ_mid) + Σ_l off_l ∂²_{θ_l, k}` over N (mean-value theorem per coefficient, the
+    /// derivative by forward differentiation of the row-replaced determinant), and R(Q) in
+    /// `node`'s remainder. `None` for one robot.
+    #[must_use]
+    pub fn family_over_orientations(
+        robot: &Robot,
+        at_mid: &DetCubic,
+        node: &DetCubic,
+        q: &M3<Interval>,
+        dq: &[M3<Interval>; 3],
+        off: [Interval; 3],
+    ) -> Option<FamilyTerms> {
+        let (mid, over) = (at_mid.family.as_ref()?, node.family.as_ref()?);
+        let dual = |v: Interval, d: [Interval; 3]| Dual { v, d };
+        let cross = |u: [Dual; 3], v: [Dual; 3]| {
+            [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ]
+        };
+        let z = Dual::cst(ZERO);
+        // Nominal rows as functions of the angles: u⁰_i = Q b⁰_i, a⁰_i constant.
+        let b0: [[Interval; 3]; 6] = std::array::from_fn(|i| robot.legs[i].platform.map(point));
+        let a0: [[Dual; 3]; 6] =
+            std::array::from_fn(|i| robot.legs[i].base.map(|v| Dual::cst(point(v))));
+        let u0: [[Dual; 3]; 6] = std::array::from_fn(|i| {
+            let v = kin::rotate(q, b0[i]);
+            let d = dq.map(|m| kin::rotate(&m, b0[i]));
+            std::array::from_fn(|r| dual(v[r], [d[0][r], d[1][r], d[2][r]]))
+        });
+        let rows0: [[[Dual; 4]; 6]; 6] = std::array::from_fn(|i| row(u0[i], a0[i]));
+        let mut derivs = Vec::new();
+        for (i, leg) in robot.legs.iter().enumerate() {
+            let bounds = leg.bounds();
+            for k in 0..3 {
+                // The same parameters, in the same order, as `DetCubic::new`.
+                let [blo, bhi] = bounds.platform[k];
+                if gough_core::iv(blo, bhi) - point(leg.platform[k]) != ZERO {
+                    let g: [Dual; 3] = std::array::from_fn(|r| {
+                        dual(q[r][k], [dq[0][r][k], dq[1][r][k], dq[2][r][k]])
+                    });
+                    let ga = cross(g, a0[i]);
+                    let r = [
+                        [g[0], z, z, z],
+                        [g[1], z, z, z],
+                        [g[2], z, z, z],
+                        [-ga[0], z, -g[2], g[1]],
+                        [-ga[1], g[2], z, -g[0]],
+                        [-ga[2], -g[1], g[0], z],
+                    ];
+                    derivs.push(expand(&with_row(&rows0, i, r)));
+                }
+                let [alo, ahi] = bounds.base[k];
+                if gough_core::iv(alo, ahi) - point(leg.base[k]) != ZERO {
+                    let mut e = [z; 3];
+                    e[k] = Dual::cst(point(-1.0));
+                    let ue = cross(u0[i], e);
+                    let r = [
+                        [e[0], z, z, z],
+                        [e[1], z, z, z],
+                        [e[2], z, z, z],
+                        [ue[0], z, z, z],
+                        [ue[1], z, z, z],
+                        [ue[2], z, z, z],
+                    ];
+                    derivs.push(expand(&with_row(&rows0, i, r)));
+                }
+            }
+        }
+        if derivs.len() != mid.terms.len() {
+            return None;
+        }
+        let terms = mid
+            .terms
+            .iter()
+            .zip(&derivs)
+            .map(|((delta, at), d)| {
+                let c: Poly = std::array::from_fn(|m| {
+                    let mut v = at.c[m];
+                    for (l, o) in off.iter().enumerate() {
+                        if d[m].d[l] != ZERO {
+                            v += d[m].d[l] * *o;
+                        }
+                    }
+                    v
+                });
+                (*delta, Self::from_coeffs(c))
+            })
+            .collect();
+        Some(FamilyTerms {
+            terms,
+            rest: over.rest.clone(),
+        })
+    }
+
     /// Enclosures of `∂/∂θ_k` of the coefficients of det J over a set of orientations, given
     /// enclosures `q` of Q and `dq[k]` of `∂Q/∂θ_k` over it: the expansion of [`DetCubic::new`]
     /// in forward-mode differentiation (value and three partial derivatives per entry). For
-    /// every θ of the set and every coefficient m, `∂c_m/∂θ_k(θ)` lies in coefficient m of the
-    /// k-th cubic returned.
+    /// every θ of the set, every coefficient m and, for a family, every member (the joints are
+    /// the family's enclosures), `∂c_m/∂θ_k(θ)` lies in coefficient m of the k-th cubic
+    /// returned.
     #[must_use]
     pub fn orientation_derivatives(
         robot: &Robot,
@@ -388,11 +517,11 @@ impl DetCubic {
     ) -> [Self; 3] {
         let u = kin::platform_points(robot, q);
         let du: [[[Interval; 3]; 3]; 6] = std::array::from_fn(|i| {
-            let b = robot.legs[i].platform.map(point);
+            let b = kin::platform::<Interval>(&robot.legs[i]);
             dq.map(|d| kin::rotate(&d, b))
         });
         let rows: [[[Dual; 4]; 6]; 6] = std::array::from_fn(|i| {
-            let a = robot.legs[i].base.map(point);
+            let a = kin::base::<Interval>(&robot.legs[i]);
             let ui: [Dual; 3] = std::array::from_fn(|r| Dual {
                 v: u[i][r],
                 d: [du[i][0][r], du[i][1][r], du[i][2][r]],
@@ -406,7 +535,8 @@ impl DetCubic {
     /// Enclosures of the second partial derivatives `∂²/∂θ_k∂θ_l` of the coefficients of
     /// det J over a set of orientations, given enclosures over it of Q, `∂Q/∂θ_k` and
     /// `∂²Q/∂θ_k∂θ_l` (pairs in the order (0,0), (0,1), (0,2), (1,1), (1,2), (2,2)), by
-    /// second-order forward differentiation of the expansion of [`DetCubic::new`].
+    /// second-order forward differentiation of the expansion of [`DetCubic::new`] (for every
+    /// member of a family, as [`DetCubic::orientation_derivatives`]).
     #[must_use]
     pub fn orientation_hessian(
         robot: &Robot,
@@ -416,10 +546,10 @@ impl DetCubic {
     ) -> [Self; 6] {
         let u = kin::platform_points(robot, q);
         let rows: [[[HDual; 4]; 6]; 6] = std::array::from_fn(|i| {
-            let b = robot.legs[i].platform.map(point);
+            let b = kin::platform::<Interval>(&robot.legs[i]);
             let du = dq.map(|d| kin::rotate(&d, b));
             let d2u = d2q.map(|d| kin::rotate(&d, b));
-            let a = robot.legs[i].base.map(point);
+            let a = kin::base::<Interval>(&robot.legs[i]);
             let ui: [HDual; 3] = std::array::from_fn(|r| HDual {
                 v: u[i][r],
                 d: [du[0][r], du[1][r], du[2][r]],
@@ -527,7 +657,25 @@ impl DetCubic {
         b: &IntervalBox,
         f: impl Fn(&Self, &IntervalBox) -> Interval,
     ) -> Interval {
-        let mut acc = f(self, b);
+        self.add_family(f(self, b), b, f)
+    }
+
+    /// `nominal` plus the Bernstein ranges over `b` of the family terms Σ_k δ_k ∂_k + R
+    /// (`nominal` itself for one robot). With `nominal` an enclosure of the nominal member's
+    /// det J on `b` at every orientation this cubic encloses (e.g. a Taylor form in the
+    /// angles), the result encloses det J of every member there, as
+    /// [`DetCubic::bernstein_range`] does with the nominal cubic's own range.
+    #[must_use]
+    pub fn add_family_bernstein(&self, nominal: Interval, b: &IntervalBox) -> Interval {
+        self.add_family(nominal, b, Self::bernstein_range_poly)
+    }
+
+    fn add_family(
+        &self,
+        mut acc: Interval,
+        b: &IntervalBox,
+        f: impl Fn(&Self, &IntervalBox) -> Interval,
+    ) -> Interval {
         if let Some(fam) = &self.family {
             for (d, p) in &fam.terms {
                 acc += *d * f(p, b);

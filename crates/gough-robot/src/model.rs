@@ -147,10 +147,11 @@ fn refuse_joints(robot: &Robot) -> Result<(), ModelError> {
     }
 }
 
-/// The message of orientation sets with a family of robots.
+/// The message of the MSFS over an orientation set for a family of robots.
 pub const FAMILY_SET_UNSUPPORTED: &str =
-    "tolerances are not supported over an orientation set yet (the robot file has intervals or \
-     a [tolerance] table)";
+    "tolerances are not supported by the MSFS over an orientation set yet (the robot file has \
+     intervals or a [tolerance] table; workspace and singularity pavings over a set are \
+     available)";
 
 /// The reason given when det J vanishes identically at the orientation.
 pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
@@ -769,15 +770,16 @@ impl Model {
     /// sub-box (interval centres), so the hull contains the upper component of the inclusive
     /// workspace, hence of the total one. When every sub-box's upper component is empty, the
     /// hull of boxes proved to contain the whole workspace of each sub-box (every component).
+    /// For a family of robots every claim holds for every member (the MSFS over the set is
+    /// refused: [`FAMILY_SET_UNSUPPORTED`]).
     pub fn with_orientation_set(
         robot: Robot,
         set: OrientationSet,
         mode: SetMode,
         region: Option<IntervalBox>,
     ) -> Result<Self, ModelError> {
-        if robot.is_family() {
-            return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
-        }
+        // A family is fine: the tree's enclosures and the sub-boxes' default regions take the
+        // family's intervals (the cut at max_i inf c_i,z), so they hold for every member.
         let tree = Arc::new(SetTree::new(&robot, set));
         let (region, region_default) = match region {
             Some(r) => (Some(r), None),
@@ -1110,8 +1112,12 @@ impl Model {
             if resume.is_some() {
                 return Err(ModelError::Option(SET_CHECKPOINT_UNSUPPORTED.into()));
             }
-            // Over a set, pose limits are honoured by total-workspace pavings only.
+            // Over a set, pose limits are honoured by total-workspace pavings only, and
+            // families by the pavings only.
             refuse_joints(&self.robot)?;
+            if self.robot.is_family() {
+                return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
+            }
             return Ok(MsfsReportRun::Finished(Box::new(
                 self.set_msfs(s, opts, start)?,
             )));

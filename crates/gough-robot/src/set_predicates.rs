@@ -37,8 +37,16 @@
 //! and the box's budget of [`NODE_BUDGET`] splits per leg (total) or per box (inclusive) is not
 //! spent. A degenerate set never splits and uses only the interval-centre and midpoint shells
 //! (both the constant-orientation shell): it gives exactly the constant-orientation separator.
+//!
+//! **Families** (tolerances): every enclosure above takes `a_i`, `b_i` and the strokes as the
+//! family's intervals (`Workspace::new`, `kin::base` / `kin::platform` over `Interval`,
+//! `Leg::stroke_iv`), including the thin-orientation shells at a midpoint or corner (interval
+//! centre at a thin Q₀), the mean-value forms and the angle contraction. So every claim holds
+//! for every member R at once: total Inner `⊆ ⋂_R T_R`, Outer misses `⋃_R T_R`; inclusive
+//! Inner `⊆ ⋂_R I_R`, Outer misses `⋃_R I_R`; det J signs for every member. Only the f64
+//! heuristics (witness choices) read the nominal values.
 
-use crate::cubic::{DetCubic, DetMethod};
+use crate::cubic::{DetCubic, DetMethod, FamilyTerms};
 use crate::orientation_set::{AngleBox, OrientationSet};
 use crate::predicates::Workspace;
 use crate::robot::Robot;
@@ -89,6 +97,8 @@ pub struct Node {
     cubic: OnceLock<Box<DetCubic>>,
     /// det J over the sub-box in mean-value form, built on first use.
     mean_value: OnceLock<Box<MeanValueDet>>,
+    /// For a family, its det J terms over the sub-box (see [`SetTree::det_range`]).
+    family: OnceLock<Option<Box<FamilyTerms>>>,
     children: OnceLock<Option<Box<[Node; 2]>>>,
 }
 
@@ -99,7 +109,9 @@ pub struct Node {
 /// with the Lagrange remainder it encloses `c_m(θ)` for every θ of N, so `det` encloses
 /// det J(p, Q) for every Q of N; only the remainder carries the dependency of the interval
 /// expansion (third-order in N's width, where [`SetTree::cubic`] is first-order). `grad` are
-/// its partial derivatives in p.
+/// its partial derivatives in p. For a family both are of the nominal member
+/// ([`SetTree::det_range`] adds the family terms; the MSFS over a set, which reads `det` and
+/// `grad`, refuses families).
 pub struct MeanValueDet {
     pub det: DetCubic,
     pub grad: [DetCubic; 3],
@@ -110,6 +122,8 @@ pub struct MeanValueDet {
 pub struct SetTree {
     pub set: OrientationSet,
     pub robot: Robot,
+    /// `robot.nominal()`: the member whose det J the Taylor form in the angles encloses.
+    nominal: Robot,
     root: Node,
     nodes: AtomicU64,
 }
@@ -130,6 +144,7 @@ impl SetTree {
         Self {
             set,
             robot: robot.clone(),
+            nominal: robot.nominal(),
             root,
             nodes: AtomicU64::new(1),
         }
@@ -155,9 +170,10 @@ impl SetTree {
             .map(|a| Workspace::new(robot, &set.at(*a)).centers)
             .collect();
         let d = set.enclose_derivatives(&angles);
+        // Interval b_i: for a family, (∂Q/∂θ_k) b_i of every member.
         let dq_b = std::array::from_fn(|i| {
-            let b = robot.legs[i].platform;
-            d.map(|dk| crate::kin::rotate(&dk, b.map(gough_core::point)))
+            let b = crate::kin::platform::<Interval>(&robot.legs[i]);
+            d.map(|dk| crate::kin::rotate(&dk, b))
         });
         let offsets = std::array::from_fn(|k| {
             gough_core::iv(angles[k][0], angles[k][1]) - gough_core::point(m[k])
@@ -176,6 +192,7 @@ impl SetTree {
                 .map(|c| c.iter().map(|e| e.wid()).fold(0.0, f64::max)),
             cubic: OnceLock::new(),
             mean_value: OnceLock::new(),
+            family: OnceLock::new(),
             children: OnceLock::new(),
         }
     }
@@ -217,8 +234,20 @@ impl SetTree {
     /// An enclosure of det J on `x × n`: the Taylor form of [`SetTree::mean_value_det`]
     /// intersected with the interval expansion of [`SetTree::cubic`] (tight where the node's
     /// rotations are, e.g. at small tilts over any azimuth range).
+    ///
+    /// For a family, det J = P⁰(Q) + Σ_k δ_k ∂_k det J(Q) + R(Q) at every Q (see
+    /// [`DetCubic::new`]): the nominal member's P⁰ from its Taylor form in the angles, each
+    /// `∂_k det J` in mean-value form in the angles and R at the node's interval Q
+    /// ([`DetCubic::family_over_orientations`]); the sum encloses det J of every member at
+    /// every Q of the node.
     pub fn det_range(&self, x: &IntervalBox, n: &Node) -> Interval {
         let a = self.mean_value_det(n).det.bernstein_range(x);
+        let a = match self.family_terms(n) {
+            // The family's interval cubic over the node is far wider: not intersected.
+            Some(f) => return f.add_bernstein(a, x),
+            None if self.robot.is_family() => return self.cubic(n).add_family_bernstein(a, x),
+            None => a,
+        };
         if a.inf() > 0.0 || a.sup() < 0.0 {
             return a;
         }
@@ -231,22 +260,43 @@ impl SetTree {
         }
     }
 
+    /// For a family, the terms of det J beyond the nominal member's over the node's sub-box
+    /// ([`DetCubic::family_over_orientations`]); `None` for one robot.
+    pub fn family_terms<'a>(&self, n: &'a Node) -> Option<&'a FamilyTerms> {
+        n.family
+            .get_or_init(|| {
+                if !self.robot.is_family() {
+                    return None;
+                }
+                let mid = OrientationSet::mid(&n.angles);
+                let at_mid = DetCubic::new(&self.robot, &self.set.at(mid));
+                let node = if n.thin { &at_mid } else { self.cubic(n) };
+                let q = self.set.enclose(&n.angles).q;
+                let dq = self.set.enclose_derivatives(&n.angles);
+                DetCubic::family_over_orientations(&self.robot, &at_mid, node, &q, &dq, n.offsets)
+                    .map(Box::new)
+            })
+            .as_deref()
+    }
+
     /// det J over the node's sub-box in mean-value form (see [`MeanValueDet`]).
     pub fn mean_value_det<'a>(&self, n: &'a Node) -> &'a MeanValueDet {
         n.mean_value.get_or_init(|| {
             let mid = OrientationSet::mid(&n.angles);
             let thin_q = self.set.at(mid);
-            let value = DetCubic::new(&self.robot, &thin_q);
+            // The nominal member (the robot itself when it is not a family).
+            let robot = &self.nominal;
+            let value = DetCubic::new(robot, &thin_q);
             let det = if n.thin {
                 value
             } else {
                 let point_box = mid.map(|v| [v, v]);
                 let dq_mid = self.set.enclose_derivatives(&point_box);
-                let g = DetCubic::orientation_derivatives(&self.robot, &thin_q.q, &dq_mid);
+                let g = DetCubic::orientation_derivatives(robot, &thin_q.q, &dq_mid);
                 let q = self.set.enclose(&n.angles).q;
                 let dq = self.set.enclose_derivatives(&n.angles);
                 let d2q = self.set.enclose_second_derivatives(&n.angles);
-                let h = DetCubic::orientation_hessian(&self.robot, &q, &dq, &d2q);
+                let h = DetCubic::orientation_hessian(robot, &q, &dq, &d2q);
                 let off = n.offsets;
                 let pairs = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
                 let weights: [Interval; 6] = pairs.map(|(k, l)| {
@@ -342,10 +392,17 @@ pub struct SetWorkspaceSep<'a> {
 impl<'a> SetWorkspaceSep<'a> {
     #[must_use]
     pub fn new(tree: &'a SetTree, mode: SetMode) -> Self {
+        // As `Workspace::new`: outer from [inf ρ_min, sup ρ_max] (outward), inner from
+        // [sup ρ_min, inf ρ_max] (inward), valid for every member of a family.
         let ranges = std::array::from_fn(|i| {
-            let [lo, hi] = tree.robot.legs[i].stroke;
-            sq_ranges(lo, hi)
+            let [lo, hi] = tree.robot.legs[i].stroke_iv();
+            (
+                sq_ranges(lo.inf(), hi.sup()).0,
+                sq_ranges(lo.sup(), hi.inf()).1,
+            )
         });
+        // `Workspace::new` builds the joint cones and interference tests from the family's
+        // interval centres and joints, so the limit verdicts hold for every member too.
         let limits = (mode == SetMode::Total && tree.robot.has_limits()).then(|| {
             let nodes = tree
                 .cover(LIMIT_COVER_DEPTH)
@@ -664,9 +721,10 @@ impl<'a> SetWorkspaceSep<'a> {
         i: usize,
     ) -> (Interval, [Interval; 3], Interval) {
         use gough_core::point as p;
+        // The family's enclosures of a_i and b_i: the forms hold for every member.
         let leg = &self.tree.robot.legs[i];
-        let bi = leg.platform.map(p);
-        let ai = leg.base.map(p);
+        let bi = crate::kin::platform::<Interval>(leg);
+        let ai = crate::kin::base::<Interval>(leg);
         let (qb, qmb) = (crate::kin::rotate(&a.q, bi), crate::kin::rotate(&a.qm, bi));
         let mut f = p(0.0);
         let mut nat = p(0.0);

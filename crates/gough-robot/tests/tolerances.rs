@@ -408,7 +408,7 @@ fn json_round_trips_and_exact_robots_serialise_as_before() {
 }
 
 #[test]
-fn the_paper_msfs_and_orientation_sets_refuse_a_family() {
+fn the_paper_msfs_and_the_msfs_over_a_set_refuse_a_family() {
     let fam = Robot::from_toml_str(FAMILY).unwrap();
     let m = Model::new(fam.clone(), Orientation::identity(), None).unwrap();
     // The certified MSFS gives the robust ball (see tests/robust_msfs.rs).
@@ -426,7 +426,9 @@ fn the_paper_msfs_and_orientation_sets_refuse_a_family() {
     );
     let set =
         gough_robot::OrientationSet::euler_range([-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]).unwrap();
-    let e = Model::with_orientation_set(fam, set, gough_robot::SetMode::Total, None).unwrap_err();
+    // Pavings over a set are robust (tests/set_family.rs); the MSFS over a set is refused.
+    let sm = Model::with_orientation_set(fam, set, gough_robot::SetMode::Total, None).unwrap();
+    let e = sm.msfs(&o).unwrap_err();
     assert!(
         matches!(&e, ModelError::Option(s) if s.contains("tolerances")),
         "{e}"
