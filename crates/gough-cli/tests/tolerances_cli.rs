@@ -152,3 +152,77 @@ fn msfs_of_a_family_is_robust_and_the_paving_file_keeps_the_family() {
     assert!(png.exists());
     assert!(stderr(&o).contains("tolerances"), "{}", stderr(&o));
 }
+
+#[test]
+fn orientation_sets_of_a_family() {
+    let dir = tempfile::tempdir().unwrap();
+    let ws = |robot: &str, name: &str| {
+        let out = dir.path().join(name);
+        let o = gough(&[
+            "workspace",
+            "--quiet",
+            "--robot",
+            robot,
+            "--tilt-max",
+            "2",
+            "--eps",
+            "8",
+            "--region=-100:100,-100:100,450:560",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        read_json(&out)
+    };
+    let (f, p) = (ws(FAMILY, "f.json"), ws(TABLE4, "p.json"));
+    assert_eq!(f["mode"], "total");
+    assert_eq!(f["orientation_set"]["kind"], "tilt-torsion");
+    assert_eq!(f["robot"]["name"], "table4-tolerances");
+    let v = |j: &serde_json::Value, k: &str| j["volume"][k].as_f64().unwrap();
+    // Robust total workspace ⊆ the nominal robot's total workspace ⊆ the union over members.
+    assert!(v(&f, "inner") <= v(&p, "inner_plus_boundary"), "{f} {p}");
+    assert!(v(&p, "inner") <= v(&f, "inner_plus_boundary"), "{f} {p}");
+    assert!(v(&f, "inner") < v(&p, "inner"), "{f} {p}");
+    // The det J sign over box × set, for every member.
+    let o = gough(&[
+        "singularity",
+        "--robot",
+        FAMILY,
+        "--euler-range=-1:1,-1:1,-1:1",
+        "--eps",
+        "16",
+        "--region=-60:60,-60:60,480:540",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(stdout(&o).contains("det J > 0"), "{}", stdout(&o));
+    // The views: an export of the set's workspace; the MSFS ball is left out with a note.
+    let ex = dir.path().join("ex");
+    let o = gough(&[
+        "export",
+        "--robot",
+        FAMILY,
+        "--euler-range=-1:1,-1:1,-1:1",
+        "--eps",
+        "16",
+        "--no-singularity",
+        "--region=-100:100,-100:100,450:560",
+        "--out-dir",
+        ex.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(ex.join("workspace.vtu").exists());
+    assert!(stderr(&o).contains("no MSFS ball"), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("total orientation workspace"),
+        "{}",
+        stdout(&o)
+    );
+    // The MSFS over a set of a family: refused, exit 2.
+    let o = gough(&["msfs", "--quiet", "--robot", FAMILY, "--tilt-max", "2"]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not supported by the MSFS over an orientation set"),
+        "{}",
+        stderr(&o)
+    );
+}
