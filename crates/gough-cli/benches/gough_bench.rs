@@ -104,6 +104,10 @@ const CASES: &[(&str, &str)] = &[
         "inclusive orientation workspace, same set, box A, eps 2",
     ),
     (
+        "set-tolerance-total-eps2",
+        "total orientation workspace, same set, box A, eps 2, robots/table4-tolerances.toml",
+    ),
+    (
         "set-msfs-5",
         "certified MSFS over phi,theta,psi in [-5,5], default region, tol 1e-6",
     ),
@@ -200,10 +204,18 @@ fn paving_robot(
 const SET_5: &str = "-5:5,-5:5,-5:5";
 
 fn set_paving(region: &str, eps: f64, mode: SetMode) -> (Counts, u64, f64, (f64, f64)) {
+    set_paving_robot(Robot::table4(), region, eps, mode)
+}
+
+fn set_paving_robot(
+    robot: Robot,
+    region: &str,
+    eps: f64,
+    mode: SetMode,
+) -> (Counts, u64, f64, (f64, f64)) {
     let region = parse_region(region).expect("region");
     let set = OrientationSet::parse_euler_range(SET_5).expect("set");
-    let model =
-        Model::with_orientation_set(Robot::table4(), set, mode, Some(region)).expect("model");
+    let model = Model::with_orientation_set(robot, set, mode, Some(region)).expect("model");
     let opts = PavingOptions {
         eps,
         max_boxes: None,
@@ -290,6 +302,10 @@ fn run_case(name: &str) -> String {
         "sing-eps2-centered" => pav(paving(s, 2.0, bfs, 0, None, Some(DetMethod::Centered))),
         "set-total-eps2" => pav(set_paving(a, 2.0, SetMode::Total)),
         "set-inclusive-eps2" => pav(set_paving(a, 2.0, SetMode::Inclusive)),
+        "set-tolerance-total-eps2" => {
+            let r = Robot::from_toml_str(TOLERANCE_TOML).expect("robot");
+            pav(set_paving_robot(r, a, 2.0, SetMode::Total))
+        }
         "set-msfs-5" => {
             let set = OrientationSet::parse_euler_range(SET_5).expect("set");
             let model = Model::with_orientation_set(Robot::table4(), set, SetMode::Total, None)
