@@ -235,12 +235,16 @@ impl ViewArgs {
         let budget = crate::common::max_memory(self.max_memory)?;
         let mut notes = Vec::new();
         if model.robot().is_family() {
-            notes.push(
+            // Over a set the MSFS is refused for a family (a note below says so).
+            let ball = if model.orientation_set().is_some() {
+                ""
+            } else {
+                ", the MSFS ball is the robust one (of every member)"
+            };
+            notes.push(format!(
                 "the robot is a family (tolerances): inner and outer boxes hold for every \
-                 member, the MSFS ball is the robust one (of every member); the legs listed \
-                 are the nominal values"
-                    .to_string(),
-            );
+                 member{ball}; the legs listed are the nominal values"
+            ));
         }
         let ws = pave_collect(
             &model,
