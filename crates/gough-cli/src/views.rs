@@ -195,12 +195,13 @@ pub struct Scene {
     pub extent: Option<[f64; 4]>,
 }
 
-/// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS for a
-/// family of robots (tolerances).
+/// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS and
+/// the MSFS over an orientation set for a family of robots (tolerances).
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),
                  Some(ModelError::Option(m)) if m == gough_robot::model::FAMILY_UNSUPPORTED
+                     || m == gough_robot::model::FAMILY_SET_UNSUPPORTED
                      || m == gough_robot::model::JOINTS_UNSUPPORTED)
     })
 }
@@ -234,12 +235,16 @@ impl ViewArgs {
         let budget = crate::common::max_memory(self.max_memory)?;
         let mut notes = Vec::new();
         if model.robot().is_family() {
-            notes.push(
+            // Over a set the MSFS is refused for a family (a note below says so).
+            let ball = if model.orientation_set().is_some() {
+                ""
+            } else {
+                ", the MSFS ball is the robust one (of every member)"
+            };
+            notes.push(format!(
                 "the robot is a family (tolerances): inner and outer boxes hold for every \
-                 member, the MSFS ball is the robust one (of every member); the legs listed \
-                 are the nominal values"
-                    .to_string(),
-            );
+                 member{ball}; the legs listed are the nominal values"
+            ));
         }
         let ws = pave_collect(
             &model,
