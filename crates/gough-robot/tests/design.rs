@@ -228,10 +228,6 @@ fn bad_design_files_are_refused() {
             base.replace("\"msfs\"", "\"dexterity\""),
             "unknown objective",
         ),
-        (
-            base.replace("\"msfs\"", "\"total-workspace-volume\""),
-            "orientation set",
-        ),
         (base.replace("platform_radius = [60, 100]\n", ""), "missing"),
         (
             base.replace(
@@ -484,6 +480,70 @@ fn the_volume_optimum_bounds_every_sampled_member() {
             r.hi
         );
     }
+}
+
+#[test]
+fn the_volume_over_a_set_bounds_every_sampled_members_total_workspace() {
+    let text = volume_family("").replace(
+        "{ euler = [10, 5, 0] }",
+        "{ euler_range = [[-2, 2], [-2, 2], [0, 0]] }",
+    );
+    let d = Design::from_toml_str(&text, None).unwrap();
+    let opts = OptimizeOptions {
+        max_boxes: 2,
+        ..OptimizeOptions::default()
+    };
+    let r = optimize(&d, &opts, &mut |_| {}).unwrap();
+    assert!(r.lo <= r.hi && r.lo > 0.0, "[{}, {}]", r.lo, r.hi);
+    let gough_robot::design::Optimum::Volume(p) = &r.optimum else {
+        panic!("a volume objective")
+    };
+    assert_eq!(p.volume.inner, r.lo);
+    let set =
+        gough_robot::OrientationSet::euler_range([-2.0, 2.0], [-2.0, 2.0], [0.0, 0.0]).unwrap();
+    let region = d.region().unwrap();
+    let mut rng = Rng::new(21);
+    let mut at_identity = 0.0f64;
+    for k in 0..3 {
+        let mut q = d.nominal();
+        if k > 0 {
+            q[0] = rng.range(120.0, 160.0);
+            q[2] = rng.range(60.0, 100.0);
+        }
+        let robot = d.robot_at(&q).unwrap();
+        let popts = gough_robot::PavingOptions {
+            eps: 4.0,
+            ..gough_robot::PavingOptions::new(gough_robot::PavingTarget::Workspace(
+                gough_robot::WorkspaceMethod::Contract,
+            ))
+        };
+        let m = gough_robot::Model::with_orientation_set(
+            robot.clone(),
+            set,
+            gough_robot::SetMode::Total,
+            Some(region),
+        )
+        .unwrap();
+        let v = m.pave(&popts, &mut gough_core::Discard).unwrap().volume;
+        assert!(
+            v.inner <= r.hi,
+            "member {q:?}: {} above hi {}",
+            v.inner,
+            r.hi
+        );
+        if k == 0 {
+            // The total workspace is smaller than the workspace at one orientation of the set.
+            let one =
+                gough_robot::Model::new(robot, gough_robot::Orientation::identity(), Some(region))
+                    .unwrap()
+                    .pave(&popts, &mut gough_core::Discard)
+                    .unwrap()
+                    .volume;
+            at_identity = one.inner_plus_boundary;
+            assert!(v.inner < at_identity, "{} vs {at_identity}", v.inner);
+        }
+    }
+    assert!(at_identity > 0.0);
 }
 
 #[test]

@@ -382,11 +382,6 @@ impl Design {
         }
         let o = &self.objective;
         if o.kind == super::ObjectiveKind::TotalWorkspaceVolume {
-            if matches!(o.orientation, DesignOrientation::Set(_)) {
-                return Err(DesignError::Unsupported(
-                    super::VOLUME_SET_UNSUPPORTED.into(),
-                ));
-            }
             if o.ball_in_region {
                 return Err(DesignError::Objective(
                     "ball_in_region applies to maximize = \"msfs\"".into(),

@@ -18,4 +18,3 @@ pub use map::{map, MapOptions, MapPoint, MapReport};
 pub use optimize::{
     evaluate, optimize, Evaluation, OptimizeOptions, OptimizeProgress, OptimizeReport, Optimum,
 };
-pub use volume::VOLUME_SET_UNSUPPORTED;

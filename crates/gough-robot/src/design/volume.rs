@@ -1,9 +1,12 @@
-//! The workspace-volume objective at one orientation: branch and bound over design boxes.
+//! The workspace-volume objective at one orientation or over an orientation set (the total
+//! orientation workspace): branch and bound over design boxes.
 //!
 //! For a box D of designs, the robot whose values range over the hulls of the enclosed joints
 //! and strokes is a family containing every member of D; its paving's outer boxes are outside
 //! every member's workspace, so `vol(Inner ∪ Boundary ∪ Pending)` of that paving bounds every
 //! member's volume from above. A member's volume is at least its own paving's `vol(Inner)`.
+//! Over a set S the pavings are of the total orientation workspace: the hull family's outer
+//! boxes miss `⋃_R ⋂_{Q ∈ S} W_R(Q)`, so the bound holds for every member's total workspace.
 //! The bracket cannot be narrower than the pavings' boundary layers at `eps`.
 
 use super::file::{Design, DesignError, DesignOrientation};
@@ -13,6 +16,7 @@ use super::optimize::{
 use crate::model::{Model, PavingOptions, PavingReport, PavingTarget};
 use crate::predicates::WorkspaceMethod;
 use crate::robot::{Leg, LegBounds, Robot};
+use crate::set_predicates::SetMode;
 use gough_core::{Discard, Interval, IntervalBox};
 use rayon::prelude::*;
 use std::collections::BinaryHeap;
@@ -28,10 +32,12 @@ fn paving(
     design: &Design,
     region: &IntervalBox,
 ) -> Result<PavingReport, DesignError> {
-    let DesignOrientation::Point(o) = &design.objective.orientation else {
-        return Err(DesignError::Unsupported(VOLUME_SET_UNSUPPORTED.into()));
+    let model = match &design.objective.orientation {
+        DesignOrientation::Point(o) => Model::new(robot, o.clone(), Some(*region))?,
+        DesignOrientation::Set(s) => {
+            Model::with_orientation_set(robot, *s, SetMode::Total, Some(*region))?
+        }
     };
-    let model = Model::new(robot, o.clone(), Some(*region))?;
     let opts = PavingOptions {
         eps: design.objective.eps,
         threads: 1,
@@ -39,11 +45,6 @@ fn paving(
     };
     Ok(model.pave(&opts, &mut Discard)?)
 }
-
-/// The total orientation workspace of a family is not available.
-pub const VOLUME_SET_UNSUPPORTED: &str = "objective \"total-workspace-volume\" over an \
-    orientation set needs the total orientation workspace of a family of robots, which is not \
-    available yet; give orientation = { euler = [phi, theta, psi] }";
 
 /// Upper bound of the volume over the design box `d`: the paving of the hull family.
 fn upper(design: &Design, region: &IntervalBox, d: &[Interval]) -> Result<f64, DesignError> {
