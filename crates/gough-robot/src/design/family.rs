@@ -381,12 +381,10 @@ impl Design {
             }
         }
         let o = &self.objective;
-        if o.kind == super::ObjectiveKind::TotalWorkspaceVolume {
-            if o.ball_in_region {
-                return Err(DesignError::Objective(
-                    "ball_in_region applies to maximize = \"msfs\"".into(),
-                ));
-            }
+        if o.kind == super::ObjectiveKind::TotalWorkspaceVolume && o.ball_in_region {
+            return Err(DesignError::Objective(
+                "ball_in_region applies to maximize = \"msfs\"".into(),
+            ));
         }
         if !(o.eps.is_finite() && o.eps > 0.0) {
             return Err(DesignError::Objective(format!(
