@@ -143,8 +143,11 @@ fn bad_design_files_exit_2_with_a_message() {
             "unknown parameter",
         ),
         (
-            FAMILY.replace("\"msfs\"", "\"total-workspace-volume\""),
-            "orientation set",
+            FAMILY.replace(
+                "\"msfs\"",
+                "\"total-workspace-volume\"\nball_in_region = true",
+            ),
+            "ball_in_region applies",
         ),
     ] {
         std::fs::write(dir.path().join("bad.toml"), text).unwrap();
