@@ -802,6 +802,7 @@ fn run_paving(
         time_limit: time_limit_arg(time_limit)?,
         threads: threads_arg(threads)?,
         max_memory: Some(gough_robot::model::default_max_memory()),
+        runner: None,
     };
     let stop = AtomicBool::new(false);
     let result = run_worker(py, &stop, true, || {

@@ -14,6 +14,8 @@ mod completions;
 mod design;
 mod design_plot;
 mod figures;
+#[cfg(feature = "mpi")]
+mod mpi;
 mod msfs;
 mod orientation;
 mod output;
@@ -105,7 +107,34 @@ enum RobotCmd {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // MPI first (when launched by mpirun / srun): only rank 0 prints, even usage errors.
+    #[cfg(feature = "mpi")]
+    let session = mpi::Session::start();
+    #[cfg(feature = "mpi")]
+    let quiet = session.as_ref().is_some_and(mpi::Session::quiet);
+    #[cfg(not(feature = "mpi"))]
+    let quiet = false;
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            if !quiet {
+                let _ = e.print();
+            }
+            return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(exit::BAD_INPUT));
+        }
+    };
+    #[cfg(feature = "mpi")]
+    if session.as_ref().is_some_and(mpi::Session::parallel)
+        && !matches!(cli.cmd, Cmd::Workspace(_) | Cmd::Singularity(_))
+    {
+        if !quiet {
+            eprintln!(
+                "error: only `gough workspace` and `gough singularity` run across MPI ranks \
+                 (for now); run this command without mpirun, or with one rank"
+            );
+        }
+        return ExitCode::from(exit::BAD_INPUT);
+    }
     let r: Result<u8> = match cli.cmd {
         Cmd::Workspace(a) => paving::run(a, paving::Kind::Workspace),
         Cmd::Singularity(a) => paving::run(a, paving::Kind::Singularity),
@@ -135,6 +164,11 @@ fn main() -> ExitCode {
         Ok(code) => ExitCode::from(code),
         Err(e) if common::is_broken_pipe(&e) => ExitCode::from(exit::FAILURE),
         Err(e) => {
+            #[cfg(feature = "mpi")]
+            let quiet = quiet && !mpi::armed();
+            if quiet {
+                return ExitCode::from(common::exit_code_for(&e));
+            }
             // The chain, without causes that an outer message already quotes.
             let mut msg = String::new();
             for c in e.chain() {
@@ -147,7 +181,13 @@ fn main() -> ExitCode {
                 }
             }
             eprintln!("error: {msg}");
-            ExitCode::from(common::exit_code_for(&e))
+            let code = common::exit_code_for(&e);
+            // A rank that fails while the others wait for it ends the whole job.
+            #[cfg(feature = "mpi")]
+            if let Some(s) = &session {
+                s.abort_if_armed(code);
+            }
+            ExitCode::from(code)
         }
     }
 }

@@ -236,7 +236,17 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         time_limit,
         threads: crate::common::threads(a.threads),
         max_memory: Some(crate::common::max_memory(a.max_memory)?),
+        runner: None,
     };
+    #[cfg(feature = "mpi")]
+    let opts = PavingOptions {
+        runner: crate::mpi::runner(),
+        ..opts
+    };
+    #[cfg(feature = "mpi")]
+    if crate::mpi::rank_size().0 != 0 {
+        return serve(&m, &opts);
+    }
     if a.output.is_none() && a.include_outer {
         eprintln!("warning: --include-outer only applies with --output FILE (or --format)");
     }
@@ -304,6 +314,18 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     } else {
         crate::exit::INCOMPLETE
     })
+}
+
+/// A worker rank's paving: it separates the lead's slices and ends with the lead's result
+/// (the same exit code), writing nothing.
+#[cfg(feature = "mpi")]
+fn serve(m: &Model, opts: &PavingOptions) -> Result<u8> {
+    Ok(
+        match m.pave_resumable(opts, &mut gough_core::Discard, None)? {
+            PavingRun::Finished(r) if r.converged => crate::exit::OK,
+            _ => crate::exit::INCOMPLETE,
+        },
+    )
 }
 
 /// The options of a paving that decide its output (compared on `--resume`).

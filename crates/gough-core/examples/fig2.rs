@@ -138,6 +138,7 @@ pub fn pave_fig2(eps: f64) -> Paving {
         max_boxes: None,
         time_budget: None,
         threads: 1,
+        runner: None,
     };
     let mut es = BoundarySink::default();
     let ellipse = pave(&domain, &SepFromTest(EllipseTest), &opts, &mut es).expect("paving");

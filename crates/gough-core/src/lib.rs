@@ -183,9 +183,10 @@ pub use ibox::{BoxError, IntervalBox, MAX_DIM};
 pub use inari::Interval;
 pub use interval::{iv, point};
 pub use paver::{
-    pave, pave_resumable, resolve_threads, Collect, Counts, Discard, Flow, Order, PaveError,
-    PaveOptions, PaveRun, PaveState, PaveSummary, Progress, Sink, Status, WorkItem,
-    WORK_ITEM_BYTES,
+    decode_boxes, decode_outcomes, encode_boxes, encode_outcomes, pave, pave_resumable,
+    resolve_threads, ChunkRunner, Collect, Counts, DecodeError, Discard, Flow, Order, Outcome,
+    PaveError, PaveOptions, PaveRun, PaveState, PaveSummary, PoolRunner, Progress, SepFn, Sink,
+    Status, WorkItem, WORK_ITEM_BYTES,
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepCone, SepFromCtc, SepFromTest, SepInter,

@@ -17,6 +17,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 use std::collections::VecDeque;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use thiserror::Error;
 
@@ -84,6 +85,8 @@ pub struct PaveOptions {
     pub time_budget: Option<Duration>,
     /// Worker threads; 0 means all cores.
     pub threads: usize,
+    /// Who separates the boxes of a chunk (`None`: this process's thread pool).
+    pub runner: Option<Arc<dyn ChunkRunner>>,
 }
 
 impl Default for PaveOptions {
@@ -94,6 +97,7 @@ impl Default for PaveOptions {
             max_boxes: None,
             time_budget: None,
             threads: 0,
+            runner: None,
         }
     }
 }
@@ -136,6 +140,9 @@ pub enum PaveError {
     /// The thread pool could not be built.
     #[error("cannot start {0} worker threads")]
     Threads(usize),
+    /// A [`ChunkRunner`] failed (a message between processes was lost or malformed).
+    #[error("distributed paving: {0}")]
+    Runner(String),
 }
 
 /// Counts of output boxes by class.
@@ -305,7 +312,11 @@ impl PaveSummary {
 
 type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 
-struct Outcome {
+/// What the separation of one box gave: its output pieces, its two halves when it is
+/// bisected, and the volume enclosures of its Inner and Boundary pieces. [`Outcome::encode`]
+/// and [`Outcome::decode`] carry it between processes bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
     pieces: Pieces,
     children: Option<(IntervalBox, IntervalBox)>,
     /// Volume enclosures of this box's Inner and Boundary pieces (summed in the workers).
@@ -355,6 +366,307 @@ fn splittable(b: &IntervalBox) -> bool {
     e.inf() < m && m < e.sup()
 }
 
+/// A closure separating one box (`process` with the run's separator and eps): pure, so any
+/// process that holds the same separator computes the same [`Outcome`] for the same box.
+pub type SepFn<'a> = dyn Fn(&IntervalBox) -> Outcome + Sync + 'a;
+
+/// Separates the boxes of one chunk: the hook through which a paving runs across processes
+/// ([`PaveOptions::runner`]). The paver's loop (work list, budgets, merge in chunk order, sink,
+/// checkpoints) stays in one process, the lead; a runner only decides where the boxes of a
+/// chunk are separated. Since `f` is pure and the merge is unchanged, every runner that
+/// returns `f`'s outcomes in chunk order gives the paving of the thread pool, bit for bit.
+pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
+    /// `f` applied to every box of `boxes`, outcomes in the order of `boxes`.
+    fn separate(&self, boxes: &[IntervalBox], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError>;
+    /// Whether this process is a worker: it serves the lead's chunks (with [`ChunkRunner::serve`])
+    /// instead of running the paver's loop.
+    fn serves(&self) -> bool {
+        false
+    }
+    /// On a worker: separates with `f` the boxes the lead sends until the lead ends the run, and
+    /// returns the lead's result (the one it gave to [`ChunkRunner::finish`]).
+    fn serve(&self, _f: &SepFn<'_>) -> Result<PaveRun, PaveError> {
+        Err(PaveError::Runner("this runner has no worker role".into()))
+    }
+    /// On the lead: the run ended with `result` (for the workers' [`ChunkRunner::serve`]).
+    fn finish(&self, _result: &PaveRun) -> Result<(), PaveError> {
+        Ok(())
+    }
+}
+
+/// The default [`ChunkRunner`]: the boxes of a chunk separated on the current rayon pool (what
+/// the paver does without a runner).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PoolRunner;
+
+impl ChunkRunner for PoolRunner {
+    fn separate(&self, boxes: &[IntervalBox], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
+        Ok(boxes.par_iter().map(f).collect())
+    }
+}
+
+/// A message between processes that does not decode (truncated, or not a paver message).
+#[derive(Debug, Error, Clone, PartialEq, Eq)]
+#[error("malformed paver message: {0}")]
+pub struct DecodeError(&'static str);
+
+impl From<DecodeError> for PaveError {
+    fn from(e: DecodeError) -> Self {
+        PaveError::Runner(e.to_string())
+    }
+}
+
+/// Reads a flat message word by word.
+struct Words<'a>(&'a [u64]);
+
+impl Words<'_> {
+    fn word(&mut self) -> Result<u64, DecodeError> {
+        let (&w, rest) = self.0.split_first().ok_or(DecodeError("truncated"))?;
+        self.0 = rest;
+        Ok(w)
+    }
+    fn f64(&mut self) -> Result<f64, DecodeError> {
+        self.word().map(f64::from_bits)
+    }
+    fn len(&mut self) -> Result<usize, DecodeError> {
+        let n = usize::try_from(self.word()?).map_err(|_| DecodeError("bad length"))?;
+        // Every item takes at least one word: a longer count is not a message.
+        if n > self.0.len() {
+            return Err(DecodeError("bad length"));
+        }
+        Ok(n)
+    }
+    fn interval(&mut self) -> Result<Interval, DecodeError> {
+        let (lo, hi) = (self.f64()?, self.f64()?);
+        if lo > hi {
+            // `inf > sup` is how the empty interval reads.
+            return Ok(Interval::EMPTY);
+        }
+        Interval::try_from((lo, hi)).map_err(|_| DecodeError("bad interval"))
+    }
+    fn ibox(&mut self) -> Result<IntervalBox, DecodeError> {
+        let n = self.len()?;
+        let mut edges = SmallVec::<[Interval; crate::MAX_DIM]>::new();
+        for _ in 0..n {
+            edges.push(self.interval()?);
+        }
+        IntervalBox::new(&edges).map_err(|_| DecodeError("bad box"))
+    }
+    fn done(&self) -> Result<(), DecodeError> {
+        if self.0.is_empty() {
+            Ok(())
+        } else {
+            Err(DecodeError("trailing words"))
+        }
+    }
+}
+
+fn put_interval(x: Interval, out: &mut Vec<u64>) {
+    out.push(x.inf().to_bits());
+    out.push(x.sup().to_bits());
+}
+
+fn put_box(b: &IntervalBox, out: &mut Vec<u64>) {
+    out.push(b.dim() as u64);
+    for &e in b.edges() {
+        put_interval(e, out);
+    }
+}
+
+fn status_code(s: Status) -> u64 {
+    match s {
+        Status::Inner => 0,
+        Status::Outer => 1,
+        Status::Boundary => 2,
+        Status::Pending => 3,
+    }
+}
+
+fn status_of(w: u64) -> Result<Status, DecodeError> {
+    Ok(match w {
+        0 => Status::Inner,
+        1 => Status::Outer,
+        2 => Status::Boundary,
+        3 => Status::Pending,
+        _ => return Err(DecodeError("bad status")),
+    })
+}
+
+impl Outcome {
+    /// Appends this outcome to `out` as 64-bit words (f64 bounds as their bits).
+    pub fn encode(&self, out: &mut Vec<u64>) {
+        out.push(self.pieces.len() as u64);
+        for (p, s) in &self.pieces {
+            out.push(status_code(*s));
+            put_box(p, out);
+        }
+        match &self.children {
+            None => out.push(0),
+            Some((a, b)) => {
+                out.push(1);
+                put_box(a, out);
+                put_box(b, out);
+            }
+        }
+        put_interval(self.vol_inner, out);
+        put_interval(self.vol_boundary, out);
+    }
+
+    fn read(w: &mut Words<'_>) -> Result<Self, DecodeError> {
+        let n = w.len()?;
+        let mut pieces = Pieces::new();
+        for _ in 0..n {
+            let s = status_of(w.word()?)?;
+            pieces.push((w.ibox()?, s));
+        }
+        let children = match w.word()? {
+            0 => None,
+            1 => Some((w.ibox()?, w.ibox()?)),
+            _ => return Err(DecodeError("bad children flag")),
+        };
+        Ok(Self {
+            pieces,
+            children,
+            vol_inner: w.interval()?,
+            vol_boundary: w.interval()?,
+        })
+    }
+
+    /// One outcome written by [`Outcome::encode`], and the number of words it took.
+    pub fn decode(buf: &[u64]) -> Result<(Self, usize), DecodeError> {
+        let mut w = Words(buf);
+        let o = Self::read(&mut w)?;
+        Ok((o, buf.len() - w.0.len()))
+    }
+}
+
+/// `outcomes` as one message: their count, then each [`Outcome::encode`]d.
+#[must_use]
+pub fn encode_outcomes(outcomes: &[Outcome]) -> Vec<u64> {
+    let mut out = vec![outcomes.len() as u64];
+    for o in outcomes {
+        o.encode(&mut out);
+    }
+    out
+}
+
+/// The outcomes of a message of [`encode_outcomes`].
+pub fn decode_outcomes(buf: &[u64]) -> Result<Vec<Outcome>, DecodeError> {
+    let mut w = Words(buf);
+    let n = w.len()?;
+    let v = (0..n)
+        .map(|_| Outcome::read(&mut w))
+        .collect::<Result<_, _>>()?;
+    w.done()?;
+    Ok(v)
+}
+
+/// `boxes` as one message: their count, then each box (dimension, then `[inf, sup]` bits).
+#[must_use]
+pub fn encode_boxes(boxes: &[IntervalBox]) -> Vec<u64> {
+    let mut out = vec![boxes.len() as u64];
+    for b in boxes {
+        put_box(b, &mut out);
+    }
+    out
+}
+
+/// The boxes of a message of [`encode_boxes`].
+pub fn decode_boxes(buf: &[u64]) -> Result<Vec<IntervalBox>, DecodeError> {
+    let mut w = Words(buf);
+    let n = w.len()?;
+    let v = (0..n).map(|_| w.ibox()).collect::<Result<_, _>>()?;
+    w.done()?;
+    Ok(v)
+}
+
+fn put_counts(c: &Counts, out: &mut Vec<u64>) {
+    out.extend([c.inner, c.outer, c.boundary, c.pending]);
+}
+
+fn read_counts(w: &mut Words<'_>) -> Result<Counts, DecodeError> {
+    Ok(Counts {
+        inner: w.word()?,
+        outer: w.word()?,
+        boundary: w.word()?,
+        pending: w.word()?,
+    })
+}
+
+impl PaveRun {
+    /// This result as one message (what the lead sends its workers at the end of a run).
+    #[must_use]
+    pub fn encode(&self) -> Vec<u64> {
+        let mut out = Vec::new();
+        match self {
+            PaveRun::Finished(s) => {
+                out.push(0);
+                put_counts(&s.counts, &mut out);
+                for v in [s.volume_inner, s.volume_boundary, s.volume_pending] {
+                    put_interval(v, &mut out);
+                }
+                out.extend([s.processed, s.peak_waiting, u64::from(s.converged)]);
+                out.push(s.elapsed.as_secs_f64().to_bits());
+                out.push(s.threads as u64);
+            }
+            PaveRun::Suspended(st) => {
+                out.push(1);
+                out.push(st.work.len() as u64);
+                for w in &st.work {
+                    out.push(u64::from(w.depth));
+                    put_box(&w.bounds, &mut out);
+                }
+                put_counts(&st.counts, &mut out);
+                put_interval(st.volume_inner, &mut out);
+                put_interval(st.volume_boundary, &mut out);
+                out.extend([st.processed, st.peak_waiting, st.elapsed_s.to_bits()]);
+            }
+        }
+        out
+    }
+
+    /// The result of a message of [`PaveRun::encode`].
+    pub fn decode(buf: &[u64]) -> Result<Self, DecodeError> {
+        let mut w = Words(buf);
+        let r = match w.word()? {
+            0 => PaveRun::Finished(PaveSummary {
+                counts: read_counts(&mut w)?,
+                volume_inner: w.interval()?,
+                volume_boundary: w.interval()?,
+                volume_pending: w.interval()?,
+                processed: w.word()?,
+                peak_waiting: w.word()?,
+                converged: w.word()? != 0,
+                elapsed: Duration::try_from_secs_f64(w.f64()?).unwrap_or(Duration::ZERO),
+                threads: usize::try_from(w.word()?).map_err(|_| DecodeError("bad threads"))?,
+            }),
+            1 => {
+                let n = w.len()?;
+                let mut work = Vec::with_capacity(n);
+                for _ in 0..n {
+                    let depth = u32::try_from(w.word()?).map_err(|_| DecodeError("bad depth"))?;
+                    work.push(WorkItem {
+                        depth,
+                        bounds: w.ibox()?,
+                    });
+                }
+                PaveRun::Suspended(PaveState {
+                    work,
+                    counts: read_counts(&mut w)?,
+                    volume_inner: w.interval()?,
+                    volume_boundary: w.interval()?,
+                    processed: w.word()?,
+                    peak_waiting: w.word()?,
+                    elapsed_s: w.f64()?,
+                })
+            }
+            _ => return Err(DecodeError("bad result tag")),
+        };
+        w.done()?;
+        Ok(r)
+    }
+}
+
 /// Paves `x0` with `sep` (Alg. A): separates, bisects undecided boxes wider than `eps` along
 /// their largest edge, streams every output box to `sink`.
 pub fn pave<S: Separator + ?Sized, K: Sink + ?Sized>(
@@ -382,14 +694,8 @@ pub fn pave_resumable<S: Separator + ?Sized, K: Sink + ?Sized>(
     run(x0, resume, sep, opts, sink, true)
 }
 
-fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
-    x0: &IntervalBox,
-    resume: Option<PaveState>,
-    sep: &S,
-    opts: &PaveOptions,
-    sink: &mut K,
-    checkpoints: bool,
-) -> Result<PaveRun, PaveError> {
+/// The checks of `x0` and `opts` (the same on the lead and on the workers) and the pool.
+fn check(x0: &IntervalBox, opts: &PaveOptions) -> Result<rayon::ThreadPool, PaveError> {
     if !(opts.eps.is_finite() && opts.eps > 0.0) {
         return Err(PaveError::Eps(opts.eps));
     }
@@ -407,9 +713,63 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     if opts.threads > 0 {
         builder = builder.num_threads(opts.threads);
     }
-    let pool = builder
+    builder
         .build()
-        .map_err(|_| PaveError::Threads(opts.threads))?;
+        .map_err(|_| PaveError::Threads(opts.threads))
+}
+
+/// The paver's loop on the lead (or the only process); on a worker of a [`ChunkRunner`], the
+/// runner's serve loop, which returns the lead's result.
+fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
+    x0: &IntervalBox,
+    resume: Option<PaveState>,
+    sep: &S,
+    opts: &PaveOptions,
+    sink: &mut K,
+    checkpoints: bool,
+) -> Result<PaveRun, PaveError> {
+    let pool = check(x0, opts)?;
+    let eps = opts.eps;
+    match opts.runner.as_deref() {
+        Some(r) if r.serves() => pool.install(|| r.serve(&|b: &IntervalBox| process(sep, b, eps))),
+        runner => {
+            let result = lead(x0, resume, sep, opts, sink, checkpoints, &pool)?;
+            if let Some(r) = runner {
+                r.finish(&result)?;
+            }
+            Ok(result)
+        }
+    }
+}
+
+/// The outcomes of a chunk's boxes from a [`ChunkRunner`], checked to be one per box.
+fn separate_chunk(
+    r: &dyn ChunkRunner,
+    chunk: &[(IntervalBox, u32)],
+    pool: &rayon::ThreadPool,
+    f: &SepFn<'_>,
+) -> Result<Vec<Outcome>, PaveError> {
+    let boxes: Vec<IntervalBox> = chunk.iter().map(|(b, _)| *b).collect();
+    let outcomes = pool.install(|| r.separate(&boxes, f))?;
+    if outcomes.len() != boxes.len() {
+        return Err(PaveError::Runner(format!(
+            "{} outcomes for a chunk of {} boxes",
+            outcomes.len(),
+            boxes.len()
+        )));
+    }
+    Ok(outcomes)
+}
+
+fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
+    x0: &IntervalBox,
+    resume: Option<PaveState>,
+    sep: &S,
+    opts: &PaveOptions,
+    sink: &mut K,
+    checkpoints: bool,
+    pool: &rayon::ThreadPool,
+) -> Result<PaveRun, PaveError> {
     let start = Instant::now();
     let mut work: VecDeque<(IntervalBox, u32)> = VecDeque::new();
     let mut counts = Counts::default();
@@ -464,12 +824,15 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
             }
         }
         let eps = opts.eps;
-        let outcomes: Vec<Outcome> = pool.install(|| {
-            chunk
-                .par_iter()
-                .map(|(b, _)| process(sep, b, eps))
-                .collect()
-        });
+        let outcomes: Vec<Outcome> = match opts.runner.as_deref() {
+            None => pool.install(|| {
+                chunk
+                    .par_iter()
+                    .map(|(b, _)| process(sep, b, eps))
+                    .collect()
+            }),
+            Some(r) => separate_chunk(r, &chunk, pool, &|b: &IntervalBox| process(sep, b, eps))?,
+        };
         processed += chunk.len() as u64;
         for ((_, d), o) in chunk.iter().zip(outcomes) {
             vi += o.vol_inner;
@@ -612,6 +975,196 @@ mod tests {
                 (ws.volume_pending, s.volume_pending),
             ] {
                 assert_eq!((a.inf(), a.sup()), (b.inf(), b.sup()));
+            }
+        }
+    }
+
+    /// S = {x ≥ 0.3}: a separator that cuts boxes into an Inner and an Outer piece.
+    struct HalfPlane;
+    impl Separator for HalfPlane {
+        fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+            let (mut xin, mut xout) = (*x, *x);
+            let below = Interval::try_from((f64::NEG_INFINITY, 0.3)).unwrap();
+            let above = Interval::try_from((0.3, f64::INFINITY)).unwrap();
+            xin.edges_mut()[0] = x.get(0).intersection(below);
+            xout.edges_mut()[0] = x.get(0).intersection(above);
+            (xin, xout)
+        }
+    }
+
+    /// Bits of every interval an encoding carries: equal words mean equal outcomes.
+    fn words(o: &Outcome) -> Vec<u64> {
+        let mut v = Vec::new();
+        o.encode(&mut v);
+        v
+    }
+
+    /// Outcomes of the annulus (Inner, Outer and Boundary pieces, bisected boxes) survive
+    /// encode/decode bit for bit, alone and as a message; bad messages are errors.
+    #[test]
+    fn outcome_round_trip() {
+        let sep = SepFromTest(Annulus);
+        let mut boxes = vec![
+            IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap(),
+            IntervalBox::from_bounds(&[(0.0, 0.1), (0.0, 0.1)]).unwrap(),
+            IntervalBox::from_bounds(&[(0.5, 0.6), (0.5, 0.6)]).unwrap(),
+            IntervalBox::from_bounds(&[(-0.0, 1e-300), (0.39, 0.41)]).unwrap(),
+        ];
+        boxes.push(boxes[0].bisect().0);
+        let mut outcomes: Vec<Outcome> = boxes.iter().map(|b| process(&sep, b, 0.05)).collect();
+        outcomes.extend(boxes.iter().map(|b| process(&HalfPlane, b, 0.05)));
+        assert!(outcomes.iter().any(|o| o.children.is_some()));
+        assert!(outcomes.iter().any(|o| o.pieces.len() > 1));
+        for o in &outcomes {
+            let w = words(o);
+            let (back, used) = Outcome::decode(&w).unwrap();
+            assert_eq!(used, w.len());
+            assert_eq!(&back, o);
+            assert_eq!(words(&back), w);
+        }
+        let msg = encode_outcomes(&outcomes);
+        let back = decode_outcomes(&msg).unwrap();
+        assert_eq!(back, outcomes);
+        assert_eq!(encode_outcomes(&back), msg);
+        assert_eq!(decode_boxes(&encode_boxes(&boxes)).unwrap(), boxes);
+        assert!(decode_outcomes(&msg[..msg.len() - 1]).is_err());
+        let mut long = msg.clone();
+        long.push(0);
+        assert!(decode_outcomes(&long).is_err());
+        assert!(decode_boxes(&[u64::MAX]).is_err());
+        // The empty interval reads back as empty.
+        let mut w = Vec::new();
+        put_interval(Interval::EMPTY, &mut w);
+        assert!(Words(&w).interval().unwrap().is_empty());
+    }
+
+    /// A finished and a suspended run survive encode/decode.
+    #[test]
+    fn run_round_trip() {
+        let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
+        let opts = PaveOptions {
+            eps: 0.05,
+            max_boxes: Some(500),
+            threads: 1,
+            ..PaveOptions::default()
+        };
+        let s = pave(&x0, &SepFromTest(Annulus), &opts, &mut Discard).unwrap();
+        let PaveRun::Finished(b) = PaveRun::decode(&PaveRun::Finished(s.clone()).encode()).unwrap()
+        else {
+            panic!("not finished")
+        };
+        assert_eq!(
+            (
+                s.counts,
+                s.processed,
+                s.peak_waiting,
+                s.converged,
+                s.threads
+            ),
+            (
+                b.counts,
+                b.processed,
+                b.peak_waiting,
+                b.converged,
+                b.threads
+            )
+        );
+        for (x, y) in [
+            (s.volume_inner, b.volume_inner),
+            (s.volume_boundary, b.volume_boundary),
+            (s.volume_pending, b.volume_pending),
+        ] {
+            assert_eq!(
+                (x.inf().to_bits(), x.sup().to_bits()),
+                (y.inf().to_bits(), y.sup().to_bits())
+            );
+        }
+        let mut sink = Every {
+            out: Collect::default(),
+            every: 1,
+            calls: 0,
+        };
+        let PaveRun::Suspended(st) =
+            pave_resumable(&x0, None, &SepFromTest(Annulus), &opts, &mut sink).unwrap()
+        else {
+            panic!("not suspended")
+        };
+        let PaveRun::Suspended(back) =
+            PaveRun::decode(&PaveRun::Suspended(st.clone()).encode()).unwrap()
+        else {
+            panic!("not suspended")
+        };
+        assert_eq!(back, st);
+        assert!(PaveRun::decode(&[7]).is_err());
+    }
+
+    /// Separates a chunk in slices of 7 boxes, the last slice first, each through
+    /// encode/decode (what a distributed runner does, in the worst order).
+    #[derive(Debug)]
+    struct Sliced;
+    impl ChunkRunner for Sliced {
+        fn separate(
+            &self,
+            boxes: &[IntervalBox],
+            f: &SepFn<'_>,
+        ) -> Result<Vec<Outcome>, PaveError> {
+            let slices: Vec<&[IntervalBox]> = boxes.chunks(7).collect();
+            let mut done: Vec<Vec<Outcome>> = vec![Vec::new(); slices.len()];
+            for (i, sl) in slices.iter().enumerate().rev() {
+                let sent = decode_boxes(&encode_boxes(sl))?;
+                let outs: Vec<Outcome> = sent.par_iter().map(f).collect();
+                done[i] = decode_outcomes(&encode_outcomes(&outs))?;
+            }
+            Ok(done.into_iter().flatten().collect())
+        }
+    }
+
+    /// With a runner (the pool's, or one that slices and encodes), bfs, dfs and a box budget
+    /// give the paving of the plain paver, box for box and bit for bit.
+    #[test]
+    fn runners_give_the_same_paving() {
+        let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
+        for (order, max_boxes) in [
+            (Order::BreadthFirst, None),
+            (Order::DepthFirst, None),
+            (Order::DepthFirst, Some(20_000)),
+        ] {
+            let opts = PaveOptions {
+                eps: 4e-3,
+                order,
+                max_boxes,
+                threads: 2,
+                ..PaveOptions::default()
+            };
+            let mut plain = Collect::default();
+            let a = pave(&x0, &SepFromTest(Annulus), &opts, &mut plain).unwrap();
+            for runner in [
+                Arc::new(PoolRunner) as Arc<dyn ChunkRunner>,
+                Arc::new(Sliced),
+            ] {
+                let o = PaveOptions {
+                    runner: Some(runner),
+                    ..opts.clone()
+                };
+                let mut out = Collect::default();
+                let b = pave(&x0, &SepFromTest(Annulus), &o, &mut out).unwrap();
+                assert_eq!(plain.boxes, out.boxes);
+                assert_eq!(
+                    (a.counts, a.processed, a.converged),
+                    (b.counts, b.processed, b.converged)
+                );
+                assert_eq!(
+                    PaveRun::Finished(PaveSummary {
+                        elapsed: Duration::ZERO,
+                        ..a.clone()
+                    })
+                    .encode(),
+                    PaveRun::Finished(PaveSummary {
+                        elapsed: Duration::ZERO,
+                        ..b
+                    })
+                    .encode()
+                );
             }
         }
     }

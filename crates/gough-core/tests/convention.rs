@@ -133,6 +133,7 @@ fn run<S: Separator + ?Sized>(
         max_boxes,
         time_budget: None,
         threads: 2,
+        runner: None,
     };
     let mut sink = Collect::default();
     let summary = pave(x0, sep, &opts, &mut sink).expect("paving runs");

@@ -289,6 +289,7 @@ proptest! {
             max_boxes,
             time_budget: timed.then(|| Duration::from_millis(200)),
             threads: 1,
+            runner: None,
         };
         // Without a box budget, keep the run short: at most 2^12 splits per edge.
         let width = x0.max_width();
@@ -440,6 +441,7 @@ fn pave_ulp_wide_box_converges() {
         time_budget: Some(Duration::from_secs(2)),
         threads: 1,
         order: Order::BreadthFirst,
+        runner: None,
     };
     let s = pave(&x0, &ball.sep(), &opts, &mut gough_core::Discard).unwrap();
     assert!(s.converged, "{:?} after {:?}", s.counts, s.elapsed);

@@ -47,6 +47,7 @@ fn opts(eps: f64, order: Order, threads: usize) -> PaveOptions {
         max_boxes: None,
         time_budget: None,
         threads,
+        runner: None,
     }
 }
 

@@ -212,6 +212,9 @@ pub struct PavingOptions {
     pub threads: usize,
     /// Memory budget in bytes for the work list and the kept boxes (then Pending).
     pub max_memory: Option<u64>,
+    /// Who separates the paver's chunks (`None`: this process's threads); see
+    /// [`gough_core::ChunkRunner`].
+    pub runner: Option<std::sync::Arc<dyn gough_core::ChunkRunner>>,
 }
 
 impl PavingOptions {
@@ -226,6 +229,7 @@ impl PavingOptions {
             time_limit: None,
             threads: 0,
             max_memory: None,
+            runner: None,
         }
     }
 }
@@ -970,6 +974,7 @@ impl Model {
                 max_boxes: opts.max_boxes,
                 time_budget: opts.time_limit,
                 threads: opts.threads,
+                runner: opts.runner.clone(),
             };
             let mut guard = MemoryGuard {
                 inner: sink,

@@ -351,6 +351,7 @@ fn default_region_matches_reference_definition() {
                 max_boxes: Some(2_000_000),
                 time_budget: None,
                 threads: 1,
+                runner: None,
             };
             pave(&piece, sep.as_ref(), &opts, &mut census).expect("paving runs");
             assert!(

@@ -55,6 +55,7 @@ fn opts(eps: f64, threads: usize) -> PaveOptions {
         max_boxes: None,
         time_budget: None,
         threads,
+        runner: None,
     }
 }
 

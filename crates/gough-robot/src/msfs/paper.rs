@@ -71,6 +71,7 @@ pub fn paper_msfs(
         max_boxes: Some(PAPER_MAX_BOXES),
         time_budget: None,
         threads,
+        runner: None,
     };
     let mut wsink = PaperSink {
         boundary: Vec::new(),

@@ -500,6 +500,7 @@ impl<'a> Problem<'a> {
             max_boxes: Some(COVER_MAX_BOXES),
             time_budget: opts.time_limit,
             threads: opts.threads,
+            runner: None,
         };
         if let Some(d) = d {
             pave(&d, &SepFromTest(&test), &popts, &mut sink)

@@ -1,0 +1,394 @@
+//! Pavings across MPI ranks (cargo feature `mpi`).
+//!
+//! Every rank parses the same command line and builds the same model. Rank 0 (the lead) runs
+//! the paver's loop; each chunk's boxes are cut into slices that the lead hands to the other
+//! ranks (the workers) on demand, computing slices itself between messages. A worker's paver
+//! call serves slices until the lead sends the run's result, which it then returns, so every
+//! rank ends with the same report and exit code. Only rank 0 writes to standard output and to
+//! files. See ARCHITECTURE.md (Paver) for why the output is that of a single process.
+
+use gough_core::{
+    decode_boxes, decode_outcomes, encode_boxes, encode_outcomes, ChunkRunner, IntervalBox,
+    Outcome, PaveError, PaveRun, SepFn,
+};
+use mpi::request::WaitGuard;
+use mpi::topology::{Rank, SimpleCommunicator};
+use mpi::traits::{Communicator, Destination, Source};
+use mpi::Threading;
+use rayon::prelude::*;
+use std::collections::VecDeque;
+use std::io::Write as _;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+/// Lead → worker: `[slice index, boxes…]`.
+const TAG_SLICE: i32 = 1;
+/// Worker → lead: `[slice index, outcomes…]`.
+const TAG_RESULT: i32 = 2;
+/// Lead → worker: the run's result ([`PaveRun::encode`]); the worker's serve loop ends.
+const TAG_END: i32 = 3;
+
+/// Slices a worker holds at a time.
+const IN_FLIGHT: usize = 2;
+
+/// Boxes per slice unless `GOUGH_MPI_SLICE` says otherwise.
+const DEFAULT_SLICE: usize = 64;
+
+/// The MPI environment of this process, when it was started by an MPI launcher.
+pub struct Session {
+    /// Finalises MPI when dropped (at the end of `main`).
+    _universe: mpi::environment::Universe,
+    rank: Rank,
+    size: Rank,
+}
+
+static SESSION: OnceLock<(Rank, Rank)> = OnceLock::new();
+/// Set once a paving has handed the runner to the paver: from then on the workers wait for
+/// the lead, so a rank that fails must end the whole job.
+static ARMED: AtomicBool = AtomicBool::new(false);
+
+/// Whether an MPI launcher (mpirun / mpiexec of Open MPI or MPICH, srun with PMI or PMIx)
+/// started this process. A plain `gough ...` does not initialise MPI at all.
+fn launched() -> bool {
+    ["OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some())
+}
+
+impl Session {
+    /// Initialises MPI when launched by an MPI launcher (once, in `main`).
+    pub fn start() -> Option<Session> {
+        if !launched() {
+            return None;
+        }
+        // MPI is called by one thread at a time, not always the main thread (the paver's
+        // chunk step runs inside its thread pool).
+        let (universe, _) = mpi::initialize_with_threading(Threading::Serialized)?;
+        let world = universe.world();
+        let (rank, size) = (world.rank(), world.size());
+        let _ = SESSION.set((rank, size));
+        Some(Session {
+            _universe: universe,
+            rank,
+            size,
+        })
+    }
+
+    /// Whether this is a rank other than 0 (no output).
+    pub fn quiet(&self) -> bool {
+        self.rank != 0
+    }
+
+    /// More than one rank.
+    pub fn parallel(&self) -> bool {
+        self.size > 1
+    }
+
+    /// Ends the whole job with `code` when this rank failed while the others may be waiting
+    /// for it (`MPI_Abort`); otherwise returns.
+    pub fn abort_if_armed(&self, code: u8) {
+        if self.parallel() && ARMED.load(Ordering::SeqCst) {
+            let _ = std::io::stderr().flush();
+            SimpleCommunicator::world().abort(i32::from(code));
+        }
+    }
+}
+
+/// Whether a paving across ranks has started on this rank (see [`Session::abort_if_armed`]).
+pub fn armed() -> bool {
+    ARMED.load(Ordering::SeqCst)
+}
+
+/// This rank and the number of ranks (`(0, 1)` without MPI).
+pub fn rank_size() -> (Rank, Rank) {
+    SESSION.get().copied().unwrap_or((0, 1))
+}
+
+/// The chunk runner of a paving on more than one rank (`None` on one rank or without MPI).
+pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
+    let (rank, size) = rank_size();
+    if size <= 1 {
+        return None;
+    }
+    ARMED.store(true, Ordering::SeqCst);
+    let slice = std::env::var("GOUGH_MPI_SLICE")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or(DEFAULT_SLICE);
+    let die_after = std::env::var("GOUGH_MPI_TEST_DIE_AFTER")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok());
+    let trace = if rank == 0 {
+        std::env::var_os("GOUGH_MPI_TRACE").and_then(|p| std::fs::File::create(p).ok())
+    } else {
+        None
+    };
+    Some(Arc::new(MpiRunner {
+        rank,
+        size,
+        slice,
+        die_after,
+        served: AtomicUsize::new(0),
+        chunks: AtomicUsize::new(0),
+        trace: trace.map(|f| Mutex::new(std::io::BufWriter::new(f))),
+    }))
+}
+
+/// [`ChunkRunner`] over `MPI_COMM_WORLD`: master/worker with self-scheduled slices.
+struct MpiRunner {
+    rank: Rank,
+    size: Rank,
+    /// Boxes per slice.
+    slice: usize,
+    /// Test hook (`GOUGH_MPI_TEST_DIE_AFTER`): a worker aborts after this many slices.
+    die_after: Option<usize>,
+    /// Slices this worker has served.
+    served: AtomicUsize,
+    /// Chunks the lead has run.
+    chunks: AtomicUsize,
+    /// `GOUGH_MPI_TRACE`: one line per slice on the lead.
+    trace: Option<Mutex<std::io::BufWriter<std::fs::File>>>,
+}
+
+impl std::fmt::Debug for MpiRunner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MpiRunner")
+            .field("rank", &self.rank)
+            .field("size", &self.size)
+            .field("slice", &self.slice)
+            .finish_non_exhaustive()
+    }
+}
+
+/// How long a rank waiting for a message polls before it starts to sleep between polls.
+const SPIN: Duration = Duration::from_millis(2);
+
+/// Polls `probe` until it gives a value: busy for [`SPIN`] (a reply usually comes sooner, and a
+/// sleeping process wakes late on a loaded machine), then with sleeps up to 1 ms (a blocking
+/// receive would spin a core for as long as the lead merges and writes, in most MPI
+/// libraries).
+fn poll<T>(mut probe: impl FnMut() -> Option<T>) -> T {
+    let start = Instant::now();
+    let mut pause = Duration::from_micros(50);
+    loop {
+        if let Some(v) = probe() {
+            return v;
+        }
+        if start.elapsed() < SPIN {
+            std::hint::spin_loop();
+        } else {
+            std::thread::sleep(pause);
+            pause = (pause * 2).min(Duration::from_millis(1));
+        }
+    }
+}
+
+/// Waits for a result from any worker; returns its rank.
+fn wait_result(world: &SimpleCommunicator) -> Rank {
+    poll(|| {
+        world
+            .any_process()
+            .immediate_probe_with_tag(TAG_RESULT)
+            .map(|st| st.source_rank())
+    })
+}
+
+/// Waits for any message from rank 0; returns its tag.
+fn wait_lead(world: &SimpleCommunicator) -> i32 {
+    poll(|| {
+        world
+            .process_at_rank(0)
+            .immediate_probe()
+            .map(|st| st.tag())
+    })
+}
+
+/// A message that breaks the protocol: this rank ends the job (the run cannot go on, and the
+/// other ranks would wait for it).
+fn fatal(msg: &str) -> ! {
+    eprintln!("error: distributed paving: {msg}");
+    let _ = std::io::stderr().flush();
+    SimpleCommunicator::world().abort(i32::from(crate::exit::FAILURE))
+}
+
+/// One trace line of the lead.
+struct SliceTrace {
+    slice: usize,
+    rank: Rank,
+    boxes: usize,
+    seconds: f64,
+    bytes_sent: usize,
+    bytes_received: usize,
+}
+
+impl MpiRunner {
+    fn write_trace(&self, chunk: usize, lines: &[SliceTrace]) {
+        let Some(t) = &self.trace else { return };
+        let Ok(mut w) = t.lock() else { return };
+        for l in lines {
+            let _ = writeln!(
+                w,
+                "{chunk},{},{},{},{:.9},{},{}",
+                l.slice, l.rank, l.boxes, l.seconds, l.bytes_sent, l.bytes_received
+            );
+        }
+        let _ = w.flush();
+    }
+}
+
+impl ChunkRunner for MpiRunner {
+    fn separate(&self, boxes: &[IntervalBox], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
+        let world = SimpleCommunicator::world();
+        let slices: Vec<&[IntervalBox]> = boxes.chunks(self.slice).collect();
+        let msgs: Vec<Vec<u64>> = slices
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let mut m = vec![i as u64];
+                m.extend(encode_boxes(b));
+                m
+            })
+            .collect();
+        let mut results: Vec<Option<Vec<Outcome>>> = vec![None; slices.len()];
+        let mut trace: Vec<SliceTrace> = Vec::new();
+        // Per worker, the slices it holds in the order sent (a worker answers in that order):
+        // index and when sent.
+        let mut held: Vec<VecDeque<(usize, Instant)>> = vec![VecDeque::new(); self.size as usize];
+        mpi::request::scope(|scope| {
+            // Sends do not wait for the worker (it may be sending a result at the same time);
+            // each completes once the worker has the slice, at the latest when it answers.
+            let mut sends = Vec::new();
+            let mut send = |w: Rank, i: usize, held: &mut Vec<VecDeque<(usize, Instant)>>| {
+                sends.push(WaitGuard::from(
+                    world.process_at_rank(w).immediate_send_with_tag(
+                        scope,
+                        &msgs[i][..],
+                        TAG_SLICE,
+                    ),
+                ));
+                held[w as usize].push_back((i, Instant::now()));
+            };
+            let mut next = 0;
+            let mut outstanding = 0;
+            // Each worker gets `IN_FLIGHT` slices, so that it finds the next one waiting when
+            // it sends a result; then one more per result (self-scheduling).
+            for _ in 0..IN_FLIGHT {
+                for w in 1..self.size {
+                    if next < slices.len() {
+                        send(w, next, &mut held);
+                        next += 1;
+                        outstanding += 1;
+                    }
+                }
+            }
+            while outstanding > 0 || next < slices.len() {
+                // A result that has come back, without waiting while slices are left to do here.
+                let from = if outstanding == 0 {
+                    None
+                } else if next < slices.len() {
+                    world
+                        .any_process()
+                        .immediate_probe_with_tag(TAG_RESULT)
+                        .map(|st| st.source_rank())
+                } else {
+                    Some(wait_result(&world))
+                };
+                let Some(w) = from else {
+                    // Nothing back yet: the lead separates a slice itself.
+                    let t = Instant::now();
+                    results[next] = Some(slices[next].par_iter().map(f).collect());
+                    if self.trace.is_some() {
+                        trace.push(SliceTrace {
+                            slice: next,
+                            rank: 0,
+                            boxes: slices[next].len(),
+                            seconds: t.elapsed().as_secs_f64(),
+                            bytes_sent: 0,
+                            bytes_received: 0,
+                        });
+                    }
+                    next += 1;
+                    continue;
+                };
+                let (msg, _) = world
+                    .process_at_rank(w)
+                    .receive_vec_with_tag::<u64>(TAG_RESULT);
+                let Some((index, sent)) = held.get_mut(w as usize).and_then(VecDeque::pop_front)
+                else {
+                    fatal(&format!("unexpected result from rank {w}"));
+                };
+                let outs = match (msg.first() == Some(&(index as u64)))
+                    .then(|| decode_outcomes(&msg[1..]))
+                {
+                    Some(Ok(o)) if o.len() == slices[index].len() => o,
+                    _ => fatal(&format!("rank {w} did not return slice {index}")),
+                };
+                results[index] = Some(outs);
+                outstanding -= 1;
+                if self.trace.is_some() {
+                    trace.push(SliceTrace {
+                        slice: index,
+                        rank: w,
+                        boxes: slices[index].len(),
+                        seconds: sent.elapsed().as_secs_f64(),
+                        bytes_sent: msgs[index].len() * 8,
+                        bytes_received: msg.len() * 8,
+                    });
+                }
+                if next < slices.len() {
+                    send(w, next, &mut held);
+                    next += 1;
+                    outstanding += 1;
+                }
+            }
+            // Every send has completed (each slice came back); the guards only check.
+            drop(sends);
+        });
+        let chunk = self.chunks.fetch_add(1, Ordering::Relaxed);
+        self.write_trace(chunk, &trace);
+        Ok(results.into_iter().flatten().flatten().collect())
+    }
+
+    fn serves(&self) -> bool {
+        self.rank != 0
+    }
+
+    fn serve(&self, f: &SepFn<'_>) -> Result<PaveRun, PaveError> {
+        let world = SimpleCommunicator::world();
+        let lead = world.process_at_rank(0);
+        loop {
+            let tag = wait_lead(&world);
+            let (msg, _) = lead.receive_vec_with_tag::<u64>(tag);
+            match tag {
+                TAG_SLICE => {
+                    let (&index, rest) = msg
+                        .split_first()
+                        .ok_or_else(|| PaveError::Runner("empty slice message".into()))?;
+                    let boxes = decode_boxes(rest)?;
+                    let outs: Vec<Outcome> = boxes.par_iter().map(f).collect();
+                    let served = self.served.fetch_add(1, Ordering::Relaxed) + 1;
+                    if self.die_after.is_some_and(|k| served > k) {
+                        // Test hook: this rank dies in the middle of a run.
+                        std::process::abort();
+                    }
+                    let mut out = vec![index];
+                    out.extend(encode_outcomes(&outs));
+                    lead.send_with_tag(&out[..], TAG_RESULT);
+                }
+                TAG_END => return Ok(PaveRun::decode(&msg)?),
+                t => return Err(PaveError::Runner(format!("unexpected message tag {t}"))),
+            }
+        }
+    }
+
+    fn finish(&self, result: &PaveRun) -> Result<(), PaveError> {
+        let world = SimpleCommunicator::world();
+        let msg = result.encode();
+        for w in 1..self.size {
+            world.process_at_rank(w).send_with_tag(&msg[..], TAG_END);
+        }
+        Ok(())
+    }
+}
