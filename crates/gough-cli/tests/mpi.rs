@@ -1,0 +1,190 @@
+//! Pavings across MPI ranks (`cargo test --release -p gough-cli --features mpi --test mpi`):
+//! with 2 and 3 ranks the output files are those of the single-process run, byte for byte
+//! except the timing field; a rank that dies leaves no output file and a non-zero exit.
+//! Needs `mpirun` (Open MPI or MPICH) on the PATH.
+#![cfg(feature = "mpi")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const GOUGH: &str = env!("CARGO_BIN_EXE_gough");
+
+/// Open MPI's mpirun needs flags to run as root and to start more ranks than cores.
+fn open_mpi() -> bool {
+    Command::new("mpirun")
+        .arg("--version")
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).contains("Open MPI"))
+        .expect("mpirun is on the PATH")
+}
+
+/// `mpirun -n ranks gough args...` (`ranks` 0: gough without mpirun), with `env` set.
+fn run(ranks: usize, args: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut c = if ranks == 0 {
+        Command::new(GOUGH)
+    } else {
+        let mut c = Command::new("mpirun");
+        if open_mpi() {
+            c.args([
+                "--allow-run-as-root",
+                "--oversubscribe",
+                "--bind-to",
+                "none",
+            ]);
+        }
+        c.args(["-n", &ranks.to_string(), GOUGH]);
+        c
+    };
+    c.args(args);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.stdin(std::process::Stdio::null());
+    c.output().expect("runs")
+}
+
+/// The file with the value of `"elapsed_s"` (the one timing field) blanked.
+fn without_timing(p: &Path) -> Vec<u8> {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let key = "\"elapsed_s\":";
+    let at = text.rfind(key).expect("a summary with elapsed_s") + key.len();
+    let end = at + text[at..].find([',', '}']).expect("the value ends");
+    format!("{}0{}", &text[..at], &text[end..]).into_bytes()
+}
+
+/// Runs `args` (with `-o FILE`) without MPI and with 2 and 3 ranks: same exit code, same file
+/// but for the timing field, one summary line (rank 0's).
+fn same_output(args: &[&str], code: i32) {
+    same_output_on(&[0, 2, 3], args, code);
+}
+
+/// [`same_output`] for these numbers of ranks (the first one is the reference).
+fn same_output_on(rank_counts: &[usize], args: &[&str], code: i32) {
+    let dir = tempfile::tempdir().unwrap();
+    let file = |n: usize| -> PathBuf { dir.path().join(format!("out{n}.json")) };
+    let mut outputs = Vec::new();
+    for &ranks in rank_counts {
+        let f = file(ranks);
+        let mut a: Vec<&str> = args.to_vec();
+        let fs = f.to_str().unwrap().to_string();
+        a.extend(["--quiet", "--threads", "2", "-o", &fs]);
+        let o = run(ranks, &a, &[]);
+        assert_eq!(
+            o.status.code(),
+            Some(code),
+            "{ranks} ranks: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        assert_eq!(out.lines().count(), 1, "{ranks} ranks: {out}");
+        outputs.push((out, without_timing(&f)));
+    }
+    let (line0, file0) = &outputs[0];
+    assert!(file0.len() > 1000);
+    for (ranks, (line, f)) in rank_counts[1..].iter().zip(&outputs[1..]) {
+        assert!(f == file0, "{ranks} ranks: the output file differs");
+        // The summary line too, but for its time.
+        let cut = |s: &str| {
+            s.trim_end()
+                .split(" | ")
+                .filter(|p| {
+                    !p.strip_suffix(" s")
+                        .is_some_and(|t| t.parse::<f64>().is_ok())
+                })
+                .collect::<Vec<_>>()
+                .join(" | ")
+        };
+        assert_eq!(cut(line), cut(line0), "{ranks} ranks");
+    }
+}
+
+const REGION: &str = "--region=-150:150,-150:150,400:560";
+
+#[test]
+fn workspace_bfs_is_the_single_process_paving() {
+    // One rank under mpirun is the plain run too.
+    same_output_on(&[0, 1, 2, 3], &["workspace", REGION, "--eps", "4"], 0);
+}
+
+#[test]
+fn workspace_dfs_with_a_box_budget_is_the_single_process_paving() {
+    same_output(
+        &[
+            "workspace",
+            REGION,
+            "--eps",
+            "2",
+            "--order",
+            "dfs",
+            "--max-boxes",
+            "30000",
+            "--include-outer",
+        ],
+        3,
+    );
+}
+
+#[test]
+fn singularity_is_the_single_process_paving() {
+    // The default region: det J > 0 and boxes where it may vanish.
+    same_output(&["singularity", "--eps", "8"], 0);
+}
+
+#[test]
+fn workspace_over_an_orientation_set_is_the_single_process_paving() {
+    same_output(
+        &[
+            "workspace",
+            "--euler-range=-2:2,-2:2,0:0",
+            "--region=-60:60,-60:60,440:520",
+            "--eps",
+            "6",
+        ],
+        0,
+    );
+}
+
+/// A worker rank that dies in the middle of a run: the job fails, no output file appears.
+#[test]
+fn a_dead_rank_leaves_no_output_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("out.json");
+    let o = run(
+        2,
+        &[
+            "workspace",
+            REGION,
+            "--eps",
+            "2",
+            "--quiet",
+            "-o",
+            f.to_str().unwrap(),
+        ],
+        &[("GOUGH_MPI_TEST_DIE_AFTER", "3")],
+    );
+    assert!(!o.status.success(), "{:?}", o.status);
+    assert!(!f.exists());
+    // Nothing that reads as a result: no summary line either.
+    assert!(
+        !String::from_utf8_lossy(&o.stdout).contains("volume in"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+}
+
+/// Commands other than the pavings refuse more than one rank (exit 2), and say so once.
+#[test]
+fn other_commands_refuse_several_ranks() {
+    let o = run(2, &["msfs", "--quiet"], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("run across MPI ranks").count(), 1, "{err}");
+    // With one rank they run as without mpirun.
+    let o = run(1, &["robot", "check", "../../robots/table4.toml"], &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
