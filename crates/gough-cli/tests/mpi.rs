@@ -88,8 +88,8 @@ fn same_output_on(rank_counts: &[usize], args: &[&str], code: i32) {
             s.trim_end()
                 .split(" | ")
                 .filter(|p| {
-                    !p.strip_suffix(" s")
-                        .is_some_and(|t| t.parse::<f64>().is_ok())
+                    p.strip_suffix(" s")
+                        .is_none_or(|t| t.parse::<f64>().is_err())
                 })
                 .collect::<Vec<_>>()
                 .join(" | ")
