@@ -44,7 +44,9 @@ echo "== checking assets/viewer.min.js against report/src"
 (cd "$report_dir" && node build.mjs --check)
 out="$root/target/gough-report"
 echo "== building the reports in $out (gough report, Table IV robot)"
-(cd "$root" && cargo build --release -p gough-cli)
+# GOUGH_CLI_FEATURES: the features the caller built gough-cli with (CI: mpi), so that this
+# build is the same one and not a second link.
+(cd "$root" && cargo build --release -p gough-cli ${GOUGH_CLI_FEATURES:+--features "$GOUGH_CLI_FEATURES"})
 "$root/target/release/gough" report --eps 6 --quiet -o "$out/gough-report.html"
 "$root/target/release/gough" report --eps 6 --quiet --no-singularity --no-msfs -o "$out/gough-report-bare.html"
 "$root/target/release/gough" report --eps 6 --quiet --euler-range=-5:5,-5:5,-5:5 -o "$out/gough-report-set.html" 2>/dev/null
