@@ -162,10 +162,23 @@ impl std::fmt::Debug for MpiRunner {
     }
 }
 
-/// How long a rank waiting for a message polls before it starts to sleep between polls.
-const SPIN: Duration = Duration::from_millis(2);
+/// How long a rank waiting for a message polls before it starts to sleep between polls, unless
+/// `GOUGH_MPI_SPIN_MS` says otherwise.
+const SPIN_MS: u64 = 2;
 
-/// Polls `probe` until it gives a value: busy for [`SPIN`] (a reply usually comes sooner, and a
+fn spin() -> Duration {
+    static SPIN: OnceLock<Duration> = OnceLock::new();
+    *SPIN.get_or_init(|| {
+        Duration::from_millis(
+            std::env::var("GOUGH_MPI_SPIN_MS")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(SPIN_MS),
+        )
+    })
+}
+
+/// Polls `probe` until it gives a value: busy for [`spin`] (a reply usually comes sooner, and a
 /// sleeping process wakes late on a loaded machine), then with sleeps up to 1 ms (a blocking
 /// receive would spin a core for as long as the lead merges and writes, in most MPI
 /// libraries).
@@ -176,7 +189,7 @@ fn poll<T>(mut probe: impl FnMut() -> Option<T>) -> T {
         if let Some(v) = probe() {
             return v;
         }
-        if start.elapsed() < SPIN {
+        if start.elapsed() < spin() {
             std::hint::spin_loop();
         } else {
             std::thread::sleep(pause);
