@@ -26,7 +26,9 @@ pub fn bad(msg: impl Into<String>) -> anyhow::Error {
 pub fn threads(n: usize) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     if n > cores {
-        eprintln!("warning: --threads {n} capped at {cores}, the number of cores");
+        if !crate::quiet_rank() {
+            eprintln!("warning: --threads {n} capped at {cores}, the number of cores");
+        }
         cores
     } else {
         n

@@ -40,6 +40,14 @@ pub mod exit {
     pub const INCOMPLETE: u8 = 3;
 }
 
+/// An MPI rank other than 0: it prints no warnings (rank 0 prints them once).
+pub fn quiet_rank() -> bool {
+    #[cfg(feature = "mpi")]
+    return mpi::rank_size().0 != 0;
+    #[cfg(not(feature = "mpi"))]
+    false
+}
+
 #[derive(Parser)]
 #[command(
     name = "gough",
