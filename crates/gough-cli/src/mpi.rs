@@ -44,8 +44,8 @@ pub struct Session {
 }
 
 static SESSION: OnceLock<(Rank, Rank)> = OnceLock::new();
-/// Set once a paving has handed the runner to the paver: from then on the workers wait for
-/// the lead, so a rank that fails must end the whole job.
+/// Set on the lead once it has a runner, on a worker once it serves: from then on the other
+/// ranks may wait for this one, so a failure here must end the whole job.
 static ARMED: AtomicBool = AtomicBool::new(false);
 
 /// Whether an MPI launcher (mpirun / mpiexec of Open MPI or MPICH, srun with PMI or PMIx)
@@ -111,7 +111,11 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
     if size <= 1 {
         return None;
     }
-    ARMED.store(true, Ordering::SeqCst);
+    // The lead's failures from here on end the job (the workers may be serving already); a
+    // worker's only once it serves (the checks before are the lead's too, so all ranks fail).
+    if rank == 0 {
+        ARMED.store(true, Ordering::SeqCst);
+    }
     let slice = std::env::var("GOUGH_MPI_SLICE")
         .ok()
         .and_then(|v| v.parse::<usize>().ok())
@@ -369,6 +373,7 @@ impl ChunkRunner for MpiRunner {
     }
 
     fn serve(&self, f: &SepFn<'_>) -> Result<PaveRun, PaveError> {
+        ARMED.store(true, Ordering::SeqCst);
         let world = SimpleCommunicator::world();
         let lead = world.process_at_rank(0);
         loop {
