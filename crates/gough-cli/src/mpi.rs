@@ -64,9 +64,13 @@ impl Session {
         }
         // MPI is called by one thread at a time, not always the main thread (the paver's
         // chunk step runs inside its thread pool).
-        let (universe, _) = mpi::initialize_with_threading(Threading::Serialized)?;
+        let (mut universe, _) = mpi::initialize_with_threading(Threading::Serialized)?;
         let world = universe.world();
         let (rank, size) = (world.rank(), world.size());
+        if size > 1 && rank != 0 {
+            // A worker sends its results buffered (it goes on with its next slice at once).
+            universe.set_buffer_size(BSEND_SLOTS * result_bound(slice_size()));
+        }
         let _ = SESSION.set((rank, size));
         Some(Session {
             _universe: universe,
@@ -100,6 +104,28 @@ pub fn armed() -> bool {
     ARMED.load(Ordering::SeqCst)
 }
 
+/// Boxes per slice: `GOUGH_MPI_SLICE` or [`DEFAULT_SLICE`].
+fn slice_size() -> usize {
+    std::env::var("GOUGH_MPI_SLICE")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or(DEFAULT_SLICE)
+}
+
+/// Results a worker may have in its send buffer at once: it holds at most [`IN_FLIGHT`]
+/// slices, and gets a new one only for a result the lead has received.
+const BSEND_SLOTS: usize = IN_FLIGHT + 1;
+
+/// Bytes of the largest result message of a slice of `slice` boxes, with MPI's overhead:
+/// per box at most `4 · MAX_DIM + 1` pieces (the two differences and the rest), two halves
+/// and the volumes.
+fn result_bound(slice: usize) -> usize {
+    let boxw = 1 + 2 * gough_core::MAX_DIM;
+    let per_box = 1 + (4 * gough_core::MAX_DIM + 1) * (1 + boxw) + 1 + 2 * boxw + 4;
+    (2 + slice * per_box) * 8 + 1024
+}
+
 /// This rank and the number of ranks (`(0, 1)` without MPI).
 pub fn rank_size() -> (Rank, Rank) {
     SESSION.get().copied().unwrap_or((0, 1))
@@ -116,11 +142,7 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
     if rank == 0 {
         ARMED.store(true, Ordering::SeqCst);
     }
-    let slice = std::env::var("GOUGH_MPI_SLICE")
-        .ok()
-        .and_then(|v| v.parse::<usize>().ok())
-        .filter(|&n| n > 0)
-        .unwrap_or(DEFAULT_SLICE);
+    let slice = slice_size();
     let die_after = std::env::var("GOUGH_MPI_TEST_DIE_AFTER")
         .ok()
         .and_then(|v| v.parse::<usize>().ok());
@@ -393,7 +415,11 @@ impl ChunkRunner for MpiRunner {
                     }
                     let mut out = vec![index];
                     out.extend(encode_outcomes(&outs));
-                    lead.send_with_tag(&out[..], TAG_RESULT);
+                    if out.len() * 8 + 1024 <= result_bound(self.slice) {
+                        lead.buffered_send_with_tag(&out[..], TAG_RESULT);
+                    } else {
+                        lead.send_with_tag(&out[..], TAG_RESULT);
+                    }
                 }
                 TAG_END => return Ok(PaveRun::decode(&msg)?),
                 t => return Err(PaveError::Runner(format!("unexpected message tag {t}"))),
