@@ -146,10 +146,25 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
     let die_after = std::env::var("GOUGH_MPI_TEST_DIE_AFTER")
         .ok()
         .and_then(|v| v.parse::<usize>().ok());
-    let trace = if rank == 0 {
-        std::env::var_os("GOUGH_MPI_TRACE").and_then(|p| std::fs::File::create(p).ok())
-    } else {
-        None
+    let trace = match std::env::var_os("GOUGH_MPI_TRACE") {
+        Some(p) if rank == 0 => match std::fs::File::create(&p) {
+            Ok(f) => {
+                let mut w = std::io::BufWriter::new(f);
+                let _ = writeln!(
+                    w,
+                    "chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received"
+                );
+                Some(w)
+            }
+            Err(e) => {
+                eprintln!(
+                    "warning: cannot write the trace {}: {e}",
+                    std::path::Path::new(&p).display()
+                );
+                None
+            }
+        },
+        _ => None,
     };
     Some(Arc::new(MpiRunner {
         rank,
@@ -158,7 +173,7 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
         die_after,
         served: AtomicUsize::new(0),
         chunks: AtomicUsize::new(0),
-        trace: trace.map(|f| Mutex::new(std::io::BufWriter::new(f))),
+        trace: trace.map(Mutex::new),
     }))
 }
 

@@ -144,6 +144,47 @@ fn workspace_over_an_orientation_set_is_the_single_process_paving() {
     );
 }
 
+/// `GOUGH_MPI_TRACE`: one line per slice, every separated box in one slice, the workers'
+/// slices with their bytes.
+#[test]
+fn the_trace_counts_every_box() {
+    let dir = tempfile::tempdir().unwrap();
+    let (f, trace) = (dir.path().join("out.json"), dir.path().join("trace.csv"));
+    let o = run(
+        3,
+        &[
+            "workspace",
+            REGION,
+            "--eps",
+            "4",
+            "--quiet",
+            "-o",
+            f.to_str().unwrap(),
+        ],
+        &[("GOUGH_MPI_TRACE", trace.to_str().unwrap())],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let paving: serde_json::Value = serde_json::from_slice(&std::fs::read(&f).unwrap()).unwrap();
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received")
+    );
+    let (mut boxes, mut remote) = (0u64, 0);
+    for l in lines {
+        let v: Vec<&str> = l.split(',').collect();
+        assert_eq!(v.len(), 7, "{l}");
+        boxes += v[3].parse::<u64>().unwrap();
+        if v[2] != "0" {
+            remote += 1;
+            assert!(v[5].parse::<u64>().unwrap() > 0 && v[6].parse::<u64>().unwrap() > 0);
+        }
+    }
+    assert_eq!(boxes, paving["processed"].as_u64().unwrap());
+    assert!(remote > 0);
+}
+
 /// A worker rank that dies in the middle of a run: the job fails, no output file appears.
 #[test]
 fn a_dead_rank_leaves_no_output_file() {
