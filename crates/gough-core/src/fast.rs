@@ -10,13 +10,28 @@ pub(crate) struct Fi {
     pub hi: f64,
 }
 
+/// `δ(x) = |x|·2⁻⁵² + 2⁻¹⁰⁷⁴` is at least one ulp of `x` (for `x` in `[2ᵉ, 2ᵉ⁺¹)` an ulp is
+/// `2ᵉ⁻⁵²`, the subnormal ulp `2⁻¹⁰⁷⁴`; both roundings of δ are monotone), so the rounded
+/// `x + δ(x)` is at least the next float above `x` and the rounded `x − δ(x)` at most the
+/// next float below. `∞ − ∞` (x = ±∞) and NaN take the exact `next_up` / `next_down`.
+const TINY: f64 = f64::from_bits(1);
 #[inline]
 fn dn(x: f64) -> f64 {
-    x.next_down()
+    let r = x - (x.abs() * f64::EPSILON + TINY);
+    if r.is_nan() {
+        x.next_down()
+    } else {
+        r
+    }
 }
 #[inline]
 fn up(x: f64) -> f64 {
-    x.next_up()
+    let r = x + (x.abs() * f64::EPSILON + TINY);
+    if r.is_nan() {
+        x.next_up()
+    } else {
+        r
+    }
 }
 
 impl Fi {
@@ -24,6 +39,7 @@ impl Fi {
         lo: f64::INFINITY,
         hi: f64::NEG_INFINITY,
     };
+    pub const ZERO: Fi = Fi { lo: 0.0, hi: 0.0 };
     pub const ENTIRE: Fi = Fi {
         lo: f64::NEG_INFINITY,
         hi: f64::INFINITY,
@@ -57,6 +73,15 @@ impl Fi {
         Fi {
             lo: dn(self.lo + o.lo),
             hi: up(self.hi + o.hi),
+        }
+    }
+    /// [`Fi::add`] of two intervals of non-negative numbers (the lower bound stays ≥ 0).
+    #[inline]
+    pub fn add_nonneg(self, o: Fi) -> Fi {
+        let s = self.add(o);
+        Fi {
+            lo: s.lo.max(0.0),
+            hi: s.hi,
         }
     }
     #[inline]
@@ -211,7 +236,35 @@ mod tests {
     use crate::interval::{iv, point, sqr_rev};
     use proptest::prelude::*;
 
+    /// Bit patterns of every kind: zeros, subnormals, powers of two, the largest floats.
+    fn any_f64() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            any::<u64>().prop_map(f64::from_bits),
+            (-1074i32..1024).prop_map(|e| 2f64.powi(e)),
+            (-1074i32..1024).prop_map(|e| -(2f64.powi(e))),
+            Just(0.0),
+            Just(-0.0),
+            Just(f64::MAX),
+            Just(f64::MIN),
+            Just(f64::MIN_POSITIVE),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+        ]
+    }
+
     proptest! {
+        /// The widening moves at least to the next float.
+        #[test]
+        fn widening_reaches_the_next_float(x in any_f64()) {
+            if x.is_nan() {
+                prop_assert!(up(x).is_nan() && dn(x).is_nan());
+            } else {
+                prop_assert!(up(x) >= x.next_up(), "up({x:e}) = {:e}", up(x));
+                prop_assert!(dn(x) <= x.next_down(), "dn({x:e}) = {:e}", dn(x));
+                prop_assert!(up(x) >= x && dn(x) <= x);
+            }
+        }
+
         /// Every fast operation encloses the exact inari result.
         #[test]
         fn fast_ops_enclose_inari(a in -1e3f64..1e3, wa in 0.0f64..1e3, b in -1e3f64..1e3, wb in 0.0f64..1e3) {

@@ -213,12 +213,18 @@ impl IntervalBox {
     #[must_use]
     pub fn difference(&self, other: &Self) -> SmallVec<[Self; 4]> {
         let mut out = SmallVec::new();
+        self.difference_each(other, |p| out.push(p));
+        out
+    }
+
+    /// [`IntervalBox::difference`], handing each piece to `f` in the same order.
+    pub fn difference_each(&self, other: &Self, mut f: impl FnMut(Self)) {
         let o = self.intersection(other);
         if o.is_empty() {
             if !self.is_empty() {
-                out.push(*self);
+                f(*self);
             }
-            return out;
+            return;
         }
         let mut rest = *self;
         for i in 0..self.dim() {
@@ -226,16 +232,15 @@ impl IntervalBox {
             if a.inf() < b.inf() {
                 let mut p = rest;
                 p.x[i] = iv(a.inf(), b.inf());
-                out.push(p);
+                f(p);
             }
             if b.sup() < a.sup() {
                 let mut p = rest;
                 p.x[i] = iv(b.sup(), a.sup());
-                out.push(p);
+                f(p);
             }
             rest.x[i] = b;
         }
-        out
     }
 }
 

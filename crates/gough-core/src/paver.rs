@@ -8,6 +8,7 @@
 //! chunks and can start from such a state: the run then goes on exactly as it would have
 //! (same boxes in the same order, same counts and volume enclosures).
 
+use crate::fast::Fi;
 use crate::ibox::IntervalBox;
 use crate::interval::point;
 use crate::sep::Separator;
@@ -316,43 +317,50 @@ struct Outcome {
 fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome {
     let (xin, xout) = sep.separate(x);
     let mut pieces = Pieces::new();
-    for p in x.difference(&xin) {
-        pieces.push((p, Status::Inner));
-    }
-    for p in x.difference(&xout) {
-        pieces.push((p, Status::Outer));
-    }
+    x.difference_each(&xin, |p| pieces.push((p, Status::Inner)));
+    x.difference_each(&xout, |p| pieces.push((p, Status::Outer)));
     let rest = xin.intersection(&xout);
     let mut children = None;
     if !rest.is_empty() {
-        if rest.max_width() <= eps || !splittable(&rest) {
+        let k = rest.largest_edge();
+        let e = rest.get(k);
+        let m = e.mid();
+        // Undecided at width ≤ eps, or one ulp wide (no float strictly inside: the halves
+        // would be a point and a copy of the box).
+        if e.wid() <= eps || !(e.inf() < m && m < e.sup()) {
             pieces.push((rest, Status::Boundary));
         } else {
-            children = Some(rest.bisect());
+            children = Some(rest.bisect_at(k));
         }
     }
-    let (mut vol_inner, mut vol_boundary) = (point(0.0), point(0.0));
+    let (mut vol_inner, mut vol_boundary) = (Fi::ZERO, Fi::ZERO);
     for (p, s) in &pieces {
         match s {
-            Status::Inner => vol_inner += p.volume(),
-            Status::Boundary => vol_boundary += p.volume(),
+            Status::Inner => vol_inner = vol_inner.add_nonneg(volume_fi(p)),
+            Status::Boundary => vol_boundary = vol_boundary.add_nonneg(volume_fi(p)),
             _ => {}
         }
     }
     Outcome {
         pieces,
         children,
-        vol_inner,
-        vol_boundary,
+        vol_inner: vol_inner.to(),
+        vol_boundary: vol_boundary.to(),
     }
 }
 
-/// Whether bisecting `b` along its largest edge makes progress: an edge one ulp wide has no
-/// float strictly inside it, so its halves would be a point and a copy of it.
-fn splittable(b: &IntervalBox) -> bool {
-    let e = b.get(b.largest_edge());
-    let m = e.mid();
-    e.inf() < m && m < e.sup()
+/// Enclosure of the volume of a non-empty box: the product of the edge widths, each operation
+/// widened by one ulp (`Fi`); widths and products are non-negative, so bounds below 0 are 0.
+fn volume_fi(b: &IntervalBox) -> Fi {
+    let mut v = Fi { lo: 1.0, hi: 1.0 };
+    for e in b.edges() {
+        let w = e.sup() - e.inf();
+        v = Fi {
+            lo: (v.lo * w.next_down().max(0.0)).next_down().max(0.0),
+            hi: (v.hi * w.next_up()).next_up(),
+        };
+    }
+    v
 }
 
 /// Paves `x0` with `sep` (Alg. A): separates, bisects undecided boxes wider than `eps` along
@@ -436,6 +444,7 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
     let mut chunk: Vec<(IntervalBox, u32)> = Vec::with_capacity(CHUNK);
+    let mut outcomes: Vec<Outcome> = Vec::with_capacity(CHUNK);
     let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
         counts.add(s);
         sink.push(b, s, d);
@@ -464,14 +473,14 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
             }
         }
         let eps = opts.eps;
-        let outcomes: Vec<Outcome> = pool.install(|| {
+        pool.install(|| {
             chunk
                 .par_iter()
                 .map(|(b, _)| process(sep, b, eps))
-                .collect()
+                .collect_into_vec(&mut outcomes)
         });
         processed += chunk.len() as u64;
-        for ((_, d), o) in chunk.iter().zip(outcomes) {
+        for ((_, d), o) in chunk.iter().zip(&outcomes) {
             vi += o.vol_inner;
             vb += o.vol_boundary;
             for (p, s) in &o.pieces {

@@ -274,22 +274,6 @@ impl SepShell {
             inner,
         }
     }
-
-    fn backward(&self, x: &IntervalBox, u: &[Fi; 3], s: &[Fi; 3], t: Fi) -> IntervalBox {
-        let mut b = *x;
-        for k in 0..3 {
-            let others = s[(k + 1) % 3].add(s[(k + 2) % 3]);
-            let sk = t.sub(others).meet(s[k]);
-            let uk = sk.sqr_rev(u[k]);
-            let ck = Fi::from(self.center[k]);
-            let e = Fi::from(b.get(self.dims[k])).meet(uk.add(ck));
-            b.edges_mut()[self.dims[k]] = e.to();
-            if e.is_empty() {
-                return IntervalBox::empty(x.dim());
-            }
-        }
-        b
-    }
 }
 
 impl Separator for SepShell {
@@ -298,23 +282,113 @@ impl Separator for SepShell {
         if x.is_empty() {
             return (empty, empty);
         }
-        let mut u = [Fi::EMPTY; 3];
-        let mut s = [Fi::EMPTY; 3];
-        for k in 0..3 {
-            u[k] = Fi::from(x.get(self.dims[k])).sub(Fi::from(self.center[k]));
-            s[k] = u[k].sqr();
-        }
-        let total = s[0].add(s[1]).add(s[2]);
-        let (y, yi) = (Fi::from(self.outer), Fi::from(self.inner));
-        if !yi.is_empty() && total.subset(yi) {
+        let sh = ShellFi::of(self);
+        let e: [Fi; 3] = self.dims.map(|d| Fi::from(x.get(d)));
+        let f = SepShells::forward(&sh, &e);
+        if !sh.inner.is_empty() && f.total.subset(sh.inner) {
             return (empty, *x);
         }
-        let t_out = total.meet(y);
-        if t_out.is_empty() {
+        if f.total.meet(sh.outer).is_empty() {
             return (*x, empty);
         }
-        let xout = self.backward(x, &u, &s, t_out);
-        // Complement of the inner range: everything not proved inside.
+        match SepShells::backward_all(&sh, &e, &f, true) {
+            (_, None) => (*x, empty),
+            (xin, Some(xout)) => (
+                xin.map_or(empty, |v| with_edges(x, self.dims, v)),
+                with_edges(x, self.dims, xout),
+            ),
+        }
+    }
+}
+
+/// `x` with the edges `dims` replaced by `v`.
+fn with_edges(x: &IntervalBox, dims: [usize; 3], v: [Fi; 3]) -> IntervalBox {
+    let mut b = *x;
+    for k in 0..3 {
+        b.edges_mut()[dims[k]] = v[k].to();
+    }
+    b
+}
+
+/// Separator of the intersection of shells over the same three coordinates: the result of
+/// `SepInter` of the [`SepShell`]s, bit for bit, computed on the three edges without building
+/// a box per shell.
+#[derive(Clone, Debug)]
+pub struct SepShells {
+    dims: [usize; 3],
+    shells: Vec<ShellFi>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct ShellFi {
+    c: [Fi; 3],
+    outer: Fi,
+    inner: Fi,
+}
+
+impl ShellFi {
+    fn of(s: &SepShell) -> Self {
+        Self {
+            c: s.center.map(Fi::from),
+            outer: Fi::from(s.outer),
+            inner: Fi::from(s.inner),
+        }
+    }
+}
+
+/// Three edges of a box; `None` is the empty box.
+type Edges3 = Option<[Fi; 3]>;
+
+impl SepShells {
+    /// The intersection of `shells`; `None` when they do not all use the same coordinates
+    /// (or there are none).
+    #[must_use]
+    pub fn new(shells: &[SepShell]) -> Option<Self> {
+        let dims = shells.first()?.dims;
+        if shells.iter().any(|s| s.dims != dims) {
+            return None;
+        }
+        let shells = shells.iter().map(ShellFi::of).collect();
+        Some(Self { dims, shells })
+    }
+
+    /// Backward pass of one shell for `Σ s ∈ t` on the edges `e` (`None`: empty).
+    #[inline]
+    fn backward(sh: &ShellFi, e: &[Fi; 3], u: &[Fi; 3], s: &[Fi; 3], t: Fi) -> Edges3 {
+        let mut b = *e;
+        for k in 0..3 {
+            let others = s[(k + 1) % 3].add(s[(k + 2) % 3]);
+            let sk = t.sub(others).meet(s[k]);
+            let uk = sk.sqr_rev(u[k]);
+            let v = e[k].meet(uk.add(sh.c[k]));
+            if v.is_empty() {
+                return None;
+            }
+            b[k] = v;
+        }
+        Some(b)
+    }
+
+    /// Forward pass of one shell on the edges `e`: `u = e − c`, `s = u²`, `Σ s`.
+    #[inline]
+    fn forward(sh: &ShellFi, e: &[Fi; 3]) -> Fwd {
+        let u: [Fi; 3] = std::array::from_fn(|k| e[k].sub(sh.c[k]));
+        let s: [Fi; 3] = std::array::from_fn(|k| u[k].sqr());
+        let total = s[0].add(s[1]).add(s[2]);
+        Fwd { u, s, total }
+    }
+
+    /// Backward passes of one shell (not proved inner, `Σ s` meeting the outer range):
+    /// `(x_in, x_out)`; `x_out = None` ends the intersection. Without `need_in`, `x_in` is
+    /// not computed (`None`): the caller's hull already is `e`.
+    #[inline]
+    fn backward_all(sh: &ShellFi, e: &[Fi; 3], f: &Fwd, need_in: bool) -> (Edges3, Edges3) {
+        let (u, s, total) = (&f.u, &f.s, f.total);
+        let xout = Self::backward(sh, e, u, s, total.meet(sh.outer));
+        if !need_in || xout.is_none() {
+            return (None, xout);
+        }
+        let yi = sh.inner;
         let (lo, hi) = if yi.is_empty() {
             (f64::INFINITY, f64::INFINITY)
         } else {
@@ -325,14 +399,80 @@ impl Separator for SepShell {
             lo: hi,
             hi: f64::INFINITY,
         });
-        let mut xin = empty;
+        let mut xin = None;
         if !below.is_empty() {
-            xin = xin.hull(&self.backward(x, &u, &s, below));
+            xin = hull3(xin, Self::backward(sh, e, u, s, below));
         }
         if !above.is_empty() {
-            xin = xin.hull(&self.backward(x, &u, &s, above));
+            xin = hull3(xin, Self::backward(sh, e, u, s, above));
         }
         (xin, xout)
+    }
+}
+
+/// Forward enclosures of one shell over a box.
+#[derive(Clone, Copy)]
+struct Fwd {
+    u: [Fi; 3],
+    s: [Fi; 3],
+    total: Fi,
+}
+
+#[inline]
+fn hull3(a: Edges3, b: Edges3) -> Edges3 {
+    match (a, b) {
+        (None, b) => b,
+        (a, None) => a,
+        (Some(a), Some(b)) => Some(std::array::from_fn(|k| Fi {
+            lo: a[k].lo.min(b[k].lo),
+            hi: a[k].hi.max(b[k].hi),
+        })),
+    }
+}
+
+impl Separator for SepShells {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        let empty = IntervalBox::empty(x.dim());
+        if x.is_empty() {
+            return (empty, empty);
+        }
+        let e: [Fi; 3] = self.dims.map(|d| Fi::from(x.get(d)));
+        // Forward passes first: a shell missing the box decides it (`SepInter` returns
+        // `([x], ∅)` for whichever shell shows it first, so the order does not matter).
+        let mut fwd: smallvec::SmallVec<[Option<Fwd>; 8]> = smallvec::SmallVec::new();
+        for sh in &self.shells {
+            let v = Self::forward(sh, &e);
+            if !sh.inner.is_empty() && v.total.subset(sh.inner) {
+                // Proved inner: contributes (∅, e).
+                fwd.push(None);
+                continue;
+            }
+            if v.total.meet(sh.outer).is_empty() {
+                return (*x, empty);
+            }
+            fwd.push(Some(v));
+        }
+        let mut xin: Edges3 = None;
+        // Meets of the x_out edges; an empty edge stays empty.
+        let mut xout = e;
+        // x_in only grows (by hulls of subsets of e): once it is e, it stays e.
+        let mut full = false;
+        for (sh, f) in self.shells.iter().zip(&fwd) {
+            let Some(f) = f else { continue };
+            let (i, o) = Self::backward_all(sh, &e, f, !full);
+            let Some(o) = o else {
+                return (*x, empty);
+            };
+            if !full {
+                xin = hull3(xin, i);
+                full = xin == Some(e);
+            }
+            for k in 0..3 {
+                xout[k] = xout[k].meet(o[k]);
+            }
+        }
+        let build = |v| with_edges(x, self.dims, v);
+        (xin.map_or(empty, build), build(xout))
     }
 }
 
@@ -717,5 +857,45 @@ mod tests {
         let below = IntervalBox::from_bounds(&[(-0.1, 0.1), (-0.1, 0.1), (-2.0, -1.0)]).unwrap();
         assert_eq!(sep.test(&below), Verdict::Outer);
         assert!(sep.separate(&below).1.is_empty());
+    }
+
+    proptest! {
+        /// The fused shells separate exactly as `SepInter` of the shells (every bit).
+        #[test]
+        fn fused_shells_match_the_intersection(
+            cs in prop::collection::vec((prop::array::uniform3(-5.0f64..5.0), 0.0f64..3.0, 0.0f64..3.0, 0.0f64..0.01), 1..7),
+            lo in prop::array::uniform3(-8.0f64..8.0), w in prop::array::uniform3(0.0f64..6.0),
+            extra in prop::option::of(-1.0f64..1.0),
+        ) {
+            let shells: Vec<SepShell> = cs.iter().map(|&(c, r0, dr, wc)| {
+                SepShell::new([0, 1, 2], c.map(|v| iv(v, v + wc)), r0, r0 + dr)
+            }).collect();
+            let fused = SepShells::new(&shells).unwrap();
+            let mut b: Vec<(f64, f64)> = (0..3).map(|k| (lo[k], lo[k] + w[k])).collect();
+            if let Some(v) = extra {
+                b.push((v, v + 1.0));
+            }
+            let x = IntervalBox::from_bounds(&b).unwrap();
+            let (a, o) = SepInter(shells).separate(&x);
+            let (fa, fo) = fused.separate(&x);
+            for (p, q) in [(a, fa), (o, fo)] {
+                prop_assert_eq!(p.is_empty(), q.is_empty());
+                if !p.is_empty() {
+                    for k in 0..x.dim() {
+                        prop_assert_eq!(p.get(k).inf().to_bits(), q.get(k).inf().to_bits());
+                        prop_assert_eq!(p.get(k).sup().to_bits(), q.get(k).sup().to_bits());
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fused_shells_need_one_set_of_coordinates() {
+        let a = SepShell::new([0, 1, 2], [point(0.0); 3], 1.0, 2.0);
+        let b = SepShell::new([1, 2, 3], [point(0.0); 3], 1.0, 2.0);
+        assert!(SepShells::new(&[a.clone(), b]).is_none());
+        assert!(SepShells::new(&[]).is_none());
+        assert!(SepShells::new(&[a]).is_some());
     }
 }

@@ -7,8 +7,8 @@ use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
-    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepCone, SepFromTest, SepInter,
-    SepShell, SepThenTest, Separator, Test, Verdict,
+    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepCone, SepFromTest, SepShell,
+    SepShells, SepThenTest, Separator, Test, Verdict,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -119,13 +119,15 @@ impl Workspace {
         match method {
             WorkspaceMethod::Plain => Box::new(SepFromTest(self)),
             WorkspaceMethod::Contract => {
-                let shells = (0..6).map(|i| SepShell {
-                    dims: [0, 1, 2],
-                    center: self.centers[i],
-                    outer: self.ranges[i],
-                    inner: self.inner_ranges[i],
-                });
-                let shells = SepInter(shells.collect());
+                let shells: Vec<SepShell> = (0..6)
+                    .map(|i| SepShell {
+                        dims: [0, 1, 2],
+                        center: self.centers[i],
+                        outer: self.ranges[i],
+                        inner: self.inner_ranges[i],
+                    })
+                    .collect();
+                let shells = SepShells::new(&shells).expect("six shells over x, y, z");
                 let base: Box<dyn Separator + '_> = match &self.joints {
                     None => Box::new(shells),
                     Some(j) => Box::new(WithJoints {
@@ -198,7 +200,7 @@ impl Test for Workspace {
 /// The contract separator of a robot with joint limits: `SepInter(shells + cones)`, without
 /// dynamic dispatch (the shells first: an Outer shell ends the separation).
 struct WithJoints<'a> {
-    shells: SepInter<SepShell>,
+    shells: SepShells,
     cones: &'a [SepCone],
 }
 
