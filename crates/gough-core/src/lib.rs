@@ -189,5 +189,5 @@ pub use paver::{
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepCone, SepFromCtc, SepFromTest, SepInter,
-    SepShell, SepShells, SepThenTest, Separator, Test, TestInter, Verdict,
+    SepShell, SepShells, SepThenTest, Separator, Test, TestInter, Verdict, KNOWN_TEST,
 };

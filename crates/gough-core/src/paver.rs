@@ -304,18 +304,24 @@ impl PaveSummary {
     }
 }
 
+/// A box waiting: the box, its depth, the constraints known to hold on it.
+type Item = (IntervalBox, u32, u32);
+
 type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 
 struct Outcome {
     pieces: Pieces,
     children: Option<(IntervalBox, IntervalBox)>,
+    /// The constraints proved on the box (`Separator::separate_known`), for its children.
+    known: u32,
     /// Volume enclosures of this box's Inner and Boundary pieces (summed in the workers).
     vol_inner: Interval,
     vol_boundary: Interval,
 }
 
-fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome {
-    let (xin, xout) = sep.separate(x);
+fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, known: u32, eps: f64) -> Outcome {
+    let mut known = known;
+    let (xin, xout) = sep.separate_known(x, &mut known);
     let mut pieces = Pieces::new();
     x.difference_each(&xin, |p| pieces.push((p, Status::Inner)));
     x.difference_each(&xout, |p| pieces.push((p, Status::Outer)));
@@ -344,6 +350,7 @@ fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome
     Outcome {
         pieces,
         children,
+        known,
         vol_inner: vol_inner.to(),
         vol_boundary: vol_boundary.to(),
     }
@@ -419,16 +426,17 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
         .build()
         .map_err(|_| PaveError::Threads(opts.threads))?;
     let start = Instant::now();
-    let mut work: VecDeque<(IntervalBox, u32)> = VecDeque::new();
+    let mut work: VecDeque<Item> = VecDeque::new();
     let mut counts = Counts::default();
     let (mut vi, mut vb, mut vp) = (point(0.0), point(0.0), point(0.0));
     let mut processed = 0u64;
     let mut peak = 1u64;
     let mut before = Duration::ZERO;
     match resume {
-        None => work.push_back((*x0, 0)),
+        None => work.push_back((*x0, 0, 0)),
         Some(st) => {
-            work.extend(st.work.iter().map(|w| (w.bounds, w.depth)));
+            // The known constraints are not saved: they only save work.
+            work.extend(st.work.iter().map(|w| (w.bounds, w.depth, 0)));
             counts = st.counts;
             (vi, vb) = (st.volume_inner, st.volume_boundary);
             processed = st.processed;
@@ -443,7 +451,7 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
         }
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
-    let mut chunk: Vec<(IntervalBox, u32)> = Vec::with_capacity(CHUNK);
+    let mut chunk: Vec<Item> = Vec::with_capacity(CHUNK);
     let mut outcomes: Vec<Outcome> = Vec::with_capacity(CHUNK);
     let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
         counts.add(s);
@@ -457,7 +465,7 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
         let over_time = opts.time_budget.is_some_and(|t| elapsed(&start) >= t);
         if over_boxes || over_time || sink.stop() {
             converged = false;
-            for (b, d) in work.drain(..) {
+            for (b, d, _) in work.drain(..) {
                 vp += b.volume();
                 emit(&b, Status::Pending, d, sink, &mut counts);
             }
@@ -476,19 +484,19 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
         pool.install(|| {
             chunk
                 .par_iter()
-                .map(|(b, _)| process(sep, b, eps))
+                .map(|&(ref b, _, k)| process(sep, b, k, eps))
                 .collect_into_vec(&mut outcomes)
         });
         processed += chunk.len() as u64;
-        for ((_, d), o) in chunk.iter().zip(&outcomes) {
+        for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
             vi += o.vol_inner;
             vb += o.vol_boundary;
             for (p, s) in &o.pieces {
-                emit(p, *s, *d, sink, &mut counts);
+                emit(p, *s, d, sink, &mut counts);
             }
             if let Some((a, b)) = o.children {
-                work.push_back((a, d + 1));
-                work.push_back((b, d + 1));
+                work.push_back((a, d + 1, o.known));
+                work.push_back((b, d + 1, o.known));
             }
         }
         peak = peak.max(work.len() as u64);
@@ -501,7 +509,7 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
             let state = || PaveState {
                 work: work
                     .iter()
-                    .map(|&(bounds, depth)| WorkItem { depth, bounds })
+                    .map(|&(bounds, depth, _)| WorkItem { depth, bounds })
                     .collect(),
                 counts,
                 volume_inner: vi,

@@ -38,7 +38,20 @@ pub trait Contractor: Sync {
 pub trait Separator: Sync {
     /// Returns `(x_in, x_out)` with `x \ x_in ⊆ S` and `(x \ x_out) ∩ S = ∅`.
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox);
+
+    /// [`Separator::separate`] on a box `[x]` inside a box where the constraints flagged in
+    /// `known` were proved to hold at every point (bit `i`: constraint `i`, numbered by the
+    /// separator; see [`KNOWN_TEST`]). Returns what `separate` returns, and may set the bits of
+    /// the constraints it proves on all of `[x]` (they then hold on every sub-box of `[x]`).
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+        let _ = known;
+        self.separate(x)
+    }
 }
+
+/// The bit of [`Separator::separate_known`] that [`SepThenTest`] uses for its test (the
+/// separators it wraps use the lower bits).
+pub const KNOWN_TEST: u32 = 1 << 31;
 
 impl<T: Test + ?Sized> Test for &T {
     fn test(&self, x: &IntervalBox) -> Verdict {
@@ -64,10 +77,16 @@ impl<S: Separator + ?Sized> Separator for &S {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
         (**self).separate(x)
     }
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+        (**self).separate_known(x, known)
+    }
 }
 impl<S: Separator + ?Sized> Separator for Box<S> {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
         (**self).separate(x)
+    }
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+        (**self).separate_known(x, known)
     }
 }
 
@@ -147,12 +166,25 @@ pub struct SepThenTest<S, T>(pub S, pub T);
 
 impl<S: Separator, T: Test> Separator for SepThenTest<S, T> {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
-        let (xin, y) = self.0.separate(x);
+        self.separate_known(x, &mut 0)
+    }
+    /// `T` Inner on `y` holds on every sub-box of `[x]` that may meet `S₁` (they lie in `y`):
+    /// [`KNOWN_TEST`] then skips the test.
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+        let mut inner = *known & !KNOWN_TEST;
+        let (xin, y) = self.0.separate_known(x, &mut inner);
+        *known = (*known & KNOWN_TEST) | (inner & !KNOWN_TEST);
         if y.is_empty() {
             return (xin, y);
         }
+        if *known & KNOWN_TEST != 0 {
+            return (xin, y);
+        }
         match self.1.test(&y) {
-            Verdict::Inner => (xin, y),
+            Verdict::Inner => {
+                *known |= KNOWN_TEST;
+                (xin, y)
+            }
             Verdict::Outer => (*x, IntervalBox::empty(x.dim())),
             Verdict::Boundary => (xin.hull(&y), y),
         }
@@ -432,6 +464,11 @@ fn hull3(a: Edges3, b: Edges3) -> Edges3 {
 
 impl Separator for SepShells {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        self.separate_known(x, &mut 0)
+    }
+    /// Bit `i` (`i < 31`): shell `i` holds on the box. A shell proved inner contributes
+    /// `(∅, [x])` to the intersection, so skipping it changes nothing.
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
         let empty = IntervalBox::empty(x.dim());
         if x.is_empty() {
             return (empty, empty);
@@ -440,10 +477,16 @@ impl Separator for SepShells {
         // Forward passes first: a shell missing the box decides it (`SepInter` returns
         // `([x], ∅)` for whichever shell shows it first, so the order does not matter).
         let mut fwd: smallvec::SmallVec<[Option<Fwd>; 8]> = smallvec::SmallVec::new();
-        for sh in &self.shells {
+        for (i, sh) in self.shells.iter().enumerate() {
+            let bit = if i < 31 { 1u32 << i } else { 0 };
+            if *known & bit != 0 {
+                fwd.push(None);
+                continue;
+            }
             let v = Self::forward(sh, &e);
             if !sh.inner.is_empty() && v.total.subset(sh.inner) {
                 // Proved inner: contributes (∅, e).
+                *known |= bit;
                 fwd.push(None);
                 continue;
             }
@@ -876,8 +919,12 @@ mod tests {
                 b.push((v, v + 1.0));
             }
             let x = IntervalBox::from_bounds(&b).unwrap();
+            // The constraints proved on a box around x change nothing on x.
+            let mut known = 0;
+            let big: Vec<(f64, f64)> = b.iter().map(|&(l, h)| (l - 0.5, h + 0.5)).collect();
+            let _ = fused.separate_known(&IntervalBox::from_bounds(&big).unwrap(), &mut known);
             let (a, o) = SepInter(shells).separate(&x);
-            let (fa, fo) = fused.separate(&x);
+            let (fa, fo) = fused.separate_known(&x, &mut known);
             for (p, q) in [(a, fa), (o, fo)] {
                 prop_assert_eq!(p.is_empty(), q.is_empty());
                 if !p.is_empty() {

@@ -206,15 +206,23 @@ struct WithJoints<'a> {
 
 impl Separator for WithJoints<'_> {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
-        let (i1, o1) = self.shells.separate(x);
+        self.separate_known(x, &mut 0)
+    }
+    /// Bits 0–5: the shells; bit 6 + j (j < 24): cone j.
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+        let (i1, o1) = self.shells.separate_known(x, known);
         if o1.is_empty() {
             return (i1, o1);
         }
         // A cone proving Inner contributes (∅, [x]): nothing to join or meet.
         let (mut xin, mut xout) = (i1, o1);
-        for c in self.cones {
+        for (j, c) in self.cones.iter().enumerate() {
+            let bit = if j < 24 { 1u32 << (6 + j) } else { 0 };
+            if *known & bit != 0 {
+                continue;
+            }
             match c.separate_undecided(x) {
-                Err(Verdict::Inner) => {}
+                Err(Verdict::Inner) => *known |= bit,
                 Err(_) => return (*x, IntervalBox::empty(x.dim())),
                 Ok((i, o)) => {
                     if o.is_empty() {
