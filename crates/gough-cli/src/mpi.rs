@@ -8,8 +8,8 @@
 //! files. See ARCHITECTURE.md (Paver) for why the output is that of a single process.
 
 use gough_core::{
-    decode_boxes, decode_outcomes, encode_boxes, encode_outcomes, ChunkRunner, IntervalBox,
-    Outcome, PaveError, PaveRun, SepFn,
+    decode_items, decode_outcomes, encode_items, encode_outcomes, ChunkItem, ChunkRunner, Outcome,
+    PaveError, PaveRun, SepFn,
 };
 use mpi::request::WaitGuard;
 use mpi::topology::{Rank, SimpleCommunicator};
@@ -118,11 +118,11 @@ fn slice_size() -> usize {
 const BSEND_SLOTS: usize = IN_FLIGHT + 1;
 
 /// Bytes of the largest result message of a slice of `slice` boxes, with MPI's overhead:
-/// per box at most `4 · MAX_DIM + 1` pieces (the two differences and the rest), two halves
-/// and the volumes.
+/// per box its count and known constraints, at most `4 · MAX_DIM + 1` pieces (the two
+/// differences and the rest), two halves and the volumes.
 fn result_bound(slice: usize) -> usize {
     let boxw = 1 + 2 * gough_core::MAX_DIM;
-    let per_box = 1 + (4 * gough_core::MAX_DIM + 1) * (1 + boxw) + 1 + 2 * boxw + 4;
+    let per_box = 2 + (4 * gough_core::MAX_DIM + 1) * (1 + boxw) + 1 + 2 * boxw + 4;
     (2 + slice * per_box) * 8 + 1024
 }
 
@@ -293,15 +293,15 @@ impl MpiRunner {
 }
 
 impl ChunkRunner for MpiRunner {
-    fn separate(&self, boxes: &[IntervalBox], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
+    fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
         let world = SimpleCommunicator::world();
-        let slices: Vec<&[IntervalBox]> = boxes.chunks(self.slice).collect();
+        let slices: Vec<&[ChunkItem]> = boxes.chunks(self.slice).collect();
         let msgs: Vec<Vec<u64>> = slices
             .iter()
             .enumerate()
             .map(|(i, b)| {
                 let mut m = vec![i as u64];
-                m.extend(encode_boxes(b));
+                m.extend(encode_items(b));
                 m
             })
             .collect();
@@ -421,7 +421,7 @@ impl ChunkRunner for MpiRunner {
                     let (&index, rest) = msg
                         .split_first()
                         .ok_or_else(|| PaveError::Runner("empty slice message".into()))?;
-                    let boxes = decode_boxes(rest)?;
+                    let boxes = decode_items(rest)?;
                     let outs: Vec<Outcome> = boxes.par_iter().map(f).collect();
                     let served = self.served.fetch_add(1, Ordering::Relaxed) + 1;
                     if self.die_after.is_some_and(|k| served > k) {

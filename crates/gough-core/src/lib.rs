@@ -183,12 +183,12 @@ pub use ibox::{BoxError, IntervalBox, MAX_DIM};
 pub use inari::Interval;
 pub use interval::{iv, point};
 pub use paver::{
-    decode_boxes, decode_outcomes, encode_boxes, encode_outcomes, pave, pave_resumable,
-    resolve_threads, ChunkRunner, Collect, Counts, DecodeError, Discard, Flow, Order, Outcome,
-    PaveError, PaveOptions, PaveRun, PaveState, PaveSummary, PoolRunner, Progress, SepFn, Sink,
-    Status, WorkItem, WORK_ITEM_BYTES,
+    decode_items, decode_outcomes, encode_items, encode_outcomes, pave, pave_resumable,
+    resolve_threads, ChunkItem, ChunkRunner, Collect, Counts, DecodeError, Discard, Flow, Order,
+    Outcome, PaveError, PaveOptions, PaveRun, PaveState, PaveSummary, PoolRunner, Progress, SepFn,
+    Sink, Status, WorkItem, WORK_ITEM_BYTES,
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepCone, SepFromCtc, SepFromTest, SepInter,
-    SepShell, SepThenTest, Separator, Test, TestInter, Verdict,
+    SepShell, SepShells, SepThenTest, Separator, Test, TestInter, Verdict, KNOWN_TEST,
 };

@@ -8,6 +8,7 @@
 //! chunks and can start from such a state: the run then goes on exactly as it would have
 //! (same boxes in the same order, same counts and volume enclosures).
 
+use crate::fast::Fi;
 use crate::ibox::IntervalBox;
 use crate::interval::point;
 use crate::sep::Separator;
@@ -310,6 +311,9 @@ impl PaveSummary {
     }
 }
 
+/// A box waiting: the box, its depth, the constraints known to hold on it.
+type Item = (IntervalBox, u32, u32);
+
 type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 
 /// What the separation of one box gave: its output pieces, its two halves when it is
@@ -319,56 +323,75 @@ type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 pub struct Outcome {
     pieces: Pieces,
     children: Option<(IntervalBox, IntervalBox)>,
+    /// The constraints proved on the box (`Separator::separate_known`), for its children.
+    known: u32,
     /// Volume enclosures of this box's Inner and Boundary pieces (summed in the workers).
     vol_inner: Interval,
     vol_boundary: Interval,
 }
 
-fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, eps: f64) -> Outcome {
-    let (xin, xout) = sep.separate(x);
+fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, known: u32, eps: f64) -> Outcome {
+    let mut known = known;
+    let (xin, xout) = sep.separate_known(x, &mut known);
     let mut pieces = Pieces::new();
-    for p in x.difference(&xin) {
-        pieces.push((p, Status::Inner));
-    }
-    for p in x.difference(&xout) {
-        pieces.push((p, Status::Outer));
-    }
+    x.difference_each(&xin, |p| pieces.push((p, Status::Inner)));
+    x.difference_each(&xout, |p| pieces.push((p, Status::Outer)));
     let rest = xin.intersection(&xout);
     let mut children = None;
     if !rest.is_empty() {
-        if rest.max_width() <= eps || !splittable(&rest) {
+        let k = rest.largest_edge();
+        let e = rest.get(k);
+        let m = e.mid();
+        // Undecided at width ≤ eps, or one ulp wide (no float strictly inside: the halves
+        // would be a point and a copy of the box).
+        if e.wid() <= eps || !(e.inf() < m && m < e.sup()) {
             pieces.push((rest, Status::Boundary));
         } else {
-            children = Some(rest.bisect());
+            children = Some(rest.bisect_at(k));
         }
     }
-    let (mut vol_inner, mut vol_boundary) = (point(0.0), point(0.0));
+    let (mut vol_inner, mut vol_boundary) = (Fi::ZERO, Fi::ZERO);
     for (p, s) in &pieces {
         match s {
-            Status::Inner => vol_inner += p.volume(),
-            Status::Boundary => vol_boundary += p.volume(),
+            Status::Inner => vol_inner = vol_inner.add_nonneg(volume_fi(p)),
+            Status::Boundary => vol_boundary = vol_boundary.add_nonneg(volume_fi(p)),
             _ => {}
         }
     }
     Outcome {
         pieces,
         children,
-        vol_inner,
-        vol_boundary,
+        known,
+        vol_inner: vol_inner.to(),
+        vol_boundary: vol_boundary.to(),
     }
 }
 
-/// Whether bisecting `b` along its largest edge makes progress: an edge one ulp wide has no
-/// float strictly inside it, so its halves would be a point and a copy of it.
-fn splittable(b: &IntervalBox) -> bool {
-    let e = b.get(b.largest_edge());
-    let m = e.mid();
-    e.inf() < m && m < e.sup()
+/// Enclosure of the volume of a non-empty box: the product of the edge widths, each operation
+/// widened by one ulp (`Fi`); widths and products are non-negative, so bounds below 0 are 0.
+fn volume_fi(b: &IntervalBox) -> Fi {
+    let mut v = Fi { lo: 1.0, hi: 1.0 };
+    for e in b.edges() {
+        let w = e.sup() - e.inf();
+        v = Fi {
+            lo: (v.lo * w.next_down().max(0.0)).next_down().max(0.0),
+            hi: (v.hi * w.next_up()).next_up(),
+        };
+    }
+    v
+}
+
+/// One box of a chunk, with the constraints known to hold on it (proved on its parent, see
+/// `Separator::separate_known`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChunkItem {
+    pub bounds: IntervalBox,
+    pub known: u32,
 }
 
 /// A closure separating one box (`process` with the run's separator and eps): pure, so any
-/// process that holds the same separator computes the same [`Outcome`] for the same box.
-pub type SepFn<'a> = dyn Fn(&IntervalBox) -> Outcome + Sync + 'a;
+/// process that holds the same separator computes the same [`Outcome`] for the same item.
+pub type SepFn<'a> = dyn Fn(&ChunkItem) -> Outcome + Sync + 'a;
 
 /// Separates the boxes of one chunk: the hook through which a paving runs across processes
 /// ([`PaveOptions::runner`]). The paver's loop (work list, budgets, merge in chunk order, sink,
@@ -376,8 +399,8 @@ pub type SepFn<'a> = dyn Fn(&IntervalBox) -> Outcome + Sync + 'a;
 /// chunk are separated. Since `f` is pure and the merge is unchanged, every runner that
 /// returns `f`'s outcomes in chunk order gives the paving of the thread pool, bit for bit.
 pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
-    /// `f` applied to every box of `boxes`, outcomes in the order of `boxes`.
-    fn separate(&self, boxes: &[IntervalBox], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError>;
+    /// `f` applied to every item of `boxes`, outcomes in the order of `boxes`.
+    fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError>;
     /// Whether this process is a worker: it serves the lead's chunks (with [`ChunkRunner::serve`])
     /// instead of running the paver's loop.
     fn serves(&self) -> bool {
@@ -400,7 +423,7 @@ pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
 pub struct PoolRunner;
 
 impl ChunkRunner for PoolRunner {
-    fn separate(&self, boxes: &[IntervalBox], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
+    fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
         Ok(boxes.par_iter().map(f).collect())
     }
 }
@@ -500,6 +523,7 @@ impl Outcome {
             out.push(status_code(*s));
             put_box(p, out);
         }
+        out.push(u64::from(self.known));
         match &self.children {
             None => out.push(0),
             Some((a, b)) => {
@@ -519,6 +543,7 @@ impl Outcome {
             let s = status_of(w.word()?)?;
             pieces.push((w.ibox()?, s));
         }
+        let known = u32::try_from(w.word()?).map_err(|_| DecodeError("bad known"))?;
         let children = match w.word()? {
             0 => None,
             1 => Some((w.ibox()?, w.ibox()?)),
@@ -527,6 +552,7 @@ impl Outcome {
         Ok(Self {
             pieces,
             children,
+            known,
             vol_inner: w.interval()?,
             vol_boundary: w.interval()?,
         })
@@ -561,21 +587,31 @@ pub fn decode_outcomes(buf: &[u64]) -> Result<Vec<Outcome>, DecodeError> {
     Ok(v)
 }
 
-/// `boxes` as one message: their count, then each box (dimension, then `[inf, sup]` bits).
+/// `items` as one message: their count, then each item (known constraints, dimension, then
+/// `[inf, sup]` bits).
 #[must_use]
-pub fn encode_boxes(boxes: &[IntervalBox]) -> Vec<u64> {
-    let mut out = vec![boxes.len() as u64];
-    for b in boxes {
-        put_box(b, &mut out);
+pub fn encode_items(items: &[ChunkItem]) -> Vec<u64> {
+    let mut out = vec![items.len() as u64];
+    for t in items {
+        out.push(u64::from(t.known));
+        put_box(&t.bounds, &mut out);
     }
     out
 }
 
-/// The boxes of a message of [`encode_boxes`].
-pub fn decode_boxes(buf: &[u64]) -> Result<Vec<IntervalBox>, DecodeError> {
+/// The items of a message of [`encode_items`].
+pub fn decode_items(buf: &[u64]) -> Result<Vec<ChunkItem>, DecodeError> {
     let mut w = Words(buf);
     let n = w.len()?;
-    let v = (0..n).map(|_| w.ibox()).collect::<Result<_, _>>()?;
+    let v = (0..n)
+        .map(|_| {
+            let known = u32::try_from(w.word()?).map_err(|_| DecodeError("bad known"))?;
+            Ok(ChunkItem {
+                known,
+                bounds: w.ibox()?,
+            })
+        })
+        .collect::<Result<_, DecodeError>>()?;
     w.done()?;
     Ok(v)
 }
@@ -731,7 +767,9 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     let pool = check(x0, opts)?;
     let eps = opts.eps;
     match opts.runner.as_deref() {
-        Some(r) if r.serves() => pool.install(|| r.serve(&|b: &IntervalBox| process(sep, b, eps))),
+        Some(r) if r.serves() => {
+            pool.install(|| r.serve(&|t: &ChunkItem| process(sep, &t.bounds, t.known, eps)))
+        }
         runner => {
             let result = lead(x0, resume, sep, opts, sink, checkpoints, &pool)?;
             if let Some(r) = runner {
@@ -745,11 +783,14 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
 /// The outcomes of a chunk's boxes from a [`ChunkRunner`], checked to be one per box.
 fn separate_chunk(
     r: &dyn ChunkRunner,
-    chunk: &[(IntervalBox, u32)],
+    chunk: &[Item],
     pool: &rayon::ThreadPool,
     f: &SepFn<'_>,
 ) -> Result<Vec<Outcome>, PaveError> {
-    let boxes: Vec<IntervalBox> = chunk.iter().map(|(b, _)| *b).collect();
+    let boxes: Vec<ChunkItem> = chunk
+        .iter()
+        .map(|&(bounds, _, known)| ChunkItem { bounds, known })
+        .collect();
     let outcomes = pool.install(|| r.separate(&boxes, f))?;
     if outcomes.len() != boxes.len() {
         return Err(PaveError::Runner(format!(
@@ -771,16 +812,17 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     pool: &rayon::ThreadPool,
 ) -> Result<PaveRun, PaveError> {
     let start = Instant::now();
-    let mut work: VecDeque<(IntervalBox, u32)> = VecDeque::new();
+    let mut work: VecDeque<Item> = VecDeque::new();
     let mut counts = Counts::default();
     let (mut vi, mut vb, mut vp) = (point(0.0), point(0.0), point(0.0));
     let mut processed = 0u64;
     let mut peak = 1u64;
     let mut before = Duration::ZERO;
     match resume {
-        None => work.push_back((*x0, 0)),
+        None => work.push_back((*x0, 0, 0)),
         Some(st) => {
-            work.extend(st.work.iter().map(|w| (w.bounds, w.depth)));
+            // The known constraints are not saved: they only save work.
+            work.extend(st.work.iter().map(|w| (w.bounds, w.depth, 0)));
             counts = st.counts;
             (vi, vb) = (st.volume_inner, st.volume_boundary);
             processed = st.processed;
@@ -795,7 +837,8 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
         }
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
-    let mut chunk: Vec<(IntervalBox, u32)> = Vec::with_capacity(CHUNK);
+    let mut chunk: Vec<Item> = Vec::with_capacity(CHUNK);
+    let mut outcomes: Vec<Outcome> = Vec::with_capacity(CHUNK);
     let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
         counts.add(s);
         sink.push(b, s, d);
@@ -808,7 +851,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
         let over_time = opts.time_budget.is_some_and(|t| elapsed(&start) >= t);
         if over_boxes || over_time || sink.stop() {
             converged = false;
-            for (b, d) in work.drain(..) {
+            for (b, d, _) in work.drain(..) {
                 vp += b.volume();
                 emit(&b, Status::Pending, d, sink, &mut counts);
             }
@@ -824,25 +867,29 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             }
         }
         let eps = opts.eps;
-        let outcomes: Vec<Outcome> = match opts.runner.as_deref() {
+        match opts.runner.as_deref() {
             None => pool.install(|| {
                 chunk
                     .par_iter()
-                    .map(|(b, _)| process(sep, b, eps))
-                    .collect()
+                    .map(|&(ref b, _, k)| process(sep, b, k, eps))
+                    .collect_into_vec(&mut outcomes)
             }),
-            Some(r) => separate_chunk(r, &chunk, pool, &|b: &IntervalBox| process(sep, b, eps))?,
-        };
+            Some(r) => {
+                outcomes = separate_chunk(r, &chunk, pool, &|t: &ChunkItem| {
+                    process(sep, &t.bounds, t.known, eps)
+                })?;
+            }
+        }
         processed += chunk.len() as u64;
-        for ((_, d), o) in chunk.iter().zip(outcomes) {
+        for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
             vi += o.vol_inner;
             vb += o.vol_boundary;
             for (p, s) in &o.pieces {
-                emit(p, *s, *d, sink, &mut counts);
+                emit(p, *s, d, sink, &mut counts);
             }
             if let Some((a, b)) = o.children {
-                work.push_back((a, d + 1));
-                work.push_back((b, d + 1));
+                work.push_back((a, d + 1, o.known));
+                work.push_back((b, d + 1, o.known));
             }
         }
         peak = peak.max(work.len() as u64);
@@ -855,7 +902,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             let state = || PaveState {
                 work: work
                     .iter()
-                    .map(|&(bounds, depth)| WorkItem { depth, bounds })
+                    .map(|&(bounds, depth, _)| WorkItem { depth, bounds })
                     .collect(),
                 counts,
                 volume_inner: vi,
@@ -1011,8 +1058,8 @@ mod tests {
             IntervalBox::from_bounds(&[(-0.0, 1e-300), (0.39, 0.41)]).unwrap(),
         ];
         boxes.push(boxes[0].bisect().0);
-        let mut outcomes: Vec<Outcome> = boxes.iter().map(|b| process(&sep, b, 0.05)).collect();
-        outcomes.extend(boxes.iter().map(|b| process(&HalfPlane, b, 0.05)));
+        let mut outcomes: Vec<Outcome> = boxes.iter().map(|b| process(&sep, b, 0, 0.05)).collect();
+        outcomes.extend(boxes.iter().map(|b| process(&HalfPlane, b, 0, 0.05)));
         assert!(outcomes.iter().any(|o| o.children.is_some()));
         assert!(outcomes.iter().any(|o| o.pieces.len() > 1));
         for o in &outcomes {
@@ -1026,12 +1073,20 @@ mod tests {
         let back = decode_outcomes(&msg).unwrap();
         assert_eq!(back, outcomes);
         assert_eq!(encode_outcomes(&back), msg);
-        assert_eq!(decode_boxes(&encode_boxes(&boxes)).unwrap(), boxes);
+        let items: Vec<ChunkItem> = boxes
+            .iter()
+            .enumerate()
+            .map(|(i, &bounds)| ChunkItem {
+                bounds,
+                known: i as u32 * 5,
+            })
+            .collect();
+        assert_eq!(decode_items(&encode_items(&items)).unwrap(), items);
         assert!(decode_outcomes(&msg[..msg.len() - 1]).is_err());
         let mut long = msg.clone();
         long.push(0);
         assert!(decode_outcomes(&long).is_err());
-        assert!(decode_boxes(&[u64::MAX]).is_err());
+        assert!(decode_items(&[u64::MAX]).is_err());
         // The empty interval reads back as empty.
         let mut w = Vec::new();
         put_interval(Interval::EMPTY, &mut w);
@@ -1103,15 +1158,11 @@ mod tests {
     #[derive(Debug)]
     struct Sliced;
     impl ChunkRunner for Sliced {
-        fn separate(
-            &self,
-            boxes: &[IntervalBox],
-            f: &SepFn<'_>,
-        ) -> Result<Vec<Outcome>, PaveError> {
-            let slices: Vec<&[IntervalBox]> = boxes.chunks(7).collect();
+        fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
+            let slices: Vec<&[ChunkItem]> = boxes.chunks(7).collect();
             let mut done: Vec<Vec<Outcome>> = vec![Vec::new(); slices.len()];
             for (i, sl) in slices.iter().enumerate().rev() {
-                let sent = decode_boxes(&encode_boxes(sl))?;
+                let sent = decode_items(&encode_items(sl))?;
                 let outs: Vec<Outcome> = sent.par_iter().map(f).collect();
                 done[i] = decode_outcomes(&encode_outcomes(&outs))?;
             }

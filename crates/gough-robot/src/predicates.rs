@@ -7,8 +7,8 @@ use crate::kin::{self, M3};
 use crate::orientation::Orientation;
 use crate::robot::Robot;
 use gough_core::{
-    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepCone, SepFromTest, SepInter,
-    SepShell, SepThenTest, Separator, Test, Verdict,
+    iv, sq_ranges, Contractor, CtcSqDist, Interval, IntervalBox, SepCone, SepFromTest, SepShell,
+    SepShells, SepThenTest, Separator, Test, Verdict,
 };
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -119,13 +119,15 @@ impl Workspace {
         match method {
             WorkspaceMethod::Plain => Box::new(SepFromTest(self)),
             WorkspaceMethod::Contract => {
-                let shells = (0..6).map(|i| SepShell {
-                    dims: [0, 1, 2],
-                    center: self.centers[i],
-                    outer: self.ranges[i],
-                    inner: self.inner_ranges[i],
-                });
-                let shells = SepInter(shells.collect());
+                let shells: Vec<SepShell> = (0..6)
+                    .map(|i| SepShell {
+                        dims: [0, 1, 2],
+                        center: self.centers[i],
+                        outer: self.ranges[i],
+                        inner: self.inner_ranges[i],
+                    })
+                    .collect();
+                let shells = SepShells::new(&shells).expect("six shells over x, y, z");
                 let base: Box<dyn Separator + '_> = match &self.joints {
                     None => Box::new(shells),
                     Some(j) => Box::new(WithJoints {
@@ -198,21 +200,29 @@ impl Test for Workspace {
 /// The contract separator of a robot with joint limits: `SepInter(shells + cones)`, without
 /// dynamic dispatch (the shells first: an Outer shell ends the separation).
 struct WithJoints<'a> {
-    shells: SepInter<SepShell>,
+    shells: SepShells,
     cones: &'a [SepCone],
 }
 
 impl Separator for WithJoints<'_> {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
-        let (i1, o1) = self.shells.separate(x);
+        self.separate_known(x, &mut 0)
+    }
+    /// Bits 0–5: the shells; bit 6 + j (j < 24): cone j.
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+        let (i1, o1) = self.shells.separate_known(x, known);
         if o1.is_empty() {
             return (i1, o1);
         }
         // A cone proving Inner contributes (∅, [x]): nothing to join or meet.
         let (mut xin, mut xout) = (i1, o1);
-        for c in self.cones {
+        for (j, c) in self.cones.iter().enumerate() {
+            let bit = if j < 24 { 1u32 << (6 + j) } else { 0 };
+            if *known & bit != 0 {
+                continue;
+            }
             match c.separate_undecided(x) {
-                Err(Verdict::Inner) => {}
+                Err(Verdict::Inner) => *known |= bit,
                 Err(_) => return (*x, IntervalBox::empty(x.dim())),
                 Ok((i, o)) => {
                     if o.is_empty() {
