@@ -117,9 +117,9 @@ enum RobotCmd {
 fn main() -> ExitCode {
     // MPI first (when launched by mpirun / srun): only rank 0 prints, even usage errors.
     #[cfg(feature = "mpi")]
-    let session = mpi::Session::start();
+    let mpi_env = mpi::MpiEnv::start();
     #[cfg(feature = "mpi")]
-    let quiet = session.as_ref().is_some_and(mpi::Session::quiet);
+    let quiet = mpi_env.as_ref().is_some_and(mpi::MpiEnv::quiet);
     #[cfg(not(feature = "mpi"))]
     let quiet = false;
     let cli = match Cli::try_parse() {
@@ -132,7 +132,7 @@ fn main() -> ExitCode {
         }
     };
     #[cfg(feature = "mpi")]
-    if session.as_ref().is_some_and(mpi::Session::parallel)
+    if mpi_env.as_ref().is_some_and(mpi::MpiEnv::parallel)
         && !matches!(cli.cmd, Cmd::Workspace(_) | Cmd::Singularity(_))
     {
         if !quiet {
@@ -192,7 +192,7 @@ fn main() -> ExitCode {
             let code = common::exit_code_for(&e);
             // A rank that fails while the others wait for it ends the whole job.
             #[cfg(feature = "mpi")]
-            if let Some(s) = &session {
+            if let Some(s) = &mpi_env {
                 s.abort_if_armed(code);
             }
             ExitCode::from(code)

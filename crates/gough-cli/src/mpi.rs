@@ -36,14 +36,14 @@ const IN_FLIGHT: usize = 2;
 const DEFAULT_SLICE: usize = 64;
 
 /// The MPI environment of this process, when it was started by an MPI launcher.
-pub struct Session {
+pub struct MpiEnv {
     /// Finalises MPI when dropped (at the end of `main`).
     _universe: mpi::environment::Universe,
     rank: Rank,
     size: Rank,
 }
 
-static SESSION: OnceLock<(Rank, Rank)> = OnceLock::new();
+static ENV: OnceLock<(Rank, Rank)> = OnceLock::new();
 /// Set on the lead once it has a runner, on a worker once it serves: from then on the other
 /// ranks may wait for this one, so a failure here must end the whole job.
 static ARMED: AtomicBool = AtomicBool::new(false);
@@ -56,9 +56,9 @@ fn launched() -> bool {
         .any(|v| std::env::var_os(v).is_some())
 }
 
-impl Session {
+impl MpiEnv {
     /// Initialises MPI when launched by an MPI launcher (once, in `main`).
-    pub fn start() -> Option<Session> {
+    pub fn start() -> Option<MpiEnv> {
         if !launched() {
             return None;
         }
@@ -71,8 +71,8 @@ impl Session {
             // A worker sends its results buffered (it goes on with its next slice at once).
             universe.set_buffer_size(BSEND_SLOTS * result_bound(slice_size()));
         }
-        let _ = SESSION.set((rank, size));
-        Some(Session {
+        let _ = ENV.set((rank, size));
+        Some(MpiEnv {
             _universe: universe,
             rank,
             size,
@@ -99,7 +99,7 @@ impl Session {
     }
 }
 
-/// Whether a paving across ranks has started on this rank (see [`Session::abort_if_armed`]).
+/// Whether a paving across ranks has started on this rank (see [`MpiEnv::abort_if_armed`]).
 pub fn armed() -> bool {
     ARMED.load(Ordering::SeqCst)
 }
@@ -128,7 +128,7 @@ fn result_bound(slice: usize) -> usize {
 
 /// This rank and the number of ranks (`(0, 1)` without MPI).
 pub fn rank_size() -> (Rank, Rank) {
-    SESSION.get().copied().unwrap_or((0, 1))
+    ENV.get().copied().unwrap_or((0, 1))
 }
 
 /// The chunk runner of a paving on more than one rank (`None` on one rank or without MPI).
