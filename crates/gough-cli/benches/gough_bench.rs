@@ -68,6 +68,14 @@ const CASES: &[(&str, &str)] = &[
         "workspace contract, same box, eps 1, one thread",
     ),
     (
+        "ws-a-eps2-1thread",
+        "workspace contract, same box, eps 2, one thread",
+    ),
+    (
+        "sing-eps2-1thread",
+        "singularity bernstein, x,y in [-150,150], z in [0,560], eps 2, one thread",
+    ),
+    (
         "ws-b-eps2",
         "workspace contract, x,y in [-250,250], z in [400,600], eps 2",
     ),
@@ -296,6 +304,8 @@ fn run_case(name: &str) -> String {
         "ws-a-eps1-dfs" => pav(paving(a, 1.0, Order::DepthFirst, 0, Some(c), None)),
         "ws-a-eps1-plain" => pav(paving(a, 1.0, bfs, 0, Some(p), None)),
         "ws-a-eps1-1thread" => pav(paving(a, 1.0, bfs, 1, Some(c), None)),
+        "ws-a-eps2-1thread" => pav(paving(a, 2.0, bfs, 1, Some(c), None)),
+        "sing-eps2-1thread" => pav(paving(s, 2.0, bfs, 1, None, Some(DetMethod::Bernstein))),
         "ws-b-eps2" => pav(paving(b, 2.0, bfs, 0, Some(c), None)),
         "ws-b-eps1" => pav(paving(b, 1.0, bfs, 0, Some(c), None)),
         "sing-eps2" => pav(paving(s, 2.0, bfs, 0, None, Some(DetMethod::Bernstein))),
@@ -487,6 +497,12 @@ fn main() {
                 continue;
             };
             let c = codac(eps);
+            if let Some(t1) = get(&format!("{case}-1thread"), "seconds") {
+                println!(
+                    "  eps {eps}, one thread: gough {t1:.3} s: {:.0}x faster than Codac (target 150x)",
+                    c["seconds"].as_f64().unwrap_or(f64::NAN) / t1
+                );
+            }
             let num = |k: &str| c[k].as_f64().unwrap_or(f64::NAN);
             let b = get(case, "boundary").unwrap_or(f64::NAN);
             let m = get(case, "peak_mb").unwrap_or(f64::NAN);
@@ -589,13 +605,21 @@ fn main() {
             println!("  volume bracket {c}: [{lo:.0}, {hi:.0}] mm^3, relative width {w:.4}");
         }
     }
-    if let (Some(t1), Some(t2)) = (
-        get("ws-a-eps1-1thread", "seconds"),
-        get("ws-a-eps1", "seconds"),
-    ) {
-        println!(
-            "  threads: eps 1 on all cores is {:.2}x the one-thread speed",
-            t1 / t2
-        );
+    for (one, all) in [
+        ("ws-a-eps2-1thread", "ws-a-eps2"),
+        ("ws-a-eps1-1thread", "ws-a-eps1"),
+        ("sing-eps2-1thread", "sing-eps2"),
+    ] {
+        if let (Some(t1), Some(t2), Some(n)) = (
+            get(one, "seconds"),
+            get(all, "seconds"),
+            get(one, "processed"),
+        ) {
+            println!(
+                "  {all}: all cores {:.2}x the one-thread speed (target 1.8x on 2 cores); one thread {:.0} ns per separated box",
+                t1 / t2,
+                t1 / n * 1e9
+            );
+        }
     }
 }

@@ -216,6 +216,13 @@ pub struct WorkItem {
     /// The box, as `[inf, sup]` pairs.
     #[serde(rename = "b", with = "crate::state::ibox")]
     pub bounds: IntervalBox,
+    /// The constraints proved on the box it was cut from ([`Separator::separate_known`]).
+    #[serde(rename = "k", default, skip_serializing_if = "is_zero")]
+    pub known: u32,
+}
+
+fn is_zero(k: &u32) -> bool {
+    *k == 0
 }
 
 /// The paver's state between two chunks: with it, [`pave_resumable`] continues a run exactly.
@@ -435,8 +442,7 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     match resume {
         None => work.push_back((*x0, 0, 0)),
         Some(st) => {
-            // The known constraints are not saved: they only save work.
-            work.extend(st.work.iter().map(|w| (w.bounds, w.depth, 0)));
+            work.extend(st.work.iter().map(|w| (w.bounds, w.depth, w.known)));
             counts = st.counts;
             (vi, vb) = (st.volume_inner, st.volume_boundary);
             processed = st.processed;
@@ -509,7 +515,11 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
             let state = || PaveState {
                 work: work
                     .iter()
-                    .map(|&(bounds, depth, _)| WorkItem { depth, bounds })
+                    .map(|&(bounds, depth, known)| WorkItem {
+                        depth,
+                        bounds,
+                        known,
+                    })
                     .collect(),
                 counts,
                 volume_inner: vi,
@@ -539,7 +549,7 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sep::{SepFromTest, Test, Verdict};
+    use crate::sep::{SepFromTest, Separator, Test, Verdict};
 
     /// The annulus 0.4 ≤ |x| ≤ 1.3 (a Test: boxes are Inner, Outer or undecided).
     struct Annulus;
@@ -581,15 +591,36 @@ mod tests {
         }
     }
 
-    /// A paving suspended and resumed many times (bfs and dfs, with a box budget) gives the
-    /// uninterrupted paving's boxes, counts and volumes.
+    /// The annulus, with separations that depend on the known bits: a box cut from one with
+    /// `x₀ > 0` is called Outer (a resumed run that lost the bits would pave differently).
+    struct Marked;
+    impl Separator for Marked {
+        fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+            self.separate_known(x, &mut 0)
+        }
+        fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+            if *known & 1 != 0 {
+                return (*x, IntervalBox::empty(x.dim()));
+            }
+            if x.get(0).inf() > 0.0 {
+                *known |= 1;
+            }
+            SepFromTest(Annulus).separate(x)
+        }
+    }
+
+    /// A paving suspended and resumed many times (bfs and dfs, with a box budget, with known
+    /// bits) gives the uninterrupted paving's boxes, counts and volumes.
     #[test]
     fn resumed_paving_is_the_same_paving() {
         let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
-        for (order, max_boxes) in [
-            (Order::BreadthFirst, None),
-            (Order::DepthFirst, None),
-            (Order::BreadthFirst, Some(30_000)),
+        let plain = SepFromTest(Annulus);
+        for (order, max_boxes, sep) in [
+            (Order::BreadthFirst, None, &plain as &dyn Separator),
+            (Order::DepthFirst, None, &plain),
+            (Order::BreadthFirst, Some(30_000), &plain),
+            (Order::BreadthFirst, None, &Marked),
+            (Order::DepthFirst, Some(30_000), &Marked),
         ] {
             let opts = PaveOptions {
                 eps: 2e-3,
@@ -599,7 +630,7 @@ mod tests {
                 ..PaveOptions::default()
             };
             let mut whole = Collect::default();
-            let ws = pave(&x0, &SepFromTest(Annulus), &opts, &mut whole).unwrap();
+            let ws = pave(&x0, sep, &opts, &mut whole).unwrap();
             let mut sink = Every {
                 out: Collect::default(),
                 every: 3,
@@ -607,9 +638,7 @@ mod tests {
             };
             let (mut resume, mut suspensions) = (None, 0);
             let s = loop {
-                match pave_resumable(&x0, resume.take(), &SepFromTest(Annulus), &opts, &mut sink)
-                    .unwrap()
-                {
+                match pave_resumable(&x0, resume.take(), sep, &opts, &mut sink).unwrap() {
                     PaveRun::Finished(s) => break s,
                     PaveRun::Suspended(st) => {
                         resume = Some(st);

@@ -41,8 +41,9 @@ pub trait Separator: Sync {
 
     /// [`Separator::separate`] on a box `[x]` inside a box where the constraints flagged in
     /// `known` were proved to hold at every point (bit `i`: constraint `i`, numbered by the
-    /// separator; see [`KNOWN_TEST`]). Returns what `separate` returns, and may set the bits of
-    /// the constraints it proves on all of `[x]` (they then hold on every sub-box of `[x]`).
+    /// separator; see [`KNOWN_TEST`]): a separation of `[x]` with the same promise, which may
+    /// skip those constraints (and so be sharper than `separate`'s). Sets the bits of the
+    /// constraints it proves on all of `[x]` (they then hold on every sub-box of `[x]`).
     fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
         let _ = known;
         self.separate(x)
@@ -467,7 +468,8 @@ impl Separator for SepShells {
         self.separate_known(x, &mut 0)
     }
     /// Bit `i` (`i < 31`): shell `i` holds on the box. A shell proved inner contributes
-    /// `(∅, [x])` to the intersection, so skipping it changes nothing.
+    /// `(∅, [x])` to the intersection and its enclosures are inclusion-monotone, so skipping it
+    /// gives what `separate` gives.
     fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
         let empty = IntervalBox::empty(x.dim());
         if x.is_empty() {

@@ -1009,15 +1009,26 @@ fn limits_verdict(ws: &Workspace, y: &IntervalBox) -> Verdict {
 
 impl Separator for SetWorkspaceSep<'_> {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        self.separate_known(x, &mut 0)
+    }
+    /// Total mode: bit i (i < 6) is leg i's stroke constraint for every orientation of the
+    /// set, bit 6 the pose limits for every orientation; skipped, each contributes `(∅, [x])`.
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
         match self.mode {
             SetMode::Total => {
                 // T = ⋂_i T_i: the intersection rule over the legs, as for one orientation.
                 let mut xin = IntervalBox::empty(x.dim());
                 let mut xout = *x;
                 for i in 0..6 {
+                    if *known & (1 << i) != 0 {
+                        continue;
+                    }
                     let (a, o) = self.leg_total(x, i);
                     if o.is_empty() {
                         return (*x, o);
+                    }
+                    if a.is_empty() {
+                        *known |= 1 << i;
                     }
                     xin = xin.hull(&a);
                     xout = xout.intersection(&o);
@@ -1030,7 +1041,7 @@ impl Separator for SetWorkspaceSep<'_> {
                 // proves x outside T; L(Q) Inner on y for every Q of the set (each node's
                 // interval Q) keeps the strokes' x_in.
                 let y = xout;
-                if y.is_empty() {
+                if y.is_empty() || *known & LIMITS_KNOWN != 0 {
                     return (xin, y);
                 }
                 if points
@@ -1043,6 +1054,8 @@ impl Separator for SetWorkspaceSep<'_> {
                     .iter()
                     .all(|w| limits_verdict(w, &y) == Verdict::Inner)
                 {
+                    // Every sub-box of x that may meet T lies in y.
+                    *known |= LIMITS_KNOWN;
                     (xin, y)
                 } else {
                     (xin.hull(&y), y)
@@ -1052,6 +1065,9 @@ impl Separator for SetWorkspaceSep<'_> {
         }
     }
 }
+
+/// The bit of [`SetWorkspaceSep`]'s pose limits in `Separator::separate_known`.
+const LIMITS_KNOWN: u32 = 1 << 6;
 
 /// The sign of det J over box × set: Inner when det J > 0 on all of it, Outer when det J < 0.
 pub struct SetSingularity<'a> {
