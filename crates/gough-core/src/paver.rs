@@ -223,6 +223,13 @@ pub struct WorkItem {
     /// The box, as `[inf, sup]` pairs.
     #[serde(rename = "b", with = "crate::state::ibox")]
     pub bounds: IntervalBox,
+    /// The constraints proved on the box it was cut from ([`Separator::separate_known`]).
+    #[serde(rename = "k", default, skip_serializing_if = "is_zero")]
+    pub known: u32,
+}
+
+fn is_zero(k: &u32) -> bool {
+    *k == 0
 }
 
 /// The paver's state between two chunks: with it, [`pave_resumable`] continues a run exactly.
@@ -650,6 +657,7 @@ impl PaveRun {
                 out.push(st.work.len() as u64);
                 for w in &st.work {
                     out.push(u64::from(w.depth));
+                    out.push(u64::from(w.known));
                     put_box(&w.bounds, &mut out);
                 }
                 put_counts(&st.counts, &mut out);
@@ -681,9 +689,11 @@ impl PaveRun {
                 let mut work = Vec::with_capacity(n);
                 for _ in 0..n {
                     let depth = u32::try_from(w.word()?).map_err(|_| DecodeError("bad depth"))?;
+                    let known = u32::try_from(w.word()?).map_err(|_| DecodeError("bad known"))?;
                     work.push(WorkItem {
                         depth,
                         bounds: w.ibox()?,
+                        known,
                     });
                 }
                 PaveRun::Suspended(PaveState {
@@ -821,8 +831,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     match resume {
         None => work.push_back((*x0, 0, 0)),
         Some(st) => {
-            // The known constraints are not saved: they only save work.
-            work.extend(st.work.iter().map(|w| (w.bounds, w.depth, 0)));
+            work.extend(st.work.iter().map(|w| (w.bounds, w.depth, w.known)));
             counts = st.counts;
             (vi, vb) = (st.volume_inner, st.volume_boundary);
             processed = st.processed;
@@ -902,7 +911,11 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             let state = || PaveState {
                 work: work
                     .iter()
-                    .map(|&(bounds, depth, _)| WorkItem { depth, bounds })
+                    .map(|&(bounds, depth, known)| WorkItem {
+                        depth,
+                        bounds,
+                        known,
+                    })
                     .collect(),
                 counts,
                 volume_inner: vi,
@@ -932,7 +945,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sep::{SepFromTest, Test, Verdict};
+    use crate::sep::{SepFromTest, Separator, Test, Verdict};
 
     /// The annulus 0.4 ≤ |x| ≤ 1.3 (a Test: boxes are Inner, Outer or undecided).
     struct Annulus;
@@ -974,15 +987,36 @@ mod tests {
         }
     }
 
-    /// A paving suspended and resumed many times (bfs and dfs, with a box budget) gives the
-    /// uninterrupted paving's boxes, counts and volumes.
+    /// The annulus, with separations that depend on the known bits: a box cut from one with
+    /// `x₀ > 0` is called Outer (a resumed run that lost the bits would pave differently).
+    struct Marked;
+    impl Separator for Marked {
+        fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+            self.separate_known(x, &mut 0)
+        }
+        fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+            if *known & 1 != 0 {
+                return (*x, IntervalBox::empty(x.dim()));
+            }
+            if x.get(0).inf() > 0.0 {
+                *known |= 1;
+            }
+            SepFromTest(Annulus).separate(x)
+        }
+    }
+
+    /// A paving suspended and resumed many times (bfs and dfs, with a box budget, with known
+    /// bits) gives the uninterrupted paving's boxes, counts and volumes.
     #[test]
     fn resumed_paving_is_the_same_paving() {
         let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
-        for (order, max_boxes) in [
-            (Order::BreadthFirst, None),
-            (Order::DepthFirst, None),
-            (Order::BreadthFirst, Some(30_000)),
+        let plain = SepFromTest(Annulus);
+        for (order, max_boxes, sep) in [
+            (Order::BreadthFirst, None, &plain as &dyn Separator),
+            (Order::DepthFirst, None, &plain),
+            (Order::BreadthFirst, Some(30_000), &plain),
+            (Order::BreadthFirst, None, &Marked),
+            (Order::DepthFirst, Some(30_000), &Marked),
         ] {
             let opts = PaveOptions {
                 eps: 2e-3,
@@ -992,7 +1026,7 @@ mod tests {
                 ..PaveOptions::default()
             };
             let mut whole = Collect::default();
-            let ws = pave(&x0, &SepFromTest(Annulus), &opts, &mut whole).unwrap();
+            let ws = pave(&x0, sep, &opts, &mut whole).unwrap();
             let mut sink = Every {
                 out: Collect::default(),
                 every: 3,
@@ -1000,9 +1034,7 @@ mod tests {
             };
             let (mut resume, mut suspensions) = (None, 0);
             let s = loop {
-                match pave_resumable(&x0, resume.take(), &SepFromTest(Annulus), &opts, &mut sink)
-                    .unwrap()
-                {
+                match pave_resumable(&x0, resume.take(), sep, &opts, &mut sink).unwrap() {
                     PaveRun::Finished(s) => break s,
                     PaveRun::Suspended(st) => {
                         resume = Some(st);
@@ -1103,7 +1135,7 @@ mod tests {
             threads: 1,
             ..PaveOptions::default()
         };
-        let s = pave(&x0, &SepFromTest(Annulus), &opts, &mut Discard).unwrap();
+        let s = pave(&x0, &Marked, &opts, &mut Discard).unwrap();
         let PaveRun::Finished(b) = PaveRun::decode(&PaveRun::Finished(s.clone()).encode()).unwrap()
         else {
             panic!("not finished")
@@ -1136,11 +1168,10 @@ mod tests {
         }
         let mut sink = Every {
             out: Collect::default(),
-            every: 1,
+            every: 6,
             calls: 0,
         };
-        let PaveRun::Suspended(st) =
-            pave_resumable(&x0, None, &SepFromTest(Annulus), &opts, &mut sink).unwrap()
+        let PaveRun::Suspended(st) = pave_resumable(&x0, None, &Marked, &opts, &mut sink).unwrap()
         else {
             panic!("not suspended")
         };
@@ -1149,6 +1180,7 @@ mod tests {
         else {
             panic!("not suspended")
         };
+        assert!(st.work.iter().any(|w| w.known != 0));
         assert_eq!(back, st);
         assert!(PaveRun::decode(&[7]).is_err());
     }
@@ -1175,10 +1207,12 @@ mod tests {
     #[test]
     fn runners_give_the_same_paving() {
         let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
-        for (order, max_boxes) in [
-            (Order::BreadthFirst, None),
-            (Order::DepthFirst, None),
-            (Order::DepthFirst, Some(20_000)),
+        let plain = SepFromTest(Annulus);
+        for (order, max_boxes, sep) in [
+            (Order::BreadthFirst, None, &plain as &dyn Separator),
+            (Order::DepthFirst, None, &plain),
+            (Order::DepthFirst, Some(20_000), &plain),
+            (Order::BreadthFirst, None, &Marked),
         ] {
             let opts = PaveOptions {
                 eps: 4e-3,
@@ -1187,8 +1221,8 @@ mod tests {
                 threads: 2,
                 ..PaveOptions::default()
             };
-            let mut plain = Collect::default();
-            let a = pave(&x0, &SepFromTest(Annulus), &opts, &mut plain).unwrap();
+            let mut whole = Collect::default();
+            let a = pave(&x0, sep, &opts, &mut whole).unwrap();
             for runner in [
                 Arc::new(PoolRunner) as Arc<dyn ChunkRunner>,
                 Arc::new(Sliced),
@@ -1198,8 +1232,8 @@ mod tests {
                     ..opts.clone()
                 };
                 let mut out = Collect::default();
-                let b = pave(&x0, &SepFromTest(Annulus), &o, &mut out).unwrap();
-                assert_eq!(plain.boxes, out.boxes);
+                let b = pave(&x0, sep, &o, &mut out).unwrap();
+                assert_eq!(whole.boxes, out.boxes);
                 assert_eq!(
                     (a.counts, a.processed, a.converged),
                     (b.counts, b.processed, b.converged)
