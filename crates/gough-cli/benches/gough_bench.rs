@@ -112,6 +112,14 @@ const CASES: &[(&str, &str)] = &[
         "certified MSFS over phi,theta,psi in [-5,5], default region, tol 1e-6",
     ),
     (
+        "set-msfs-tilt2-1thread",
+        "certified MSFS over tilt <= 2 deg (torsion 0), default region, tol 1e-6, one thread",
+    ),
+    (
+        "set-msfs-tilt2-2threads",
+        "certified MSFS over tilt <= 2 deg, same case, two threads (same result)",
+    ),
+    (
         "orientation-520",
         "orientation workspace at (0,0,520), box shape, tol 1e-6 deg",
     ),
@@ -305,6 +313,30 @@ fn run_case(name: &str) -> String {
         "set-tolerance-total-eps2" => {
             let r = Robot::from_toml_str(TOLERANCE_TOML).expect("robot");
             pav(set_paving_robot(r, a, 2.0, SetMode::Total))
+        }
+        t if t.starts_with("set-msfs-tilt2-") => {
+            let set = OrientationSet::tilt_torsion(2.0, [0.0, 0.0]).expect("set");
+            let model = Model::with_orientation_set(Robot::table4(), set, SetMode::Total, None)
+                .expect("model");
+            let threads = if t.ends_with("1thread") { 1 } else { 2 };
+            let t = Instant::now();
+            let r = model
+                .msfs(&MsfsOptions {
+                    threads,
+                    ..MsfsOptions::default()
+                })
+                .expect("msfs");
+            let rad = r.radius().expect("feasible");
+            let boxes = match &r.result {
+                gough_robot::MsfsResult::Certified(c) => c.center_boxes,
+                gough_robot::MsfsResult::Paper(_) => 0,
+            };
+            format!(
+                "\"r_lo\":{},\"r_hi\":{},\"seconds\":{},\"center_boxes\":{boxes}",
+                rad.lo,
+                rad.hi.unwrap_or(f64::NAN),
+                t.elapsed().as_secs_f64()
+            )
         }
         "set-msfs-5" => {
             let set = OrientationSet::parse_euler_range(SET_5).expect("set");
@@ -588,6 +620,17 @@ fn main() {
         if let Some((lo, hi, w)) = rel(c) {
             println!("  volume bracket {c}: [{lo:.0}, {hi:.0}] mm^3, relative width {w:.4}");
         }
+    }
+    if let (Some(t1), Some(t2), Some(c1), Some(c2)) = (
+        get("set-msfs-tilt2-1thread", "seconds"),
+        get("set-msfs-tilt2-2threads", "seconds"),
+        get("set-msfs-tilt2-1thread", "center_boxes"),
+        get("set-msfs-tilt2-2threads", "center_boxes"),
+    ) {
+        println!(
+            "  threads: the MSFS over tilt <= 2 deg on two threads is {:.2}x the one-thread speed ({c1} and {c2} centre boxes)",
+            t1 / t2
+        );
     }
     if let (Some(t1), Some(t2)) = (
         get("ws-a-eps1-1thread", "seconds"),

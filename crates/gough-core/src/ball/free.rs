@@ -3,7 +3,7 @@
 
 use super::dist::dist_range;
 use super::grid::BoxGrid;
-use super::witness::Witnesses;
+use super::witness::WitnessSet;
 use crate::ibox::{IntervalBox, MAX_DIM};
 use crate::interval::point;
 use smallvec::SmallVec;
@@ -161,8 +161,8 @@ pub fn start_boxes(
 /// Shrink and retry: tries `prove(t)` from `t = first`; after a failure adds the zeros met to
 /// `witnesses` and tries `min(u − margin, floor + (t − floor)/2)`, `u` the witnesses' new bound
 /// at `centre`; at most [`ATTEMPTS`] radii, each above `floor`. Returns the radius proved.
-pub fn free_radius(
-    witnesses: &mut Witnesses,
+pub fn free_radius<W: WitnessSet + ?Sized>(
+    witnesses: &mut W,
     centre: &IntervalBox,
     first: f64,
     floor: f64,
@@ -191,7 +191,7 @@ pub fn free_radius(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ball::{corner_sign_change, zero_on_segment};
+    use crate::ball::{corner_sign_change, zero_on_segment, Witnesses};
     use crate::interval::point;
 
     /// Z = { x = A } in the plane.

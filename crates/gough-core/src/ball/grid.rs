@@ -55,6 +55,12 @@ impl BoxGrid {
         }
     }
 
+    /// The side of the cells.
+    #[must_use]
+    pub fn cell(&self) -> f64 {
+        self.cell
+    }
+
     /// The boxes, in insertion order (a box's id is its index).
     #[must_use]
     pub fn items(&self) -> &[IntervalBox] {

@@ -1,16 +1,63 @@
 //! Certified global branch-and-bound over centres.
 //!
-//! [`maximize_resumable`] offers its state ([`SearchState`]) to a checkpoint hook between
-//! centre boxes and can start from such a state; the problem's own state (what its `enclose`
-//! calls changed) is the caller's to save and restore alongside.
+//! The search takes [`BATCH`] centre boxes at a time from its heap and evaluates their
+//! midpoints and halves together ([`BallProblem::enclose_batch`], on several threads for a
+//! [`SharedBallProblem`]); the results are applied in batch order, so the search does not
+//! depend on the thread count. [`maximize_resumable`] offers its state ([`SearchState`]) to a
+//! checkpoint hook between batches and can start from such a state; the problem's own state
+//! (what its evaluations changed) is the caller's to save and restore alongside.
 
 use crate::ibox::IntervalBox;
-use crate::paver::Flow;
+use crate::paver::{resolve_threads, Flow};
 use inari::Interval;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::time::{Duration, Instant};
+
+/// Centre boxes the search takes from its heap at once (fewer when the heap holds fewer, or a
+/// stop condition comes first). Fixed, not derived from the thread count: the boxes evaluated,
+/// and so the result, are the same for any number of threads. Larger batches keep more
+/// workers busy but evaluate boxes a one-at-a-time search would have pruned: on the narrow
+/// searches over orientation sets (a few hundred boxes) 4 costs up to 1.6× the boxes of 1,
+/// 8 up to 3×; wide searches (10⁴ boxes and more) lose nothing.
+pub const BATCH: usize = 4;
+
+/// One evaluation of a batch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Eval {
+    /// [`BallProblem::enclose`] over a centre box.
+    Centres(IntervalBox),
+    /// [`BallProblem::enclose_point`] at a degenerate box, with the best proved radius before
+    /// the batch.
+    Point(IntervalBox, f64),
+}
+
+/// Worker threads of a search: a rayon pool, or none (the calling thread evaluates).
+#[derive(Debug)]
+pub struct Workers(Option<rayon::ThreadPool>);
+
+impl Workers {
+    /// `threads` workers (0: all cores). With one, or when the pool cannot be started, the
+    /// calling thread evaluates (the results are the same).
+    #[must_use]
+    pub fn new(threads: usize) -> Self {
+        let n = resolve_threads(threads);
+        if n <= 1 {
+            return Self(None);
+        }
+        Self(rayon::ThreadPoolBuilder::new().num_threads(n).build().ok())
+    }
+
+    /// `f` of each item, in order (on the workers when there is a pool).
+    pub fn map<T: Sync, R: Send>(&self, items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+        match &self.0 {
+            Some(pool) => pool.install(|| items.par_iter().map(&f).collect()),
+            None => items.iter().map(f).collect(),
+        }
+    }
+}
 
 /// A maximal-ball problem: `r(c)` is the largest admissible radius at centre `c`
 /// (negative when `c` itself is not admissible).
@@ -25,6 +72,52 @@ pub trait BallProblem {
         let _ = best;
         self.enclose(centre)
     }
+
+    /// The enclosures of a batch, in order. Provided: one after the other on the calling
+    /// thread (each sees what the earlier ones changed). An implementation may use `workers`
+    /// (e.g. through [`enclose_shared`]) as long as its results do not depend on them.
+    fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
+        let _ = workers;
+        evals
+            .iter()
+            .map(|e| match e {
+                Eval::Centres(b) => self.enclose(b),
+                Eval::Point(b, best) => self.enclose_point(b, *best),
+            })
+            .collect()
+    }
+}
+
+/// A ball problem whose evaluations read the problem as it was before the batch and return
+/// what they change in it, applied afterwards in batch order ([`enclose_shared`]): the
+/// evaluations of a batch can then run on any number of threads with the same results.
+pub trait SharedBallProblem: Sync {
+    /// What one evaluation changes in the problem (e.g. witnesses found, proof counters).
+    type Delta: Send;
+
+    /// The enclosure of `eval` (as [`BallProblem::enclose`] or
+    /// [`BallProblem::enclose_point`]) against the problem as it is, and its changes.
+    fn enclose_shared(&self, eval: &Eval) -> (Interval, Self::Delta);
+
+    /// Applies the changes of one evaluation.
+    fn apply(&mut self, delta: Self::Delta);
+}
+
+/// Evaluates `evals` on `workers` against `p` as it is, then applies their changes in order;
+/// the enclosures, in order.
+pub fn enclose_shared<P: SharedBallProblem + ?Sized>(
+    p: &mut P,
+    evals: &[Eval],
+    workers: &Workers,
+) -> Vec<Interval> {
+    let shared: &P = p;
+    let out = workers.map(evals, |e| shared.enclose_shared(e));
+    out.into_iter()
+        .map(|(e, d)| {
+            p.apply(d);
+            e
+        })
+        .collect()
 }
 
 /// Result of [`maximize`].
@@ -55,8 +148,10 @@ pub struct SearchOptions<'a> {
     pub time_limit: Option<Duration>,
     /// Known upper bound of `r` everywhere (the bracket's `hi` never exceeds it).
     pub cap: f64,
-    /// Asked between boxes: `true` stops the search as a budget does.
+    /// Asked between batches: `true` stops the search as a budget does.
     pub stop: Option<&'a (dyn Fn() -> bool + Sync)>,
+    /// Worker threads of the evaluations (0: all cores; the result does not depend on it).
+    pub threads: usize,
 }
 
 impl SearchOptions<'_> {
@@ -69,6 +164,7 @@ impl SearchOptions<'_> {
             time_limit: None,
             cap: f64::INFINITY,
             stop: None,
+            threads: 1,
         }
     }
 }
@@ -104,7 +200,7 @@ pub struct HeapItem {
     pub bounds: IntervalBox,
 }
 
-/// The search's state between two centre boxes: with it (and the problem in the state it had
+/// The search's state between two batches of centre boxes: with it (and the problem in the state it had
 /// then), [`maximize_resumable`] continues a search exactly.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SearchState {
@@ -154,7 +250,7 @@ pub fn maximize_with<P: BallProblem + ?Sized>(
     }
 }
 
-/// [`maximize_with`] that calls `checkpoint(problem, state)` before each centre box (`state()`
+/// [`maximize_with`] that calls `checkpoint(problem, state)` before each batch (`state()`
 /// copies the heap: call it only when a checkpoint is due) and may start from a saved state
 /// (`resume`, from a search of the same problem, region and options, with the problem restored
 /// to the state it had then). [`Flow::Suspend`] ends the search there with that state.
@@ -201,19 +297,11 @@ pub fn maximize_resumable<P: BallProblem + ?Sized>(
         }
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
-    let mut stopped = false;
-    let try_point = |p: &mut P, c: &[f64], best_lo: &mut f64, best_c: &mut Option<Vec<f64>>| {
-        let Ok(pb) = IntervalBox::from_bounds(&c.iter().map(|&v| (v, v)).collect::<Vec<_>>())
-        else {
-            return;
-        };
-        let e = p.enclose_point(&pb, *best_lo);
-        if e.inf() > *best_lo && e.inf() >= 0.0 {
-            *best_lo = e.inf();
-            *best_c = Some(c.to_vec());
-        }
-    };
-    loop {
+    let workers = Workers::new(o.threads);
+    let mut batch: Vec<Item> = Vec::with_capacity(BATCH);
+    let mut evals: Vec<Eval> = Vec::with_capacity(3 * BATCH);
+    // `true` when a budget or the stop hook ended the search.
+    let stopped = loop {
         let state = || SearchState {
             heap: heap
                 .as_slice()
@@ -231,35 +319,70 @@ pub fn maximize_resumable<P: BallProblem + ?Sized>(
         if !heap.is_empty() && checkpoint(p, &state) == Flow::Suspend {
             return SearchRun::Suspended(state());
         }
-        let Some(top) = heap.pop() else { break };
-        if top.up <= best_lo {
-            heap.clear();
-            break;
+        // The batch: the best boxes, until one of them meets a stop condition (the
+        // conditions of the first box end the search).
+        batch.clear();
+        let mut over_budget = false;
+        while batch.len() < BATCH {
+            let Some(top) = heap.pop() else { break };
+            if top.up <= best_lo {
+                // No box left can beat the best radius.
+                heap.clear();
+                break;
+            }
+            if top.up - best_lo.max(0.0) <= o.tol {
+                heap.push(top);
+                break;
+            }
+            if boxes >= o.max_boxes
+                || (batch.is_empty()
+                    && (o.time_limit.is_some_and(|t| elapsed(&start) >= t)
+                        || o.stop.is_some_and(|f| f())))
+            {
+                heap.push(top);
+                over_budget = true;
+                break;
+            }
+            boxes += 2;
+            batch.push(top);
         }
-        if top.up - best_lo.max(0.0) <= o.tol {
-            heap.push(top);
-            break;
+        if batch.is_empty() {
+            break over_budget;
         }
-        if boxes >= o.max_boxes
-            || o.time_limit.is_some_and(|t| elapsed(&start) >= t)
-            || o.stop.is_some_and(|f| f())
-        {
-            heap.push(top);
-            stopped = true;
-            break;
+        // Per box: its midpoint (when representable), then its two halves.
+        evals.clear();
+        let mut halves = Vec::with_capacity(batch.len());
+        for it in &batch {
+            let mid = it.b.midpoint();
+            let pb = IntervalBox::from_bounds(&mid.iter().map(|&v| (v, v)).collect::<Vec<_>>());
+            let has_mid = pb.is_ok();
+            if let Ok(pb) = pb {
+                evals.push(Eval::Point(pb, best_lo));
+            }
+            let (a, b) = it.b.bisect();
+            evals.push(Eval::Centres(a));
+            evals.push(Eval::Centres(b));
+            halves.push((has_mid.then(|| mid.to_vec()), a, b));
         }
-        let mid = top.b.midpoint();
-        try_point(p, &mid, &mut best_lo, &mut best_c);
-        let (a, b) = top.b.bisect();
-        for child in [a, b] {
-            boxes += 1;
-            let e = p.enclose(&child);
-            let up = e.sup().min(top.up);
-            if up > best_lo && up >= 0.0 {
-                heap.push(Item { up, b: child });
+        let results = p.enclose_batch(&evals, &workers);
+        let mut r = results.into_iter();
+        for (it, (mid, a, b)) in batch.iter().zip(halves) {
+            if let Some(mid) = mid {
+                let e = r.next().expect("one result per evaluation");
+                if e.inf() > best_lo && e.inf() >= 0.0 {
+                    best_lo = e.inf();
+                    best_c = Some(mid);
+                }
+            }
+            for child in [a, b] {
+                let e = r.next().expect("one result per evaluation");
+                let up = e.sup().min(it.up);
+                if up > best_lo && up >= 0.0 {
+                    heap.push(Item { up, b: child });
+                }
             }
         }
-    }
+    };
     let hi = heap.peek().map_or(best_lo, |t| t.up.max(best_lo));
     let lo = best_lo;
     let hi = if lo == f64::NEG_INFINITY && heap.is_empty() {
@@ -292,6 +415,53 @@ mod tests {
         }
     }
 
+    /// `Disc` evaluated on the workers, counting its evaluations through its deltas.
+    struct SharedDisc {
+        evals: u64,
+    }
+    impl SharedBallProblem for SharedDisc {
+        type Delta = u64;
+        fn enclose_shared(&self, e: &Eval) -> (Interval, u64) {
+            let (Eval::Centres(b) | Eval::Point(b, _)) = e;
+            (Disc.enclose(b), 1)
+        }
+        fn apply(&mut self, d: u64) {
+            self.evals += d;
+        }
+    }
+    impl BallProblem for SharedDisc {
+        fn enclose(&mut self, c: &IntervalBox) -> Interval {
+            self.evals += 1;
+            Disc.enclose(c)
+        }
+        fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
+            enclose_shared(self, evals, workers)
+        }
+    }
+
+    /// The same boxes are evaluated and the same bracket found on 1, 2 or 3 threads, and as
+    /// by the provided (sequential) batch of the plain problem.
+    #[test]
+    fn the_search_does_not_depend_on_the_thread_count() {
+        let r = IntervalBox::from_bounds(&[(-0.7, 1.3), (-2.0, 0.9)]).unwrap();
+        let runs: Vec<(String, u64)> = [1, 2, 3]
+            .into_iter()
+            .map(|threads| {
+                let o = SearchOptions {
+                    threads,
+                    ..SearchOptions::new(1e-12, 200_000)
+                };
+                let mut p = SharedDisc { evals: 0 };
+                let m = maximize_with(&mut p, &r, &o);
+                (format!("{m:?}"), p.evals)
+            })
+            .collect();
+        assert!(runs[0].1 > 100, "{runs:?}");
+        assert!(runs.iter().all(|x| *x == runs[0]), "{runs:?}");
+        let plain = maximize_with(&mut Disc, &r, &SearchOptions::new(1e-12, 200_000));
+        assert_eq!(format!("{plain:?}"), runs[0].0);
+    }
+
     #[test]
     fn maximize_disc() {
         let r = IntervalBox::from_bounds(&[(-0.7, 1.3), (-2.0, 0.9)]).unwrap();
@@ -300,40 +470,43 @@ mod tests {
         assert!(m.lo <= 1.0 && 1.0 <= m.hi && m.hi - m.lo <= 1e-9, "{m:?}");
     }
 
-    /// A search suspended every few boxes and resumed from its state (through JSON) gives the
-    /// uninterrupted search's result exactly.
+    /// A search suspended every few batches and resumed from its state (through JSON) gives
+    /// the uninterrupted search's result exactly (with a cap below the optimum, many boxes tie).
     #[test]
     fn resumed_search_is_the_same_search() {
         let r = IntervalBox::from_bounds(&[(-0.7, 1.3), (-2.0, 0.9)]).unwrap();
-        let o = SearchOptions {
-            cap: 0.75,
-            ..SearchOptions::new(1e-12, 200_000)
-        };
-        let whole = maximize_with(&mut Disc, &r, &o);
-        let mut resume = None;
         let mut suspensions = 0;
-        let pieces = loop {
-            let mut calls = 0;
-            let run = maximize_resumable(&mut Disc, &r, &o, resume.take(), &mut |_, _| {
-                calls += 1;
-                if calls > 2 {
-                    Flow::Suspend
-                } else {
-                    Flow::Continue
+        for cap in [0.75, f64::INFINITY] {
+            let o = SearchOptions {
+                cap,
+                threads: 2,
+                ..SearchOptions::new(1e-12, 200_000)
+            };
+            let whole = maximize_with(&mut Disc, &r, &o);
+            let mut resume = None;
+            let pieces = loop {
+                let mut calls = 0;
+                let run = maximize_resumable(&mut Disc, &r, &o, resume.take(), &mut |_, _| {
+                    calls += 1;
+                    if calls > 2 {
+                        Flow::Suspend
+                    } else {
+                        Flow::Continue
+                    }
+                });
+                match run {
+                    SearchRun::Finished(m) => break m,
+                    SearchRun::Suspended(st) => {
+                        let text = serde_json::to_string(&st).unwrap();
+                        let back: SearchState = serde_json::from_str(&text).unwrap();
+                        assert_eq!(back, st);
+                        resume = Some(back);
+                        suspensions += 1;
+                    }
                 }
-            });
-            match run {
-                SearchRun::Finished(m) => break m,
-                SearchRun::Suspended(st) => {
-                    let text = serde_json::to_string(&st).unwrap();
-                    let back: SearchState = serde_json::from_str(&text).unwrap();
-                    assert_eq!(back, st);
-                    resume = Some(back);
-                    suspensions += 1;
-                }
-            }
-        };
+            };
+            assert_eq!(format!("{whole:?}"), format!("{pieces:?}"));
+        }
         assert!(suspensions > 3, "{suspensions}");
-        assert_eq!(format!("{whole:?}"), format!("{pieces:?}"));
     }
 }

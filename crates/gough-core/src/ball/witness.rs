@@ -80,17 +80,110 @@ impl Witnesses {
     /// `sup dist_range(centres, w)` over the witnesses consulted, screened in f64 first
     /// (`+∞` when none is consulted).
     pub fn upper(&mut self, centres: &IntervalBox) -> f64 {
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let u = self.upper_with(centres, &mut scratch);
+        self.scratch = scratch;
+        u
+    }
+
+    /// [`Witnesses::upper`] with the caller's scratch space (for a shared, read-only store).
+    #[must_use]
+    pub fn upper_with(&self, centres: &IntervalBox, scratch: &mut Vec<usize>) -> f64 {
         let key = |w: &IntervalBox| far_sq(centres, w);
         let exact = |w: &IntervalBox| dist_range(centres, w).sup();
         match &self.store {
             Store::All(v) => screened_min(v.iter(), key, exact),
             Store::Near { grid, reach } => {
-                if !grid.near(centres, *reach, &mut self.scratch) {
+                if !grid.near(centres, *reach, scratch) {
                     return f64::INFINITY;
                 }
                 let items = grid.items();
-                screened_min(self.scratch.iter().map(|&i| &items[i]), key, exact)
+                screened_min(scratch.iter().map(|&i| &items[i]), key, exact)
             }
+        }
+    }
+
+    /// An empty store consulted as this one is (all witnesses, or those within the same reach
+    /// through a grid of the same cell).
+    #[must_use]
+    pub fn empty_like(&self) -> Self {
+        Self {
+            store: match &self.store {
+                Store::All(_) => Store::All(Vec::new()),
+                Store::Near { grid, reach } => Store::Near {
+                    grid: BoxGrid::new(grid.cell()),
+                    reach: *reach,
+                },
+            },
+            scratch: Vec::new(),
+        }
+    }
+}
+
+/// Witnesses a proof reads and adds to: [`Witnesses`], or [`Layered`] over a shared store.
+pub trait WitnessSet {
+    /// Adds a box proved to hold a point of Z.
+    fn insert(&mut self, w: IntervalBox);
+    /// A proved upper bound of `dist(c, Z)` valid for every `c ∈ centres` (`+∞` when none is
+    /// known).
+    fn upper(&mut self, centres: &IntervalBox) -> f64;
+}
+
+impl WitnessSet for Witnesses {
+    fn insert(&mut self, w: IntervalBox) {
+        Witnesses::insert(self, w);
+    }
+    fn upper(&mut self, centres: &IntervalBox) -> f64 {
+        Witnesses::upper(self, centres)
+    }
+}
+
+/// A shared, read-only store of witnesses with the boxes one evaluation adds on top (kept
+/// apart, to be added to the store later in a fixed order). Its bound is the smaller of the
+/// two stores' bounds.
+#[derive(Debug)]
+pub struct Layered<'a> {
+    base: &'a Witnesses,
+    added: Witnesses,
+    scratch: Vec<usize>,
+}
+
+impl<'a> Layered<'a> {
+    /// Nothing added yet over `base`.
+    #[must_use]
+    pub fn new(base: &'a Witnesses) -> Self {
+        Self {
+            base,
+            added: base.empty_like(),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// The boxes added, in order.
+    #[must_use]
+    pub fn into_added(self) -> Vec<IntervalBox> {
+        self.added.boxes().to_vec()
+    }
+}
+
+impl WitnessSet for Layered<'_> {
+    fn insert(&mut self, w: IntervalBox) {
+        self.added.insert(w);
+    }
+    fn upper(&mut self, centres: &IntervalBox) -> f64 {
+        let u = self.base.upper_with(centres, &mut self.scratch);
+        if self.added.is_empty() {
+            u
+        } else {
+            u.min(self.added.upper(centres))
+        }
+    }
+}
+
+impl Extend<IntervalBox> for Layered<'_> {
+    fn extend<I: IntoIterator<Item = IntervalBox>>(&mut self, iter: I) {
+        for w in iter {
+            self.added.insert(w);
         }
     }
 }

@@ -31,6 +31,6 @@ mod set_limits;
 pub use paper::{paper_msfs, PaperMsfs};
 pub use problem::{
     certified_msfs, certified_msfs_resumable, Active, Msfs, MsfsError, MsfsOptions, MsfsRun,
-    MsfsState, Problem, ProblemState,
+    MsfsState, Problem, ProblemDelta, ProblemState,
 };
-pub use set::{certified_set_msfs, euler_angles, identically_singular, SetProblem};
+pub use set::{certified_set_msfs, euler_angles, identically_singular, SetDelta, SetProblem};

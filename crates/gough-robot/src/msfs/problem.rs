@@ -7,8 +7,9 @@ use crate::cubic::DetCubic;
 use crate::orientation::Orientation;
 use crate::predicates::Workspace;
 use gough_core::ball::{
-    dist_range, free_radius, maximize_resumable, start_boxes, BallProblem, BallProver, BoxGrid,
-    ProofStats, SearchOptions, SearchRun, SearchState, Witnesses,
+    dist_range, enclose_shared, free_radius, maximize_resumable, start_boxes, BallProblem,
+    BallProver, BoxGrid, Eval, Layered, ProofStats, SearchOptions, SearchRun, SearchState,
+    SharedBallProblem, WitnessSet, Witnesses, Workers,
 };
 use gough_core::{
     iv, pave, point, Flow, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status,
@@ -110,7 +111,8 @@ pub struct MsfsOptions {
     pub ball_in_region: bool,
     /// Centre boxes budget.
     pub max_boxes: u64,
-    /// Worker threads for the singular-set cover.
+    /// Worker threads (0 = all cores) of the singular-set cover and of the search (the result
+    /// does not depend on it).
     pub threads: usize,
     /// Wall-time budget (the cover paving and the search share it).
     pub time_limit: Option<Duration>,
@@ -423,7 +425,6 @@ pub struct Problem<'a> {
     started: u64,
     /// Witnesses that came with the cover (the search adds the others).
     seeded: usize,
-    scratch: Vec<usize>,
     /// Joint limits and leg interference (`None`: the robot has none).
     limits: Option<Limits>,
 }
@@ -539,7 +540,6 @@ impl<'a> Problem<'a> {
             started: 0,
             seeded: witnesses.len(),
             witnesses,
-            scratch: Vec::new(),
             limits: Limits::new(ws),
         })
     }
@@ -673,8 +673,91 @@ impl<'a> Problem<'a> {
     }
 }
 
+/// What one evaluation of a [`Problem`] reads and adds to (the problem itself is shared).
+struct Job<'w> {
+    witnesses: Layered<'w>,
+    prover: BallProver,
+    started: u64,
+    scratch: Vec<usize>,
+}
+
+/// What one evaluation of a [`Problem`] changed: witnesses found, proofs and their boxes.
+#[derive(Debug)]
+pub struct ProblemDelta {
+    witnesses: Vec<IntervalBox>,
+    stats: ProofStats,
+    started: u64,
+}
+
+impl Problem<'_> {
+    /// A fresh evaluation against the problem as it is.
+    fn job(&self) -> Job<'_> {
+        Job {
+            witnesses: Layered::new(&self.witnesses),
+            prover: BallProver::new(self.prover.budget, self.prover.rel_width),
+            started: 0,
+            scratch: Vec::new(),
+        }
+    }
+}
+
+impl Job<'_> {
+    fn into_delta(self) -> ProblemDelta {
+        ProblemDelta {
+            stats: self.prover.stats,
+            started: self.started,
+            witnesses: self.witnesses.into_added(),
+        }
+    }
+}
+
+impl SharedBallProblem for Problem<'_> {
+    type Delta = ProblemDelta;
+
+    fn enclose_shared(&self, eval: &Eval) -> (Interval, ProblemDelta) {
+        let mut job = self.job();
+        let e = match eval {
+            Eval::Centres(c) => self.enclose_in(c, &mut job),
+            Eval::Point(cb, best) => self.enclose_point_in(cb, *best, &mut job),
+        };
+        (e, job.into_delta())
+    }
+
+    fn apply(&mut self, d: ProblemDelta) {
+        self.witnesses.extend(d.witnesses);
+        let s = &mut self.prover.stats;
+        s.proofs += d.stats.proofs;
+        s.proved += d.stats.proved;
+        s.boxes += d.stats.boxes;
+        self.started += d.started;
+        self.work.store(
+            self.prover.stats.boxes + self.started,
+            AtomicOrdering::Relaxed,
+        );
+    }
+}
+
 impl BallProblem for Problem<'_> {
     fn enclose(&mut self, c: &IntervalBox) -> Interval {
+        let (e, d) = self.enclose_shared(&Eval::Centres(*c));
+        self.apply(d);
+        e
+    }
+
+    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
+        let (e, d) = self.enclose_shared(&Eval::Point(*cb, best));
+        self.apply(d);
+        e
+    }
+
+    fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
+        enclose_shared(self, evals, workers)
+    }
+}
+
+impl Problem<'_> {
+    /// [`BallProblem::enclose`] of one evaluation.
+    fn enclose_in(&self, c: &IntervalBox, job: &mut Job) -> Interval {
         let mut g = self.cheap(c);
         if g.sup() < 0.0 {
             return g;
@@ -690,42 +773,45 @@ impl BallProblem for Problem<'_> {
         } else if !self.relevant {
             return g;
         }
-        let up = self.witnesses.upper(c);
+        let up = job.witnesses.upper(c);
         g.min(iv(0.0, up.max(0.0)))
     }
 
-    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
+    /// [`BallProblem::enclose_point`] of one evaluation.
+    fn enclose_point_in(&self, cb: &IntervalBox, best: f64, job: &mut Job) -> Interval {
         let g = self.cheap(cb);
         if self.limits.is_some() && g.sup() >= 0.0 {
-            return self.enclose_point_limits(cb, best, g);
+            return self.enclose_point_limits(cb, best, g, job);
         }
         if !self.relevant || g.sup() < 0.0 {
-            return self.enclose(cb);
+            return self.enclose_in(cb, job);
         }
-        self.enclose_point_singular(cb, best, g)
+        self.enclose_point_singular(cb, best, g, job)
     }
 }
 
 impl Problem<'_> {
     /// The singular-set part of [`BallProblem::enclose_point`] (`g`: the stroke enclosure).
-    fn enclose_point_singular(&mut self, cb: &IntervalBox, best: f64, g: Interval) -> Interval {
+    fn enclose_point_singular(
+        &self,
+        cb: &IntervalBox,
+        best: f64,
+        g: Interval,
+        job: &mut Job,
+    ) -> Interval {
         if self.family.is_some() {
             // Counted as proof work: a family's search ends on that budget (see
             // FAMILY_MAX_PROOF_BOXES) when the singular surface is active.
-            self.started += FAMILY_POINT_WORK;
-            self.work.store(
-                self.prover.stats.boxes + self.started,
-                AtomicOrdering::Relaxed,
-            );
+            job.started += FAMILY_POINT_WORK;
         }
         if g.inf() <= best.max(0.0) {
-            return self.unproved(cb, g);
+            return self.unproved(cb, g, job);
         }
         let c = c3(cb);
         // Of a member: the nominal robot for a family.
         let zeros = self.family.as_ref().map_or(&self.cubic, |f| &f.nominal);
         // Tighten the upper bound with a proved zero near the closest point.
-        self.witnesses.extend(zero_toward(zeros, c, g.inf()));
+        job.witnesses.extend(zero_toward(zeros, c, g.inf()));
         let mut margin = self.opts.tol / TRY_BELOW;
         if let Some(f) = &self.family {
             // The member whose det J at c is pushed towards 0 (a tolerance corner).
@@ -736,20 +822,20 @@ impl Problem<'_> {
                     // Two members of opposite certified signs at c: det J is continuous on
                     // the (connected) box of parameters, so some member is singular at c. (Kept
                     // only away from the other witnesses, to keep them few.)
-                    if self.witnesses.upper(cb) > FAMILY_MARGIN_REL * self.bound {
-                        self.witnesses.insert(*cb);
+                    if job.witnesses.upper(cb) > FAMILY_MARGIN_REL * self.bound {
+                        job.witnesses.insert(*cb);
                     }
-                    return self.unproved(cb, g);
+                    return self.unproved(cb, g, job);
                 }
-                self.witnesses.extend(zero_toward(&mc, c, g.inf()));
+                job.witnesses.extend(zero_toward(&mc, c, g.inf()));
             }
             if self.cubic.bernstein_range(cb).contains(0.0) {
                 // Not every member has a certified sign at c: no ball is provable.
-                return self.unproved(cb, g);
+                return self.unproved(cb, g, job);
             }
             margin = margin.max(FAMILY_MARGIN_REL * g.inf());
         }
-        let up = self.witnesses.upper(cb);
+        let up = job.witnesses.upper(cb);
         let mut test = NoZeroTest {
             cubic: &self.cubic,
             zeros,
@@ -757,10 +843,10 @@ impl Problem<'_> {
             grad: self.family.is_none().then_some(&self.grad),
             c,
         };
-        let (cover, prover, scratch) = (&self.cover, &mut self.prover, &mut self.scratch);
+        let (cover, prover, scratch) = (&self.cover, &mut job.prover, &mut job.scratch);
         let mut started = 0u64;
         let proved = free_radius(
-            &mut self.witnesses,
+            &mut job.witnesses,
             cb,
             g.inf().min(up - margin),
             best.max(0.0),
@@ -772,15 +858,12 @@ impl Problem<'_> {
                 prover.prove(&c, t, start, &mut test)
             },
         );
-        // The proofs' work: the cover boxes they looked at and the boxes they took.
-        self.started += started;
-        self.work.store(
-            self.prover.stats.boxes + self.started,
-            AtomicOrdering::Relaxed,
-        );
+        // The proofs' work: the cover boxes they looked at (the boxes they took are in the
+        // prover's counters).
+        job.started += started;
         match proved {
             Some(t) => g.min(iv(t, up.max(t))),
-            None => self.unproved(cb, g),
+            None => self.unproved(cb, g, job),
         }
     }
 }
@@ -788,7 +871,13 @@ impl Problem<'_> {
 impl Problem<'_> {
     /// [`BallProblem::enclose_point`] with pose limits: their distances join the strokes'
     /// closed form, then the singular-set proof (when relevant).
-    fn enclose_point_limits(&mut self, cb: &IntervalBox, best: f64, g: Interval) -> Interval {
+    fn enclose_point_limits(
+        &self,
+        cb: &IntervalBox,
+        best: f64,
+        g: Interval,
+        job: &mut Job,
+    ) -> Interval {
         let limits = self.limits.as_ref().expect("limits");
         if limits.test(cb) == Verdict::Outer {
             return point(-1.0);
@@ -798,19 +887,19 @@ impl Problem<'_> {
             return g;
         }
         if !self.relevant {
-            let up = self.witnesses.upper(cb);
+            let up = job.witnesses.upper(cb);
             return g.min(iv(g.inf().min(up), up.max(g.inf())));
         }
-        let e = self.enclose_point_singular(cb, best, g);
+        let e = self.enclose_point_singular(cb, best, g, job);
         if e.inf() < 0.0 {
-            return self.unproved_limits(cb, e);
+            return self.unproved_limits(cb, e, job);
         }
         e
     }
 
     /// As [`Problem::unproved`], with radius 0 claimed only when `c` also meets every limit.
-    fn unproved_limits(&mut self, cb: &IntervalBox, e: Interval) -> Interval {
-        let up = self.witnesses.upper(cb).max(0.0);
+    fn unproved_limits(&self, cb: &IntervalBox, e: Interval, job: &mut Job) -> Interval {
+        let up = job.witnesses.upper(cb).max(0.0);
         let ok = self
             .limits
             .as_ref()
@@ -826,8 +915,8 @@ impl Problem<'_> {
 
     /// Enclosure at a centre whose ball was not proved free: only radius 0 can be claimed,
     /// and only when det J(c) has a certified sign; otherwise the lower end is −1 (no claim).
-    fn unproved(&mut self, cb: &IntervalBox, g: Interval) -> Interval {
-        let up = self.witnesses.upper(cb).max(0.0);
+    fn unproved(&self, cb: &IntervalBox, g: Interval, job: &mut Job) -> Interval {
+        let up = job.witnesses.upper(cb).max(0.0);
         let d = if self.family.is_some() {
             // Over every member.
             self.cubic.bernstein_range(cb)
@@ -856,7 +945,7 @@ pub fn certified_msfs(
     }
 }
 
-/// [`certified_msfs`] that calls `checkpoint(state)` before each centre box (`state()` copies
+/// [`certified_msfs`] that calls `checkpoint(state)` before each batch of centre boxes (`state()` copies
 /// the search's state: call it only when a checkpoint is due), and may continue a search from
 /// a state saved by a run with the same inputs (`resume`): the result is then the
 /// uninterrupted run's. `interrupt` set during the singular-set cover ends the run with
@@ -899,6 +988,7 @@ pub fn certified_msfs_resumable(
             time_limit: opts.time_limit.map(|t| t.saturating_sub(start.elapsed())),
             cap: radius_cap(ws, region, opts.ball_in_region),
             stop: Some(&stop),
+            threads: opts.threads,
         },
         search_resume,
         &mut |p: &Problem, search: &dyn Fn() -> SearchState| {

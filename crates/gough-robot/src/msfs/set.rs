@@ -44,8 +44,9 @@ use crate::predicates::Workspace;
 use crate::robot::Robot;
 use crate::set_predicates::{Node, SetTree};
 use gough_core::ball::{
-    ball_cube, dist_range, free_radius, maximize_with, BallProblem, BallProver, BoxGrid,
-    BoxVerdict, FreeTest, SearchOptions, Witnesses,
+    ball_cube, dist_range, enclose_shared, free_radius, maximize_with, BallProblem, BallProver,
+    BoxGrid, BoxVerdict, Eval, FreeTest, Layered, ProofStats, SearchOptions, SharedBallProblem,
+    WitnessSet, Witnesses, Workers,
 };
 use gough_core::{iv, point, Interval, IntervalBox};
 use std::collections::BinaryHeap;
@@ -614,7 +615,7 @@ impl<'a> SetProblem<'a> {
     /// f64 heuristic: the angles of the worst orientation of constraint j at the point c: the
     /// best start when it satisfies the first-order conditions of a maximum on the angle box
     /// (and beats the last answer), else coordinate sweeps from it and the last answer.
-    fn worst(&mut self, j: usize, c: [f64; 3]) -> [f64; 3] {
+    fn worst(&self, j: usize, c: [f64; 3], warm: &mut [[f64; 3]; 12]) -> [f64; 3] {
         let i = j / 2;
         let sign = if end_of(j) == End::Max { 1.0 } else { -1.0 };
         let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
@@ -629,8 +630,8 @@ impl<'a> SetProblem<'a> {
             .max_by(|x, y| x.1.total_cmp(&y.1))
             .unwrap_or((0, f64::NEG_INFINITY));
         let range = self.set.angles();
-        let warm = self.warm[j];
-        let fw = sign * self.lever(i, c, warm);
+        let last = warm[j];
+        let fw = sign * self.lever(i, c, last);
         if fw <= fs {
             let a = self.starts[s];
             let kkt = (0..3).all(|k| {
@@ -641,15 +642,31 @@ impl<'a> SetProblem<'a> {
                 (a[k] == range[k][1] && g >= 0.0) || (a[k] == range[k][0] && g <= 0.0)
             });
             if kkt {
-                self.warm[j] = a;
+                warm[j] = a;
                 return a;
             }
         }
-        let starts = [self.starts[s], warm];
+        let starts = [self.starts[s], last];
         let f = |a: [f64; 3]| sign * self.lever(i, c, a);
         let (a, _) = maximise(&range, degrees(&self.set), &starts, &f);
-        self.warm[j] = a;
+        warm[j] = a;
         a
+    }
+
+    /// f64 heuristic: [`SetProblem::worst`] warm started from each worst angle kept and each
+    /// start; the angles of least slack of constraint j at c, and that slack.
+    fn worst_from_all(&self, j: usize, c: [f64; 3]) -> ([f64; 3], f64) {
+        let mut best = (self.warm[j], self.slack_f64(j, c, self.warm[j]));
+        for w in self.warm.iter().chain(&self.starts) {
+            let mut warm = self.warm;
+            warm[j] = *w;
+            let a = self.worst(j, c, &mut warm);
+            let s = self.slack_f64(j, c, a);
+            if s < best.1 {
+                best = (a, s);
+            }
+        }
+        best
     }
 
     /// The thin enclosure of the rotation at angles a (precomputed at the starts).
@@ -719,9 +736,9 @@ impl<'a> SetProblem<'a> {
     /// λ near the KKT multipliers the gradients cancel and the bound is second-order tight
     /// near an optimum (λ from an f64 min-norm search). The plain bound `sup f_j(·, θ)` over
     /// the box is also taken.
-    fn upper_gt(&mut self, c: &IntervalBox) -> (f64, [[f64; 3]; 12]) {
+    fn upper_gt(&self, c: &IntervalBox, warm: &mut [[f64; 3]; 12]) -> (f64, [[f64; 3]; 12]) {
         let m = c3(c);
-        let angles: [[f64; 3]; 12] = std::array::from_fn(|j| self.worst(j, m));
+        let angles: [[f64; 3]; 12] = std::array::from_fn(|j| self.worst(j, m, warm));
         let est: [f64; 12] = std::array::from_fn(|j| self.slack_f64(j, m, angles[j]));
         let lowest = est.iter().copied().fold(f64::INFINITY, f64::min);
         let y: [Interval; 3] = [0, 1, 2].map(|k| c.get(k) - point(m[k]));
@@ -908,7 +925,7 @@ impl<'a> SetProblem<'a> {
 
     /// A proved lower bound of `g_T(c)` (faces excluded): branch and bound over the angles,
     /// stopping once every constraint is proved above `target` (or on the node budget).
-    fn lower_gt(&mut self, c: [f64; 3], target: f64) -> f64 {
+    fn lower_gt(&self, c: [f64; 3], target: f64, work: &mut u64) -> f64 {
         let root = self.set.angles();
         let all: u16 = (1 << 12) - 1;
         let mut heap = BinaryHeap::new();
@@ -989,7 +1006,7 @@ impl<'a> SetProblem<'a> {
                 push(&mut heap, &mut closed, a, lb, split, it.open);
             }
         };
-        self.work.fetch_add(evals, AtomicOrdering::Relaxed);
+        *work += evals;
         result
     }
 
@@ -1015,8 +1032,7 @@ impl<'a> SetProblem<'a> {
     fn actives(&mut self, c: [f64; 3], r: f64, slack: f64) -> Vec<Active> {
         let mut out = Vec::new();
         for j in 0..12 {
-            let a = self.worst(j, c);
-            let s = self.slack_f64(j, c, a);
+            let (a, s) = self.worst_from_all(j, c);
             if (s - r).abs() > slack {
                 continue;
             }
@@ -1066,6 +1082,7 @@ impl<'a> SetProblem<'a> {
         if let Some(l) = &mut self.limits {
             // Limits proved farther than r + 2 slack are not active.
             let b = l.bracket(c, r + 2.0 * slack, slack / 4.0, LIMIT_NODE_BUDGET);
+            l.remember(b.worst);
             for (kind, point, a) in l.actives(c, r, slack, b.worst) {
                 let orientation = Some(euler_angles(&self.set, a));
                 out.push(match kind {
@@ -1094,8 +1111,92 @@ impl<'a> SetProblem<'a> {
     }
 }
 
+/// What one evaluation of a [`SetProblem`] reads and adds to (the problem itself is shared).
+struct SetJob<'w> {
+    witnesses: Layered<'w>,
+    prover: BallProver,
+    /// Proof work (boxes, and node evaluations counted as boxes).
+    work: u64,
+    /// The worst angles per constraint, from the problem's and then as this evaluation found
+    /// them.
+    warm: [[f64; 3]; 12],
+    /// Worst angles of the limits, for their upper-bound candidates.
+    remember: Vec<[f64; 3]>,
+}
+
+/// What one evaluation of a [`SetProblem`] changed: witnesses found, proof counters and work,
+/// the worst angles it ended with, the limits' worst angles.
+#[derive(Debug)]
+pub struct SetDelta {
+    witnesses: Vec<IntervalBox>,
+    stats: ProofStats,
+    work: u64,
+    warm: [[f64; 3]; 12],
+    remember: Vec<[f64; 3]>,
+}
+
+impl SharedBallProblem for SetProblem<'_> {
+    type Delta = SetDelta;
+
+    fn enclose_shared(&self, eval: &Eval) -> (Interval, SetDelta) {
+        let mut job = SetJob {
+            witnesses: Layered::new(&self.witnesses),
+            prover: BallProver::new(self.prover.budget, self.prover.rel_width),
+            work: 0,
+            warm: self.warm,
+            remember: Vec::new(),
+        };
+        let e = match eval {
+            Eval::Centres(c) => self.enclose_in(c, &mut job),
+            Eval::Point(cb, best) => self.enclose_point_in(cb, *best, &mut job),
+        };
+        let d = SetDelta {
+            stats: job.prover.stats,
+            work: job.work,
+            warm: job.warm,
+            remember: job.remember,
+            witnesses: job.witnesses.into_added(),
+        };
+        (e, d)
+    }
+
+    fn apply(&mut self, d: SetDelta) {
+        self.witnesses.extend(d.witnesses);
+        let s = &mut self.prover.stats;
+        s.proofs += d.stats.proofs;
+        s.proved += d.stats.proved;
+        s.boxes += d.stats.boxes;
+        self.work.fetch_add(d.work, AtomicOrdering::Relaxed);
+        self.warm = d.warm;
+        if let Some(l) = &mut self.limits {
+            for a in d.remember {
+                l.remember(a);
+            }
+        }
+    }
+}
+
 impl BallProblem for SetProblem<'_> {
     fn enclose(&mut self, c: &IntervalBox) -> Interval {
+        let (e, d) = self.enclose_shared(&Eval::Centres(*c));
+        self.apply(d);
+        e
+    }
+
+    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
+        let (e, d) = self.enclose_shared(&Eval::Point(*cb, best));
+        self.apply(d);
+        e
+    }
+
+    fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
+        enclose_shared(self, evals, workers)
+    }
+}
+
+impl SetProblem<'_> {
+    /// [`BallProblem::enclose`] of one evaluation.
+    fn enclose_in(&self, c: &IntervalBox, job: &mut SetJob) -> Interval {
         let g = self.cheap(c);
         if g.sup() < 0.0 {
             return g;
@@ -1104,7 +1205,7 @@ impl BallProblem for SetProblem<'_> {
             // Every centre of the box violates a limit at some orientation: no ball.
             return point(-1.0);
         }
-        let (u, _) = self.upper_gt(c);
+        let (u, _) = self.upper_gt(c, &mut job.warm);
         let mut up = u.min(g.sup());
         let mut lo = g.inf();
         if let Some(l) = &self.limits {
@@ -1112,13 +1213,14 @@ impl BallProblem for SetProblem<'_> {
             lo = lo.min(l.lower_box(c));
         }
         if self.relevant {
-            up = up.min(self.witnesses.upper(c).max(0.0));
+            up = up.min(job.witnesses.upper(c).max(0.0));
             lo = lo.min(0.0);
         }
         iv(lo.min(up), up)
     }
 
-    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
+    /// [`BallProblem::enclose_point`] of one evaluation.
+    fn enclose_point_in(&self, cb: &IntervalBox, best: f64, job: &mut SetJob) -> Interval {
         let g = self.cheap(cb);
         if g.sup() < 0.0 {
             return g;
@@ -1127,16 +1229,17 @@ impl BallProblem for SetProblem<'_> {
             return point(-1.0);
         }
         let c = c3(cb);
-        let (u, _) = self.upper_gt(cb);
+        let (u, _) = self.upper_gt(cb, &mut job.warm);
         let mut up = u.min(g.sup());
         // The limits' bracket (+∞ without limits).
         let mut lim = f64::INFINITY;
-        if let Some(l) = &mut self.limits {
+        if let Some(l) = &self.limits {
             let gap = self.opts.tol / (2.0 * TRY_BELOW);
             up = up.min(l.upper(cb, up).0);
             let margin = self.opts.tol / TRY_BELOW;
             if up > best.max(0.0) {
                 let b = l.bracket(c, up - margin, gap, LIMIT_NODE_BUDGET);
+                job.remember.push(b.worst);
                 up = up.min(b.hi);
                 lim = b.lo;
             } else {
@@ -1145,16 +1248,18 @@ impl BallProblem for SetProblem<'_> {
         }
         if self.relevant {
             if let Some(r) = nearest_ref(&self.refs, c) {
-                self.witnesses
+                job.witnesses
                     .extend(zero_toward(&self.refs[r].1, c, up.max(0.0)));
             }
-            up = up.min(self.witnesses.upper(cb).max(0.0));
+            up = up.min(job.witnesses.upper(cb).max(0.0));
         }
         if up <= best.max(0.0) {
             return self.unproved(cb, g.inf().min(lim), up);
         }
         let margin = self.opts.tol / TRY_BELOW;
-        let l = self.lower_gt(c, up - margin).min(self.faces(cb).inf());
+        let l = self
+            .lower_gt(c, up - margin, &mut job.work)
+            .min(self.faces(cb).inf());
         let l = l.max(g.inf()).min(lim);
         if !self.relevant {
             return iv(l.min(up), up);
@@ -1162,17 +1267,17 @@ impl BallProblem for SetProblem<'_> {
         if l <= best.max(0.0) {
             return self.unproved(cb, l, up);
         }
-        let up_s = self.witnesses.upper(cb);
+        let up_s = job.witnesses.upper(cb);
         let mut test = SetNoZeroTest {
             tree: self.tree,
             refs: &self.refs,
             c,
             evals: 0,
         };
-        let prover = &mut self.prover;
+        let prover = &mut job.prover;
         let mut started = 0u64;
         let proved = free_radius(
-            &mut self.witnesses,
+            &mut job.witnesses,
             cb,
             l.min(up_s - margin),
             best.max(0.0),
@@ -1184,10 +1289,9 @@ impl BallProblem for SetProblem<'_> {
         );
         // A node evaluation counts as NODE_WORK proof boxes (it costs about as much).
         let evals = test.evals.saturating_mul(NODE_WORK);
-        self.work
-            .fetch_add(started + evals, AtomicOrdering::Relaxed);
+        job.work += started + evals;
         let up = up
-            .min(self.witnesses.upper(cb).max(0.0))
+            .min(job.witnesses.upper(cb).max(0.0))
             .max(proved.unwrap_or(0.0));
         match proved {
             Some(t) => iv(t, up.max(t)),
@@ -1232,6 +1336,7 @@ pub fn certified_set_msfs(
             time_limit: opts.time_limit.map(|t| t.saturating_sub(start.elapsed())),
             cap: radius_cap(ws, region, opts.ball_in_region),
             stop: Some(&stop),
+            threads: opts.threads,
         },
     );
     let center = m.center.as_ref().map(|c| [c[0], c[1], c[2]]);

@@ -287,7 +287,7 @@ impl SetLimits {
     }
 
     /// Keeps `a` among the upper-bound candidates.
-    fn remember(&mut self, a: [f64; 3]) {
+    pub fn remember(&mut self, a: [f64; 3]) {
         if self.thin.iter().any(|(b, _)| *b == a) {
             return;
         }
@@ -307,8 +307,9 @@ impl SetLimits {
     }
 
     /// A bracket of `h_S(c)`: branch and bound over the angles until every node is proved
-    /// above `target`, or the bracket is narrower than `gap`, or `max_nodes` are evaluated.
-    pub fn bracket(&mut self, c: [f64; 3], target: f64, gap: f64, max_nodes: u32) -> LimitBracket {
+    /// above `target`, or the bracket is narrower than `gap`, or `max_nodes` are evaluated
+    /// (the caller may [`SetLimits::remember`] its `worst` angles).
+    pub fn bracket(&self, c: [f64; 3], target: f64, gap: f64, max_nodes: u32) -> LimitBracket {
         let cb = point_box(&c);
         let (mut hi, mut worst) = self.upper(&cb, target);
         let node_lb = |a: &AngleBox| -> f64 {
@@ -370,7 +371,6 @@ impl SetLimits {
                 heap.push(Item { lb, angles: a });
             }
         };
-        self.remember(worst);
         LimitBracket {
             lo: lo.min(hi),
             hi,
