@@ -1,12 +1,15 @@
 //! The certified MSFS search evaluates batches of centre boxes on several threads: its report
 //! (bracket bits, centre, box counts, constraints) is the same for 1, 2 and 3 threads, at one
-//! orientation with and without an active singularity, over an orientation set and for a
-//! family of robots. Only the timing and the thread count may differ.
+//! orientation with and without an active singularity, over an orientation set, for a family
+//! of robots and with pose limits (also when a box budget ends the search). Only the timing
+//! and the thread count may differ.
 
 use gough_robot::{Model, MsfsOptions, MsfsReport, Orientation, OrientationSet, Robot, SetMode};
 use serde_json::Value;
 
 const FAMILY: &str = include_str!("../../../robots/table4-tolerances.toml");
+const JOINTS: &str = include_str!("../../../robots/table4-joints.toml");
+const LEGS: &str = include_str!("../../../robots/table4-legs.toml");
 
 /// The report as JSON, without the fields that depend on the run (time, threads).
 fn comparable(r: &MsfsReport) -> Value {
@@ -83,4 +86,34 @@ fn a_family_is_the_same_on_any_thread_count() {
     let v = same_on_threads(&m, &MsfsOptions::default());
     let (lo, hi) = radius(&v);
     assert!(lo > 0.0 && lo <= hi, "[{lo}, {hi}]");
+}
+
+#[test]
+fn joint_limits_are_the_same_on_any_thread_count() {
+    let robot = Robot::from_toml_str(JOINTS).unwrap();
+    let m = Model::new(robot, Orientation::identity(), None).unwrap();
+    let v = same_on_threads(&m, &MsfsOptions::default());
+    assert!(v["converged"].as_bool().unwrap());
+}
+
+/// Interference at one orientation and joint limits over a set, each ended by the box budget:
+/// the budget is counted alike on any thread count.
+#[test]
+fn budgeted_limited_searches_are_the_same_on_any_thread_count() {
+    let opts = MsfsOptions {
+        max_boxes: 300,
+        ..MsfsOptions::default()
+    };
+    let robot = Robot::from_toml_str(LEGS).unwrap();
+    let m = Model::new(robot, Orientation::identity(), None).unwrap();
+    let v = same_on_threads(&m, &opts);
+    assert!(!v["converged"].as_bool().unwrap());
+    assert!((300..302).contains(&v["center_boxes"].as_u64().unwrap()));
+    let robot = Robot::from_toml_str(JOINTS).unwrap();
+    let set = OrientationSet::tilt_torsion(1.0, [0.0, 0.0]).unwrap();
+    let m = Model::with_orientation_set(robot, set, SetMode::Total, None).unwrap();
+    let v = same_on_threads(&m, &opts);
+    assert!(!v["converged"].as_bool().unwrap());
+    let (lo, hi) = radius(&v);
+    assert!(lo <= hi, "[{lo}, {hi}]");
 }
