@@ -998,10 +998,21 @@ impl<'a> SetProblem<'a> {
             if lo >= m || m >= hi {
                 break closed.min(it.key);
             }
-            for half in [[lo, m], [m, hi]] {
+            let halves = [[lo, m], [m, hi]].map(|h| {
                 let mut a = it.angles;
-                a[k] = half;
-                let (lb, split) = self.angle_node(c, &a, it.open);
+                a[k] = h;
+                a
+            });
+            let node = |a: &AngleBox| self.angle_node(c, a, it.open);
+            // The two halves at once on the search's workers (a pure function: the same
+            // bounds on any thread count).
+            let bounds = if self.opts.threads == 1 {
+                [node(&halves[0]), node(&halves[1])]
+            } else {
+                let (x, y) = rayon::join(|| node(&halves[0]), || node(&halves[1]));
+                [x, y]
+            };
+            for (a, (lb, split)) in halves.into_iter().zip(bounds) {
                 evals += 1;
                 push(&mut heap, &mut closed, a, lb, split, it.open);
             }
