@@ -4,6 +4,9 @@
 //! of robots and with pose limits (also when a box budget ends the search). Only the timing
 //! and the thread count may differ.
 
+use gough_core::Flow;
+use gough_robot::model::MsfsReportRun;
+use gough_robot::msfs::MsfsState;
 use gough_robot::{Model, MsfsOptions, MsfsReport, Orientation, OrientationSet, Robot, SetMode};
 use serde_json::Value;
 
@@ -116,4 +119,53 @@ fn budgeted_limited_searches_are_the_same_on_any_thread_count() {
     assert!(!v["converged"].as_bool().unwrap());
     let (lo, hi) = radius(&v);
     assert!(lo <= hi, "[{lo}, {hi}]");
+}
+
+/// A search on two threads suspended every few hundred batches and resumed from its state
+/// (through JSON, witnesses and proof counters included) gives the one-thread report.
+#[test]
+fn a_resumed_search_on_two_threads_is_the_uninterrupted_one() {
+    let o = Orientation::from_euler_deg(30.0, -40.0, 30.0).unwrap();
+    let m = Model::new(Robot::table4(), o, None).unwrap();
+    let whole = comparable(
+        &m.msfs(&MsfsOptions {
+            threads: 1,
+            ..MsfsOptions::default()
+        })
+        .unwrap(),
+    );
+    let opts = MsfsOptions {
+        threads: 2,
+        ..MsfsOptions::default()
+    };
+    let mut resume: Option<MsfsState> = None;
+    let mut suspensions = 0;
+    let mut witnesses = 0;
+    let pieces = loop {
+        let mut calls = 0;
+        let run = m
+            .msfs_resumable(&opts, resume.take(), None, &mut |_| {
+                calls += 1;
+                if calls > 300 {
+                    Flow::Suspend
+                } else {
+                    Flow::Continue
+                }
+            })
+            .unwrap();
+        match run {
+            MsfsReportRun::Finished(r) => break comparable(&r),
+            MsfsReportRun::Suspended(st) => {
+                let text = serde_json::to_string(&st).unwrap();
+                let back: MsfsState = serde_json::from_str(&text).unwrap();
+                assert_eq!(back, st);
+                witnesses = witnesses.max(back.problem.witnesses.len());
+                resume = Some(back);
+                suspensions += 1;
+            }
+        }
+    };
+    assert!(suspensions >= 3, "{suspensions}");
+    assert!(witnesses > 0, "the search added no witness");
+    assert_eq!(whole, pieces);
 }

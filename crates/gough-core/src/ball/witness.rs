@@ -243,3 +243,36 @@ pub fn corner_sign_change(b: &IntervalBox, mut f: impl FnMut(&[f64]) -> Interval
     }
     false
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cube(c: [f64; 2], h: f64) -> IntervalBox {
+        IntervalBox::from_bounds(&[(c[0] - h, c[0] + h), (c[1] - h, c[1] + h)]).unwrap()
+    }
+
+    /// A layer bounds as the store holding both sets of witnesses, leaves the shared store
+    /// alone and hands its own boxes back in order.
+    #[test]
+    fn a_layer_bounds_as_the_union() {
+        for mut base in [Witnesses::all(), Witnesses::near(0.5, 10.0)] {
+            base.insert(cube([3.0, 0.0], 0.1));
+            let c = cube([0.0, 0.0], 0.0);
+            let (a, b) = (cube([0.0, 2.0], 0.1), cube([1.0, 0.0], 0.1));
+            let mut union = base.clone();
+            union.extend([a, b]);
+            let mut layer = Layered::new(&base);
+            assert_eq!(
+                WitnessSet::upper(&mut layer, &c),
+                base.upper_with(&c, &mut Vec::new())
+            );
+            layer.extend([a, b]);
+            assert_eq!(WitnessSet::upper(&mut layer, &c), union.upper(&c));
+            assert!(WitnessSet::upper(&mut layer, &c) < 1.2);
+            assert_eq!(layer.into_added(), vec![a, b]);
+            assert_eq!(base.len(), 1);
+            assert_eq!(base.empty_like().len(), 0);
+        }
+    }
+}
