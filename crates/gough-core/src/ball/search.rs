@@ -155,7 +155,7 @@ pub struct SearchOptions<'a> {
 }
 
 impl SearchOptions<'_> {
-    /// `tol` and `max_boxes`, no other limit.
+    /// `tol` and `max_boxes`, no other limit, one thread.
     #[must_use]
     pub fn new(tol: f64, max_boxes: u64) -> Self {
         Self {
