@@ -824,7 +824,8 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     let start = Instant::now();
     let mut work: VecDeque<Item> = VecDeque::new();
     let mut counts = Counts::default();
-    let (mut vi, mut vb, mut vp) = (point(0.0), point(0.0), point(0.0));
+    // Volume sums in `Fi` (non-negative terms; no change of the rounding mode per box).
+    let (mut vi, mut vb, mut vp) = (Fi::ZERO, Fi::ZERO, point(0.0));
     let mut processed = 0u64;
     let mut peak = 1u64;
     let mut before = Duration::ZERO;
@@ -833,7 +834,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
         Some(st) => {
             work.extend(st.work.iter().map(|w| (w.bounds, w.depth, w.known)));
             counts = st.counts;
-            (vi, vb) = (st.volume_inner, st.volume_boundary);
+            (vi, vb) = (Fi::from(st.volume_inner), Fi::from(st.volume_boundary));
             processed = st.processed;
             peak = st.peak_waiting;
             before = Duration::try_from_secs_f64(st.elapsed_s).unwrap_or(Duration::ZERO);
@@ -848,6 +849,8 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
     let mut chunk: Vec<Item> = Vec::with_capacity(CHUNK);
     let mut outcomes: Vec<Outcome> = Vec::with_capacity(CHUNK);
+    let (mut next, mut next_out): (Vec<Item>, Vec<Outcome>) = (Vec::new(), Vec::new());
+    let mut have_next = false;
     let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
         counts.add(s);
         sink.push(b, s, d);
@@ -868,38 +871,65 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
         }
         chunk.clear();
         let take = work.len().min(CHUNK);
-        match opts.order {
-            Order::BreadthFirst => chunk.extend(work.drain(..take)),
-            Order::DepthFirst => {
-                let at = work.len() - take;
-                chunk.extend(work.drain(at..));
-            }
-        }
         let eps = opts.eps;
-        match opts.runner.as_deref() {
-            None => pool.install(|| {
-                chunk
-                    .par_iter()
-                    .map(|&(ref b, _, k)| process(sep, b, k, eps))
-                    .collect_into_vec(&mut outcomes)
-            }),
-            Some(r) => {
-                outcomes = separate_chunk(r, &chunk, pool, &|t: &ChunkItem| {
-                    process(sep, &t.bounds, t.known, eps)
-                })?;
+        let f = |t: &Item| process(sep, &t.0, t.2, eps);
+        if have_next {
+            // Separated during the last merge: the first `take` boxes of the work list.
+            debug_assert_eq!(take, next.len());
+            work.drain(..take);
+            std::mem::swap(&mut chunk, &mut next);
+            std::mem::swap(&mut outcomes, &mut next_out);
+            have_next = false;
+        } else {
+            match opts.order {
+                Order::BreadthFirst => chunk.extend(work.drain(..take)),
+                Order::DepthFirst => {
+                    let at = work.len() - take;
+                    chunk.extend(work.drain(at..));
+                }
+            }
+            match opts.runner.as_deref() {
+                None => pool.install(|| chunk.par_iter().map(f).collect_into_vec(&mut outcomes)),
+                Some(r) => {
+                    outcomes = separate_chunk(r, &chunk, pool, &|t: &ChunkItem| {
+                        process(sep, &t.bounds, t.known, eps)
+                    })?;
+                }
             }
         }
         processed += chunk.len() as u64;
-        for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
-            vi += o.vol_inner;
-            vb += o.vol_boundary;
-            for (p, s) in &o.pieces {
-                emit(p, *s, d, sink, &mut counts);
+        let mut merge = |work: &mut VecDeque<Item>| {
+            for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
+                vi = vi.add_nonneg(Fi::from(o.vol_inner));
+                vb = vb.add_nonneg(Fi::from(o.vol_boundary));
+                for (p, s) in &o.pieces {
+                    emit(p, *s, d, sink, &mut counts);
+                }
+                if let Some((a, b)) = o.children {
+                    work.push_back((a, d + 1, o.known));
+                    work.push_back((b, d + 1, o.known));
+                }
             }
-            if let Some((a, b)) = o.children {
-                work.push_back((a, d + 1, o.known));
-                work.push_back((b, d + 1, o.known));
-            }
+        };
+        // Breadth first, children go behind the next CHUNK boxes: those are the next chunk
+        // whatever this one gives, so the pool separates them while this chunk is merged.
+        // (Discarded, and the work list untouched, if a budget stops the run first. With one
+        // thread the merge does not run beside it: one thread means one core.)
+        if opts.order == Order::BreadthFirst
+            && opts.runner.is_none()
+            && pool.current_num_threads() > 1
+            && work.len() >= CHUNK
+        {
+            next.clear();
+            next.extend(work.iter().take(CHUNK).copied());
+            let (next_ref, out) = (&next, &mut next_out);
+            pool.in_place_scope(|s| {
+                s.spawn(|_| next_ref.par_iter().map(f).collect_into_vec(out));
+                merge(&mut work);
+            });
+            have_next = true;
+        } else {
+            merge(&mut work);
         }
         peak = peak.max(work.len() as u64);
         sink.progress(&Progress {
@@ -918,8 +948,8 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                     })
                     .collect(),
                 counts,
-                volume_inner: vi,
-                volume_boundary: vb,
+                volume_inner: vi.to(),
+                volume_boundary: vb.to(),
                 processed,
                 peak_waiting: peak,
                 elapsed_s: elapsed(&start).as_secs_f64(),
@@ -931,8 +961,8 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     }
     Ok(PaveRun::Finished(PaveSummary {
         counts,
-        volume_inner: vi,
-        volume_boundary: vb,
+        volume_inner: vi.to(),
+        volume_boundary: vb.to(),
         volume_pending: vp,
         processed,
         peak_waiting: peak,
@@ -1002,6 +1032,29 @@ mod tests {
                 *known |= 1;
             }
             SepFromTest(Annulus).separate(x)
+        }
+    }
+
+    /// One thread (no lookahead) and two threads (the next chunk separated during the merge)
+    /// give the same paving, with and without a box budget.
+    #[test]
+    fn lookahead_gives_the_same_paving() {
+        let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
+        for max_boxes in [None, Some(20_000), Some(45_000)] {
+            let run = |threads| {
+                let opts = PaveOptions {
+                    eps: 2e-3,
+                    max_boxes,
+                    threads,
+                    ..PaveOptions::default()
+                };
+                let mut out = Collect::default();
+                let s = pave(&x0, &Marked, &opts, &mut out).unwrap();
+                (out.boxes, s.counts, s.processed, s.volume_bracket())
+            };
+            let one = run(1);
+            assert!(one.2 > 5 * CHUNK as u64, "{} boxes separated", one.2);
+            assert_eq!(one, run(2));
         }
     }
 
