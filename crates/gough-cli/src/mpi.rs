@@ -154,7 +154,7 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
                 let mut w = std::io::BufWriter::new(f);
                 let _ = writeln!(
                     w,
-                    "chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received"
+                    "chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received,compute_seconds,t_sent,encode_seconds,decode_seconds"
                 );
                 Some(w)
             }
@@ -176,6 +176,7 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
         served: AtomicUsize::new(0),
         chunks: AtomicUsize::new(0),
         trace: trace.map(Mutex::new),
+        start: Instant::now(),
     }))
 }
 
@@ -193,6 +194,8 @@ struct MpiRunner {
     chunks: AtomicUsize,
     /// `GOUGH_MPI_TRACE`: one line per slice on the lead.
     trace: Option<Mutex<std::io::BufWriter<std::fs::File>>>,
+    /// Origin of the trace's times.
+    start: Instant,
 }
 
 impl std::fmt::Debug for MpiRunner {
@@ -274,9 +277,19 @@ struct SliceTrace {
     slice: usize,
     rank: Rank,
     boxes: usize,
+    /// From the send to the result's arrival (the lead's own slices: their separation).
     seconds: f64,
     bytes_sent: usize,
     bytes_received: usize,
+    /// The separation itself, on the rank that ran it.
+    compute_seconds: f64,
+    /// When the slice was sent (or started on the lead), since the runner started.
+    t_sent: f64,
+    /// The lead's time to encode the slice (all slices of a chunk are encoded first) and to
+    /// post its send.
+    encode_seconds: f64,
+    /// The lead's time to receive and decode the result.
+    decode_seconds: f64,
 }
 
 impl MpiRunner {
@@ -286,8 +299,17 @@ impl MpiRunner {
         for l in lines {
             let _ = writeln!(
                 w,
-                "{chunk},{},{},{},{:.9},{},{}",
-                l.slice, l.rank, l.boxes, l.seconds, l.bytes_sent, l.bytes_received
+                "{chunk},{},{},{},{:.9},{},{},{:.9},{:.9},{:.9},{:.9}",
+                l.slice,
+                l.rank,
+                l.boxes,
+                l.seconds,
+                l.bytes_sent,
+                l.bytes_received,
+                l.compute_seconds,
+                l.t_sent,
+                l.encode_seconds,
+                l.decode_seconds
             );
         }
         let _ = w.flush();
@@ -298,15 +320,17 @@ impl ChunkRunner for MpiRunner {
     fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
         let world = SimpleCommunicator::world();
         let slices: Vec<&[ChunkItem]> = boxes.chunks(self.slice).collect();
-        let msgs: Vec<Vec<u64>> = slices
+        // Each slice's message, and the lead's time to encode it (for the trace).
+        let (msgs, encode_s): (Vec<Vec<u64>>, Vec<f64>) = slices
             .iter()
             .enumerate()
             .map(|(i, b)| {
+                let t = Instant::now();
                 let mut m = vec![i as u64];
                 m.extend(encode_items(b));
-                m
+                (m, t.elapsed().as_secs_f64())
             })
-            .collect();
+            .unzip();
         let mut results: Vec<Option<Vec<Outcome>>> = vec![None; slices.len()];
         let mut trace: Vec<SliceTrace> = Vec::new();
         // Per worker, the slices it holds in the order sent (a worker answers in that order):
@@ -316,7 +340,10 @@ impl ChunkRunner for MpiRunner {
             // Sends do not wait for the worker (it may be sending a result at the same time);
             // each completes once the worker has the slice, at the latest when it answers.
             let mut sends = Vec::new();
+            // The lead's time to post each send (for the trace).
+            let send_s: Vec<std::cell::Cell<f64>> = vec![std::cell::Cell::new(0.0); slices.len()];
             let mut send = |w: Rank, i: usize, held: &mut Vec<VecDeque<(usize, Instant)>>| {
+                let t = Instant::now();
                 sends.push(WaitGuard::from(
                     world.process_at_rank(w).immediate_send_with_tag(
                         scope,
@@ -325,6 +352,7 @@ impl ChunkRunner for MpiRunner {
                     ),
                 ));
                 held[w as usize].push_back((i, Instant::now()));
+                send_s[i].set(t.elapsed().as_secs_f64());
             };
             let mut next = 0;
             let mut outstanding = 0;
@@ -356,18 +384,24 @@ impl ChunkRunner for MpiRunner {
                     let t = Instant::now();
                     results[next] = Some(slices[next].par_iter().map(f).collect());
                     if self.trace.is_some() {
+                        let seconds = t.elapsed().as_secs_f64();
                         trace.push(SliceTrace {
                             slice: next,
                             rank: 0,
                             boxes: slices[next].len(),
-                            seconds: t.elapsed().as_secs_f64(),
+                            seconds,
                             bytes_sent: 0,
                             bytes_received: 0,
+                            compute_seconds: seconds,
+                            t_sent: t.duration_since(self.start).as_secs_f64(),
+                            encode_seconds: encode_s[next],
+                            decode_seconds: 0.0,
                         });
                     }
                     next += 1;
                     continue;
                 };
+                let t_receive = Instant::now();
                 let (msg, _) = world
                     .process_at_rank(w)
                     .receive_vec_with_tag::<u64>(TAG_RESULT);
@@ -375,13 +409,14 @@ impl ChunkRunner for MpiRunner {
                 else {
                     fatal(&format!("unexpected result from rank {w}"));
                 };
-                let outs = match (msg.first() == Some(&(index as u64)))
-                    .then(|| decode_outcomes(&msg[1..]))
+                let outs = match (msg.len() >= 2 && msg[0] == index as u64)
+                    .then(|| decode_outcomes(&msg[2..]))
                 {
                     Some(Ok(o)) if o.len() == slices[index].len() => o,
                     _ => fatal(&format!("rank {w} did not return slice {index}")),
                 };
                 results[index] = Some(outs);
+                let decode_seconds = t_receive.elapsed().as_secs_f64();
                 outstanding -= 1;
                 if self.trace.is_some() {
                     trace.push(SliceTrace {
@@ -391,6 +426,10 @@ impl ChunkRunner for MpiRunner {
                         seconds: sent.elapsed().as_secs_f64(),
                         bytes_sent: msgs[index].len() * 8,
                         bytes_received: msg.len() * 8,
+                        compute_seconds: f64::from_bits(msg[1]),
+                        t_sent: sent.duration_since(self.start).as_secs_f64(),
+                        encode_seconds: encode_s[index] + send_s[index].get(),
+                        decode_seconds,
                     });
                 }
                 if next < slices.len() {
@@ -424,13 +463,16 @@ impl ChunkRunner for MpiRunner {
                         .split_first()
                         .ok_or_else(|| PaveError::Runner("empty slice message".into()))?;
                     let boxes = decode_items(rest)?;
+                    let t = Instant::now();
                     let outs: Vec<Outcome> = boxes.par_iter().map(f).collect();
+                    let compute = t.elapsed().as_secs_f64();
                     let served = self.served.fetch_add(1, Ordering::Relaxed) + 1;
                     if self.die_after.is_some_and(|k| served > k) {
                         // Test hook: this rank dies in the middle of a run.
                         std::process::abort();
                     }
-                    let mut out = vec![index];
+                    // The slice's index, its separation time (for the lead's trace), the outcomes.
+                    let mut out = vec![index, compute.to_bits()];
                     out.extend(encode_outcomes(&outs));
                     if out.len() * 8 + 1024 <= result_bound(self.slice) {
                         lead.buffered_send_with_tag(&out[..], TAG_RESULT);

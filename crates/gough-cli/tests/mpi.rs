@@ -169,16 +169,26 @@ fn the_trace_counts_every_box() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received")
+        Some(
+            "chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received,compute_seconds,t_sent,\
+             encode_seconds,decode_seconds"
+        )
     );
     let (mut boxes, mut remote) = (0u64, 0);
     for l in lines {
         let v: Vec<&str> = l.split(',').collect();
-        assert_eq!(v.len(), 7, "{l}");
+        assert_eq!(v.len(), 11, "{l}");
         boxes += v[3].parse::<u64>().unwrap();
+        let (round_trip, compute) = (v[4].parse::<f64>().unwrap(), v[7].parse::<f64>().unwrap());
+        assert!(
+            v[7..].iter().all(|t| t.parse::<f64>().unwrap() >= 0.0),
+            "{l}"
+        );
         if v[2] != "0" {
             remote += 1;
             assert!(v[5].parse::<u64>().unwrap() > 0 && v[6].parse::<u64>().unwrap() > 0);
+            // The worker's separation is part of the round trip.
+            assert!(compute <= round_trip, "{l}");
         }
     }
     assert_eq!(boxes, paving["processed"].as_u64().unwrap());
