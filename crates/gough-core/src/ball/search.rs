@@ -103,6 +103,24 @@ pub trait SharedBallProblem: Sync {
     fn apply(&mut self, delta: Self::Delta);
 }
 
+/// Every shared problem is a ball problem: one evaluation is applied at once, a batch runs on
+/// the workers ([`enclose_shared`]).
+impl<P: SharedBallProblem> BallProblem for P {
+    fn enclose(&mut self, c: &IntervalBox) -> Interval {
+        let (e, d) = self.enclose_shared(&Eval::Centres(*c));
+        self.apply(d);
+        e
+    }
+    fn enclose_point(&mut self, c: &IntervalBox, best: f64) -> Interval {
+        let (e, d) = self.enclose_shared(&Eval::Point(*c, best));
+        self.apply(d);
+        e
+    }
+    fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
+        enclose_shared(self, evals, workers)
+    }
+}
+
 /// Evaluates `evals` on `workers` against `p` as it is, then applies their changes in order;
 /// the enclosures, in order.
 pub fn enclose_shared<P: SharedBallProblem + ?Sized>(
@@ -427,15 +445,6 @@ mod tests {
         }
         fn apply(&mut self, d: u64) {
             self.evals += d;
-        }
-    }
-    impl BallProblem for SharedDisc {
-        fn enclose(&mut self, c: &IntervalBox) -> Interval {
-            self.evals += 1;
-            Disc.enclose(c)
-        }
-        fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
-            enclose_shared(self, evals, workers)
         }
     }
 

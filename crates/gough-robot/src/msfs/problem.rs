@@ -7,9 +7,8 @@ use crate::cubic::DetCubic;
 use crate::orientation::Orientation;
 use crate::predicates::Workspace;
 use gough_core::ball::{
-    dist_range, enclose_shared, free_radius, maximize_resumable, start_boxes, BallProblem,
-    BallProver, BoxGrid, Eval, Layered, ProofStats, SearchOptions, SearchRun, SearchState,
-    SharedBallProblem, WitnessSet, Witnesses, Workers,
+    dist_range, free_radius, maximize_resumable, start_boxes, BallProver, BoxGrid, Eval, Layered,
+    ProofStats, SearchOptions, SearchRun, SearchState, SharedBallProblem, WitnessSet, Witnesses,
 };
 use gough_core::{
     iv, pave, point, Flow, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status,
@@ -735,24 +734,6 @@ impl SharedBallProblem for Problem<'_> {
             self.prover.stats.boxes + self.started,
             AtomicOrdering::Relaxed,
         );
-    }
-}
-
-impl BallProblem for Problem<'_> {
-    fn enclose(&mut self, c: &IntervalBox) -> Interval {
-        let (e, d) = self.enclose_shared(&Eval::Centres(*c));
-        self.apply(d);
-        e
-    }
-
-    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
-        let (e, d) = self.enclose_shared(&Eval::Point(*cb, best));
-        self.apply(d);
-        e
-    }
-
-    fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
-        enclose_shared(self, evals, workers)
     }
 }
 

@@ -44,9 +44,8 @@ use crate::predicates::Workspace;
 use crate::robot::Robot;
 use crate::set_predicates::{Node, SetTree};
 use gough_core::ball::{
-    ball_cube, dist_range, enclose_shared, free_radius, maximize_with, BallProblem, BallProver,
-    BoxGrid, BoxVerdict, Eval, FreeTest, Layered, ProofStats, SearchOptions, SharedBallProblem,
-    WitnessSet, Witnesses, Workers,
+    ball_cube, dist_range, free_radius, maximize_with, BallProver, BoxGrid, BoxVerdict, Eval,
+    FreeTest, Layered, ProofStats, SearchOptions, SharedBallProblem, WitnessSet, Witnesses,
 };
 use gough_core::{iv, point, Interval, IntervalBox};
 use std::collections::BinaryHeap;
@@ -1184,24 +1183,6 @@ impl SharedBallProblem for SetProblem<'_> {
                 l.remember(a);
             }
         }
-    }
-}
-
-impl BallProblem for SetProblem<'_> {
-    fn enclose(&mut self, c: &IntervalBox) -> Interval {
-        let (e, d) = self.enclose_shared(&Eval::Centres(*c));
-        self.apply(d);
-        e
-    }
-
-    fn enclose_point(&mut self, cb: &IntervalBox, best: f64) -> Interval {
-        let (e, d) = self.enclose_shared(&Eval::Point(*cb, best));
-        self.apply(d);
-        e
-    }
-
-    fn enclose_batch(&mut self, evals: &[Eval], workers: &Workers) -> Vec<Interval> {
-        enclose_shared(self, evals, workers)
     }
 }
 
