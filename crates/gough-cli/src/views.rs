@@ -196,7 +196,7 @@ pub struct Scene {
 }
 
 /// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS and
-/// the MSFS over an orientation set for a family of robots (tolerances).
+/// the MSFS over an orientation set for a family of robots (tolerances) with pose limits.
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),
@@ -235,8 +235,9 @@ impl ViewArgs {
         let budget = crate::common::max_memory(self.max_memory)?;
         let mut notes = Vec::new();
         if model.robot().is_family() {
-            // Over a set the MSFS is refused for a family (a note below says so).
-            let ball = if model.orientation_set().is_some() {
+            // Over a set the MSFS is refused for a family with pose limits (a note below says
+            // so).
+            let ball = if model.orientation_set().is_some() && model.robot().has_limits() {
                 ""
             } else {
                 ", the MSFS ball is the robust one (of every member)"

@@ -195,7 +195,7 @@ fn orientation_sets_of_a_family() {
     ]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert!(stdout(&o).contains("det J > 0"), "{}", stdout(&o));
-    // The views: an export of the set's workspace; the MSFS ball is left out with a note.
+    // The views: an export of the set's workspace with the robust MSFS ball over the set.
     let ex = dir.path().join("ex");
     let o = gough(&[
         "export",
@@ -211,14 +211,45 @@ fn orientation_sets_of_a_family() {
     ]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert!(ex.join("workspace.vtu").exists());
-    assert!(stderr(&o).contains("no MSFS ball"), "{}", stderr(&o));
+    assert!(ex.join("msfs-ball.vtp").exists());
+    assert!(!stderr(&o).contains("no MSFS ball"), "{}", stderr(&o));
     assert!(
         stdout(&o).contains("total orientation workspace"),
         "{}",
         stdout(&o)
     );
-    // The MSFS over a set of a family: refused, exit 2.
-    let o = gough(&["msfs", "--quiet", "--robot", FAMILY, "--tilt-max", "2"]);
+    // The robust MSFS over a set: below the nominal robot's, whose ball is wider.
+    let msfs = |robot: &str, name: &str| {
+        let out = dir.path().join(name);
+        let o = gough(&[
+            "msfs",
+            "--quiet",
+            "--robot",
+            robot,
+            "--euler-range=-2:2,-2:2,0:0",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code(&o), 0, "{}", stderr(&o));
+        read_json(&out)
+    };
+    let (f, p) = (msfs(FAMILY, "fm.json"), msfs(TABLE4, "pm.json"));
+    assert_eq!(f["converged"], true);
+    let r = |j: &serde_json::Value, k: &str| j["radius"][k].as_f64().unwrap();
+    assert!(r(&f, "hi") < r(&p, "lo"), "{f} {p}");
+    assert_eq!(f["orientation_set"]["kind"], "euler-range");
+    // With pose limits too: refused, exit 2.
+    let joints = dir.path().join("joints.toml");
+    let text = std::fs::read_to_string(FAMILY).unwrap();
+    std::fs::write(&joints, format!("{text}\n[joints]\nbase_max_angle = 40\n")).unwrap();
+    let o = gough(&[
+        "msfs",
+        "--quiet",
+        "--robot",
+        joints.to_str().unwrap(),
+        "--tilt-max",
+        "2",
+    ]);
     assert_eq!(code(&o), 2, "{}", stderr(&o));
     assert!(
         stderr(&o).contains("not supported by the MSFS over an orientation set"),

@@ -92,6 +92,17 @@ fn a_family_is_the_same_on_any_thread_count() {
 }
 
 #[test]
+fn a_family_over_a_set_is_the_same_on_any_thread_count() {
+    let robot = Robot::from_toml_str(FAMILY).unwrap();
+    let set = OrientationSet::parse_euler_range("-2:2,-2:2,-2:2").unwrap();
+    let m = Model::with_orientation_set(robot, set, SetMode::Total, None).unwrap();
+    let v = same_on_threads(&m, &MsfsOptions::default());
+    let (lo, hi) = radius(&v);
+    assert!(v["converged"].as_bool().unwrap());
+    assert!(lo > 0.0 && hi - lo <= 1e-6, "[{lo}, {hi}]");
+}
+
+#[test]
 fn joint_limits_are_the_same_on_any_thread_count() {
     let robot = Robot::from_toml_str(JOINTS).unwrap();
     let m = Model::new(robot, Orientation::identity(), None).unwrap();

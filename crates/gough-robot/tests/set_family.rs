@@ -2,13 +2,14 @@
 //! workspaces and the det J sign, checked with independent f64 kinematics on sampled members
 //! and orientations, against the plain robot (zero tolerance), against the one-orientation
 //! pavings (degenerate sets), for monotonicity in the tolerance, and against an independent
-//! reference volume.
+//! reference volume; the robust MSFS over a set against independent references, with f64
+//! checks of its ball and monotonicity in the tolerance.
 
 use gough_core::{Discard, IntervalBox, Status};
 use gough_robot::robot::TABLE4_TOML;
 use gough_robot::{
-    DetMethod, Model, ModelError, MsfsOptions, OrientationSet, Paving, PavingOptions, PavingTarget,
-    Robot, SetMode, WorkspaceMethod,
+    CertifiedResult, DetMethod, Model, ModelError, MsfsOptions, MsfsResult, OrientationSet, Paving,
+    PavingOptions, PavingTarget, Robot, SetMode, WorkspaceMethod,
 };
 use gough_test_support::{reference, Rng};
 
@@ -571,10 +572,147 @@ fn default_region_over_a_set_contains_every_members_region() {
     }
 }
 
+/// The robust MSFS over `set` (converged).
+fn robust_result(robot: &Robot, set: OrientationSet, r: Option<IntervalBox>) -> CertifiedResult {
+    let m = Model::with_orientation_set(robot.clone(), set, SetMode::Total, r).unwrap();
+    let rep = m.msfs(&MsfsOptions::default()).unwrap();
+    let MsfsResult::Certified(c) = rep.result else {
+        panic!("certified")
+    };
+    assert!(c.converged, "{:?}", c.reason);
+    c
+}
+
+/// [`robust_result`]'s bracket and centre.
+fn robust_msfs(robot: &Robot, set: OrientationSet, r: Option<IntervalBox>) -> (f64, f64, [f64; 3]) {
+    let c = robust_result(robot, set, r);
+    let rad = c.radius.expect("a radius");
+    (rad.lo, rad.hi.expect("hi"), c.center.expect("a centre"))
+}
+
+fn reference_region(case: &serde_json::Value) -> IntervalBox {
+    let r: Vec<f64> = case["region"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    IntervalBox::from_bounds(&[(r[0], r[1]), (r[2], r[3]), (r[4], r[5])]).unwrap()
+}
+
 #[test]
-fn the_msfs_over_a_set_of_a_family_is_refused() {
-    let m = Model::with_orientation_set(family(), euler("-2:2,-2:2,-2:2"), SetMode::Total, None)
-        .unwrap();
+fn the_robust_msfs_over_a_set_holds_the_reference() {
+    // data/reference/robust_msfs_set.json (scripts/reference/ref_robust_msfs_set.py): the
+    // exchange method over orientations and worst members, with a Lipschitz branch and bound.
+    let r = reference("robust_msfs_set.json");
+    let mut seen = 0;
+    for case in r["cases"].as_array().unwrap() {
+        let id = case["id"].as_str().unwrap();
+        let robot = if id.ends_with("_tol") {
+            family()
+        } else {
+            Robot::table4()
+        };
+        let set = euler(case["euler_range"].as_str().unwrap());
+        let (lo, hi, _) = robust_msfs(&robot, set, Some(reference_region(case)));
+        let (star, err) = (
+            case["r_star"].as_f64().unwrap(),
+            case["abs_err"].as_f64().unwrap(),
+        );
+        assert!(
+            lo <= star + err && star - err <= hi,
+            "{id}: [{lo}, {hi}] vs {star}"
+        );
+        assert!(hi - lo <= 2e-6, "{id}: [{lo}, {hi}]");
+        seen += 1;
+    }
+    assert_eq!(seen, 3);
+    // A degenerate set is one orientation: the robust MSFS at the identity
+    // (data/reference/robust_msfs.json, an independent branch and bound).
+    let a = &reference("robust_msfs.json")["cases"][0];
+    assert_eq!(a["id"], "a");
+    let (lo, hi, _) = robust_msfs(&family(), euler("0:0,0:0,0:0"), None);
+    let (best, upper) = (
+        a["best_found"].as_f64().unwrap(),
+        a["upper"].as_f64().unwrap(),
+    );
+    assert!(
+        lo <= upper && best <= hi,
+        "[{lo}, {hi}] vs [{best}, {upper}]"
+    );
+}
+
+#[test]
+fn the_robust_ball_over_a_set_checks_in_f64() {
+    let fam = family();
+    let mut rng = Rng::new(97);
+    for set in [
+        euler("-2:2,-2:2,-2:2"),
+        OrientationSet::tilt_torsion(2.0, [0.0, 0.0]).unwrap(),
+    ] {
+        let res = robust_result(&fam, set, None);
+        let (lo, c) = (res.radius.as_ref().unwrap().lo, res.center.unwrap());
+        assert!(lo > 15.0, "{lo}");
+        for _ in 0..400 {
+            let u = rng.in_ball();
+            let p: [f64; 3] = std::array::from_fn(|k| c[k] + lo * u[k]);
+            for a in orientations(&mut rng, &set, 1) {
+                let q = set.matrix_f64(a);
+                let m = member(&fam, &mut rng);
+                assert!(violation(&m, &q, p) <= 1e-9, "{p:?} {a:?}: {m:?}");
+                assert!(corner_violation(&fam, &q, p) <= 1e-9, "{p:?} {a:?}");
+                assert!(det(&fam, &m, &q, p) > 0.0, "{p:?} {a:?}");
+            }
+        }
+        // Beyond each touching point, 1e-3 mm farther from the centre, a stroke is violated by
+        // some member at some orientation of the set (f64 search).
+        assert!(res.touching_points.len() >= 2, "{:?}", res.active);
+        for t in &res.touching_points {
+            let v: [f64; 3] = std::array::from_fn(|k| t[k] - c[k]);
+            let d = norm(v);
+            assert!(
+                (d - lo).abs() < 1e-5,
+                "{t:?} at {d} from the centre, radius {lo}"
+            );
+            let p: [f64; 3] = std::array::from_fn(|k| c[k] + (lo + 1e-3) * v[k] / d);
+            let worst = search(&set, |a| corner_violation(&fam, &set.matrix_f64(a), p));
+            assert!(worst > 0.0, "{t:?}: {worst}");
+        }
+    }
+}
+
+#[test]
+fn a_wider_tolerance_gives_no_larger_robust_msfs_over_a_set() {
+    let set = euler("-2:2,-2:2,0:0");
+    let (wide_lo, wide_hi, _) = robust_msfs(&family(), set, None);
+    let (half_lo, half_hi, _) = robust_msfs(&with_tolerance(0.25, 0.25, 0.1), set, None);
+    let (tiny_lo, tiny_hi, _) = robust_msfs(&with_tolerance(1e-9, 1e-9, 1e-9), set, None);
+    let (lo, hi, _) = robust_msfs(&Robot::table4(), set, None);
+    assert!(wide_lo <= half_hi && half_lo <= tiny_hi && tiny_lo <= hi);
+    // Strictly smaller here: the strokes alone lose 0.2 mm of each end.
+    assert!(
+        wide_hi < half_lo && half_hi < lo,
+        "{wide_hi} {half_lo} {half_hi} {lo}"
+    );
+    // A tolerance of 1e-9 mm changes the radius by about that.
+    assert!((tiny_lo - lo).abs() < 1e-5 && (tiny_hi - hi).abs() < 1e-5);
+    // No member has a smaller MSFS than the robust one.
+    let fam = family();
+    let mut rng = Rng::new(5);
+    for _ in 0..3 {
+        let m = member_robot(&fam, &member(&fam, &mut rng));
+        let (_, m_hi, _) = robust_msfs(&m, set, None);
+        assert!(wide_lo <= m_hi, "{wide_lo} > {m_hi}");
+    }
+}
+
+#[test]
+fn the_msfs_over_a_set_of_a_family_with_pose_limits_is_refused() {
+    let joints =
+        Robot::from_toml_str(&format!("{FAMILY}\n[joints]\nbase_max_angle = 40\n")).unwrap();
+    assert!(joints.is_family() && joints.has_limits());
+    let m =
+        Model::with_orientation_set(joints, euler("-2:2,-2:2,-2:2"), SetMode::Total, None).unwrap();
     match m.msfs(&MsfsOptions::default()) {
         Err(ModelError::Option(s)) => {
             assert_eq!(s, gough_robot::model::FAMILY_SET_UNSUPPORTED);

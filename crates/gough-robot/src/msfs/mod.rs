@@ -15,10 +15,11 @@
 //! the per-box test of the ball proof; `limits`: passive-joint limits and leg interference
 //! (ball proofs, witnesses and the interference distance); `paper`: the paper's Alg. A + B + C
 //! ([`paper_msfs`]); [`set`]: the certified MSFS over an orientation set
-//! ([`certified_set_msfs`]); `robust`: the closed forms of the stroke part over a family of
-//! robots (tolerances), for which the certified search gives the robust MSFS (`lo` proved for
-//! every member, `hi` an upper bound of the robust value; ball proofs are then cover proofs
-//! with the family's det J enclosure).
+//! ([`certified_set_msfs`]; `set_family` for a family, `set_limits` for pose limits);
+//! `robust`: the closed forms of the stroke part over a family of robots (tolerances), for
+//! which the certified search gives the robust MSFS (`lo` proved for every member, `hi` an
+//! upper bound of the robust value; ball proofs are then cover proofs with the family's det J
+//! enclosure).
 
 mod certify;
 mod limits;
@@ -26,6 +27,7 @@ mod paper;
 mod problem;
 mod robust;
 pub mod set;
+mod set_family;
 mod set_limits;
 
 pub use paper::{paper_msfs, PaperMsfs};

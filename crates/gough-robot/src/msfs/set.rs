@@ -26,6 +26,8 @@
 //!   set that paving is costly, and the proofs look only where a ball is tried). For a
 //!   tilt-and-torsion set det J is enclosed over an Euler box containing it
 //!   ([`det_superset`]): proving det J ≠ 0 over a superset proves it over the set.
+//! - For a family of robots the stroke part is [`super::set_family`]'s, zeros are proved for the
+//!   nominal member, and ball proofs are cover proofs (no closest-zero exclusion).
 //! - det J ≡ 0 at an exactly representable rotation of S (bounds and multiples of 90° of the
 //!   angles; Fichter's psi = 90°) is detected with [`crate::exact`]: no ball is admissible.
 
@@ -35,6 +37,7 @@ use super::problem::{
     radius_cap, region_actives, Active, Msfs, MsfsError, MsfsOptions, ACTIVE_ABS, ACTIVE_SLACK,
     CELLS_PER_EPS, COVER_EPS_DIV, COVER_EPS_MIN, PROOF_REL_WIDTH, SING_ACTIVE_REL, TRY_BELOW,
 };
+use super::set_family::{NodeForms, SetFamily, NO_SPLIT};
 use super::set_limits::SetLimits;
 use crate::cubic::DetCubic;
 use crate::exact::det_identically_zero;
@@ -70,6 +73,8 @@ const DET_MAX_DEPTH: u32 = 18;
 const LIMIT_NODE_BUDGET: u32 = 4_000;
 /// Sweeps of the f64 coordinate search for a worst orientation.
 const SWEEPS: usize = 30;
+/// Rounds of re-choosing a family's worst member at a new worst orientation.
+const MEMBER_ROUNDS: usize = 3;
 /// Samples of the 1D search along one angle.
 const LINE_SAMPLES: usize = 24;
 
@@ -79,6 +84,9 @@ enum End {
     Min,
     Max,
 }
+
+/// A leg `(a, b)` in f64.
+type Leg = ([f64; 3], [f64; 3]);
 
 /// Constraint j = 2 i + (0: ρ_min, 1: ρ_max).
 fn end_of(j: usize) -> End {
@@ -396,6 +404,10 @@ pub struct SetProblem<'a> {
     work: Arc<AtomicU64>,
     /// Joint limits and leg interference (`None`: the robot has none).
     limits: Option<SetLimits>,
+    /// For a family of robots: its legs (`None`: one robot).
+    fam: Option<SetFamily>,
+    /// Per leg `[sup ρ_min, inf ρ_max]`: the strokes of the worst member.
+    stroke: [[f64; 2]; 6],
 }
 
 /// The sign of det J on `x × n` (true: positive), refining the node within `budget`.
@@ -422,6 +434,8 @@ struct SetNoZeroTest<'a> {
     tree: &'a SetTree,
     refs: &'a [([f64; 3], DetCubic)],
     c: [f64; 3],
+    /// The closest-zero exclusion is used (one robot; a family's proof is a cover proof).
+    lagrange: bool,
     /// Orientation nodes evaluated.
     evals: u64,
 }
@@ -431,11 +445,14 @@ impl SetNoZeroTest<'_> {
     /// `Z(Q)` (a component of `(q − c) × ∇_p det J(q, Q)` has a certified sign).
     fn excluded(&mut self, x: &IntervalBox, n: &Node, budget: &mut u32) -> bool {
         self.evals += 1;
-        let mv = self.tree.mean_value_det(n);
         let e = self.tree.det_range(x, n);
         if e.inf() > 0.0 || e.sup() < 0.0 {
             return true;
         }
+        if !self.lagrange {
+            return self.excluded_cover(x, n, budget);
+        }
+        let mv = self.tree.mean_value_det(n);
         let g = [0, 1, 2].map(|k| mv.grad[k].bernstein_range(x));
         let v = [0, 1, 2].map(|k| x.get(k) - point(self.c[k]));
         let cross = [
@@ -446,6 +463,18 @@ impl SetNoZeroTest<'_> {
         if cross.iter().any(|x| !x.contains(0.0)) {
             return true;
         }
+        if *budget == 0 || n.depth >= DET_MAX_DEPTH {
+            return false;
+        }
+        let Some([a, b]) = self.tree.children(n) else {
+            return false;
+        };
+        *budget -= 1;
+        self.excluded(x, a, budget) && self.excluded(x, b, budget)
+    }
+
+    /// [`SetNoZeroTest::excluded`] by certified signs only (past the node `n`'s own test).
+    fn excluded_cover(&mut self, x: &IntervalBox, n: &Node, budget: &mut u32) -> bool {
         if *budget == 0 || n.depth >= DET_MAX_DEPTH {
             return false;
         }
@@ -521,9 +550,6 @@ impl Ord for AngleItem {
     }
 }
 
-/// No split direction (the bound is exact up to rounding).
-const NO_SPLIT: usize = 3;
-
 impl<'a> SetProblem<'a> {
     /// Builds the problem over the set `set`; det J is enclosed over the nodes of `tree`, a
     /// tree over `set` or over a superset of it ([`det_superset`]). `ws` encloses the workspace
@@ -557,10 +583,13 @@ impl<'a> SetProblem<'a> {
             }
         }
         starts.dedup();
+        // Zeros are proved for one member: the nominal one (the robot itself when it is not a
+        // family).
+        let nominal = robot.nominal();
         let mut refs: Vec<([f64; 3], DetCubic)> = Vec::new();
         for a in &starts {
             if refs.iter().all(|(r, _)| r != a) {
-                refs.push((*a, DetCubic::new(robot, &set.at(*a))));
+                refs.push((*a, DetCubic::new(&nominal, &set.at(*a))));
             }
         }
         // The singular set is examined lazily, by the ball proofs (from the ball's cube).
@@ -580,6 +609,10 @@ impl<'a> SetProblem<'a> {
         let root_centers = Workspace::new(robot, &set.enclose(&b)).centers;
         let warm = [OrientationSet::mid(&b); 12];
         let limits = SetLimits::new(robot, set, &starts);
+        let stroke = std::array::from_fn(|i| {
+            let s = robot.legs[i].bounds().stroke;
+            [s[0][1], s[1][0]]
+        });
         Ok(Self {
             tree,
             set,
@@ -599,13 +632,30 @@ impl<'a> SetProblem<'a> {
             warm,
             work: Arc::new(AtomicU64::new(0)),
             limits,
+            fam: SetFamily::new(robot),
+            stroke,
         })
     }
 
-    /// f64: `v · Q(θ) b_i` with `v = c − a_i` (`ρ_i² = |v|² + |b_i|² + 2 v·Q b_i`).
-    fn lever(&self, i: usize, c: [f64; 3], a: [f64; 3]) -> f64 {
+    /// f64: the leg `(a, b)` of the member worst for constraint j at c and angles a (the
+    /// robot's own leg when it is not a family).
+    fn member(&self, j: usize, c: [f64; 3], a: [f64; 3]) -> Leg {
+        let i = j / 2;
+        match &self.fam {
+            None => (self.robot.legs[i].base, self.robot.legs[i].platform),
+            Some(f) => {
+                let q = self.set.matrix_f64(a);
+                match end_of(j) {
+                    End::Max => f.farthest(i, c, &q),
+                    End::Min => f.closest(i, c, &q),
+                }
+            }
+        }
+    }
+
+    /// f64: `v · Q(θ) b` with `v = c − a` for the leg `(a, b)` (`ρ² = |v|² + |b|² + 2 v·Q b`).
+    fn lever(&self, (base, b): Leg, c: [f64; 3], a: [f64; 3]) -> f64 {
         let q = self.set.matrix_f64(a);
-        let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
         (0..3)
             .map(|r| (c[r] - base[r]) * (q[r][0] * b[0] + q[r][1] * b[1] + q[r][2] * b[2]))
             .sum()
@@ -614,10 +664,45 @@ impl<'a> SetProblem<'a> {
     /// f64 heuristic: the angles of the worst orientation of constraint j at the point c: the
     /// best start when it satisfies the first-order conditions of a maximum on the angle box
     /// (and beats the last answer), else coordinate sweeps from it and the last answer.
+    ///
+    /// For a family, the worst orientation of each candidate member (for ρ_max the vertices of
+    /// `B_i`, each with its farthest `a`; for ρ_min the closest member), re-chosen at the new
+    /// orientation until it stays, and the least slack of them.
     fn worst(&self, j: usize, c: [f64; 3], warm: &mut [[f64; 3]; 12]) -> [f64; 3] {
+        let Some(f) = &self.fam else {
+            return self.worst_for(self.member(j, c, warm[j]), j, c, warm);
+        };
         let i = j / 2;
+        let legs = match end_of(j) {
+            End::Max => f.vertex_members(i, c, &self.set.matrix_f64(warm[j])),
+            End::Min => vec![self.member(j, c, warm[j])],
+        };
+        let mut best: Option<([f64; 3], f64)> = None;
+        for mut leg in legs {
+            let mut w = *warm;
+            let mut a = self.worst_for(leg, j, c, &mut w);
+            for _ in 0..MEMBER_ROUNDS {
+                let next = self.member(j, c, a);
+                if next == leg {
+                    break;
+                }
+                leg = next;
+                a = self.worst_for(leg, j, c, &mut w);
+            }
+            let s = self.slack_f64(j, c, a);
+            if best.is_none_or(|(_, bs)| s < bs) {
+                best = Some((a, s));
+            }
+        }
+        let a = best.map_or(warm[j], |b| b.0);
+        warm[j] = a;
+        a
+    }
+
+    /// [`SetProblem::worst`] for the leg `(a, b)` of one robot.
+    fn worst_for(&self, leg: Leg, j: usize, c: [f64; 3], warm: &mut [[f64; 3]; 12]) -> [f64; 3] {
         let sign = if end_of(j) == End::Max { 1.0 } else { -1.0 };
-        let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+        let (base, b) = leg;
         let v: [f64; 3] = std::array::from_fn(|r| c[r] - base[r]);
         let dot = |q: &M3<f64>| -> f64 {
             sign * (0..3)
@@ -630,14 +715,19 @@ impl<'a> SetProblem<'a> {
             .unwrap_or((0, f64::NEG_INFINITY));
         let range = self.set.angles();
         let last = warm[j];
-        let fw = sign * self.lever(i, c, last);
+        let fw = sign * self.lever(leg, c, last);
         if fw <= fs {
             let a = self.starts[s];
+            // The azimuth of a tilt-and-torsion set is periodic: its ends are no bounds.
+            let periodic = matches!(self.set, OrientationSet::TiltTorsion { .. });
             let kkt = (0..3).all(|k| {
                 if range[k][1] <= range[k][0] {
                     return true;
                 }
                 let g = dot(&self.start_dq[s][k]);
+                if periodic && k == 0 {
+                    return g == 0.0;
+                }
                 (a[k] == range[k][1] && g >= 0.0) || (a[k] == range[k][0] && g <= 0.0)
             });
             if kkt {
@@ -646,7 +736,7 @@ impl<'a> SetProblem<'a> {
             }
         }
         let starts = [self.starts[s], last];
-        let f = |a: [f64; 3]| sign * self.lever(i, c, a);
+        let f = |a: [f64; 3]| sign * self.lever(leg, c, a);
         let (a, _) = maximise(&range, degrees(&self.set), &starts, &f);
         warm[j] = a;
         a
@@ -680,23 +770,22 @@ impl<'a> SetProblem<'a> {
     fn slack_f64(&self, j: usize, c: [f64; 3], a: [f64; 3]) -> f64 {
         let i = j / 2;
         let q = self.set.matrix_f64(a);
-        let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+        let (base, b) = self.member(j, c, a);
         let l: [f64; 3] = std::array::from_fn(|r| {
             c[r] - base[r] + q[r][0] * b[0] + q[r][1] * b[1] + q[r][2] * b[2]
         });
         let d = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
-        let [lo, hi] = self.robot.legs[i].stroke;
+        let [lo, hi] = self.stroke[i];
         match end_of(j) {
             End::Min => d - lo,
             End::Max => hi - d,
         }
     }
 
-    /// Interval shell centre of leg i at the thin rotation of angles a.
-    fn thin_center(&self, i: usize, q: &M3<Interval>) -> [Interval; 3] {
-        let b = self.robot.legs[i].platform.map(point);
+    /// Interval shell centre of the leg `(a, b)` at the thin rotation `q`.
+    fn thin_center(&self, (base, b): Leg, q: &M3<Interval>) -> [Interval; 3] {
+        let b = b.map(point);
         let u = crate::kin::rotate(q, b);
-        let base = self.robot.legs[i].base;
         [0, 1, 2].map(|k| point(base[k]) - u[k])
     }
 
@@ -707,7 +796,7 @@ impl<'a> SetProblem<'a> {
         for (i, ci) in self.root_centers.iter().enumerate() {
             let cb = IntervalBox::new(ci).expect("3D");
             let d = dist_range(c, &cb);
-            let [lo, hi] = self.robot.legs[i].stroke;
+            let [lo, hi] = self.stroke[i];
             g = g.min((d - point(lo)).min(point(hi) - d));
         }
         g.min(self.faces(c))
@@ -755,7 +844,7 @@ impl<'a> SetProblem<'a> {
             let sign = if end_of(j) == End::Max { 1.0 } else { -1.0 };
             let mut cands = vec![angles[j]];
             if half > 0.0 {
-                let (base, bi) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+                let (base, bi) = self.member(j, m, angles[j]);
                 let mut by: Vec<(f64, [f64; 3])> = (0..8.min(self.starts.len()))
                     .map(|s| {
                         let q = &self.start_q[s];
@@ -775,7 +864,7 @@ impl<'a> SetProblem<'a> {
                     }
                 }
             }
-            let [lo, hi] = self.robot.legs[i].stroke;
+            let [lo, hi] = self.stroke[i];
             for a in cands {
                 let q = match cache.iter().find(|(b, _)| *b == a) {
                     Some((_, q)) => *q,
@@ -785,7 +874,8 @@ impl<'a> SetProblem<'a> {
                         q
                     }
                 };
-                let c0 = self.thin_center(i, &q);
+                let leg = self.member(j, m, a);
+                let c0 = self.thin_center(leg, &q);
                 let cc = IntervalBox::new(&c0).expect("3D");
                 let d = dist_range(c, &cc);
                 let u = match end_of(j) {
@@ -836,6 +926,9 @@ impl<'a> SetProblem<'a> {
     /// Lower bounds of the 12 constraints' slacks at c over the angle box `a` (entries not in
     /// `open` are +∞), and per constraint the angle to split (or [`NO_SPLIT`]).
     fn angle_node(&self, c: [f64; 3], a: &AngleBox, open: u16) -> ([f64; 12], [usize; 12]) {
+        if let Some(f) = &self.fam {
+            return self.angle_node_family(f, c, a, open);
+        }
         let q = self.set.enclose(a).q;
         let dq = self.set.enclose_derivatives(a);
         let mid = OrientationSet::mid(a);
@@ -917,6 +1010,29 @@ impl<'a> SetProblem<'a> {
                 };
                 lb[j] = if v.is_nan() { f64::NEG_INFINITY } else { v };
                 split[j] = s;
+            }
+        }
+        (lb, split)
+    }
+
+    /// [`SetProblem::angle_node`] for a family (see [`super::set_family`]).
+    fn angle_node_family(
+        &self,
+        f: &SetFamily,
+        c: [f64; 3],
+        a: &AngleBox,
+        open: u16,
+    ) -> ([f64; 12], [usize; 12]) {
+        let mut nf = NodeForms::new(&self.set, a);
+        let mut lb = [f64::INFINITY; 12];
+        let mut split = [NO_SPLIT; 12];
+        for i in 0..6 {
+            let [rlo, rhi] = self.stroke[i];
+            if open & (1 << (2 * i)) != 0 {
+                (lb[2 * i], split[2 * i]) = f.min_end(&self.set, &mut nf, i, c, rlo);
+            }
+            if open & (1 << (2 * i + 1)) != 0 {
+                (lb[2 * i + 1], split[2 * i + 1]) = f.max_end(&self.set, &mut nf, i, c, rhi);
             }
         }
         (lb, split)
@@ -1048,13 +1164,13 @@ impl<'a> SetProblem<'a> {
             }
             let i = j / 2;
             let q = self.set.matrix_f64(a);
-            let (base, b) = (self.robot.legs[i].base, self.robot.legs[i].platform);
+            let (base, b) = self.member(j, c, a);
             let ci: [f64; 3] = std::array::from_fn(|k| {
                 base[k] - (q[k][0] * b[0] + q[k][1] * b[1] + q[k][2] * b[2])
             });
             let v = [0, 1, 2].map(|k| c[k] - ci[k]);
             let d = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            let [lo, hi] = self.robot.legs[i].stroke;
+            let [lo, hi] = self.stroke[i];
             let orientation = Some(euler_angles(&self.set, a));
             out.push(match end_of(j) {
                 End::Min => Active::RhoMin {
@@ -1264,6 +1380,7 @@ impl SetProblem<'_> {
             tree: self.tree,
             refs: &self.refs,
             c,
+            lagrange: self.fam.is_none(),
             evals: 0,
         };
         let prover = &mut job.prover;
