@@ -195,13 +195,12 @@ pub struct Scene {
     pub extent: Option<[f64; 4]>,
 }
 
-/// The MSFS is refused for passive-joint limits (not available yet), and the paper's MSFS and
-/// the MSFS over an orientation set for a family of robots (tolerances) with pose limits.
+/// The paper's MSFS is refused for passive-joint limits and leg interference, and for a family
+/// of robots (tolerances).
 fn msfs_unavailable(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         matches!(c.downcast_ref::<ModelError>(),
                  Some(ModelError::Option(m)) if m == gough_robot::model::FAMILY_UNSUPPORTED
-                     || m == gough_robot::model::FAMILY_SET_UNSUPPORTED
                      || m == gough_robot::model::JOINTS_UNSUPPORTED)
     })
 }
@@ -235,17 +234,12 @@ impl ViewArgs {
         let budget = crate::common::max_memory(self.max_memory)?;
         let mut notes = Vec::new();
         if model.robot().is_family() {
-            // Over a set the MSFS is refused for a family with pose limits (a note below says
-            // so).
-            let ball = if model.orientation_set().is_some() && model.robot().has_limits() {
-                ""
-            } else {
-                ", the MSFS ball is the robust one (of every member)"
-            };
-            notes.push(format!(
+            notes.push(
                 "the robot is a family (tolerances): inner and outer boxes hold for every \
-                 member{ball}; the legs listed are the nominal values"
-            ));
+                 member, the MSFS ball is the robust one (of every member); the legs listed are \
+                 the nominal values"
+                    .to_string(),
+            );
         }
         let ws = pave_collect(
             &model,

@@ -238,22 +238,19 @@ fn orientation_sets_of_a_family() {
     let r = |j: &serde_json::Value, k: &str| j["radius"][k].as_f64().unwrap();
     assert!(r(&f, "hi") < r(&p, "lo"), "{f} {p}");
     assert_eq!(f["orientation_set"]["kind"], "euler-range");
-    // With pose limits too: refused, exit 2.
+    // With joint limits too: the ball is smaller still.
     let joints = dir.path().join("joints.toml");
     let text = std::fs::read_to_string(FAMILY).unwrap();
-    std::fs::write(&joints, format!("{text}\n[joints]\nbase_max_angle = 40\n")).unwrap();
-    let o = gough(&[
-        "msfs",
-        "--quiet",
-        "--robot",
-        joints.to_str().unwrap(),
-        "--tilt-max",
-        "2",
-    ]);
-    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    std::fs::write(
+        &joints,
+        format!("{text}\n[joints]\nbase_max_angle = 12\nplatform_max_angle = 12\n"),
+    )
+    .unwrap();
+    let j = msfs(joints.to_str().unwrap(), "jm.json");
+    assert!(r(&j, "hi") < r(&f, "lo"), "{j} {f}");
+    let active = j["active"].as_array().unwrap();
     assert!(
-        stderr(&o).contains("not supported by the MSFS over an orientation set"),
-        "{}",
-        stderr(&o)
+        active.iter().any(|a| a.as_str().unwrap().contains("joint")),
+        "{j}"
     );
 }

@@ -146,13 +146,6 @@ fn refuse_joints(robot: &Robot) -> Result<(), ModelError> {
     }
 }
 
-/// The message of the MSFS over an orientation set for a family of robots with pose limits.
-pub const FAMILY_SET_UNSUPPORTED: &str =
-    "tolerances together with passive-joint limits or leg interference are not supported by the \
-     MSFS over an orientation set yet (the robot file has intervals or a [tolerance] table; the \
-     robust MSFS over a set is available without the pose limits, and workspace and \
-     singularity pavings over a set honour all three)";
-
 /// The reason given when det J vanishes identically at the orientation.
 pub const DET_ZERO_REASON: &str = "det J vanishes identically at this orientation (every pose \
                                    is singular: Fichter's torsion singularity or an \
@@ -774,8 +767,7 @@ impl Model {
     /// sub-box (interval centres), so the hull contains the upper component of the inclusive
     /// workspace, hence of the total one. When every sub-box's upper component is empty, the
     /// hull of boxes proved to contain the whole workspace of each sub-box (every component).
-    /// For a family of robots every claim holds for every member (the MSFS over the set is
-    /// refused when the family also has pose limits: [`FAMILY_SET_UNSUPPORTED`]).
+    /// For a family of robots every claim holds for every member (the MSFS over the set too).
     pub fn with_orientation_set(
         robot: Robot,
         set: OrientationSet,
@@ -1105,7 +1097,7 @@ impl Model {
         checkpoint: &mut dyn FnMut(&dyn Fn() -> MsfsState) -> Flow,
     ) -> Result<MsfsReportRun, ModelError> {
         // Families, joint limits and interference are honoured at one orientation and over a
-        // set (a family with pose limits only at one orientation).
+        // set.
         let start = Instant::now();
         if !(opts.tol.is_finite() && opts.tol > 0.0) {
             return Err(ModelError::Option(format!(
@@ -1116,10 +1108,6 @@ impl Model {
         if let Some(s) = &self.set {
             if resume.is_some() {
                 return Err(ModelError::Option(SET_CHECKPOINT_UNSUPPORTED.into()));
-            }
-            // Over a set, the limits' bounds are of one robot.
-            if self.robot.is_family() && self.robot.has_limits() {
-                return Err(ModelError::Option(FAMILY_SET_UNSUPPORTED.into()));
             }
             return Ok(MsfsReportRun::Finished(Box::new(
                 self.set_msfs(s, opts, start)?,

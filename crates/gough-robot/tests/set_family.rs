@@ -8,7 +8,7 @@
 use gough_core::{Discard, IntervalBox, Status};
 use gough_robot::robot::TABLE4_TOML;
 use gough_robot::{
-    CertifiedResult, DetMethod, Model, ModelError, MsfsOptions, MsfsResult, OrientationSet, Paving,
+    CertifiedResult, DetMethod, Model, MsfsOptions, MsfsResult, OrientationSet, Paving,
     PavingOptions, PavingTarget, Robot, SetMode, WorkspaceMethod,
 };
 use gough_test_support::{reference, Rng};
@@ -706,19 +706,46 @@ fn a_wider_tolerance_gives_no_larger_robust_msfs_over_a_set() {
     }
 }
 
+const JOINTS_FAMILY: &str =
+    include_str!("../../../data/reference/table4-joints-12-tolerances.toml");
+
 #[test]
-fn the_msfs_over_a_set_of_a_family_with_pose_limits_is_refused() {
-    let joints =
-        Robot::from_toml_str(&format!("{FAMILY}\n[joints]\nbase_max_angle = 40\n")).unwrap();
-    assert!(joints.is_family() && joints.has_limits());
-    let m =
-        Model::with_orientation_set(joints, euler("-2:2,-2:2,-2:2"), SetMode::Total, None).unwrap();
-    match m.msfs(&MsfsOptions::default()) {
-        Err(ModelError::Option(s)) => {
-            assert_eq!(s, gough_robot::model::FAMILY_SET_UNSUPPORTED);
-            assert!(s.contains("MSFS over an orientation set"));
+fn the_robust_msfs_over_a_set_with_joint_limits_checks_in_f64() {
+    let fam = Robot::from_toml_str(JOINTS_FAMILY).unwrap();
+    assert!(fam.is_family() && fam.has_joint_limits());
+    let set = euler("-2:2,-2:2,0:0");
+    let res = robust_result(&fam, set, None);
+    let rad = res.radius.as_ref().unwrap();
+    let (lo, hi, c) = (rad.lo, rad.hi.unwrap(), res.center.unwrap());
+    assert!(hi - lo <= 2e-6, "[{lo}, {hi}]");
+    // A joint limit is active, at an orientation of the set.
+    assert!(
+        res.active.iter().any(|a| a.contains("joint")),
+        "{:?}",
+        res.active
+    );
+    // Below the family without limits and the nominal robot with them.
+    let (_, free_hi, _) = robust_msfs(&family(), set, None);
+    let nominal = Robot::from_toml_str(include_str!(
+        "../../../data/reference/table4-joints-12.toml"
+    ))
+    .unwrap();
+    let (nom_lo, _, _) = robust_msfs(&nominal, set, None);
+    assert!(hi < free_hi && hi < nom_lo, "{hi} {free_hi} {nom_lo}");
+    // Points of the ball meet every stroke and joint limit for random members and orientations.
+    let mut rng = Rng::new(41);
+    for _ in 0..600 {
+        let u = rng.in_ball();
+        let p: [f64; 3] = std::array::from_fn(|k| c[k] + lo * u[k]);
+        for a in orientations(&mut rng, &set, 1) {
+            let q = set.matrix_f64(a);
+            let m = member(&fam, &mut rng);
+            assert!(violation(&m, &q, p) <= 1e-9, "{p:?} {a:?}");
+            assert!(
+                joint_violation(&fam, &m, &q, p) <= 1e-9,
+                "{p:?} {a:?}: {m:?}"
+            );
         }
-        other => panic!("{other:?}"),
     }
 }
 

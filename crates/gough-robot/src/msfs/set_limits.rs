@@ -99,7 +99,72 @@ fn rotate_t(m: &M3<Interval>, v: V3<Interval>) -> V3<Interval> {
     std::array::from_fn(|r| m[0][r] * v[0] + m[1][r] * v[1] + m[2][r] * v[2])
 }
 
+/// The enclosures of Q over an angle node N: over N, at its midpoint, its derivatives over N,
+/// and the half-widths of N's angles.
+struct NodeAngles {
+    q: M3<Interval>,
+    qm: M3<Interval>,
+    dq: [M3<Interval>; 3],
+    h: [f64; 3],
+}
+
+/// The distinct corners of a box.
+fn corners3(b: &[[f64; 2]; 3]) -> Vec<[f64; 3]> {
+    let mut v: Vec<[f64; 3]> = (0..8)
+        .map(|j| std::array::from_fn(|k| b[k][(j >> k) & 1]))
+        .collect();
+    v.dedup();
+    v.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
+    v.dedup();
+    v
+}
+
 impl ConeLimit {
+    /// A lower bound of the joint's distance over the node, for every `v = c − a`, `b` of the
+    /// enclosures (the natural one over Q(N), and for a convex cone the second-order one of the
+    /// module docs).
+    fn node_lb(&self, f: &NodeAngles, v: V3<Interval>, b: V3<Interval>) -> f64 {
+        let natural = lower_end(self.phi(&self.y(&f.q, v, b)));
+        let mut best = natural;
+        let open: Vec<usize> = (0..3).filter(|&k| f.h[k] > 0.0).collect();
+        if self.convex && !open.is_empty() {
+            let ym = self.y(&f.qm, v, b);
+            let mut gen: Vec<V3<Interval>> = Vec::new();
+            let mut rest = [point(0.0); 3];
+            for &k in &open {
+                let d = self.dy(&f.dq[k], v, b);
+                let hk = iv(-f.h[k], f.h[k]);
+                gen.push(std::array::from_fn(|r| point(d[r].mid()) * point(f.h[k])));
+                for r in 0..3 {
+                    rest[r] += (d[r] - point(d[r].mid())) * hk;
+                }
+            }
+            let radius = kin::norm2(rest.map(|e| point(e.mag()))).sqrt().sup();
+            let mut low = f64::INFINITY;
+            for s in 0..(1usize << gen.len()) {
+                let y: V3<Interval> = std::array::from_fn(|r| {
+                    gen.iter().enumerate().fold(ym[r], |acc, (g, d)| {
+                        if s >> g & 1 == 1 {
+                            acc + d[r]
+                        } else {
+                            acc - d[r]
+                        }
+                    })
+                });
+                low = low.min(lower_end(self.phi(&y)));
+            }
+            let second = (point(low) - point(radius)).inf();
+            if second > best {
+                best = second;
+            }
+        }
+        if best.is_nan() {
+            f64::NEG_INFINITY
+        } else {
+            best
+        }
+    }
+
     /// `y` at the rotation enclosure `q` (`v = c − a`, `b`).
     fn y(&self, q: &M3<Interval>, v: V3<Interval>, b: V3<Interval>) -> V3<Interval> {
         if self.platform {
@@ -190,59 +255,48 @@ impl SetLimits {
 
     /// A proved lower bound, over every Q of the angle box `a`, of the joint limits' distance
     /// at `c` (+∞ without joint limits).
-    fn joints_lb(&self, c: [f64; 3], a: &AngleBox) -> f64 {
+    ///
+    /// For a family, a joint's bound is first taken over the interval `a_i`, `b_i`; when it is
+    /// below `target` and the cone is convex, also as the least bound of the vertex members
+    /// (`y` is affine in `(a, b)` and `φ` concave, so over `A_i × B_i` it is least at a vertex
+    /// pair), and the larger is kept.
+    fn joints_lb(&self, c: [f64; 3], a: &AngleBox, target: f64) -> f64 {
         if self.joints.is_empty() {
             return f64::INFINITY;
         }
-        let q = self.set.enclose(a).q;
-        let mid = OrientationSet::mid(a);
-        let qm = self.set.at(mid).q;
-        let dq = self.set.enclose_derivatives(a);
-        let h: [f64; 3] = std::array::from_fn(|k| (iv(a[k][0], a[k][1]) - point(mid[k])).mag());
-        let open: Vec<usize> = (0..3).filter(|&k| h[k] > 0.0).collect();
+        let f = NodeAngles {
+            q: self.set.enclose(a).q,
+            qm: self.set.at(OrientationSet::mid(a)).q,
+            dq: self.set.enclose_derivatives(a),
+            h: std::array::from_fn(|k| {
+                (iv(a[k][0], a[k][1]) - point(OrientationSet::mid(a)[k])).mag()
+            }),
+        };
+        let cv = c.map(point);
         let mut lb = f64::INFINITY;
         for j in &self.joints {
             let leg = &self.robot.legs[j.leg];
-            let v: V3<Interval> = std::array::from_fn(|k| point(c[k]) - point(leg.base[k]));
-            let b = leg.platform.map(point);
-            let natural = lower_end(j.phi(&j.y(&q, v, b)));
-            let mut best = natural;
-            if j.convex && !open.is_empty() {
-                let ym = j.y(&qm, v, b);
-                let mut gen: Vec<V3<Interval>> = Vec::new();
-                let mut rest = [point(0.0); 3];
-                for &k in &open {
-                    let d = j.dy(&dq[k], v, b);
-                    let hk = iv(-h[k], h[k]);
-                    gen.push(std::array::from_fn(|r| point(d[r].mid()) * point(h[k])));
-                    for r in 0..3 {
-                        rest[r] += (d[r] - point(d[r].mid())) * hk;
+            let v: V3<Interval> = std::array::from_fn(|k| cv[k] - leg.base_iv(k));
+            let b: V3<Interval> = std::array::from_fn(|k| leg.platform_iv(k));
+            let mut best = j.node_lb(&f, v, b);
+            if !leg.is_exact() && j.convex && best < target {
+                let bd = leg.bounds();
+                let mut low = f64::INFINITY;
+                for alpha in corners3(&bd.base) {
+                    let v: V3<Interval> = std::array::from_fn(|k| cv[k] - point(alpha[k]));
+                    for beta in corners3(&bd.platform) {
+                        low = low.min(j.node_lb(&f, v, beta.map(point)));
+                        if low <= best {
+                            break;
+                        }
+                    }
+                    if low <= best {
+                        break;
                     }
                 }
-                let radius = kin::norm2(rest.map(|e| point(e.mag()))).sqrt().sup();
-                let mut low = f64::INFINITY;
-                for s in 0..(1usize << gen.len()) {
-                    let y: V3<Interval> = std::array::from_fn(|r| {
-                        gen.iter().enumerate().fold(ym[r], |acc, (g, d)| {
-                            if s >> g & 1 == 1 {
-                                acc + d[r]
-                            } else {
-                                acc - d[r]
-                            }
-                        })
-                    });
-                    low = low.min(lower_end(j.phi(&y)));
-                }
-                let second = (point(low) - point(radius)).inf();
-                if second > best {
-                    best = second;
-                }
+                best = best.max(low);
             }
-            lb = lb.min(if best.is_nan() {
-                f64::NEG_INFINITY
-            } else {
-                best
-            });
+            lb = lb.min(best);
         }
         lb
     }
@@ -313,7 +367,7 @@ impl SetLimits {
         let cb = point_box(&c);
         let (mut hi, mut worst) = self.upper(&cb, target);
         let node_lb = |a: &AngleBox| -> f64 {
-            let mut v = self.joints_lb(c, a);
+            let mut v = self.joints_lb(c, a, target);
             if self.has_pairs && v > f64::NEG_INFINITY {
                 let q = self.set.enclose(a).q;
                 if let Some(t) = InterferenceTest::new(&self.robot, &q) {
@@ -469,7 +523,7 @@ mod tests {
                         let (lo, hi) = (x.min(y), x.min(y) + w * (x.max(y) - x.min(y)));
                         [lo, hi]
                     });
-                    let lb = lim.joints_lb(c, &n);
+                    let lb = lim.joints_lb(c, &n, f64::INFINITY);
                     for _ in 0..20 {
                         let a: [f64; 3] = std::array::from_fn(|k| rng.range(n[k][0], n[k][1]));
                         let v = joints_f64(&robot, set.matrix_f64(a), c);
@@ -478,6 +532,57 @@ mod tests {
                             "{alpha}: {lb} > {v} at {a:?} in {n:?}, c {c:?}"
                         );
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn node_bounds_of_a_family_lie_below_every_members_joint_distances() {
+        let text = include_str!("../../../../robots/table4-joints.toml");
+        let mut rng = Rng::new(8);
+        for alpha in ["12", "120"] {
+            let text = text.replace("max_angle = 20", &format!("max_angle = {alpha}"));
+            let fam = Robot::from_toml_str(&format!(
+                "{text}\n[tolerance]\nbase = 0.5\nplatform = 0.5\n"
+            ))
+            .unwrap();
+            assert!(fam.is_family());
+            let set = OrientationSet::euler_range([-3.0, 3.0], [-2.0, 4.0], [-5.0, 5.0]).unwrap();
+            let b = set.angles();
+            let lim = SetLimits::new(&fam, set, &[OrientationSet::mid(&b)]).unwrap();
+            for _ in 0..100 {
+                let c = [
+                    rng.range(-60.0, 60.0),
+                    rng.range(-60.0, 60.0),
+                    rng.range(420.0, 560.0),
+                ];
+                let n: AngleBox = std::array::from_fn(|k| {
+                    let (x, y) = (rng.range(b[k][0], b[k][1]), rng.range(b[k][0], b[k][1]));
+                    let w = rng.range(0.0, 1.0).powi(3);
+                    [x.min(y), x.min(y) + w * (x.max(y) - x.min(y))]
+                });
+                // Interval members only (target −∞), and with the vertex members (target +∞).
+                let (coarse, fine) = (
+                    lim.joints_lb(c, &n, f64::NEG_INFINITY),
+                    lim.joints_lb(c, &n, f64::INFINITY),
+                );
+                assert!(coarse <= fine);
+                for _ in 0..20 {
+                    let mut m = fam.nominal();
+                    for (leg, l) in m.legs.iter_mut().zip(&fam.legs) {
+                        let bd = l.bounds();
+                        let mut pick = |[lo, hi]: [f64; 2]| match rng.next_u64() % 3 {
+                            0 => lo,
+                            1 => hi,
+                            _ => rng.range(lo, hi).clamp(lo, hi),
+                        };
+                        leg.base = bd.base.map(&mut pick);
+                        leg.platform = bd.platform.map(&mut pick);
+                    }
+                    let a: [f64; 3] = std::array::from_fn(|k| rng.range(n[k][0], n[k][1]));
+                    let v = joints_f64(&m, set.matrix_f64(a), c);
+                    assert!(fine <= v + 1e-9, "{alpha}: {fine} > {v} at {a:?} in {n:?}");
                 }
             }
         }
