@@ -30,7 +30,8 @@ Method (exchange / semi-infinite programme, as the two scripts above):
   * start: best point of a 2 mm grid of centres near the home position (3^k orientation grid,
     strokes by a vertex bound, joints exact over the 64 members);
   * checks: g at the final centre from a finer orientation grid (21 per angle) + refinement from
-    the 4 best (`r_star`), and by brute force on a 61-per-angle grid (`g_grid61`, >= r_star);
+    the 4 best (`r_star`), and by brute force on a 61-per-angle grid (41 with three free angles;
+    `g_grid61`, >= r_star);
     random interior members never go below the vertex minimum of the active joints; a direct
     SLSQP distance (min |p - c| s.t. angle(l, v) >= alpha) for the active joints at their worst
     orientation and member; KKT multipliers (NNLS); a Lipschitz branch and bound over centre
@@ -59,7 +60,7 @@ from scipy.optimize import minimize, nnls  # noqa: E402
 
 import gs_common as gc  # noqa: E402
 import ref_robust_msfs_set as rs  # noqa: E402
-from ref_msfs_set_limits import cone_value  # noqa: E402
+from ref_msfs_set_limits import cone_value, rot_euler as rots_fast  # noqa: E402
 
 ROOT = gc.ROOT
 OUT = os.path.join(gc.DATA, "robust_msfs_set_joints.json")
@@ -382,9 +383,11 @@ def run_case(cid, spec, zero_tol=False, full=True):
     c, t, t_relax, P, hist = solve(fam, box, c0)
     t_fine, wf = g_val(fam, c, box, n=21, starts=4)
     r_star = t_fine
-    # brute force: a 61-per-angle grid, no refinement (>= g(c))
-    _, Qs61 = rs.grid_rots(box, 61)
-    g61 = float(np.min(con_grid(fam, c, Qs61)))
+    # brute force: a 61-per-angle grid (41 for three free angles), no refinement (>= g(c))
+    nb = 61 if sum(hi > lo for lo, hi in box) <= 2 else 41
+    Qb = rots_fast(rs.grid(box, nb))
+    assert np.allclose(Qb[::997], rs.rots(rs.grid(box, nb)[::997]), atol=1e-15)
+    g61 = float(min(np.min(con_grid(fam, c, Qb[k:k + 4000])) for k in range(0, len(Qb), 4000)))
     # active constraints
     active, grads = [], []
     for j, (e, v, w) in enumerate(wf):

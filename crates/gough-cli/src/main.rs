@@ -133,12 +133,15 @@ fn main() -> ExitCode {
     };
     #[cfg(feature = "mpi")]
     if mpi_env.as_ref().is_some_and(mpi::MpiEnv::parallel)
-        && !matches!(cli.cmd, Cmd::Workspace(_) | Cmd::Singularity(_))
+        && !matches!(
+            cli.cmd,
+            Cmd::Workspace(_) | Cmd::Singularity(_) | Cmd::Msfs(_)
+        )
     {
         if !quiet {
             eprintln!(
-                "error: only `gough workspace` and `gough singularity` run across MPI ranks \
-                 (for now); run this command without mpirun, or with one rank"
+                "error: only `gough workspace`, `gough singularity` and `gough msfs` run across \
+                 MPI ranks (for now); run this command without mpirun, or with one rank"
             );
         }
         return ExitCode::from(exit::BAD_INPUT);

@@ -495,3 +495,89 @@ impl ChunkRunner for MpiRunner {
         Ok(())
     }
 }
+
+/// The ranks of a distributed MSFS search: every rank runs the same search, and these are
+/// collective calls on the world communicator, made by all ranks at the same points (see
+/// [`gough_core::ball::Exchange`]).
+#[derive(Debug)]
+pub struct WorldExchange {
+    /// Test hook (`GOUGH_MPI_TEST_DIE_AFTER`): rank 1 aborts after this many exchanges.
+    die_after: Option<usize>,
+    /// Exchanges so far.
+    done: AtomicUsize,
+}
+
+impl gough_core::ball::Exchange for WorldExchange {
+    fn rank(&self) -> usize {
+        usize::try_from(rank_size().0).unwrap_or(0)
+    }
+
+    fn size(&self) -> usize {
+        usize::try_from(rank_size().1).unwrap_or(1)
+    }
+
+    fn all_gather(&self, mine: Vec<u8>) -> Vec<Vec<u8>> {
+        use mpi::datatype::PartitionMut;
+        use mpi::traits::CommunicatorCollectives;
+        let world = SimpleCommunicator::world();
+        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        if world.rank() == 1 && self.die_after.is_some_and(|k| done > k) {
+            // Test hook: this rank dies in the middle of a search.
+            std::process::abort();
+        }
+        let n = usize::try_from(world.size()).unwrap_or(1);
+        let Ok(len) = mpi::Count::try_from(mine.len()) else {
+            fatal("an MSFS message is larger than MPI can send at once");
+        };
+        let mut lens: Vec<mpi::Count> = vec![0; n];
+        world.all_gather_into(&len, &mut lens[..]);
+        let mut displs: Vec<mpi::Count> = Vec::with_capacity(n);
+        let mut total: mpi::Count = 0;
+        for &l in &lens {
+            displs.push(total);
+            total = total
+                .checked_add(l)
+                .unwrap_or_else(|| fatal("the MSFS messages of all ranks are too large"));
+        }
+        let mut buf = vec![0u8; usize::try_from(total).unwrap_or(0)];
+        {
+            let mut part = PartitionMut::new(&mut buf[..], &lens[..], &displs[..]);
+            world.all_gather_varcount_into(&mine[..], &mut part);
+        }
+        lens.iter()
+            .zip(&displs)
+            .map(|(&l, &d)| {
+                let (d, l) = (
+                    usize::try_from(d).unwrap_or(0),
+                    usize::try_from(l).unwrap_or(0),
+                );
+                buf[d..d + l].to_vec()
+            })
+            .collect()
+    }
+
+    fn any(&self, flag: bool) -> bool {
+        use mpi::collective::SystemOperation;
+        use mpi::traits::CommunicatorCollectives;
+        let world = SimpleCommunicator::world();
+        let mine = u8::from(flag);
+        let mut out = 0u8;
+        world.all_reduce_into(&mine, &mut out, SystemOperation::max());
+        out != 0
+    }
+}
+
+/// The exchange of an MSFS search on more than one rank (`None` on one rank).
+pub fn exchange() -> Option<Arc<dyn gough_core::ball::Exchange>> {
+    if rank_size().1 <= 1 {
+        return None;
+    }
+    // From here a failing rank must end the whole job (the others wait in collectives).
+    ARMED.store(true, Ordering::SeqCst);
+    Some(Arc::new(WorldExchange {
+        die_after: std::env::var("GOUGH_MPI_TEST_DIE_AFTER")
+            .ok()
+            .and_then(|v| v.parse::<usize>().ok()),
+        done: AtomicUsize::new(0),
+    }))
+}

@@ -96,13 +96,15 @@ fn certified_options(a: &MsfsArgs) -> Result<MsfsOptions> {
         time_limit: crate::paving::time_limit(a.time_limit)?,
         cancel: None,
         max_memory: Some(gough_robot::model::default_max_memory()),
+        #[cfg(feature = "mpi")]
+        exchange: crate::mpi::exchange(),
         ..MsfsOptions::default()
     })
 }
 
 /// Checks the flags and runs the chosen method.
 pub fn compute(m: &Model, a: &MsfsArgs) -> Result<MsfsReport> {
-    let pb = progress_bar(a.quiet, "msfs");
+    let pb = progress_bar(a.quiet || crate::quiet_rank(), "msfs");
     let r = match a.method {
         MsfsMethod::Certified => m.msfs(&certified_options(a)?)?,
         MsfsMethod::Paper => {
@@ -191,6 +193,13 @@ fn compute_resumable(m: &Model, a: &MsfsArgs) -> Result<Option<(MsfsReport, Save
 
 pub fn run(a: MsfsArgs) -> Result<u8> {
     let m = a.model.load()?;
+    #[cfg(feature = "mpi")]
+    if crate::mpi::rank_size().1 > 1 && (a.checkpoint.enabled() || a.method == MsfsMethod::Paper) {
+        return Err(bad(
+            "across MPI ranks `gough msfs` runs the certified method without checkpoints \
+             (--method paper, --checkpoint and --resume need one rank)",
+        ));
+    }
     let (report, saver) = if a.checkpoint.enabled() {
         if m.orientation_set().is_some() {
             return Err(bad(gough_robot::model::SET_CHECKPOINT_UNSUPPORTED));
@@ -207,6 +216,15 @@ pub fn run(a: MsfsArgs) -> Result<u8> {
     } else {
         (compute(&m, &a)?, None)
     };
+    let code = if report.converged() {
+        crate::exit::OK
+    } else {
+        crate::exit::INCOMPLETE
+    };
+    // Across MPI ranks every rank has the report; rank 0 writes it.
+    if crate::quiet_rank() {
+        return Ok(code);
+    }
     let text = summary(&report);
     match a.output.as_deref() {
         Some(p) if p == std::path::Path::new("-") => {
@@ -226,11 +244,7 @@ pub fn run(a: MsfsArgs) -> Result<u8> {
     if let Some(s) = saver {
         s.finish();
     }
-    Ok(if report.converged() {
-        crate::exit::OK
-    } else {
-        crate::exit::INCOMPLETE
-    })
+    Ok(code)
 }
 
 fn fmt_center(c: Option<[f64; 3]>) -> String {

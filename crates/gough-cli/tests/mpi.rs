@@ -1,6 +1,7 @@
-//! Pavings across MPI ranks (`cargo test --release -p gough-cli --features mpi --test mpi`):
-//! with 2 and 3 ranks the output files are those of the single-process run, byte for byte
-//! except the timing field; a rank that dies leaves no output file and a non-zero exit.
+//! Pavings and the certified MSFS across MPI ranks
+//! (`cargo test --release -p gough-cli --features mpi --test mpi`): with 2 and 3 ranks the
+//! output files are those of the single-process run, byte for byte except the timing field; a
+//! rank that dies leaves no output file and a non-zero exit.
 //! Needs `mpirun` (Open MPI or MPICH) on the PATH.
 #![cfg(feature = "mpi")]
 
@@ -196,40 +197,72 @@ fn the_trace_counts_every_box() {
 }
 
 /// A worker rank that dies in the middle of a run: the job fails, no output file appears.
-#[test]
-fn a_dead_rank_leaves_no_output_file() {
+/// `args` on 2 ranks, rank 1 set to die after 3 slices or exchanges: the job fails, no output
+/// file appears, and nothing that reads as a result (`summary`) is printed.
+fn a_dead_rank_leaves_no_file(args: &[&str], summary: &str) {
     let dir = tempfile::tempdir().unwrap();
     let f = dir.path().join("out.json");
-    let o = run(
-        2,
-        &[
-            "workspace",
-            REGION,
-            "--eps",
-            "2",
-            "--quiet",
-            "-o",
-            f.to_str().unwrap(),
-        ],
-        &[("GOUGH_MPI_TEST_DIE_AFTER", "3")],
-    );
+    let mut a = args.to_vec();
+    a.extend(["--quiet", "-o", f.to_str().unwrap()]);
+    let o = run(2, &a, &[("GOUGH_MPI_TEST_DIE_AFTER", "3")]);
     assert!(!o.status.success(), "{:?}", o.status);
     assert!(!f.exists());
-    // Nothing that reads as a result: no summary line either.
-    assert!(
-        !String::from_utf8_lossy(&o.stdout).contains("volume in"),
-        "{}",
-        String::from_utf8_lossy(&o.stdout)
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(!out.contains(summary), "{out}");
+}
+
+#[test]
+fn a_dead_rank_leaves_no_output_file() {
+    a_dead_rank_leaves_no_file(&["workspace", REGION, "--eps", "2"], "volume in");
+}
+
+#[test]
+fn msfs_is_the_single_process_search() {
+    // At one orientation (the singular-set cover, then the search), over a set, and for a
+    // family of robots over a tilt set.
+    same_output(&["msfs"], 0);
+    same_output(&["msfs", "--euler-range=-2:2,-2:2,-2:2"], 0);
+    same_output_on(
+        &[0, 2],
+        &[
+            "msfs",
+            "--robot",
+            "../../robots/table4-tolerances.toml",
+            "--tilt-max",
+            "2",
+        ],
+        0,
     );
 }
 
-/// Commands other than the pavings refuse more than one rank (exit 2), and say so once.
+#[test]
+fn msfs_with_a_box_budget_is_the_single_process_search() {
+    same_output(&["msfs", "--euler", "25,35,0", "--max-boxes", "300"], 3);
+}
+
+/// A rank that dies in the middle of an MSFS search.
+#[test]
+fn a_dead_rank_leaves_no_msfs_file() {
+    a_dead_rank_leaves_no_file(&["msfs", "--euler-range=-2:2,-2:2,-2:2"], "radius in");
+}
+
+/// Commands other than the pavings and the certified MSFS refuse more than one rank (exit 2),
+/// and say so once.
 #[test]
 fn other_commands_refuse_several_ranks() {
-    let o = run(2, &["msfs", "--quiet"], &[]);
+    let o = run(
+        2,
+        &["design", "check", "../../designs/semi-regular.toml"],
+        &[],
+    );
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(err.matches("run across MPI ranks").count(), 1, "{err}");
+    // The paper's MSFS and checkpoints need one rank.
+    let o = run(2, &["msfs", "--quiet", "--method", "paper"], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.matches("need one rank").count(), 1, "{err}");
     // With one rank they run as without mpirun.
     let o = run(1, &["robot", "check", "../../robots/table4.toml"], &[]);
     assert_eq!(

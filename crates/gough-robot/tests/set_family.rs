@@ -713,11 +713,24 @@ const JOINTS_FAMILY: &str =
 fn the_robust_msfs_over_a_set_with_joint_limits_checks_in_f64() {
     let fam = Robot::from_toml_str(JOINTS_FAMILY).unwrap();
     assert!(fam.is_family() && fam.has_joint_limits());
-    let set = euler("-2:2,-2:2,0:0");
-    let res = robust_result(&fam, set, None);
+    // data/reference/robust_msfs_set_joints.json (scripts/reference/ref_robust_msfs_set_joints.py:
+    // the exchange method over orientations and the 64 vertex members of each joint).
+    let r = reference("robust_msfs_set_joints.json");
+    let case = &r["cases"][0];
+    assert_eq!(case["id"], "euler2_tol");
+    let set = euler(case["euler_range"].as_str().unwrap());
+    let res = robust_result(&fam, set, Some(reference_region(case)));
     let rad = res.radius.as_ref().unwrap();
     let (lo, hi, c) = (rad.lo, rad.hi.unwrap(), res.center.unwrap());
     assert!(hi - lo <= 2e-6, "[{lo}, {hi}]");
+    let (star, err) = (
+        case["r_star"].as_f64().unwrap(),
+        case["abs_err"].as_f64().unwrap(),
+    );
+    assert!(
+        lo <= star + err && star - err <= hi,
+        "[{lo}, {hi}] vs {star}"
+    );
     // A joint limit is active, at an orientation of the set.
     assert!(
         res.active.iter().any(|a| a.contains("joint")),

@@ -42,7 +42,7 @@ impl<F: FnMut(&IntervalBox, bool) -> BoxVerdict> FreeTest for F {
 }
 
 /// Counters of [`BallProver::prove`].
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct ProofStats {
     /// Proofs attempted.
     pub proofs: u64,

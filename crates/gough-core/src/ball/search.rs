@@ -11,6 +11,7 @@ use crate::ibox::IntervalBox;
 use crate::paver::{resolve_threads, Flow};
 use inari::Interval;
 use rayon::prelude::*;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -34,27 +35,67 @@ pub enum Eval {
     Point(IntervalBox, f64),
 }
 
-/// Worker threads of a search: a rayon pool, or none (the calling thread evaluates).
-#[derive(Debug)]
-pub struct Workers(Option<rayon::ThreadPool>);
+/// The processes of a distributed search (e.g. MPI ranks). Every process runs the same search
+/// on the same problem and calls these at the same points, in the same order: the
+/// evaluations of a batch are shared out by index ([`enclose_shared`]) and every process
+/// applies all of their changes, so each ends with the state and result of one process.
+pub trait Exchange: Sync + Send + std::fmt::Debug {
+    /// This process, in `0..size()`.
+    fn rank(&self) -> usize;
+    /// The number of processes.
+    fn size(&self) -> usize;
+    /// Every process's `mine`, in rank order.
+    fn all_gather(&self, mine: Vec<u8>) -> Vec<Vec<u8>>;
+    /// Whether some process's `flag` is set.
+    fn any(&self, flag: bool) -> bool;
+}
 
-impl Workers {
+/// Worker threads of a search: a rayon pool, or none (the calling thread evaluates); and the
+/// processes of a distributed search, if any.
+#[derive(Debug)]
+pub struct Workers<'a> {
+    pool: Option<rayon::ThreadPool>,
+    exchange: Option<&'a dyn Exchange>,
+}
+
+impl<'a> Workers<'a> {
     /// `threads` workers (0: all cores). With one, or when the pool cannot be started, the
     /// calling thread evaluates (the results are the same).
     #[must_use]
     pub fn new(threads: usize) -> Self {
         let n = resolve_threads(threads);
-        if n <= 1 {
-            return Self(None);
+        let pool = if n <= 1 {
+            None
+        } else {
+            rayon::ThreadPoolBuilder::new().num_threads(n).build().ok()
+        };
+        Self {
+            pool,
+            exchange: None,
         }
-        Self(rayon::ThreadPoolBuilder::new().num_threads(n).build().ok())
+    }
+
+    /// The same workers on each process of `exchange`.
+    #[must_use]
+    pub fn distributed(mut self, exchange: Option<&'a dyn Exchange>) -> Self {
+        self.exchange = exchange.filter(|x| x.size() > 1);
+        self
     }
 
     /// `f` of each item, in order (on the workers when there is a pool).
     pub fn map<T: Sync, R: Send>(&self, items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
-        match &self.0 {
+        match &self.pool {
             Some(pool) => pool.install(|| items.par_iter().map(&f).collect()),
             None => items.iter().map(f).collect(),
+        }
+    }
+
+    /// Whether some process's `flag` is set (`flag` itself on one process).
+    #[must_use]
+    pub fn any(&self, flag: bool) -> bool {
+        match self.exchange {
+            Some(x) => x.any(flag),
+            None => flag,
         }
     }
 }
@@ -92,8 +133,10 @@ pub trait BallProblem {
 /// what they change in it, applied afterwards in batch order ([`enclose_shared`]): the
 /// evaluations of a batch can then run on any number of threads with the same results.
 pub trait SharedBallProblem: Sync {
-    /// What one evaluation changes in the problem (e.g. witnesses found, proof counters).
-    type Delta: Send;
+    /// What one evaluation changes in the problem (e.g. witnesses found, proof counters); it
+    /// is sent between the processes of a distributed search, so its serialised form must
+    /// read back exactly (see [`crate::state`]).
+    type Delta: Send + Serialize + DeserializeOwned;
 
     /// The enclosure of `eval` (as [`BallProblem::enclose`] or
     /// [`BallProblem::enclose_point`]) against the problem as it is, and its changes.
@@ -122,18 +165,69 @@ impl<P: SharedBallProblem> BallProblem for P {
 }
 
 /// Evaluates `evals` on `workers` against `p` as it is, then applies their changes in order;
-/// the enclosures, in order.
+/// the enclosures, in order. On a distributed search each process evaluates the evaluations
+/// of index `rank (mod size)` and every process applies all of them, read back from their
+/// serialised form.
 pub fn enclose_shared<P: SharedBallProblem + ?Sized>(
     p: &mut P,
     evals: &[Eval],
     workers: &Workers,
 ) -> Vec<Interval> {
     let shared: &P = p;
-    let out = workers.map(evals, |e| shared.enclose_shared(e));
+    let out = match workers.exchange {
+        None => workers.map(evals, |e| shared.enclose_shared(e)),
+        Some(x) => distributed(shared, evals, workers, x),
+    };
     out.into_iter()
         .map(|(e, d)| {
             p.apply(d);
             e
+        })
+        .collect()
+}
+
+/// One evaluation's result as sent: the enclosure's ends (`[+∞, −∞]` when empty) and the delta.
+type Sent<D> = ([f64; 2], D);
+
+/// [`enclose_shared`]'s evaluations on the processes of `x`.
+fn distributed<P: SharedBallProblem + ?Sized>(
+    p: &P,
+    evals: &[Eval],
+    workers: &Workers,
+    x: &dyn Exchange,
+) -> Vec<(Interval, P::Delta)> {
+    let (rank, size) = (x.rank(), x.size());
+    let mine: Vec<&Eval> = evals.iter().skip(rank).step_by(size).collect();
+    let done: Vec<Sent<P::Delta>> = workers.map(&mine, |e| {
+        let (v, d) = p.enclose_shared(e);
+        let ends = if v.is_empty() {
+            [f64::INFINITY, f64::NEG_INFINITY]
+        } else {
+            [v.inf(), v.sup()]
+        };
+        (ends, d)
+    });
+    let bytes = serde_json::to_vec(&done).expect("a delta serialises");
+    let mut all: Vec<std::vec::IntoIter<Sent<P::Delta>>> = x
+        .all_gather(bytes)
+        .iter()
+        .map(|b| {
+            serde_json::from_slice::<Vec<Sent<P::Delta>>>(b)
+                .expect("a process sent deltas this one cannot read")
+                .into_iter()
+        })
+        .collect();
+    (0..evals.len())
+        .map(|i| {
+            let ([lo, hi], d) = all[i % size]
+                .next()
+                .expect("each process sent one result per evaluation of its share");
+            let v = if lo > hi {
+                Interval::EMPTY
+            } else {
+                crate::interval::iv(lo, hi)
+            };
+            (v, d)
         })
         .collect()
 }
@@ -170,6 +264,9 @@ pub struct SearchOptions<'a> {
     pub stop: Option<&'a (dyn Fn() -> bool + Sync)>,
     /// Worker threads of the evaluations (0: all cores; the result does not depend on it).
     pub threads: usize,
+    /// The processes of a distributed search (`None`: this process alone). The time budget
+    /// and the stop hook end the search when they do on some process.
+    pub exchange: Option<&'a dyn Exchange>,
 }
 
 impl SearchOptions<'_> {
@@ -183,6 +280,7 @@ impl SearchOptions<'_> {
             cap: f64::INFINITY,
             stop: None,
             threads: 1,
+            exchange: None,
         }
     }
 }
@@ -315,7 +413,7 @@ pub fn maximize_resumable<P: BallProblem + ?Sized>(
         }
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
-    let workers = Workers::new(o.threads);
+    let workers = Workers::new(o.threads).distributed(o.exchange);
     let mut batch: Vec<Item> = Vec::with_capacity(BATCH);
     let mut evals: Vec<Eval> = Vec::with_capacity(3 * BATCH);
     // `true` when a budget or the stop hook ended the search.
@@ -354,8 +452,10 @@ pub fn maximize_resumable<P: BallProblem + ?Sized>(
             }
             if boxes >= o.max_boxes
                 || (batch.is_empty()
-                    && (o.time_limit.is_some_and(|t| elapsed(&start) >= t)
-                        || o.stop.is_some_and(|f| f())))
+                    && workers.any(
+                        o.time_limit.is_some_and(|t| elapsed(&start) >= t)
+                            || o.stop.is_some_and(|f| f()),
+                    ))
             {
                 heap.push(top);
                 over_budget = true;

@@ -7,8 +7,9 @@ use crate::cubic::DetCubic;
 use crate::orientation::Orientation;
 use crate::predicates::Workspace;
 use gough_core::ball::{
-    dist_range, free_radius, maximize_resumable, start_boxes, BallProver, BoxGrid, Eval, Layered,
-    ProofStats, SearchOptions, SearchRun, SearchState, SharedBallProblem, WitnessSet, Witnesses,
+    dist_range, free_radius, maximize_resumable, start_boxes, BallProver, BoxGrid, Eval, Exchange,
+    Layered, ProofStats, SearchOptions, SearchRun, SearchState, SharedBallProblem, WitnessSet,
+    Witnesses,
 };
 use gough_core::{
     iv, pave, point, Flow, Interval, IntervalBox, Order, PaveOptions, SepFromTest, Sink, Status,
@@ -123,6 +124,11 @@ pub struct MsfsOptions {
     /// Memory budget (bytes) of the singular-set cover; past it the cover keeps coarser
     /// (Pending) boxes, which the ball proofs then subdivide: slower, never less certain.
     pub max_memory: Option<u64>,
+    /// The processes of a distributed search (e.g. MPI ranks; `None`: this process alone):
+    /// each runs the same search and they share out the evaluations (see
+    /// [`gough_core::ball::Exchange`]); the time budget and `cancel` then apply to the
+    /// search only.
+    pub exchange: Option<Arc<dyn Exchange>>,
 }
 
 impl Default for MsfsOptions {
@@ -136,6 +142,7 @@ impl Default for MsfsOptions {
             cancel: None,
             max_proof_boxes: DEFAULT_MAX_PROOF_BOXES,
             max_memory: None,
+            exchange: None,
         }
     }
 }
@@ -492,13 +499,19 @@ impl<'a> Problem<'a> {
             cubic: &orientation_cubic,
             nominal: family.as_ref().map(|f| &f.nominal),
         };
-        let stop_flag = interrupt.clone().or_else(|| opts.cancel.clone());
+        // On a distributed search every process computes the same cover: its time budget and
+        // cancel flag, which could end it at different boxes on each, do not apply.
+        let alone = opts.exchange.is_none();
+        let stop_flag = interrupt
+            .clone()
+            .or_else(|| opts.cancel.clone())
+            .filter(|_| alone);
         let mut sink = CoverSink(Vec::new(), stop_flag, opts.max_memory);
         let popts = PaveOptions {
             eps,
             order: Order::DepthFirst,
             max_boxes: Some(COVER_MAX_BOXES),
-            time_budget: opts.time_limit,
+            time_budget: opts.time_limit.filter(|_| alone),
             threads: opts.threads,
             runner: None,
         };
@@ -682,8 +695,9 @@ struct Job<'w> {
 }
 
 /// What one evaluation of a [`Problem`] changed: witnesses found, proofs and their boxes.
-#[derive(Debug)]
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 pub struct ProblemDelta {
+    #[serde(with = "gough_core::state::boxes")]
     witnesses: Vec<IntervalBox>,
     stats: ProofStats,
     started: u64,
@@ -971,6 +985,7 @@ pub fn certified_msfs_resumable(
             cap: radius_cap(ws, region, opts.ball_in_region),
             stop: Some(&stop),
             threads: opts.threads,
+            exchange: opts.exchange.as_deref(),
         },
         search_resume,
         &mut |p: &Problem, search: &dyn Fn() -> SearchState| {

@@ -1252,8 +1252,9 @@ struct SetJob<'w> {
 
 /// What one evaluation of a [`SetProblem`] changed: witnesses found, proof counters and work,
 /// the worst angles it ended with, the limits' worst angles.
-#[derive(Debug)]
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 pub struct SetDelta {
+    #[serde(with = "gough_core::state::boxes")]
     witnesses: Vec<IntervalBox>,
     stats: ProofStats,
     work: u64,
@@ -1446,6 +1447,7 @@ pub fn certified_set_msfs(
             cap: radius_cap(ws, region, opts.ball_in_region),
             stop: Some(&stop),
             threads: opts.threads,
+            exchange: opts.exchange.as_deref(),
         },
     );
     let center = m.center.as_ref().map(|c| [c[0], c[1], c[2]]);
