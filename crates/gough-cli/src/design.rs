@@ -260,8 +260,9 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
         max_boxes: a.max_boxes,
         time_limit,
         cancel: Some(cancel_flag()?),
+        exchange: exchange(),
     };
-    let pb = progress_bar(a.quiet, "design optimize");
+    let pb = progress_bar(a.quiet || crate::quiet_rank(), "design optimize");
     let threads = crate::common::threads(a.threads);
     let r = with_threads(threads, || {
         optimize(&design, &opts, &mut |p| {
@@ -281,6 +282,15 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
         e => bad(e.to_string()),
     })?;
     pb.finish_and_clear();
+    let code = if r.converged {
+        crate::exit::OK
+    } else {
+        crate::exit::INCOMPLETE
+    };
+    // Across MPI ranks every rank has the result; rank 0 writes it.
+    if crate::quiet_rank() {
+        return Ok(code);
+    }
     let robot_path = match (&a.robot_out, &a.output) {
         (Some(p), _) => p.clone(),
         (None, Some(o)) => o.with_extension("robot.toml"),
@@ -373,11 +383,7 @@ fn run_optimize(a: &OptimizeArgs) -> Result<u8> {
         line.push_str(&format!(" | {s}"));
     }
     outln!("{line}")?;
-    Ok(if r.converged {
-        crate::exit::OK
-    } else {
-        crate::exit::INCOMPLETE
-    })
+    Ok(code)
 }
 
 fn rayon_threads(n: usize) -> usize {
@@ -486,6 +492,14 @@ fn map_csv(r: &MapReport) -> String {
     s
 }
 
+/// The MPI ranks' exchange when the run has more than one (`None` otherwise).
+fn exchange() -> Option<std::sync::Arc<dyn gough_core::ball::Exchange>> {
+    #[cfg(feature = "mpi")]
+    return crate::mpi::exchange();
+    #[cfg(not(feature = "mpi"))]
+    None
+}
+
 fn run_map(a: &MapArgs) -> Result<u8> {
     let design = load(&a.file)?;
     let opts = MapOptions {
@@ -493,8 +507,9 @@ fn run_map(a: &MapArgs) -> Result<u8> {
         steps: a.steps.clone(),
         tol: a.tol,
         cancel: Some(cancel_flag()?),
+        exchange: exchange(),
     };
-    let pb = progress_bar(a.quiet, "design map");
+    let pb = progress_bar(a.quiet || crate::quiet_rank(), "design map");
     let r = with_threads(a.threads, || {
         map(&design, &opts, &|done, total| {
             pb.set_message(format!("{done}/{total} designs"));
@@ -502,6 +517,14 @@ fn run_map(a: &MapArgs) -> Result<u8> {
     })?
     .map_err(|e| bad(e.to_string()))?;
     pb.finish_and_clear();
+    let unconverged = r.points.iter().filter(|p| !p.converged).count();
+    if crate::quiet_rank() {
+        return Ok(if unconverged > 0 {
+            crate::exit::INCOMPLETE
+        } else {
+            crate::exit::OK
+        });
+    }
     if let Some(out) = &a.output {
         let is_csv = out
             .extension()
@@ -544,7 +567,6 @@ fn run_map(a: &MapArgs) -> Result<u8> {
     if let Some(p) = &a.plot {
         crate::design_plot::draw(&design, &r, p, &a.nominal_label)?;
     }
-    let unconverged = r.points.iter().filter(|p| !p.converged).count();
     let best = r.best.map(|i| &r.points[i]);
     outln!(
         "design map {} | {} over {} | {} designs | best grid point: {} | {:.3} s{}",

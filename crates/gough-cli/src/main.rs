@@ -135,13 +135,19 @@ fn main() -> ExitCode {
     if mpi_env.as_ref().is_some_and(mpi::MpiEnv::parallel)
         && !matches!(
             cli.cmd,
-            Cmd::Workspace(_) | Cmd::Singularity(_) | Cmd::Msfs(_)
+            Cmd::Workspace(_)
+                | Cmd::Singularity(_)
+                | Cmd::Msfs(_)
+                | Cmd::Design {
+                    cmd: design::DesignCmd::Optimize(_) | design::DesignCmd::Map(_)
+                }
         )
     {
         if !quiet {
             eprintln!(
-                "error: only `gough workspace`, `gough singularity` and `gough msfs` run across \
-                 MPI ranks (for now); run this command without mpirun, or with one rank"
+                "error: only `gough workspace`, `gough singularity`, `gough msfs` and `gough \
+                 design optimize | map` run across MPI ranks (for now); run this command \
+                 without mpirun, or with one rank"
             );
         }
         return ExitCode::from(exit::BAD_INPUT);

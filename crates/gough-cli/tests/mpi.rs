@@ -240,6 +240,72 @@ fn msfs_with_a_box_budget_is_the_single_process_search() {
     same_output(&["msfs", "--euler", "25,35,0", "--max-boxes", "300"], 3);
 }
 
+/// `v` without its timing and file-name fields, at any depth.
+fn strip(v: serde_json::Value) -> serde_json::Value {
+    match v {
+        serde_json::Value::Object(m) => m
+            .into_iter()
+            .filter(|(k, _)| k != "elapsed_s" && k != "robot_file")
+            .map(|(k, v)| (k, strip(v)))
+            .collect(),
+        serde_json::Value::Array(a) => a.into_iter().map(strip).collect(),
+        v => v,
+    }
+}
+
+/// `design ARGS` without MPI and on 2 ranks: the same exit code, JSON (but for its times and
+/// file names) and, for `optimize`, robot file.
+fn same_design(args: &[&str], ranks: usize) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for n in [0, ranks] {
+        let f = dir.path().join(format!("out{n}.json"));
+        let mut a: Vec<&str> = vec!["design"];
+        a.extend(args);
+        let fs = f.to_str().unwrap().to_string();
+        a.extend(["--quiet", "-o", &fs]);
+        let o = run(n, &a, &[]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{n} ranks: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 1);
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+        let robot = std::fs::read_to_string(f.with_extension("robot.toml")).ok();
+        outs.push((strip(json), robot));
+    }
+    assert!(outs[0] == outs[1], "{ranks} ranks: the output differs");
+}
+
+#[test]
+fn design_optimize_and_map_are_the_single_process_runs() {
+    same_design(
+        &[
+            "optimize",
+            "../../designs/semi-regular-2.toml",
+            "--tol",
+            "1e-2",
+        ],
+        2,
+    );
+    same_design(
+        &[
+            "map",
+            "../../designs/semi-regular-2.toml",
+            "--vary",
+            "base_radius,platform_radius",
+            "--steps",
+            "3,2",
+            "--tol",
+            "1e-3",
+        ],
+        3,
+    );
+}
+
 /// A rank that dies in the middle of an MSFS search.
 #[test]
 fn a_dead_rank_leaves_no_msfs_file() {

@@ -412,6 +412,7 @@ fn the_reference_grid_lies_under_the_bracket_and_inside_the_map() {
             steps: vec![3, 3],
             tol: 1e-4,
             cancel: None,
+            exchange: None,
         },
         &|_, _| {},
     )

@@ -19,8 +19,9 @@ pub use free::{
 pub use greedy::{alg_b, alg_c, GreedyBall};
 pub use grid::{BoxGrid, MAX_QUERY_CELLS};
 pub use search::{
-    enclose_shared, maximize, maximize_resumable, maximize_with, BallProblem, Eval, Exchange,
-    HeapItem, MaxBall, SearchOptions, SearchRun, SearchState, SharedBallProblem, Workers, BATCH,
+    enclose_shared, maximize, maximize_resumable, maximize_with, share_map, BallProblem, Eval,
+    Exchange, HeapItem, MaxBall, SearchOptions, SearchRun, SearchState, SharedBallProblem, Workers,
+    BATCH,
 };
 pub use witness::{
     corner_sign_change, zero_on_segment, Layered, WitnessSet, Witnesses, SEGMENT_GROWTH,

@@ -196,8 +196,7 @@ fn distributed<P: SharedBallProblem + ?Sized>(
     workers: &Workers,
     x: &dyn Exchange,
 ) -> Vec<(Interval, P::Delta)> {
-    let (rank, size) = (x.rank(), x.size());
-    let mine: Vec<&Eval> = evals.iter().skip(rank).step_by(size).collect();
+    let mine: Vec<&Eval> = evals.iter().skip(x.rank()).step_by(x.size()).collect();
     let done: Vec<Sent<P::Delta>> = workers.map(&mine, |e| {
         let (v, d) = p.enclose_shared(e);
         let ends = if v.is_empty() {
@@ -207,27 +206,56 @@ fn distributed<P: SharedBallProblem + ?Sized>(
         };
         (ends, d)
     });
-    let bytes = serde_json::to_vec(&done).expect("a delta serialises");
-    let mut all: Vec<std::vec::IntoIter<Sent<P::Delta>>> = x
-        .all_gather(bytes)
-        .iter()
-        .map(|b| {
-            serde_json::from_slice::<Vec<Sent<P::Delta>>>(b)
-                .expect("a process sent deltas this one cannot read")
-                .into_iter()
-        })
-        .collect();
-    (0..evals.len())
-        .map(|i| {
-            let ([lo, hi], d) = all[i % size]
-                .next()
-                .expect("each process sent one result per evaluation of its share");
+    gather(x, done, evals.len())
+        .into_iter()
+        .map(|([lo, hi], d)| {
             let v = if lo > hi {
                 Interval::EMPTY
             } else {
                 crate::interval::iv(lo, hi)
             };
             (v, d)
+        })
+        .collect()
+}
+
+/// `f` of each item, in order: on one process on the global thread pool; on the processes of
+/// `x`, each computes the items of index `rank (mod size)` and every process gets all results
+/// (read back from their serialised form, so every process holds the same values).
+pub fn share_map<T: Sync, R: Send + Serialize + DeserializeOwned>(
+    x: Option<&dyn Exchange>,
+    items: &[T],
+    f: impl Fn(&T) -> R + Sync + Send,
+) -> Vec<R> {
+    match x.filter(|x| x.size() > 1) {
+        None => items.par_iter().map(f).collect(),
+        Some(x) => {
+            let mine: Vec<&T> = items.iter().skip(x.rank()).step_by(x.size()).collect();
+            let done: Vec<R> = mine.par_iter().map(|t| f(t)).collect();
+            gather(x, done, items.len())
+        }
+    }
+}
+
+/// Every process's results of its share (`mine`: of the items of index `rank (mod size)`),
+/// in item order.
+fn gather<R: Serialize + DeserializeOwned>(x: &dyn Exchange, mine: Vec<R>, n: usize) -> Vec<R> {
+    let bytes = serde_json::to_vec(&mine).expect("a result serialises");
+    let mut all: Vec<std::vec::IntoIter<R>> = x
+        .all_gather(bytes)
+        .iter()
+        .map(|b| {
+            serde_json::from_slice::<Vec<R>>(b)
+                .expect("a process sent results this one cannot read")
+                .into_iter()
+        })
+        .collect();
+    let size = all.len();
+    (0..n)
+        .map(|i| {
+            all[i % size]
+                .next()
+                .expect("each process sent one result per item of its share")
         })
         .collect()
 }

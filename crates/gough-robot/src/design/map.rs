@@ -3,6 +3,7 @@
 
 use super::file::{Design, DesignError, ObjectiveKind};
 use super::optimize::evaluate;
+use gough_core::ball::{share_map, Exchange};
 use gough_core::IntervalBox;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -19,10 +20,13 @@ pub struct MapOptions {
     /// MSFS tolerance per grid point (mm; the volume objective uses the design's `eps`).
     pub tol: f64,
     pub cancel: Option<Arc<AtomicBool>>,
+    /// The processes of a distributed map (e.g. MPI ranks; `None`: this process alone): the
+    /// grid points are shared out and every process gets every point.
+    pub exchange: Option<Arc<dyn Exchange>>,
 }
 
 /// One grid point.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MapPoint {
     /// The varied parameters' values.
     pub values: Vec<f64>,
@@ -123,41 +127,51 @@ pub fn map(
     let total: usize = opts.steps.iter().product();
     let nominal = design.nominal();
     let done = AtomicUsize::new(0);
-    let points: Vec<Result<MapPoint, DesignError>> = (0..total)
-        .into_par_iter()
-        .map(|p| {
-            let mut d = nominal.clone();
-            let mut values = Vec::with_capacity(idx.len());
-            let mut rest = p;
-            for (a, &k) in axes.iter().zip(&idx) {
-                let v = a[rest % a.len()];
-                rest /= a.len();
-                d[k] = v;
-                values.push(v);
-            }
-            let out = if design.meets(&d) {
-                let ev = if design.objective.kind == ObjectiveKind::TotalWorkspaceVolume {
-                    super::volume::member(design, &region, &d)?.0
-                } else {
-                    evaluate(design, &region, &d, opts.tol, opts.cancel.clone())?.0
-                };
-                MapPoint {
-                    values,
-                    bracket: Some([ev.lo, ev.hi]),
-                    converged: ev.converged,
-                }
+    let point = |p: usize| -> Result<MapPoint, DesignError> {
+        let mut d = nominal.clone();
+        let mut values = Vec::with_capacity(idx.len());
+        let mut rest = p;
+        for (a, &k) in axes.iter().zip(&idx) {
+            let v = a[rest % a.len()];
+            rest /= a.len();
+            d[k] = v;
+            values.push(v);
+        }
+        let out = if design.meets(&d) {
+            let ev = if design.objective.kind == ObjectiveKind::TotalWorkspaceVolume {
+                super::volume::member(design, &region, &d)?.0
             } else {
-                MapPoint {
-                    values,
-                    bracket: None,
-                    converged: true,
-                }
+                evaluate(design, &region, &d, opts.tol, opts.cancel.clone())?.0
             };
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-            Ok(out)
-        })
-        .collect();
-    let points = points.into_iter().collect::<Result<Vec<_>, _>>()?;
+            MapPoint {
+                values,
+                bracket: Some([ev.lo, ev.hi]),
+                converged: ev.converged,
+            }
+        } else {
+            MapPoint {
+                values,
+                bracket: None,
+                converged: true,
+            }
+        };
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+        Ok(out)
+    };
+    let grid: Vec<usize> = (0..total).collect();
+    let points: Vec<MapPoint> = match opts.exchange.as_deref() {
+        None => grid
+            .par_iter()
+            .map(|&p| point(p))
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect::<Result<_, _>>()?,
+        // Errors as their messages: each process's results go to the others.
+        Some(x) => share_map(Some(x), &grid, |&p| point(p).map_err(|e| e.to_string()))
+            .into_iter()
+            .collect::<Result<_, _>>()
+            .map_err(DesignError::Objective)?,
+    };
     let best = (0..points.len())
         .filter(|&i| points[i].bracket.is_some())
         .max_by(|&a, &b| {

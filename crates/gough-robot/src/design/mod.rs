@@ -16,5 +16,6 @@ pub use file::{
 };
 pub use map::{map, MapOptions, MapPoint, MapReport};
 pub use optimize::{
-    evaluate, optimize, Evaluation, OptimizeOptions, OptimizeProgress, OptimizeReport, Optimum,
+    evaluate, evaluate_with, optimize, Evaluation, OptimizeOptions, OptimizeProgress,
+    OptimizeReport, Optimum,
 };

@@ -8,8 +8,8 @@ use crate::model::{Model, MsfsReport};
 use crate::msfs::MsfsOptions;
 use crate::robot::Robot;
 use crate::set_predicates::SetMode;
+use gough_core::ball::{share_map, Exchange};
 use gough_core::IntervalBox;
-use rayon::prelude::*;
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
@@ -37,11 +37,28 @@ pub struct OptimizeOptions {
     pub max_boxes: u64,
     pub time_limit: Option<Duration>,
     pub cancel: Option<Arc<AtomicBool>>,
+    /// The processes of a distributed search (e.g. MPI ranks; `None`: this process alone):
+    /// each runs the same search, the bounds of each batch of nodes, the candidates and each
+    /// member's MSFS are shared out, and the time limit and `cancel` stop every process at the
+    /// same node.
+    pub exchange: Option<Arc<dyn Exchange>>,
 }
 
 impl OptimizeOptions {
     /// Why a search that processed `nodes` since `start` must stop (a budget), if it must.
     pub(super) fn budget_stop(&self, nodes: u64, start: Instant) -> Option<String> {
+        let stop = self.local_stop(nodes, start);
+        match &self.exchange {
+            // Asked of every process at the same node: the same answer on each.
+            Some(x) if x.any(stop.is_some()) => {
+                Some(stop.unwrap_or_else(|| "stopped at the time limit or on request".into()))
+            }
+            Some(_) => None,
+            None => stop,
+        }
+    }
+
+    fn local_stop(&self, nodes: u64, start: Instant) -> Option<String> {
         if nodes >= self.max_boxes {
             Some(format!("stopped at the node budget ({})", self.max_boxes))
         } else if self.time_limit.is_some_and(|t| start.elapsed() >= t) {
@@ -66,6 +83,7 @@ impl Default for OptimizeOptions {
             max_boxes: 2_000_000,
             time_limit: None,
             cancel: None,
+            exchange: None,
         }
     }
 }
@@ -133,6 +151,18 @@ pub fn evaluate(
     tol: f64,
     cancel: Option<Arc<AtomicBool>>,
 ) -> Result<(Evaluation, MsfsReport), DesignError> {
+    evaluate_with(design, region, d, tol, cancel, None)
+}
+
+/// [`evaluate`] on the processes of `exchange` (see [`MsfsOptions::exchange`]).
+pub fn evaluate_with(
+    design: &Design,
+    region: &IntervalBox,
+    d: &[f64],
+    tol: f64,
+    cancel: Option<Arc<AtomicBool>>,
+    exchange: Option<Arc<dyn Exchange>>,
+) -> Result<(Evaluation, MsfsReport), DesignError> {
     let robot = design.robot_at(d)?;
     let model = match &design.objective.orientation {
         DesignOrientation::Point(o) => Model::new(robot, o.clone(), Some(*region))?,
@@ -145,6 +175,7 @@ pub fn evaluate(
         ball_in_region: design.objective.ball_in_region,
         threads: 1,
         cancel,
+        exchange,
         ..MsfsOptions::default()
     })?;
     let (lo, hi) = match rep.radius() {
@@ -231,7 +262,14 @@ pub fn optimize(
                 evaluated: &mut Vec<Evaluation>,
                 best: &mut Option<(Evaluation, MsfsReport)>| {
         let tol = (tol_eff(hi) / 4.0).max(MIN_MSFS_TOL);
-        let (ev, rep) = evaluate(design, &region, d, tol, opts.cancel.clone())?;
+        let (ev, rep) = evaluate_with(
+            design,
+            &region,
+            d,
+            tol,
+            opts.cancel.clone(),
+            opts.exchange.clone(),
+        )?;
         evaluated.push(ev.clone());
         if best.as_ref().is_none_or(|(b, _)| ev.lo > b.lo) {
             *best = Some((ev, rep));
@@ -253,7 +291,14 @@ pub fn optimize(
         } else {
             MsfsOptions::default().tol
         };
-        let (ev, msfs) = evaluate(design, &region, &d, tol, opts.cancel.clone())?;
+        let (ev, msfs) = evaluate_with(
+            design,
+            &region,
+            &d,
+            tol,
+            opts.cancel.clone(),
+            opts.exchange.clone(),
+        )?;
         let (mut lo, mut hi) = (ev.lo, ev.hi);
         let converged = msfs.converged() && hi - lo <= tol_eff(hi).max(tol);
         if lo > hi {
@@ -283,6 +328,7 @@ pub fn optimize(
             elapsed_s: start.elapsed().as_secs_f64(),
         });
     }
+    let exchange = opts.exchange.as_deref();
     let root_x = bounder.root();
     let root = bounder.bound(&root_x, &[[0.0; 3]; 12], true);
     let nominal_d = design.nominal();
@@ -336,10 +382,9 @@ pub fn optimize(
                     None => break,
                 }
             }
-            let mut cands: Vec<(Vec<f64>, f64)> = tops
-                .par_iter()
-                .map(|n| bounder.polish(&n.item.x, &n.item.worst))
-                .collect();
+            let mut cands: Vec<(Vec<f64>, f64)> = share_map(exchange, &tops, |n| {
+                bounder.polish(&n.item.x, &n.item.worst)
+            });
             if let (Some((b, rep)), Some(top)) = (&best, tops.first()) {
                 if let Some(c) = rep.center() {
                     cands.push(bounder.improve(&b.design, c, &top.item.worst));
@@ -369,24 +414,27 @@ pub fn optimize(
             }
         }
         let bounder = &bounder;
-        let children: Vec<Child> = batch
-            .par_iter()
-            .flat_map_iter(|n| {
-                let (k, x0) = (n.item.split, &n.item.x);
-                let c = mid(x0[k]);
-                let halves = if c > x0[k][0] && c < x0[k][1] {
-                    vec![[x0[k][0], c], [c, x0[k][1]]]
-                } else {
-                    Vec::new()
-                };
-                halves.into_iter().map(move |h| {
+        let children: Vec<Child> = share_map(exchange, &batch, |n| {
+            let (k, x0) = (n.item.split, &n.item.x);
+            let c = mid(x0[k]);
+            let halves = if c > x0[k][0] && c < x0[k][1] {
+                vec![[x0[k][0], c], [c, x0[k][1]]]
+            } else {
+                Vec::new()
+            };
+            halves
+                .into_iter()
+                .map(|h| {
                     let mut x = x0.clone();
                     x[k] = h;
                     let b = bounder.bound(&x, &n.item.worst, false);
                     (x, b.ub, b.split, b.worst)
                 })
-            })
-            .collect();
+                .collect::<Vec<Child>>()
+        })
+        .into_iter()
+        .flatten()
+        .collect();
         nodes += children.len() as u64;
         let lo = lo_of(&best);
         for (x, ub, split, worst) in children {
