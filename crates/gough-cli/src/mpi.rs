@@ -267,7 +267,7 @@ fn wait_lead(world: &SimpleCommunicator) -> i32 {
 /// A message that breaks the protocol: this rank ends the job (the run cannot go on, and the
 /// other ranks would wait for it).
 fn fatal(msg: &str) -> ! {
-    eprintln!("error: distributed paving: {msg}");
+    eprintln!("error: distributed run: {msg}");
     let _ = std::io::stderr().flush();
     SimpleCommunicator::world().abort(i32::from(crate::exit::FAILURE))
 }
@@ -505,6 +505,10 @@ pub struct WorldExchange {
     die_after: Option<usize>,
     /// Exchanges so far.
     done: AtomicUsize,
+    /// `GOUGH_MPI_TRACE`: on rank 0, one line per exchange.
+    trace: Option<Mutex<std::io::BufWriter<std::fs::File>>>,
+    /// When the last exchange ended (the time since is the rank's own work).
+    last: Mutex<Instant>,
 }
 
 impl gough_core::ball::Exchange for WorldExchange {
@@ -526,6 +530,7 @@ impl gough_core::ball::Exchange for WorldExchange {
             std::process::abort();
         }
         let n = usize::try_from(world.size()).unwrap_or(1);
+        let entered = Instant::now();
         let Ok(len) = mpi::Count::try_from(mine.len()) else {
             fatal("an MSFS message is larger than MPI can send at once");
         };
@@ -543,6 +548,15 @@ impl gough_core::ball::Exchange for WorldExchange {
         {
             let mut part = PartitionMut::new(&mut buf[..], &lens[..], &displs[..]);
             world.all_gather_varcount_into(&mine[..], &mut part);
+        }
+        if let Some(t) = &self.trace {
+            let mut last = self.last.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let work = entered.duration_since(*last).as_secs_f64();
+            let wait = entered.elapsed().as_secs_f64();
+            *last = Instant::now();
+            let sizes: Vec<String> = lens.iter().map(ToString::to_string).collect();
+            let mut w = t.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let _ = writeln!(w, "{done},{work},{wait},{}", sizes.join(" "));
         }
         lens.iter()
             .zip(&displs)
@@ -574,10 +588,26 @@ pub fn exchange() -> Option<Arc<dyn gough_core::ball::Exchange>> {
     }
     // From here a failing rank must end the whole job (the others wait in collectives).
     ARMED.store(true, Ordering::SeqCst);
+    let trace = match std::env::var_os("GOUGH_MPI_TRACE") {
+        Some(p) if rank_size().0 == 0 => match std::fs::File::create(&p) {
+            Ok(f) => {
+                let mut w = std::io::BufWriter::new(f);
+                let _ = writeln!(w, "exchange,work_seconds,wait_seconds,bytes_per_rank");
+                Some(Mutex::new(w))
+            }
+            Err(e) => fatal(&format!(
+                "cannot create the trace file {}: {e}",
+                std::path::Path::new(&p).display()
+            )),
+        },
+        _ => None,
+    };
     Some(Arc::new(WorldExchange {
         die_after: std::env::var("GOUGH_MPI_TEST_DIE_AFTER")
             .ok()
             .and_then(|v| v.parse::<usize>().ok()),
         done: AtomicUsize::new(0),
+        trace,
+        last: Mutex::new(Instant::now()),
     }))
 }

@@ -408,7 +408,7 @@ fn json_round_trips_and_exact_robots_serialise_as_before() {
 }
 
 #[test]
-fn the_paper_msfs_and_the_msfs_over_a_set_refuse_a_family() {
+fn the_paper_msfs_refuses_a_family_and_the_msfs_over_a_set_is_robust() {
     let fam = Robot::from_toml_str(FAMILY).unwrap();
     let m = Model::new(fam.clone(), Orientation::identity(), None).unwrap();
     // The certified MSFS gives the robust ball (see tests/robust_msfs.rs).
@@ -426,13 +426,12 @@ fn the_paper_msfs_and_the_msfs_over_a_set_refuse_a_family() {
     );
     let set =
         gough_robot::OrientationSet::euler_range([-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]).unwrap();
-    // Pavings over a set are robust (tests/set_family.rs); the MSFS over a set is refused.
+    // Pavings and the MSFS over a set are robust (tests/set_family.rs): the ball over the set
+    // is no larger than at the identity.
     let sm = Model::with_orientation_set(fam, set, gough_robot::SetMode::Total, None).unwrap();
-    let e = sm.msfs(&o).unwrap_err();
-    assert!(
-        matches!(&e, ModelError::Option(s) if s.contains("tolerances")),
-        "{e}"
-    );
+    let over_set = sm.msfs(&o).unwrap().radius().unwrap();
+    let at_identity = m.msfs(&o).unwrap().radius().unwrap();
+    assert!(over_set.lo <= at_identity.hi.unwrap());
     // The exact det J ≡ 0 test needs exact inputs.
     assert!(!m.det_identically_zero());
 }
