@@ -550,7 +550,10 @@ impl gough_core::ball::Exchange for WorldExchange {
             world.all_gather_varcount_into(&mine[..], &mut part);
         }
         if let Some(t) = &self.trace {
-            let mut last = self.last.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut last = self
+                .last
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
             let work = entered.duration_since(*last).as_secs_f64();
             let wait = entered.elapsed().as_secs_f64();
             *last = Instant::now();

@@ -3,6 +3,7 @@
 //! (joint angles and an independent segment distance), and the no-op cases.
 
 use gough_robot::{Active, Model, MsfsOptions, MsfsResult, Orientation, Robot};
+use gough_test_support::geom::{dot, mul as rot, segment_distance_grid, sub};
 use gough_test_support::{reference, Rng};
 
 const JOINTS: &str = include_str!("../../../robots/table4-joints.toml");
@@ -54,10 +55,6 @@ fn angle(l: [f64; 3], v: [f64; 3]) -> f64 {
     let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt()
         * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     (dot / n).clamp(-1.0, 1.0).acos().to_degrees()
-}
-
-fn rot(q: [[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| q[i][0] * v[0] + q[i][1] * v[1] + q[i][2] * v[2])
 }
 
 /// Stroke and joint-angle slacks at `p` (mm and degrees; positive: holds).
@@ -150,32 +147,6 @@ fn limits_that_never_bind_reproduce_the_nominal_ball() {
     }
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// Segment distance by nested golden-section-free sampling: the minimum over a fine grid of
-/// the first parameter of the exact point-to-segment distance (a lower-accuracy, independent
-/// method: its value is at most 1e-3 mm above the true distance here).
-fn segment_distance(p1: [f64; 3], q1: [f64; 3], p2: [f64; 3], q2: [f64; 3]) -> f64 {
-    let d = sub(q2, p2);
-    let pt = |x: [f64; 3]| {
-        let t = (dot(sub(x, p2), d) / dot(d, d)).clamp(0.0, 1.0);
-        let y = [p2[0] + t * d[0], p2[1] + t * d[1], p2[2] + t * d[2]];
-        dot(sub(x, y), sub(x, y)).sqrt()
-    };
-    let n = 20_000;
-    (0..=n)
-        .map(|i| {
-            let s = i as f64 / n as f64;
-            pt([0, 1, 2].map(|k| p1[k] + s * (q1[k] - p1[k])))
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 #[test]
 fn interference_limited_balls_match_the_reference_and_are_free_of_interference() {
     let robot = Robot::from_toml_str(LEGS).unwrap();
@@ -226,7 +197,13 @@ fn interference_limited_balls_match_the_reference_and_are_free_of_interference()
                 "{p:?} leg {i}: {len}"
             );
             for j in i + 1..6 {
-                let d = segment_distance(robot.legs[i].base, tops[i], robot.legs[j].base, tops[j]);
+                let d = segment_distance_grid(
+                    robot.legs[i].base,
+                    tops[i],
+                    robot.legs[j].base,
+                    tops[j],
+                    20_000,
+                );
                 assert!(d >= 45.0 - 1e-7, "{p:?} legs {i}-{j}: {d}");
             }
         }
@@ -286,7 +263,8 @@ fn the_example_robot_gives_a_robust_ball_free_of_every_limit() {
             .collect();
         for i in 0..6 {
             for j in i + 1..6 {
-                let d = segment_distance(m.legs[i].base, tops[i], m.legs[j].base, tops[j]);
+                let d =
+                    segment_distance_grid(m.legs[i].base, tops[i], m.legs[j].base, tops[j], 20_000);
                 assert!(d >= 30.0 - 1e-7, "{p:?} legs {i}-{j}: {d}");
             }
         }

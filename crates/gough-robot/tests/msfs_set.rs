@@ -8,6 +8,7 @@ use gough_robot::{
     Active, CertifiedResult, Model, MsfsOptions, MsfsReport, MsfsResult, Orientation,
     OrientationSet, Robot, SetMode,
 };
+use gough_test_support::geom::euler_zyx as rot;
 use gough_test_support::{reference, Rng};
 
 const TOL: f64 = 1e-6;
@@ -41,17 +42,6 @@ fn single_msfs(q: [f64; 3]) -> MsfsReport {
 fn bracket(r: &MsfsReport) -> (f64, f64) {
     let rad = r.radius().expect("a bracket");
     (rad.lo, rad.hi.expect("hi"))
-}
-
-/// `Rz(psi)·Ry(theta)·Rx(phi)` (degrees), written here independently of the library.
-fn rot(e: [f64; 3]) -> [[f64; 3]; 3] {
-    let (a, b, c) = (e[0].to_radians(), e[1].to_radians(), e[2].to_radians());
-    let (sa, ca, sb, cb, sc, cc) = (a.sin(), a.cos(), b.sin(), b.cos(), c.sin(), c.cos());
-    [
-        [cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa],
-        [sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa],
-        [-sb, cb * sa, cb * ca],
-    ]
 }
 
 /// Leg vectors `l_i = p + Q b_i − a_i` and `u_i = Q b_i`.

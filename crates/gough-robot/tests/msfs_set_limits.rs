@@ -7,6 +7,7 @@ use gough_robot::{
     Active, CertifiedResult, Model, MsfsOptions, MsfsReport, MsfsResult, OrientationSet, Robot,
     SetMode,
 };
+use gough_test_support::geom::{euler_zyx as rot, mul, segment_distance_grid};
 use gough_test_support::{reference, Rng};
 
 const JOINTS: &str = include_str!("../../../robots/table4-joints.toml");
@@ -34,23 +35,6 @@ fn certified(r: &MsfsReport) -> &CertifiedResult {
 fn bracket(r: &MsfsReport) -> (f64, f64) {
     let rad = certified(r).radius.as_ref().expect("a radius");
     (rad.lo, rad.hi.expect("hi"))
-}
-
-/// `Rz(psi)·Ry(theta)·Rx(phi)` (degrees), written out independently.
-fn rot(e: [f64; 3]) -> [[f64; 3]; 3] {
-    let [a, b, c] = e.map(f64::to_radians);
-    let (sa, ca) = a.sin_cos();
-    let (sb, cb) = b.sin_cos();
-    let (sc, cc) = c.sin_cos();
-    [
-        [cc * cb, cc * sb * sa - sc * ca, cc * sb * ca + sc * sa],
-        [sc * cb, sc * sb * sa + cc * ca, sc * sb * ca - cc * sa],
-        [-sb, cb * sa, cb * ca],
-    ]
-}
-
-fn mul(q: [[f64; 3]; 3], v: [f64; 3]) -> [f64; 3] {
-    [0, 1, 2].map(|i| q[i][0] * v[0] + q[i][1] * v[1] + q[i][2] * v[2])
 }
 
 fn angle(l: [f64; 3], v: [f64; 3]) -> f64 {
@@ -208,32 +192,6 @@ fn a_tighter_joint_limit_never_admits_a_larger_ball_over_a_set() {
     assert!(last_hi < plain.0, "{last_hi} vs {plain:?}");
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-/// Segment distance: the minimum over a fine grid of the first segment's parameter of the
-/// exact point-to-segment distance (at most ~1e-3 mm above the true distance here).
-fn segment_distance(p1: [f64; 3], q1: [f64; 3], p2: [f64; 3], q2: [f64; 3]) -> f64 {
-    let d = sub(q2, p2);
-    let pt = |x: [f64; 3]| {
-        let t = (dot(sub(x, p2), d) / dot(d, d)).clamp(0.0, 1.0);
-        let y = [p2[0] + t * d[0], p2[1] + t * d[1], p2[2] + t * d[2]];
-        dot(sub(x, y), sub(x, y)).sqrt()
-    };
-    let n = 4000;
-    (0..=n)
-        .map(|i| {
-            let s = f64::from(i) / f64::from(n);
-            pt([0, 1, 2].map(|k| p1[k] + s * (q1[k] - p1[k])))
-        })
-        .fold(f64::INFINITY, f64::min)
-}
-
 #[test]
 fn an_interference_limited_set_ball_matches_the_reference_and_is_free_of_interference() {
     let doc = reference("msfs_set_limits.json");
@@ -280,8 +238,13 @@ fn an_interference_limited_set_ball_matches_the_reference_and_is_free_of_interfe
             .collect();
         for i in 0..6 {
             for j in i + 1..6 {
-                let dist =
-                    segment_distance(robot.legs[i].base, tops[i], robot.legs[j].base, tops[j]);
+                let dist = segment_distance_grid(
+                    robot.legs[i].base,
+                    tops[i],
+                    robot.legs[j].base,
+                    tops[j],
+                    4000,
+                );
                 assert!(dist >= d - 1e-6, "legs {i}-{j}: {dist} at {p:?}, {a:?}");
             }
         }

@@ -8,6 +8,7 @@ use gough_core::IntervalBox;
 use gough_robot::model::{CertifiedResult, MsfsResult};
 use gough_robot::robot::TABLE4_TOML;
 use gough_robot::{Model, MsfsOptions, Orientation, Robot};
+use gough_test_support::geom::euler_zyx as rot;
 use gough_test_support::{reference, Rng};
 
 const FAMILY: &str = include_str!("../../../robots/table4-tolerances.toml");
@@ -30,25 +31,6 @@ fn certified(robot: &Robot, o: Orientation, opts: &MsfsOptions) -> CertifiedResu
 fn bracket(c: &CertifiedResult) -> (f64, f64) {
     let r = c.radius.expect("a bracket");
     (r.lo, r.hi.unwrap())
-}
-
-fn rot(euler: [f64; 3]) -> [[f64; 3]; 3] {
-    let [phi, th, psi] = euler.map(f64::to_radians);
-    let (cx, sx, cy, sy, cz, sz) = (
-        phi.cos(),
-        phi.sin(),
-        th.cos(),
-        th.sin(),
-        psi.cos(),
-        psi.sin(),
-    );
-    let rx = [[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]];
-    let ry = [[cy, 0.0, sy], [0.0, 1.0, 0.0], [-sy, 0.0, cy]];
-    let rz = [[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]];
-    let mul = |a: [[f64; 3]; 3], b: [[f64; 3]; 3]| {
-        std::array::from_fn(|r| std::array::from_fn(|c| (0..3).map(|k| a[r][k] * b[k][c]).sum()))
-    };
-    mul(mul(rz, ry), rx)
 }
 
 type Member = [([f64; 3], [f64; 3], [f64; 2]); 6];

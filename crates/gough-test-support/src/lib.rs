@@ -5,7 +5,8 @@
 //! - [`reference()`]: reads one file of `data/reference/`, the values computed independently of
 //!   this code (see `data/reference/README.md`);
 //! - [`fuzz_cases`] and [`fuzz_config`]: the case counts of the fuzz suites, scaled by the
-//!   environment variable `GOUGH_FUZZ_CASES` (see `docs/fuzzing.md`).
+//!   environment variable `GOUGH_FUZZ_CASES` (see `docs/fuzzing.md`);
+//! - [`geom`]: plain f64 rotations, products and segment distances for independent checks.
 //!
 //! ```
 //! use gough_test_support::Rng;
@@ -15,6 +16,8 @@
 //! assert!((-2.0..3.0).contains(&x));
 //! assert_eq!(x, b.range(-2.0, 3.0));
 //! ```
+
+pub mod geom;
 
 use std::path::PathBuf;
 
