@@ -24,10 +24,36 @@ use crate::kin::{self, M3, V3};
 use crate::robot::{JointLimit, Robot};
 use gough_core::interval::sin_cos_deg;
 use gough_core::{point, Interval, IntervalBox, SepCone, Test, Verdict};
+use std::cell::RefCell;
+
+/// Limit angles whose enclosures a thread keeps.
+const LIMIT_ANGLES: usize = 16;
+
+thread_local! {
+    static LIMIT_SIN_COS: RefCell<Vec<(u64, (Interval, Interval))>> = const { RefCell::new(Vec::new()) };
+}
+
+/// [`sin_cos_deg`] of a joint's limit angle, kept per thread (a robot has a few such angles,
+/// and the joint tests are built for every orientation they are evaluated at).
+pub(crate) fn limit_sin_cos(deg: f64) -> (Interval, Interval) {
+    LIMIT_SIN_COS.with(|c| {
+        let mut c = c.borrow_mut();
+        let key = deg.to_bits();
+        if let Some((_, v)) = c.iter().find(|(k, _)| *k == key) {
+            return *v;
+        }
+        let v = sin_cos_deg(deg);
+        if c.len() >= LIMIT_ANGLES {
+            c.clear();
+        }
+        c.push((key, v));
+        v
+    })
+}
 
 /// The cone separator of one limit `l·v ≥ cos α |v| |l|`, `l = p − centre`, `|v| = |axis0|`.
 fn cone(center: V3<Interval>, axis: V3<Interval>, axis0: [f64; 3], max_angle: f64) -> SepCone {
-    let (_, c) = sin_cos_deg(max_angle);
+    let (_, c) = limit_sin_cos(max_angle);
     let norm = kin::norm2(axis0.map(point)).sqrt();
     SepCone::new([0, 1, 2], center, axis, c * norm)
 }

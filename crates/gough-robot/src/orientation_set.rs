@@ -263,6 +263,15 @@ impl OrientationSet {
     /// An interval matrix containing every rotation of the set whose angles lie in `b`.
     #[must_use]
     pub fn enclose(&self, b: &AngleBox) -> Orientation {
+        Orientation {
+            q: self.enclose_q(b),
+            label: self.label(),
+        }
+    }
+
+    /// [`OrientationSet::enclose`]'s matrix alone (no label: for inner loops).
+    #[must_use]
+    pub fn enclose_q(&self, b: &AngleBox) -> M3<Interval> {
         let (o, l) = (point(0.0), point(1.0));
         let q = match self {
             Self::EulerRange { .. } => {
@@ -298,11 +307,13 @@ impl OrientationSet {
             }
         };
         // The entries of a rotation lie in [−1, 1]: cut the rounding excess of the products.
-        let q = q.map(|row| row.map(|e| e.intersection(iv(-1.0, 1.0))));
-        Orientation {
-            q,
-            label: self.label(),
-        }
+        q.map(|row| row.map(|e| e.intersection(iv(-1.0, 1.0))))
+    }
+
+    /// [`OrientationSet::at`]'s matrix alone (no label: for inner loops).
+    #[must_use]
+    pub fn at_q(&self, a: [f64; 3]) -> M3<Interval> {
+        self.enclose_q(&a.map(|v| [v, v]))
     }
 
     /// Enclosures of the partial derivatives `∂Q/∂θ_k` (per degree) over the sub-box `b`, for

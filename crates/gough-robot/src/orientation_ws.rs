@@ -819,7 +819,7 @@ impl Ctx<'_> {
     /// Certified test of a sub-box (a point box at one orientation included). With `full`, det
     /// J is also tried when a leg is undecided (to find singular boxes).
     fn test(&self, b: &AngleBox, full: bool) -> Verdict {
-        let q = self.set.enclose(b).q;
+        let q = self.set.enclose_q(b);
         let (u, l) = self.legs(&q);
         let thin = OrientationSet::is_point(b);
         let vary: Vec<usize> = (0..3).filter(|&k| b[k][0] < b[k][1]).collect();
@@ -827,7 +827,7 @@ impl Ctx<'_> {
         let (qm, um, lm, d, off) = if thin {
             (q, u, l, None, [point(0.0); 3])
         } else {
-            let qm = self.set.at(m).q;
+            let qm = self.set.at_q(m);
             let (um, lm) = self.legs(&qm);
             let d = match self.shape {
                 Shape::Box { .. } => self.set.enclose_derivatives(b),

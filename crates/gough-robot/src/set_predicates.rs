@@ -271,7 +271,7 @@ impl SetTree {
                 let mid = OrientationSet::mid(&n.angles);
                 let at_mid = DetCubic::new(&self.robot, &self.set.at(mid));
                 let node = if n.thin { &at_mid } else { self.cubic(n) };
-                let q = self.set.enclose(&n.angles).q;
+                let q = self.set.enclose_q(&n.angles);
                 let dq = self.set.enclose_derivatives(&n.angles);
                 DetCubic::family_over_orientations(&self.robot, &at_mid, node, &q, &dq, n.offsets)
                     .map(Box::new)
@@ -293,7 +293,7 @@ impl SetTree {
                 let point_box = mid.map(|v| [v, v]);
                 let dq_mid = self.set.enclose_derivatives(&point_box);
                 let g = DetCubic::orientation_derivatives(robot, &thin_q.q, &dq_mid);
-                let q = self.set.enclose(&n.angles).q;
+                let q = self.set.enclose_q(&n.angles);
                 let dq = self.set.enclose_derivatives(&n.angles);
                 let d2q = self.set.enclose_second_derivatives(&n.angles);
                 let h = DetCubic::orientation_hessian(robot, &q, &dq, &d2q);
@@ -952,8 +952,8 @@ impl AngleForms {
     fn new(set: &OrientationSet, b: &AngleBox) -> Self {
         let m = OrientationSet::mid(b);
         Self {
-            q: set.enclose(b).q,
-            qm: set.at(m).q,
+            q: set.enclose_q(b),
+            qm: set.at_q(m),
             d: set.enclose_derivatives(b),
             delta: std::array::from_fn(|k| {
                 gough_core::iv(b[k][0], b[k][1]) - gough_core::point(m[k])

@@ -216,7 +216,7 @@ impl<'a> Bounder<'a> {
                 (None, Some(set)) => {
                     let a = self.worst_angles(set, &gm, cm, j, start[j], global);
                     worst[j] = a;
-                    set.enclose(&a.map(|v| [v, v])).q
+                    set.enclose_q(&a.map(|v| [v, v]))
                 }
                 (None, None) => unreachable!("an objective has an orientation"),
             };

@@ -300,7 +300,7 @@ impl Design {
         let g = self.geometry(&self.range_box(), &[]);
         let q = match &self.objective.orientation {
             DesignOrientation::Point(o) => o.q,
-            DesignOrientation::Set(s) => s.enclose(&s.angles()).q,
+            DesignOrientation::Set(s) => s.enclose_q(&s.angles()),
         };
         let mut lo = [f64::NEG_INFINITY; 3];
         let mut hi = [f64::INFINITY; 3];

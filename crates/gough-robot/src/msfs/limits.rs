@@ -23,7 +23,6 @@ use crate::kin::{self, V3};
 use crate::predicates::Workspace;
 use crate::robot::JointLimit;
 use gough_core::ball::point_box;
-use gough_core::interval::sin_cos_deg;
 use gough_core::{point, Interval, IntervalBox, Verdict};
 
 /// Cells of one interference distance bound at a point, and over a box of centres (0: the
@@ -70,7 +69,7 @@ impl Joint {
         axis: V3<Interval>,
         max_angle: f64,
     ) -> Self {
-        let (sin_a, cos_a) = sin_cos_deg(max_angle);
+        let (sin_a, cos_a) = crate::joints::limit_sin_cos(max_angle);
         Self {
             kind,
             center,

@@ -605,7 +605,7 @@ impl<'a> SetProblem<'a> {
                     .map(|d| d.map(|r| r.map(|e| e.mid())))
             })
             .collect();
-        let start_thin: Vec<M3<Interval>> = starts.iter().map(|a| set.at(*a).q).collect();
+        let start_thin: Vec<M3<Interval>> = starts.iter().map(|a| set.at_q(*a)).collect();
         let root_centers = Workspace::new(robot, &set.enclose(&b)).centers;
         let warm = [OrientationSet::mid(&b); 12];
         let limits = SetLimits::new(robot, set, &starts);
@@ -762,7 +762,7 @@ impl<'a> SetProblem<'a> {
     fn thin_q(&self, a: [f64; 3]) -> M3<Interval> {
         match self.starts.iter().position(|s| *s == a) {
             Some(k) => self.start_thin[k],
-            None => self.set.at(a).q,
+            None => self.set.at_q(a),
         }
     }
 
@@ -929,7 +929,7 @@ impl<'a> SetProblem<'a> {
         if let Some(f) = &self.fam {
             return self.angle_node_family(f, c, a, open);
         }
-        let q = self.set.enclose(a).q;
+        let q = self.set.enclose_q(a);
         let dq = self.set.enclose_derivatives(a);
         let mid = OrientationSet::mid(a);
         let mut lb = [f64::INFINITY; 12];
@@ -984,7 +984,7 @@ impl<'a> SetProblem<'a> {
                     };
                     code = code * 3 + digit;
                 }
-                let qs = *thin[code].get_or_insert_with(|| self.set.at(star).q);
+                let qs = *thin[code].get_or_insert_with(|| self.set.at_q(star));
                 let us = crate::kin::rotate(&qs, b);
                 let ls: [Interval; 3] = [0, 1, 2].map(|k| point(c[k]) - point(base[k]) + us[k]);
                 let mut h = ls[0].sqr() + ls[1].sqr() + ls[2].sqr();

@@ -104,7 +104,7 @@ impl NodeForms {
     pub fn new(set: &OrientationSet, a: &AngleBox) -> Self {
         let mid = OrientationSet::mid(a);
         Self {
-            q: set.enclose(a).q,
+            q: set.enclose_q(a),
             dq: set.enclose_derivatives(a),
             mid,
             q_mid: set.matrix_f64(mid),
@@ -145,7 +145,7 @@ impl NodeForms {
             };
             code = code * 3 + digit;
         }
-        let qs = *self.thin[code].get_or_insert_with(|| set.at(star).q);
+        let qs = *self.thin[code].get_or_insert_with(|| set.at_q(star));
         let mut h = value(&qs);
         let mut widest = (NO_SPLIT, 0.0);
         for k in 0..3 {

@@ -265,8 +265,8 @@ impl SetLimits {
             return f64::INFINITY;
         }
         let f = NodeAngles {
-            q: self.set.enclose(a).q,
-            qm: self.set.at(OrientationSet::mid(a)).q,
+            q: self.set.enclose_q(a),
+            qm: self.set.at_q(OrientationSet::mid(a)),
             dq: self.set.enclose_derivatives(a),
             h: std::array::from_fn(|k| {
                 (iv(a[k][0], a[k][1]) - point(OrientationSet::mid(a)[k])).mag()
@@ -369,7 +369,7 @@ impl SetLimits {
         let node_lb = |a: &AngleBox| -> f64 {
             let mut v = self.joints_lb(c, a, target);
             if self.has_pairs && v > f64::NEG_INFINITY {
-                let q = self.set.enclose(a).q;
+                let q = self.set.enclose_q(a);
                 if let Some(t) = InterferenceTest::new(&self.robot, &q) {
                     for d in t.distances(&cb, gap, NODE_CELLS, target) {
                         v = v.min(if d.lower.is_nan() {
