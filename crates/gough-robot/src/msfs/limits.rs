@@ -207,26 +207,29 @@ pub(super) fn cone_distance(
     }
 }
 
+/// The distinct corners of a box given by its `[lo, hi]` per coordinate (a thin coordinate
+/// once).
+pub(super) fn corners(r: &[[f64; 2]; 3]) -> Vec<[f64; 3]> {
+    let mut out = vec![[0.0; 3]];
+    for (k, [lo, hi]) in r.iter().enumerate() {
+        let ends: &[f64] = if lo == hi { &[*lo] } else { &[*lo, *hi] };
+        out = out
+            .iter()
+            .flat_map(|p| {
+                ends.iter().map(move |&e| {
+                    let mut p = *p;
+                    p[k] = e;
+                    p
+                })
+            })
+            .collect();
+    }
+    out
+}
+
 /// The corners of a leg's boxes of `a` and `b` (thin coordinates once), as apexes `a − Q b`.
 fn apex_corners(leg: &crate::robot::Leg, q: &crate::kin::M3<Interval>) -> Vec<V3<Interval>> {
     let b = leg.bounds();
-    let corners = |r: &[[f64; 2]; 3]| -> Vec<[f64; 3]> {
-        let mut out = vec![[0.0; 3]];
-        for (k, [lo, hi]) in r.iter().enumerate() {
-            let ends: &[f64] = if lo == hi { &[*lo] } else { &[*lo, *hi] };
-            out = out
-                .iter()
-                .flat_map(|p| {
-                    ends.iter().map(move |&e| {
-                        let mut p = *p;
-                        p[k] = e;
-                        p
-                    })
-                })
-                .collect();
-        }
-        out
-    };
     let mut out = Vec::new();
     for a in corners(&b.base) {
         for pb in corners(&b.platform) {

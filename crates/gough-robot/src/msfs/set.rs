@@ -674,7 +674,9 @@ impl<'a> SetProblem<'a> {
         };
         let i = j / 2;
         let legs = match end_of(j) {
-            End::Max => f.vertex_members(i, c, &self.set.matrix_f64(warm[j])),
+            End::Max => f
+                .vertex_members(i, c, &self.set.matrix_f64(warm[j]))
+                .collect(),
             End::Min => vec![self.member(j, c, warm[j])],
         };
         let mut best: Option<([f64; 3], f64)> = None;

@@ -19,6 +19,7 @@
 //! Upper bounds use members: the farthest vertex pair (exact) and the closest member found in
 //! f64; any member at any Q of S bounds the robust radius from above.
 
+use super::limits::corners;
 use crate::kin::{self, M3};
 use crate::orientation_set::{AngleBox, OrientationSet};
 use crate::robot::Robot;
@@ -44,21 +45,6 @@ pub(super) struct LegFam {
 #[derive(Clone, Debug)]
 pub(super) struct SetFamily {
     legs: Vec<LegFam>,
-}
-
-fn vertices(b: &[[f64; 2]; 3]) -> Vec<[f64; 3]> {
-    let mut v: Vec<[f64; 3]> = (0..8)
-        .map(|j| std::array::from_fn(|k| b[k][(j >> k) & 1]))
-        .collect();
-    v.sort_by(|x, y| {
-        x.iter()
-            .zip(y)
-            .fold(std::cmp::Ordering::Equal, |o, (p, q)| {
-                o.then(p.total_cmp(q))
-            })
-    });
-    v.dedup();
-    v
 }
 
 fn rot(q: &M3<f64>, b: [f64; 3]) -> [f64; 3] {
@@ -175,7 +161,7 @@ impl SetFamily {
                 LegFam {
                     a: bd.base,
                     b: bd.platform,
-                    verts: vertices(&bd.platform),
+                    verts: corners(&bd.platform),
                     b0: l.platform,
                 }
             })
@@ -185,24 +171,26 @@ impl SetFamily {
 
     /// f64: per vertex `β` of `B_i`, the member `(α, β)` of leg i farthest from c at the
     /// rotation q (`α` the farther end of `A_i` per coordinate).
-    pub fn vertex_members(&self, i: usize, c: [f64; 3], q: &M3<f64>) -> Vec<([f64; 3], [f64; 3])> {
+    pub fn vertex_members<'a>(
+        &'a self,
+        i: usize,
+        c: [f64; 3],
+        q: &'a M3<f64>,
+    ) -> impl Iterator<Item = ([f64; 3], [f64; 3])> + 'a {
         let f = &self.legs[i];
-        f.verts
-            .iter()
-            .map(|&v| {
-                let u = rot(q, v);
-                let y: [f64; 3] = std::array::from_fn(|k| c[k] + u[k]);
-                let a: [f64; 3] = std::array::from_fn(|k| {
-                    let [lo, hi] = f.a[k];
-                    if (y[k] - lo).abs() >= (y[k] - hi).abs() {
-                        lo
-                    } else {
-                        hi
-                    }
-                });
-                (a, v)
-            })
-            .collect()
+        f.verts.iter().map(move |&v| {
+            let u = rot(q, v);
+            let y: [f64; 3] = std::array::from_fn(|k| c[k] + u[k]);
+            let a: [f64; 3] = std::array::from_fn(|k| {
+                let [lo, hi] = f.a[k];
+                if (y[k] - lo).abs() >= (y[k] - hi).abs() {
+                    lo
+                } else {
+                    hi
+                }
+            });
+            (a, v)
+        })
     }
 
     /// f64: the member `(a, b)` of leg i farthest from c at the rotation q (a vertex pair:
@@ -213,7 +201,6 @@ impl SetFamily {
             norm(std::array::from_fn(|k| c[k] + u[k] - a[k]))
         };
         self.vertex_members(i, c, q)
-            .into_iter()
             .max_by(|x, y| d(x).total_cmp(&d(y)))
             .expect("a box has a vertex")
     }

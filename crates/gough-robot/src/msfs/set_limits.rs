@@ -20,7 +20,7 @@
 //!   `Σ_k (D_k − d_k)·[−h_k, h_k]`. Hence `φ(y(θ)) ≥ min_{vertices v of P} φ(v) − |R|`, a
 //!   bound whose error is O(h²); it is intersected with the natural bound over Q(N).
 
-use super::limits::{cone_distance, LimitKind, Limits};
+use super::limits::{cone_distance, corners, LimitKind, Limits};
 use crate::interference::InterferenceTest;
 use crate::kin::{self, M3, V3};
 use crate::orientation_set::{AngleBox, OrientationSet};
@@ -106,17 +106,6 @@ struct NodeAngles {
     qm: M3<Interval>,
     dq: [M3<Interval>; 3],
     h: [f64; 3],
-}
-
-/// The distinct corners of a box.
-fn corners3(b: &[[f64; 2]; 3]) -> Vec<[f64; 3]> {
-    let mut v: Vec<[f64; 3]> = (0..8)
-        .map(|j| std::array::from_fn(|k| b[k][(j >> k) & 1]))
-        .collect();
-    v.dedup();
-    v.sort_by(|x, y| x.partial_cmp(y).unwrap_or(std::cmp::Ordering::Equal));
-    v.dedup();
-    v
 }
 
 impl ConeLimit {
@@ -282,9 +271,9 @@ impl SetLimits {
             if !leg.is_exact() && j.convex && best < target {
                 let bd = leg.bounds();
                 let mut low = f64::INFINITY;
-                for alpha in corners3(&bd.base) {
+                for alpha in corners(&bd.base) {
                     let v: V3<Interval> = std::array::from_fn(|k| cv[k] - point(alpha[k]));
-                    for beta in corners3(&bd.platform) {
+                    for beta in corners(&bd.platform) {
                         low = low.min(j.node_lb(&f, v, beta.map(point)));
                         if low <= best {
                             break;
@@ -495,6 +484,15 @@ mod tests {
         m
     }
 
+    /// A random sub-box of the angle box `b` (often a small one).
+    fn sub_box(rng: &mut Rng, b: &AngleBox) -> AngleBox {
+        std::array::from_fn(|k| {
+            let (x, y) = (rng.range(b[k][0], b[k][1]), rng.range(b[k][0], b[k][1]));
+            let w = rng.range(0.0, 1.0).powi(3);
+            [x.min(y), x.min(y) + w * (x.max(y) - x.min(y))]
+        })
+    }
+
     #[test]
     fn node_bounds_lie_below_sampled_joint_distances() {
         let text = include_str!("../../../../robots/table4-joints.toml");
@@ -516,13 +514,7 @@ mod tests {
                         rng.range(-60.0, 60.0),
                         rng.range(420.0, 560.0),
                     ];
-                    // A random sub-box of the set.
-                    let n: AngleBox = std::array::from_fn(|k| {
-                        let (x, y) = (rng.range(b[k][0], b[k][1]), rng.range(b[k][0], b[k][1]));
-                        let w = rng.range(0.0, 1.0).powi(3);
-                        let (lo, hi) = (x.min(y), x.min(y) + w * (x.max(y) - x.min(y)));
-                        [lo, hi]
-                    });
+                    let n = sub_box(&mut rng, &b);
                     let lb = lim.joints_lb(c, &n, f64::INFINITY);
                     for _ in 0..20 {
                         let a: [f64; 3] = std::array::from_fn(|k| rng.range(n[k][0], n[k][1]));
@@ -557,11 +549,7 @@ mod tests {
                     rng.range(-60.0, 60.0),
                     rng.range(420.0, 560.0),
                 ];
-                let n: AngleBox = std::array::from_fn(|k| {
-                    let (x, y) = (rng.range(b[k][0], b[k][1]), rng.range(b[k][0], b[k][1]));
-                    let w = rng.range(0.0, 1.0).powi(3);
-                    [x.min(y), x.min(y) + w * (x.max(y) - x.min(y))]
-                });
+                let n = sub_box(&mut rng, &b);
                 // Interval members only (target −∞), and with the vertex members (target +∞).
                 let (coarse, fine) = (
                     lim.joints_lb(c, &n, f64::NEG_INFINITY),
