@@ -171,29 +171,33 @@ fn tilt_rot(a: f64, t: f64) -> [[f64; 3]; 3] {
     mul(mul(rz(sa, ca), ry), rz(-sa, ca))
 }
 
-#[test]
-fn node_bound_is_above_every_sampled_stroke_slack() {
-    let d = Design::from_toml_str(&two_param(10.0, ""), None).unwrap();
+/// Samples of random small nodes of `text`'s family: the least stroke slack at the node's
+/// orientations (and, with the ball in the region, the distance to its faces) never exceeds
+/// the node's bound. `free` maps node coordinates 3.. to `semi_regular`'s parameters.
+fn check_node_bounds(text: &str, free: &[usize], seed: u64) {
+    let d = Design::from_toml_str(text, None).unwrap();
     let region = [[-250.0, 250.0], [-250.0, 250.0], [300.0, 700.0]];
     let b = Bounder::new(&d, region);
-    let mut rng = Rng::new(3);
+    let mut rng = Rng::new(seed);
     let root = b.root();
-    for _ in 0..300 {
-        // A random node around a random point.
+    for n in 0..300 {
+        // A random node around a random point, from 5 % of the ranges down to 5e-5.
+        let scale = 0.05 * 10f64.powi(-(n % 4));
         let x: Vec<[f64; 2]> = root
             .iter()
             .map(|r| {
                 let c = rng.range(r[0], r[1]);
-                let w = (r[1] - r[0]) * rng.range(0.0, 0.05);
+                let w = (r[1] - r[0]) * rng.range(0.0, scale);
                 [(c - w).max(r[0]), (c + w).min(r[1])]
             })
             .collect();
         let nb = b.bound(&x, &[[0.0; 3]; 12], true);
         for _ in 0..20 {
             let y: Vec<f64> = x.iter().map(|r| rng.range(r[0], r[1])).collect();
-            let mut p = vec![0.0, 17.102, 0.0, 22.34, 23.1, -37.1, 454.5, 504.5];
-            p[0] = y[3];
-            p[2] = y[4];
+            let mut p = vec![136.013, 17.102, 78.924, 22.34, 23.1, -37.1, 454.5, 504.5];
+            for (j, &k) in free.iter().enumerate() {
+                p[k] = y[3 + j];
+            }
             let legs = semi_regular(&p);
             // min over constraints at the node's chosen orientations: r(c) is below it.
             let mut m = f64::INFINITY;
@@ -209,9 +213,22 @@ fn node_bound_is_above_every_sampled_stroke_slack() {
                     .sqrt();
                 m = m.min(if j % 2 == 0 { len - 454.5 } else { 504.5 - len });
             }
+            if d.objective.ball_in_region {
+                for k in 0..3 {
+                    m = m.min(y[k] - region[k][0]).min(region[k][1] - y[k]);
+                }
+            }
             assert!(m <= nb.ub + 1e-9, "sampled {m} above the bound {}", nb.ub);
         }
     }
+}
+
+#[test]
+fn node_bound_is_above_every_sampled_stroke_slack() {
+    check_node_bounds(&two_param(10.0, ""), &[0, 2], 3);
+    check_node_bounds(&two_param(4.0, "ball_in_region = true"), &[0, 2], 4);
+    let four = std::fs::read_to_string(designs_dir().join("semi-regular-4.toml")).unwrap();
+    check_node_bounds(&four, &[0, 1, 2, 3], 5);
 }
 
 #[test]

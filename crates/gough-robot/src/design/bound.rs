@@ -13,6 +13,7 @@
 
 use super::family::Geometry;
 use super::file::{Constraints, Design, DesignOrientation};
+use super::lp;
 use crate::kin::{rotate, M3};
 use crate::orientation_set::OrientationSet;
 use gough_core::{point, Interval};
@@ -209,6 +210,9 @@ impl<'a> Bounder<'a> {
             .max_by(|&a, &b| (x[a][1] - x[a][0]).total_cmp(&(x[b][1] - x[b][0])))
             .unwrap_or(0);
         let mut best_ub = f64::INFINITY;
+        // Each constraint's slack at the midpoint and gradient over the node, for the
+        // Lagrangian bound.
+        let mut pieces: Vec<(Interval, Vec<Interval>)> = Vec::with_capacity(18);
         for j in 0..12 {
             let i = j / 2;
             let qi = match (&self.point_q, &self.set) {
@@ -255,12 +259,13 @@ impl<'a> Bounder<'a> {
                         g.drho[jj][i][1] - dv
                     });
                 }
+                // The binary64 members lie within `MEMBER_SLACK` of the exact ones.
+                mv += gough_core::iv(-MEMBER_SLACK, MEMBER_SLACK);
+                pieces.push((mv, grads.clone()));
                 for k in 0..n {
                     let w = gough_core::iv(x[k][0], x[k][1]) - point(m[k]);
                     mv += grads[k] * w;
                 }
-                // The binary64 members lie within `WIDEN` of the exact ones (per coordinate).
-                mv += gough_core::iv(-MEMBER_SLACK, MEMBER_SLACK);
             } else {
                 mv = gough_core::iv(f64::NEG_INFINITY, f64::INFINITY);
             }
@@ -299,6 +304,24 @@ impl<'a> Bounder<'a> {
                 let lo = (cx[k] - point(self.region[k][0])).sup();
                 let hi = (point(self.region[k][1]) - cx[k]).sup();
                 ub = ub.min(lo).min(hi);
+                for (side, s) in [
+                    (point(m[k]) - point(self.region[k][0]), 1.0),
+                    (point(self.region[k][1]) - point(m[k]), -1.0),
+                ] {
+                    let mut e = vec![point(0.0); n];
+                    e[k] = point(s);
+                    pieces.push((side, e));
+                }
+            }
+        }
+        if pieces.len() >= 2 && pieces.iter().all(|p| p.1.len() == n) {
+            if let Some((lub, lsplit)) = lagrangian_bound(&pieces, x, &m) {
+                if lub < ub {
+                    ub = lub;
+                    if held.is_some() {
+                        split = lsplit;
+                    }
+                }
             }
         }
         NodeBound { ub, worst, split }
@@ -382,7 +405,12 @@ impl Bounder<'_> {
             let lo: [f64; 3] = std::array::from_fn(|k| (rg[k][0] - c[k]).max(-delta[k]));
             let hi: [f64; 3] = std::array::from_fn(|k| (rg[k][1] - c[k]).min(delta[k]));
             let pieces = grad(c);
-            let step = maxmin_lp(&pieces, lo, hi);
+            let a: Vec<f64> = pieces.iter().map(|p| p.0).collect();
+            let g: Vec<Vec<f64>> = pieces.iter().map(|p| p.1.to_vec()).collect();
+            let Some(sol) = lp::maxmin(&a, &g, &lo, &hi) else {
+                break;
+            };
+            let step = [sol.step[0], sol.step[1], sol.step[2]];
             let z = [0, 1, 2].map(|k| (c[k] + step[k]).clamp(rg[k][0], rg[k][1]));
             let v = f(z);
             if v > val {
@@ -451,72 +479,54 @@ impl Bounder<'_> {
     }
 }
 
+/// `sup min_j s_j` over the node `x` (midpoint `m`) from `s_j(x) ∈ s_j(m) + G_j·(x − m)`:
+/// for multipliers `λ ≥ 0`, `min_j s_j ≤ Σ λ_j s_j / Σ λ_j`, whose enclosure is second order
+/// in the node's width at a maximum where the gradients cancel. λ comes from the f64
+/// linearisation ([`lp::maxmin`]); any λ gives a valid bound. Also the coordinate
+/// of largest smear `|Σ λ_j G_jk| w_k`.
+fn lagrangian_bound(
+    pieces: &[(Interval, Vec<Interval>)],
+    x: &[[f64; 2]],
+    m: &[f64],
+) -> Option<(f64, usize)> {
+    let n = x.len();
+    let a: Vec<f64> = pieces.iter().map(|p| p.0.mid()).collect();
+    let g: Vec<Vec<f64>> = pieces
+        .iter()
+        .map(|p| p.1.iter().map(|v| v.mid()).collect())
+        .collect();
+    let hi: Vec<f64> = x.iter().zip(m).map(|(v, c)| v[1] - c).collect();
+    let lo: Vec<f64> = x.iter().zip(m).map(|(v, c)| v[0] - c).collect();
+    let lam = lp::maxmin(&a, &g, &lo, &hi)?.multipliers;
+    let mut total = point(0.0);
+    let mut sum = point(0.0);
+    let mut grad = vec![point(0.0); n];
+    for (l, (s, gj)) in lam.iter().zip(pieces) {
+        if *l > 0.0 {
+            let l = point(*l);
+            total += l;
+            sum += l * *s;
+            for k in 0..n {
+                grad[k] += l * gj[k];
+            }
+        }
+    }
+    if !(total.inf() > 0.0) {
+        return None;
+    }
+    for k in 0..n {
+        sum += grad[k] * (gough_core::iv(x[k][0], x[k][1]) - point(m[k]));
+    }
+    let ub = (sum / total).sup();
+    let split = (0..n).max_by(|&p, &q| {
+        let s = |k: usize| grad[k].mag() * (x[k][1] - x[k][0]);
+        s(p).total_cmp(&s(q))
+    })?;
+    ub.is_finite().then_some((ub, split))
+}
+
 /// Trust-region steps of the f64 estimate of a member's objective.
 const SLP_STEPS: usize = 25;
-
-/// The step u in `[lo, hi]` maximising `min_j (s_j + g_j·u)`, a linear programme in
-/// `(u, t)`: its optimum is a vertex where four of the pieces and box faces are active, so
-/// the vertices are enumerated (4 × 4 solves; 18 constraints).
-fn maxmin_lp(pieces: &[(f64, [f64; 3])], lo: [f64; 3], hi: [f64; 3]) -> [f64; 3] {
-    // Rows a·(u, t) ≤ α.
-    let mut rows: Vec<([f64; 4], f64)> = pieces
-        .iter()
-        .map(|(s, g)| ([-g[0], -g[1], -g[2], 1.0], *s))
-        .collect();
-    for k in 0..3 {
-        let mut e = [0.0; 4];
-        e[k] = 1.0;
-        rows.push((e, hi[k]));
-        e[k] = -1.0;
-        rows.push((e, -lo[k]));
-    }
-    let n = rows.len();
-    let (mut best, mut bt) = ([0.0; 3], f64::NEG_INFINITY);
-    let scale = rows.iter().map(|r| r.1.abs()).fold(1.0, f64::max);
-    for i0 in 0..n {
-        for i1 in i0 + 1..n {
-            for i2 in i1 + 1..n {
-                for i3 in i2 + 1..n {
-                    let Some(x) = solve4([rows[i0], rows[i1], rows[i2], rows[i3]]) else {
-                        continue;
-                    };
-                    if x[3] <= bt {
-                        continue;
-                    }
-                    let ok = rows.iter().all(|(a, al)| {
-                        a[0] * x[0] + a[1] * x[1] + a[2] * x[2] + a[3] * x[3] <= al + 1e-9 * scale
-                    });
-                    if ok {
-                        (best, bt) = ([x[0], x[1], x[2]], x[3]);
-                    }
-                }
-            }
-        }
-    }
-    best
-}
-
-/// The solution of four equations `a·x = α` (Gaussian elimination with partial pivoting),
-/// `None` when singular.
-fn solve4(r: [([f64; 4], f64); 4]) -> Option<[f64; 4]> {
-    let mut m: [[f64; 5]; 4] = r.map(|(a, al)| [a[0], a[1], a[2], a[3], al]);
-    for col in 0..4 {
-        let p = (col..4).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))?;
-        if m[p][col].abs() < 1e-12 {
-            return None;
-        }
-        m.swap(col, p);
-        for row in 0..4 {
-            if row != col {
-                let f = m[row][col] / m[col][col];
-                for k in col..5 {
-                    m[row][k] -= f * m[col][k];
-                }
-            }
-        }
-    }
-    Some(std::array::from_fn(|k| m[k][4] / m[k][k]))
-}
 
 /// The midpoint of `[lo, hi]`.
 pub fn mid(r: [f64; 2]) -> f64 {

@@ -5,6 +5,7 @@
 mod bound;
 mod family;
 mod file;
+mod lp;
 mod map;
 mod optimize;
 mod volume;

@@ -163,6 +163,19 @@ pub fn evaluate_with(
     cancel: Option<Arc<AtomicBool>>,
     exchange: Option<Arc<dyn Exchange>>,
 ) -> Result<(Evaluation, MsfsReport), DesignError> {
+    evaluate_on(design, region, d, tol, cancel, exchange, 1)
+}
+
+/// [`evaluate_with`] on `threads` workers (the result does not depend on it).
+fn evaluate_on(
+    design: &Design,
+    region: &IntervalBox,
+    d: &[f64],
+    tol: f64,
+    cancel: Option<Arc<AtomicBool>>,
+    exchange: Option<Arc<dyn Exchange>>,
+    threads: usize,
+) -> Result<(Evaluation, MsfsReport), DesignError> {
     let robot = design.robot_at(d)?;
     let model = match &design.objective.orientation {
         DesignOrientation::Point(o) => Model::new(robot, o.clone(), Some(*region))?,
@@ -173,7 +186,7 @@ pub fn evaluate_with(
     let rep = model.msfs(&MsfsOptions {
         tol,
         ball_in_region: design.objective.ball_in_region,
-        threads: 1,
+        threads,
         cancel,
         exchange,
         ..MsfsOptions::default()
@@ -262,17 +275,25 @@ pub fn optimize(
                 evaluated: &mut Vec<Evaluation>,
                 best: &mut Option<(Evaluation, MsfsReport)>| {
         let tol = (tol_eff(hi) / 4.0).max(MIN_MSFS_TOL);
-        let (ev, rep) = evaluate_with(
+        // Members are certified one at a time, each on every worker of the search.
+        let (ev, rep) = evaluate_on(
             design,
             &region,
             d,
             tol,
             opts.cancel.clone(),
             opts.exchange.clone(),
+            rayon::current_num_threads(),
         )?;
         evaluated.push(ev.clone());
-        if best.as_ref().is_none_or(|(b, _)| ev.lo > b.lo) {
-            *best = Some((ev, rep));
+        match best {
+            Some((b, _)) if ev.lo <= b.lo => {
+                // The same member again: keep the better lower and the better upper bound.
+                if b.design == ev.design {
+                    b.hi = b.hi.min(ev.hi);
+                }
+            }
+            _ => *best = Some((ev, rep)),
         }
         Ok::<(), DesignError>(())
     };
@@ -374,6 +395,19 @@ pub fn optimize(
         }
         if nodes >= next_eval {
             next_eval = nodes + (nodes / 4).clamp(FIRST_EVAL, MAX_EVAL_GAP);
+            // The incumbent certified to a tolerance set by an earlier, larger `hi`: certify
+            // it again to the current one when its own bracket holds the search back.
+            if let Some((b, _)) = &best {
+                if b.converged
+                    && b.hi + tol_eff(hi) >= hi
+                    && b.hi - b.lo > 0.5 * tol_eff(hi)
+                    && b.hi - b.lo > 2.0 * MIN_MSFS_TOL
+                {
+                    let d = b.design.clone();
+                    eval(&d, hi, &mut evaluated, &mut best)?;
+                    continue;
+                }
+            }
             // Candidates: the best-bound nodes polished, and the incumbent improved.
             let mut tops = Vec::with_capacity(CANDIDATE_NODES);
             while tops.len() < CANDIDATE_NODES {
