@@ -33,6 +33,17 @@ struct Pair {
     ej: V3<Interval>,
     /// `D_ij = (d_i + d_j)/2`.
     reach: Interval,
+    /// The joint boxes and the rotation, for a family at one (interval) rotation.
+    members: Option<Members>,
+}
+
+/// `A_i`, `A_j` (base joint boxes), `B_i`, `B_j` (platform joint boxes) and `Q`: every member
+/// and rotation has `a ∈ A`, `b ∈ B`, `Q ∈ q`.
+#[derive(Clone, Debug)]
+struct Members {
+    a: [V3<Interval>; 2],
+    b: [V3<Interval>; 2],
+    q: M3<Interval>,
 }
 
 /// Evaluations of the compass search for the segment parameters (a heuristic).
@@ -224,6 +235,107 @@ impl Pair {
         Some((kin::norm2(u).sqrt() - self.reach) / d.abs())
     }
 
+    /// An upper bound of `min φ` at `(s, t)` over the members, for every centre of `c`: `φ` of
+    /// the hull, and of the member whose joints are the corners of their boxes nearest along
+    /// the f64 direction of `u` at the midpoint (any member bounds the least one).
+    fn phi_upper(&self, s: f64, t: f64, c: &V3<Interval>) -> Option<f64> {
+        let hull = self.phi_point(s, t, c)?.sup();
+        let Some(m) = &self.members else {
+            return Some(hull);
+        };
+        let Some(n) = self.direction(s, t, c) else {
+            return Some(hull);
+        };
+        let [ai, aj, bi, bj] = member_corners(m, n).map(|v| v.map(point));
+        let (bi, bj) = (kin::rotate(&m.q, bi), kin::rotate(&m.q, bj));
+        let (si, ti, d) = (point(s), point(t), point(s) - point(t));
+        let one = point(1.0);
+        let u: V3<Interval> = std::array::from_fn(|k| {
+            d * c[k] + (one - si) * ai[k] - (one - ti) * aj[k] + si * bi[k] - ti * bj[k]
+        });
+        let member = ((kin::norm2(u).sqrt() - point(self.reach.sup())) / d.abs()).sup();
+        Some(hull.min(member))
+    }
+
+    /// f64 unit direction of `u(s, t)` at the midpoint of `c` (`None` at 0): nominal, then,
+    /// for a family, that of the member chosen by the previous direction ([`member_corners`]),
+    /// a few times.
+    fn direction(&self, s: f64, t: f64, c: &V3<Interval>) -> Option<[f64; 3]> {
+        let d = s - t;
+        let unit = |u: [f64; 3]| {
+            let len = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
+            (len.is_finite() && len > 0.0).then(|| u.map(|x| x / len))
+        };
+        let mut n = unit([0, 1, 2].map(|k| {
+            d * c[k].mid() + self.w[k].mid() + s * self.ei[k].mid() - t * self.ej[k].mid()
+        }))?;
+        if let Some(m) = &self.members {
+            let qm = m.q.map(|r| r.map(|x| x.mid()));
+            for _ in 0..MEMBER_ROUNDS {
+                let [ai, aj, bi, bj] = member_corners(m, n);
+                let (qbi, qbj) = (kin::rotate(&qm, bi), kin::rotate(&qm, bj));
+                let u = [0, 1, 2].map(|k| {
+                    d * c[k].mid() + (1.0 - s) * ai[k] - (1.0 - t) * aj[k] + s * qbi[k] - t * qbj[k]
+                });
+                match unit(u) {
+                    Some(v) if v != n => n = v,
+                    _ => break,
+                }
+            }
+        }
+        Some(n)
+    }
+
+    /// For a family, a lower bound of `φ` over the cell and every member (`−∞`: none): for
+    /// a fixed direction n, `|u| ≥ n·u/|n|` and `n·u = (s − t) n·c + N(s, t)` with
+    /// `N ≥ (1 − s) min n·A_i − (1 − t) max n·A_j + s min n·Q B_i − t max n·Q B_j`, linear in
+    /// `(s, t)`; `(N − D|n|)/|s − t|` is linear-fractional, least at a corner of the cell. Exact
+    /// over the members (each joint box enters once), second order in the cell's size.
+    fn support_lower(&self, s: Interval, t: Interval, c: &V3<Interval>) -> f64 {
+        let none = f64::NEG_INFINITY;
+        let Some(m) = &self.members else {
+            return none;
+        };
+        let d = s - t;
+        let sigma = if d.inf() > 0.0 {
+            1.0
+        } else if d.sup() < 0.0 {
+            -1.0
+        } else {
+            return none;
+        };
+        let Some(n) = self.direction(s.mid(), t.mid(), c) else {
+            return none;
+        };
+        let np = n.map(point);
+        let nn = kin::norm2(np).sqrt();
+        let qn = transpose_iv(&m.q, np);
+        let al = dot_iv(np, m.a[0]).inf();
+        let be = dot_iv(np, m.a[1]).sup();
+        let ga = dot_iv(qn, m.b[0]).inf();
+        let et = dot_iv(qn, m.b[1]).sup();
+        let nc = dot_iv(np, *c);
+        let centre = if sigma > 0.0 { nc.inf() } else { (-nc).inf() };
+        let k = point((point(self.reach.sup()) * nn).sup());
+        let one = point(1.0);
+        let mut least = f64::INFINITY;
+        for s0 in [s.inf(), s.sup()] {
+            for t0 in [t.inf(), t.sup()] {
+                let (sp, tp) = (point(s0), point(t0));
+                let num = (one - sp) * point(al) - (one - tp) * point(be) + sp * point(ga)
+                    - tp * point(et);
+                least = least.min(((num - k) / (sp - tp).abs()).inf());
+            }
+        }
+        let bracket = (point(centre) + point(least)).inf();
+        let lower = (point(bracket) / nn).inf();
+        if lower.is_nan() {
+            none
+        } else {
+            lower
+        }
+    }
+
     /// A lower bound of `φ` over the cell `S × T` (`−∞`: none), and enclosures of `∂φ/∂s`,
     /// `∂φ/∂t` over it (`None` when the cell meets `s = t`).
     fn phi_lower(
@@ -261,7 +373,8 @@ impl Pair {
         let g_s = dn_s / m - num * sg / m2;
         let g_t = dn_t / m + num * sg / m2;
         let mv = at_mid + g_s * (s - point(sm)) + g_t * (t - point(tm));
-        (natural.max(mv.inf()), Some((g_s, g_t)))
+        let support = self.support_lower(s, t, c);
+        (natural.max(mv.inf()).max(support), Some((g_s, g_t)))
     }
 
     /// The cell `S × T` reduced by monotonicity (`None`: it cannot hold the minimum over
@@ -359,8 +472,8 @@ impl Pair {
     /// for the box's midpoint.
     fn upper_bound(&self, c: &V3<Interval>) -> (f64, (f64, f64)) {
         let st = self.best_st(c.map(|x| x.mid()));
-        match self.phi_point(st.0, st.1, c) {
-            Some(v) => (v.sup(), st),
+        match self.phi_upper(st.0, st.1, c) {
+            Some(v) => (v, st),
             None => (f64::INFINITY, st),
         }
     }
@@ -377,9 +490,9 @@ impl Pair {
             // Not excluded: no certified lower bound from this formula.
             let mut best = (f64::INFINITY, (0.5, 0.5));
             for (s, t) in [(0.0, 1.0), (1.0, 0.0)] {
-                if let Some(v) = self.phi_point(s, t, c) {
-                    if v.sup() < best.0 {
-                        best = (v.sup(), (s, t));
+                if let Some(v) = self.phi_upper(s, t, c) {
+                    if v < best.0 {
+                        best = (v, (s, t));
                     }
                 }
             }
@@ -392,9 +505,9 @@ impl Pair {
                     s: Interval,
                     t: Interval| {
             let (sm, tm) = (s.mid(), t.mid());
-            if let Some(v) = self.phi_point(sm, tm, c) {
-                if v.sup() < upper.0 {
-                    *upper = (v.sup(), (sm, tm));
+            if let Some(v) = self.phi_upper(sm, tm, c) {
+                if v < upper.0 {
+                    *upper = (v, (sm, tm));
                 }
             }
             if let Some(cell) = self.cell(s, t, c) {
@@ -455,7 +568,17 @@ impl InterferenceTest {
     /// The test of `robot`'s legs at `q`; `None` when fewer than two legs have a diameter.
     #[must_use]
     pub fn new(robot: &Robot, q: &M3<Interval>) -> Option<Self> {
-        Self::from_platform_points(robot, &kin::platform_points::<Interval>(robot, q))
+        let mut t = Self::from_platform_points(robot, &kin::platform_points::<Interval>(robot, q))?;
+        if robot.legs.iter().any(|l| l.bounds.is_some()) {
+            for pr in &mut t.pairs {
+                pr.members = Some(Members {
+                    a: [pr.i, pr.j].map(|i| kin::base::<Interval>(&robot.legs[i])),
+                    b: [pr.i, pr.j].map(|i| kin::platform::<Interval>(&robot.legs[i])),
+                    q: *q,
+                });
+            }
+        }
+        Some(t)
     }
 
     /// The test with given enclosures `u_i ⊇ { Q b_i }` (e.g. a mean-value enclosure over a
@@ -476,6 +599,7 @@ impl InterferenceTest {
                     ei: std::array::from_fn(|k| u[i][k] - a[i][k]),
                     ej: std::array::from_fn(|k| u[j][k] - a[j][k]),
                     reach: (point(di) + point(dj)) / point(2.0),
+                    members: None,
                 });
             }
         }
@@ -502,7 +626,8 @@ impl InterferenceTest {
             .map(|pr| {
                 let (lower, _) = pr.bounds(&p, f64::INFINITY);
                 let clear = (point(lower) - pr.reach).inf();
-                if lower > 0.0 && clear >= skip {
+                // `δ − D` bounds the distance to Z_ij from below only outside it.
+                if lower > 0.0 && clear >= skip.max(0.0) {
                     return PairDistance {
                         legs: (pr.i, pr.j),
                         lower: clear,
@@ -518,7 +643,7 @@ impl InterferenceTest {
                 };
                 PairDistance {
                     legs: (pr.i, pr.j),
-                    lower: lo.max(if lower > 0.0 {
+                    lower: lo.max(if lower > 0.0 && clear >= 0.0 {
                         clear
                     } else {
                         f64::NEG_INFINITY
@@ -668,6 +793,37 @@ impl InterferenceTest {
 
 fn dot_iv(a: V3<Interval>, b: V3<Interval>) -> Interval {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `Qᵀ n` enclosed.
+fn transpose_iv(q: &M3<Interval>, n: V3<Interval>) -> V3<Interval> {
+    std::array::from_fn(|k| q[0][k] * n[0] + q[1][k] * n[1] + q[2][k] * n[2])
+}
+
+/// Rounds of the worst-member direction (a heuristic).
+const MEMBER_ROUNDS: usize = 3;
+
+/// The member nearest along n: `a_i` minimising and `a_j` maximising `n·a`, `b_i` minimising
+/// and `b_j` maximising `n·Q b` (`Q` at its midpoint), each a corner of its box.
+fn member_corners(m: &Members, n: [f64; 3]) -> [[f64; 3]; 4] {
+    let qn: [f64; 3] = std::array::from_fn(|k| {
+        m.q[0][k].mid() * n[0] + m.q[1][k].mid() * n[1] + m.q[2][k].mid() * n[2]
+    });
+    let corner = |x: &V3<Interval>, g: [f64; 3], sign: f64| -> [f64; 3] {
+        std::array::from_fn(|k| {
+            if g[k] * sign > 0.0 {
+                x[k].inf()
+            } else {
+                x[k].sup()
+            }
+        })
+    };
+    [
+        corner(&m.a[0], n, 1.0),
+        corner(&m.a[1], n, -1.0),
+        corner(&m.b[0], qn, 1.0),
+        corner(&m.b[1], qn, -1.0),
+    ]
 }
 
 impl Test for InterferenceTest {

@@ -292,3 +292,126 @@ fn the_paper_msfs_refuses_interference() {
         Err(ModelError::Option(_))
     ));
 }
+
+/// `LEGS` with a symmetric tolerance (mm) on every joint coordinate.
+fn legs_family(tol: f64) -> Robot {
+    let (head, legs) = LEGS.split_at(LEGS.find("[[legs]]").unwrap());
+    Robot::from_toml_str(&format!(
+        "{head}\n[tolerance]\nbase = {tol}\nplatform = {tol}\n\n{legs}"
+    ))
+    .unwrap()
+}
+
+/// Joint coordinates of one member: each coordinate of the family's box at `pick(lo, hi)`.
+fn member(r: &Robot, mut pick: impl FnMut(f64, f64) -> f64) -> Vec<([f64; 3], [f64; 3])> {
+    r.legs
+        .iter()
+        .map(|l| {
+            let b = l.bounds();
+            (
+                b.base.map(|[lo, hi]| pick(lo, hi)),
+                b.platform.map(|[lo, hi]| pick(lo, hi)),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn family_pair_distances_hold_for_every_sampled_member_and_close() {
+    // Legs 4-5 touch the optimal ball of Table IV with thick legs at (20°, 20°, 0°); the
+    // family's robust distance from centres nearby: every member is free of interference
+    // within `lower` of every centre of the box (points of the ball, and every corner
+    // member's touching point, checked with the independent segment distance), and a corner
+    // member interferes within `upper`.
+    let robot = legs_family(0.5);
+    let o = tilted();
+    let q = o.mid();
+    let rot = |v: [f64; 3]| [0, 1, 2].map(|i| q[i][0] * v[0] + q[i][1] * v[1] + q[i][2] * v[2]);
+    let test = gough_robot::interference::InterferenceTest::new(&robot, &o.q).unwrap();
+    let reach = 45.0;
+    let mut rng = Rng::new(11);
+    let mut closed = 0;
+    for n in 0..10 {
+        let c0 = [-142.2, 92.1, 488.5].map(|v| v + rng.range(-3.0, 3.0));
+        let w = if n % 2 == 0 { 0.0 } else { 0.5 };
+        let cb = IntervalBox::from_bounds(&c0.map(|v| (v - w, v + w))).unwrap();
+        // A large budget (closes) and a small one (the lower bound not capped by the upper).
+        let budget = if n < 6 { 20_000 } else { 24 };
+        for d in test.distances(&cb, 1e-4, budget, f64::INFINITY) {
+            let (i, j) = d.legs;
+            // Centres clear of interference for every member, and near enough to matter.
+            if !(d.lower > 0.0 && d.upper.is_finite()) || d.upper > 30.0 {
+                continue;
+            }
+            assert!(d.lower <= d.upper, "{d:?}");
+            if d.upper - d.lower <= 1e-3 && budget > 24 {
+                closed += 1;
+            }
+            // Lower: sampled members and points of the ball B(c, lower) around sampled centres.
+            for m in 0..40 {
+                let mem = if m < 8 {
+                    member(&robot, |lo, hi| if rng.unit() < 0.5 { lo } else { hi })
+                } else {
+                    member(&robot, |lo, hi| rng.range(lo, hi))
+                };
+                let c = point_in(&cb, &mut rng);
+                for _ in 0..10 {
+                    let dir = [0; 3].map(|_| rng.range(-1.0, 1.0));
+                    let r = d.lower.max(0.0) * rng.unit().sqrt() * (1.0 - 1e-9) / norm(dir);
+                    let p = [0, 1, 2].map(|k| c[k] + r * dir[k]);
+                    let top = |l: usize| {
+                        let u = rot(mem[l].1);
+                        [p[0] + u[0], p[1] + u[1], p[2] + u[2]]
+                    };
+                    let sd = segment_distance(mem[i].0, top(i), mem[j].0, top(j));
+                    assert!(
+                        sd >= reach - 1e-7,
+                        "legs {i}-{j}: a member interferes at {p:?}, {r} from the centre; lower {}",
+                        d.lower
+                    );
+                }
+            }
+            // Upper: the best corner member's touching point at the reported (s, t).
+            let (s, t) = d.st;
+            let c = point_in(&cb, &mut rng);
+            let mut best = f64::INFINITY;
+            for bits in 0u32..4096 {
+                let mut k = 0;
+                let mem = member(&robot, |lo, hi| {
+                    k += 1;
+                    if bits >> ((k - 1) % 12) & 1 == 1 {
+                        hi
+                    } else {
+                        lo
+                    }
+                });
+                // P_i(s) − P_j(t) = (s − t) p + v for the segments [a, p + Q b].
+                let (bi, bj) = (rot(mem[i].1), rot(mem[j].1));
+                let v = [0, 1, 2].map(|k| {
+                    (1.0 - s) * mem[i].0[k] + s * bi[k] - (1.0 - t) * mem[j].0[k] - t * bj[k]
+                });
+                let dd = s - t;
+                let z = v.map(|x| -x / dd);
+                let g = sub(c, z);
+                let p = [0, 1, 2].map(|k| z[k] + g[k] / norm(g) * reach / dd.abs());
+                let top = |b: [f64; 3]| [p[0] + b[0], p[1] + b[1], p[2] + b[2]];
+                let sd = segment_distance(mem[i].0, top(bi), mem[j].0, top(bj));
+                assert!(sd <= reach + 1e-7, "{sd}");
+                // An interfering (touching) point of this member: outside B(c, lower).
+                let r = norm(sub(p, c));
+                assert!(
+                    r >= d.lower - 1e-7,
+                    "legs {i}-{j}: corner member {bits} touches {r} from the centre; lower {}",
+                    d.lower
+                );
+                best = best.min(r);
+            }
+            assert!(
+                best <= d.upper + 1e-6,
+                "legs {i}-{j}: no corner member interferes within {} (best {best})",
+                d.upper
+            );
+        }
+    }
+    assert!(closed >= 3, "only {closed} brackets closed to 1e-3 mm");
+}

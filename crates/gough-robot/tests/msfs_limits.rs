@@ -223,6 +223,25 @@ fn member(r: &Robot, rng: &mut Rng) -> Robot {
     m
 }
 
+/// Every two legs of the exact robot `m` at `(q, p)` at least `reach` apart (grid segment
+/// distance).
+fn assert_legs_apart(m: &Robot, q: [[f64; 3]; 3], p: [f64; 3], reach: f64) {
+    let tops: Vec<[f64; 3]> = m
+        .legs
+        .iter()
+        .map(|l| {
+            let u = rot(q, l.platform);
+            [p[0] + u[0], p[1] + u[1], p[2] + u[2]]
+        })
+        .collect();
+    for i in 0..6 {
+        for j in i + 1..6 {
+            let d = segment_distance_grid(m.legs[i].base, tops[i], m.legs[j].base, tops[j], 20_000);
+            assert!(d >= reach - 1e-7, "{p:?} legs {i}-{j}: {d}");
+        }
+    }
+}
+
 #[test]
 fn the_example_robot_gives_a_robust_ball_free_of_every_limit() {
     let robot = Robot::from_toml_str(include_str!("../../../robots/table4-real.toml")).unwrap();
@@ -253,20 +272,57 @@ fn the_example_robot_gives_a_robust_ball_free_of_every_limit() {
         let p = in_ball(b.center, b.lo, &mut rng);
         let s = joint_slacks(&m, q, p);
         assert!(s.iter().all(|&v| v >= -1e-7), "{p:?} {s:?}");
-        let tops: Vec<[f64; 3]> = m
-            .legs
+        assert_legs_apart(&m, q, p, 30.0);
+    }
+}
+
+#[test]
+fn a_family_with_thick_legs_closes_its_bracket_near_the_nominal_ball() {
+    // Table IV with 45 mm legs at (20°, 20°, 0°), where legs 4-5 touch the ball, and every
+    // joint coordinate within ±1e-3 mm: the robust ball lies below the nominal one, within
+    // what 1e-3 mm moves of the joints can take away, and is free of interference for
+    // sampled members.
+    let (head, legs) = LEGS.split_at(LEGS.find("[[legs]]").unwrap());
+    let family = Robot::from_toml_str(&format!(
+        "{head}\n[tolerance]\nbase = 1e-3\nplatform = 1e-3\n\n{legs}"
+    ))
+    .unwrap();
+    let nominal = Robot::from_toml_str(LEGS).unwrap();
+    let o = Orientation::from_euler_deg(20.0, 20.0, 0.0).unwrap();
+    let opts = MsfsOptions {
+        tol: 1e-3,
+        ..MsfsOptions::default()
+    };
+    let n = msfs(nominal, o.clone(), &opts);
+    let f = msfs(family.clone(), o.clone(), &opts);
+    assert!(
+        n.converged && f.converged,
+        "[{}, {}] [{}, {}]",
+        n.lo,
+        n.hi,
+        f.lo,
+        f.hi
+    );
+    assert!(
+        f.hi <= n.hi + 1e-9 && f.lo >= n.lo - 0.05,
+        "[{}, {}] vs [{}, {}]",
+        f.lo,
+        f.hi,
+        n.lo,
+        n.hi
+    );
+    assert!(
+        f.constraints
             .iter()
-            .map(|l| {
-                let u = rot(q, l.platform);
-                [p[0] + u[0], p[1] + u[1], p[2] + u[2]]
-            })
-            .collect();
-        for i in 0..6 {
-            for j in i + 1..6 {
-                let d =
-                    segment_distance_grid(m.legs[i].base, tops[i], m.legs[j].base, tops[j], 20_000);
-                assert!(d >= 30.0 - 1e-7, "{p:?} legs {i}-{j}: {d}");
-            }
-        }
+            .any(|a| matches!(a, Active::Interference { .. })),
+        "{:?}",
+        f.constraints
+    );
+    let q = o.mid();
+    let mut rng = Rng::new(21);
+    for _ in 0..40 {
+        let m = member(&family, &mut rng);
+        let p = in_ball(f.center, f.lo, &mut rng);
+        assert_legs_apart(&m, q, p, 45.0);
     }
 }
