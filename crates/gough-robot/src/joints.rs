@@ -126,3 +126,99 @@ impl Test for JointTest {
         }
     }
 }
+
+/// One limit over N: apex and axis at θ_m and over N, and their derivatives in the angles.
+#[derive(Clone, Debug)]
+struct ConeOverSet {
+    mid_apex: V3<Interval>,
+    apex: V3<Interval>,
+    mid_axis: V3<Interval>,
+    axis: V3<Interval>,
+    /// `∂_k l = (∂_k Q) b_i` over N (l = p − apex).
+    dl: [V3<Interval>; 3],
+    /// `∂_k v = (∂_k Q) w` over N (zero for a base axis).
+    dv: [V3<Interval>; 3],
+    k: Interval,
+}
+
+/// The joint limits of a robot over a sub-box N of an orientation set (angles θ, midpoint
+/// θ_m), in mean-value form in the angles: the limit is `g = l·v − k|l| ≥ 0`, and for p ∈ x
+/// and θ ∈ N, `g(p, θ) ∈ g(x, θ_m) + Σ_k ∂_k g(x, N)·(Θ_k − θ_m,k)` with
+/// `∂_k g = ∂_k l·v + l·∂_k v − k (l·∂_k l)/|l|`. The excess over the least value on N is
+/// second order in N's width (the interval rotation over N is first order).
+#[derive(Clone, Debug)]
+pub struct JointsOverSet {
+    cones: Vec<ConeOverSet>,
+    offsets: [Interval; 3],
+}
+
+impl JointsOverSet {
+    /// `q_mid` ∋ Q(θ_m), `q` ⊇ Q(N), `dq[k]` ⊇ ∂Q/∂θ_k over N (per unit of `offsets`),
+    /// `mid_centers`, `centers` the shell centres `a_i − Q b_i` at θ_m and over N, `offsets`
+    /// ⊇ Θ − θ_m. `None` without joint limits.
+    #[must_use]
+    pub fn new(
+        robot: &Robot,
+        q_mid: &M3<Interval>,
+        q: &M3<Interval>,
+        dq: &[M3<Interval>; 3],
+        mid_centers: &[V3<Interval>; 6],
+        centers: &[V3<Interval>; 6],
+        offsets: [Interval; 3],
+    ) -> Option<Self> {
+        let zero = [point(0.0); 3];
+        let mut cones = Vec::new();
+        for (i, leg) in robot.legs.iter().enumerate() {
+            let b = kin::platform::<Interval>(leg);
+            let dl = dq.map(|d| kin::rotate(&d, b));
+            let limits = [(leg.base_joint, false), (leg.platform_joint, true)];
+            for (limit, platform) in limits {
+                let Some(JointLimit { axis, max_angle }) = limit else {
+                    continue;
+                };
+                let w = axis.map(point);
+                let (_, c) = limit_sin_cos(max_angle);
+                let k = c * kin::norm2(w).sqrt();
+                let (mid_axis, ax, dv) = if platform {
+                    (
+                        kin::rotate(q_mid, w),
+                        kin::rotate(q, w),
+                        dq.map(|d| kin::rotate(&d, w)),
+                    )
+                } else {
+                    (w, w, [zero; 3])
+                };
+                cones.push(ConeOverSet {
+                    mid_apex: mid_centers[i],
+                    apex: centers[i],
+                    mid_axis,
+                    axis: ax,
+                    dl,
+                    dv,
+                    k,
+                });
+            }
+        }
+        (!cones.is_empty()).then_some(Self { cones, offsets })
+    }
+
+    /// Every limit holds at every point of `x`, every orientation of N and every member.
+    #[must_use]
+    pub fn inner(&self, x: &IntervalBox) -> bool {
+        let dot = |a: &V3<Interval>, b: &V3<Interval>| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        self.cones.iter().all(|c| {
+            let lm: V3<Interval> = std::array::from_fn(|k| x.get(k) - c.mid_apex[k]);
+            let mut g = dot(&lm, &c.mid_axis) - c.k * kin::norm2(lm).sqrt();
+            let l: V3<Interval> = std::array::from_fn(|k| x.get(k) - c.apex[k]);
+            let len = kin::norm2(l).sqrt();
+            if !(len.inf() > 0.0) {
+                return false;
+            }
+            for k in 0..3 {
+                let d = dot(&c.dl[k], &c.axis) + dot(&l, &c.dv[k]) - c.k * dot(&l, &c.dl[k]) / len;
+                g += d * self.offsets[k];
+            }
+            g.inf() >= 0.0
+        })
+    }
+}

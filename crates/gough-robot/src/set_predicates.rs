@@ -47,6 +47,7 @@
 //! heuristics (witness choices) read the nominal values.
 
 use crate::cubic::{DetCubic, DetMethod, FamilyTerms};
+use crate::joints::JointsOverSet;
 use crate::orientation_set::{AngleBox, OrientationSet};
 use crate::predicates::Workspace;
 use crate::robot::Robot;
@@ -67,6 +68,9 @@ pub const TILT_REFINE_RATIO: f64 = 1.0;
 pub const TILT_NODE_BUDGET: u32 = 16;
 /// Depth of the cover of the set on which the total mode tests the pose limits.
 const LIMIT_COVER_DEPTH: u32 = 6;
+/// Depth of the cover on which the joint limits are also tested in mean-value form (second
+/// order in the node's width, so a coarse cover).
+const JOINT_COVER_DEPTH: u32 = 2;
 /// Compass-search steps of the inclusive workspace's witness orientation (a heuristic).
 const WITNESS_STEPS: usize = 24;
 /// Angle-box contractions per position box of the inclusive workspace's outside proof.
@@ -379,10 +383,8 @@ impl SetMode {
 pub struct SetWorkspaceSep<'a> {
     pub tree: &'a SetTree,
     pub mode: SetMode,
-    /// Total mode with pose limits: the workspace predicates over a cover of the set (interval
-    /// Q) and at orientations of the set (its midpoint and corners, thin Q), for their joint
-    /// and interference tests.
-    limits: Option<(Vec<Workspace>, Vec<Workspace>)>,
+    /// Total mode with pose limits: their covers and orientations.
+    limits: Option<LimitCovers>,
     /// Per leg, `(outer, inner)` squared stroke ranges (outward / inward rounded).
     ranges: [(Interval, Interval); 6],
     ratio: f64,
@@ -409,6 +411,23 @@ impl<'a> SetWorkspaceSep<'a> {
                 .into_iter()
                 .map(|n| Workspace::new(&tree.robot, &tree.set.enclose(&n.angles)))
                 .collect();
+            let joints: Vec<JointsOverSet> = tree
+                .cover(JOINT_COVER_DEPTH)
+                .into_iter()
+                .filter_map(|n| {
+                    let q = tree.set.enclose_q(&n.angles);
+                    let mid = tree.set.at(OrientationSet::mid(&n.angles));
+                    JointsOverSet::new(
+                        &tree.robot,
+                        &mid.q,
+                        &q,
+                        &tree.set.enclose_derivatives(&n.angles),
+                        &n.mid_centers,
+                        &n.centers,
+                        n.offsets,
+                    )
+                })
+                .collect();
             let b = tree.set.angles();
             let mut at = vec![OrientationSet::mid(&b)];
             for c in 0..8 {
@@ -418,7 +437,11 @@ impl<'a> SetWorkspaceSep<'a> {
                 .into_iter()
                 .map(|a| Workspace::new(&tree.robot, &tree.set.at(a)))
                 .collect();
-            (nodes, points)
+            LimitCovers {
+                nodes,
+                joints,
+                points,
+            }
         });
         Self {
             tree,
@@ -984,6 +1007,15 @@ enum Step {
     Keep(IntervalBox),
 }
 
+/// The pose limits of the total mode: the workspace predicates over a fine cover of the set
+/// (interval Q) and at orientations of the set (its midpoint and corners, thin Q), and the
+/// joint limits over a coarse cover in mean-value form.
+struct LimitCovers {
+    nodes: Vec<Workspace>,
+    joints: Vec<JointsOverSet>,
+    points: Vec<Workspace>,
+}
+
 /// The pose-limit tests (joints, interference) of one workspace predicate on a box.
 fn limits_verdict(ws: &Workspace, y: &IntervalBox) -> Verdict {
     let mut inner = true;
@@ -1033,7 +1065,12 @@ impl Separator for SetWorkspaceSep<'_> {
                     xin = xin.hull(&a);
                     xout = xout.intersection(&o);
                 }
-                let Some((nodes, points)) = &self.limits else {
+                let Some(LimitCovers {
+                    nodes,
+                    joints,
+                    points,
+                }) = &self.limits
+                else {
                     return (xin, xout);
                 };
                 // The limits L(Q) on the part y the strokes leave (as `SepThenTest`): T ⊆
@@ -1050,10 +1087,35 @@ impl Separator for SetWorkspaceSep<'_> {
                 {
                     return (*x, IntervalBox::empty(x.dim()));
                 }
-                if nodes
-                    .iter()
-                    .all(|w| limits_verdict(w, &y) == Verdict::Inner)
-                {
+                // T ⊆ L(Q) at each of those orientations (the intersection rule): y minus a
+                // joint cone's x_out there violates the limit at Q, so it misses T, and lies in
+                // that cone's x_in, which joins x_in.
+                let mut y = y;
+                for w in points {
+                    for c in w.joints.iter().flat_map(|j| j.separators()) {
+                        let (ci, co) = c.separate(&y);
+                        xin = xin.hull(&ci);
+                        y = y.intersection(&co);
+                        if y.is_empty() {
+                            return (*x, y);
+                        }
+                    }
+                }
+                let joints_inner = || {
+                    nodes.iter().all(|w| {
+                        w.joints
+                            .as_ref()
+                            .is_none_or(|j| j.test(&y) == Verdict::Inner)
+                    }) || (!joints.is_empty() && joints.iter().all(|m| m.inner(&y)))
+                };
+                let interference_inner = || {
+                    nodes.iter().all(|w| {
+                        w.interference
+                            .as_ref()
+                            .is_none_or(|t| t.test(&y) == Verdict::Inner)
+                    })
+                };
+                if interference_inner() && joints_inner() {
                     // Every sub-box of x that may meet T lies in y.
                     *known |= LIMITS_KNOWN;
                     (xin, y)
