@@ -256,6 +256,11 @@ fn strip(v: serde_json::Value) -> serde_json::Value {
 /// `design ARGS` without MPI and on 2 ranks: the same exit code, JSON (but for its times and
 /// file names) and, for `optimize`, robot file.
 fn same_design(args: &[&str], ranks: usize) {
+    same_design_code(args, ranks, 0);
+}
+
+/// [`same_design`] with the exit code `code`.
+fn same_design_code(args: &[&str], ranks: usize, code: i32) {
     let dir = tempfile::tempdir().unwrap();
     let mut outs = Vec::new();
     for n in [0, ranks] {
@@ -267,7 +272,7 @@ fn same_design(args: &[&str], ranks: usize) {
         let o = run(n, &a, &[]);
         assert_eq!(
             o.status.code(),
-            Some(0),
+            Some(code),
             "{n} ranks: {}",
             String::from_utf8_lossy(&o.stderr)
         );
@@ -304,6 +309,23 @@ fn design_optimize_and_map_are_the_single_process_runs() {
         ],
         3,
     );
+}
+
+#[test]
+fn design_volume_optimum_is_the_single_process_run() {
+    // The volume objective's design boxes are shared out between the ranks.
+    let dir = tempfile::tempdir().unwrap();
+    let text = include_str!("../../../designs/semi-regular-2.toml")
+        .replace("\"msfs\"", "\"total-workspace-volume\"")
+        .replace("{ tilt_max = 10 }", "{ euler = [10, 5, 0] }\neps = 4")
+        .replace(
+            "[[-250, 250], [-250, 250], [300, 700]]",
+            "[[-150, 150], [-150, 150], [400, 560]]",
+        );
+    let f = dir.path().join("volume.toml");
+    std::fs::write(&f, text).unwrap();
+    let fs = f.to_str().unwrap();
+    same_design_code(&["optimize", fs, "--max-boxes", "12"], 2, 3);
 }
 
 /// A rank that dies in the middle of an MSFS search.

@@ -89,7 +89,7 @@ impl Default for OptimizeOptions {
 }
 
 /// A member's certified objective.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Evaluation {
     /// Every parameter.
     pub design: Vec<f64>,

@@ -17,6 +17,7 @@ use crate::model::{Model, PavingOptions, PavingReport, PavingTarget};
 use crate::predicates::WorkspaceMethod;
 use crate::robot::{Leg, LegBounds, Robot};
 use crate::set_predicates::SetMode;
+use gough_core::ball::share_map;
 use gough_core::{Discard, Interval, IntervalBox};
 use rayon::prelude::*;
 use std::collections::BinaryHeap;
@@ -103,6 +104,15 @@ type Node = Ranked<Cell>;
 /// A node made from a design box (none when no member meets the constraints), with the
 /// certified member at its midpoint.
 type Made = Option<(Node, Option<(Evaluation, PavingReport)>)>;
+
+/// What a process sends of a made node: its bound, whether it is final, and its midpoint
+/// member's certified volume.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Wire {
+    ub: f64,
+    final_: bool,
+    ev: Option<(Evaluation, PavingReport)>,
+}
 
 /// The certified maximum of the workspace volume over the family.
 pub(super) fn optimize_volume(
@@ -234,10 +244,46 @@ pub(super) fn optimize_volume(
                 [l, r]
             })
             .collect();
-        let made: Vec<_> = halves
-            .into_par_iter()
-            .map(|d| make(d, 0))
-            .collect::<Result<Vec<_>, _>>()?;
+        let made: Vec<Made> = match opts.exchange.as_deref() {
+            None => halves
+                .into_par_iter()
+                .map(|d| make(d, 0))
+                .collect::<Result<Vec<_>, _>>()?,
+            // Shared out: each process bounds its share of the boxes; what crosses is each
+            // node's bound and member (errors as their messages).
+            Some(x) => {
+                let wire = share_map(Some(x), &halves, |d| {
+                    make(d.clone(), 0)
+                        .map(|m| {
+                            m.map(|(n, ev)| Wire {
+                                ub: n.ub,
+                                final_: n.item.final_,
+                                ev,
+                            })
+                        })
+                        .map_err(|e| e.to_string())
+                });
+                halves
+                    .into_iter()
+                    .zip(wire)
+                    .map(|(d, w)| {
+                        let w = w.map_err(DesignError::Objective)?;
+                        Ok(w.map(|w| {
+                            let cell = Cell {
+                                d,
+                                final_: w.final_,
+                            };
+                            let node = Node {
+                                id: 0,
+                                ub: w.ub,
+                                item: cell,
+                            };
+                            (node, w.ev)
+                        }))
+                    })
+                    .collect::<Result<Vec<_>, DesignError>>()?
+            }
+        };
         nodes += made.len() as u64;
         for (mut n, ev) in made.into_iter().flatten() {
             if let Some((e, r)) = ev {
