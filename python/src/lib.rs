@@ -656,7 +656,10 @@ impl PyPaving {
     /// the upper component is empty; ``None`` for a given region.
     #[getter]
     fn region_default(&self) -> Option<&'static str> {
-        self.paving.report.region_default.map(gough_robot::RegionDefault::name)
+        self.paving
+            .report
+            .region_default
+            .map(gough_robot::RegionDefault::name)
     }
     /// No box is pending (no budget ran out).
     #[getter]
@@ -1040,7 +1043,9 @@ impl PyMsfs {
     /// the upper component is empty; ``None`` for a given region.
     #[getter]
     fn region_default(&self) -> Option<&'static str> {
-        self.report.region_default.map(gough_robot::RegionDefault::name)
+        self.report
+            .region_default
+            .map(gough_robot::RegionDefault::name)
     }
     /// The ball, not only its centre, had to lie in the region.
     #[getter]
@@ -1215,6 +1220,169 @@ fn orientation_workspace<'py>(
     py.import("json")?.call_method1("loads", (j,))
 }
 
+// ---------------------------------------------------------------------------------------------
+// Optimum design
+
+fn design_arg(path: &std::path::Path) -> PyResult<gough_robot::design::Design> {
+    gough_robot::design::Design::from_file(path).map_err(|e| value_error(&e))
+}
+
+/// Runs `f` on a rayon pool of `threads` workers (0: all cores).
+fn on_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start the worker threads: {e}")))?;
+    Ok(pool.install(f))
+}
+
+/// `{name: value}` of every parameter of a member.
+fn design_dict<'py>(
+    py: Python<'py>,
+    d: &gough_robot::design::Design,
+    v: &[f64],
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    for (p, x) in d.params.iter().zip(v) {
+        out.set_item(&p.name, x)?;
+    }
+    Ok(out)
+}
+
+/// The certified best member of a family of robots described by the design file at ``path``,
+/// as ``gough design optimize`` computes it. Returns a dict: ``objective`` ``{"lo", "hi"}``
+/// (``lo`` is the certified objective of ``design``; no member of the family exceeds ``hi``),
+/// ``design`` (every parameter's value), ``robot`` (that member, a ``gough.Robot``),
+/// ``converged``, ``stop`` (why a budget ended the search, or ``None``), ``nominal`` (the
+/// nominal member or ``None``) and ``evaluated`` (every member certified), each
+/// ``{"design", "objective", "converged"}`` as in the CLI's JSON, ``nodes``, ``elapsed_s``.
+/// Stops when
+/// ``hi − lo ≤ max(tol·hi, abs_tol)``; ``max_boxes`` (nodes) and ``time_limit`` (s) leave a
+/// valid bracket. The result does not depend on ``threads`` (0: all cores).
+#[pyfunction]
+#[pyo3(signature = (path, tol = 1e-3, abs_tol = 0.0, max_boxes = None, time_limit = None, threads = 0))]
+fn design_optimize<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    tol: f64,
+    abs_tol: f64,
+    max_boxes: Option<i64>,
+    time_limit: Option<f64>,
+    threads: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use gough_robot::design::{optimize, OptimizeOptions};
+    let design = design_arg(&path)?;
+    let threads = threads_arg(threads)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut opts = OptimizeOptions {
+        tol,
+        abs_tol,
+        time_limit: time_limit_arg(time_limit)?,
+        cancel: Some(Arc::clone(&stop)),
+        ..OptimizeOptions::default()
+    };
+    if let Some(m) = max_boxes {
+        opts.max_boxes = count_arg("max_boxes", m)?;
+    }
+    let r = run_worker(py, &stop, true, || {
+        on_pool(threads, || optimize(&design, &opts, &mut |_| {}))
+    })??
+    .map_err(|e| value_error(&e))?;
+    let out = PyDict::new(py);
+    let bracket = |lo: f64, hi: f64| -> PyResult<Bound<'py, PyDict>> {
+        let b = PyDict::new(py);
+        b.set_item("lo", lo)?;
+        b.set_item("hi", hi)?;
+        Ok(b)
+    };
+    out.set_item("objective", bracket(r.lo, r.hi)?)?;
+    out.set_item("design", design_dict(py, &design, &r.design)?)?;
+    out.set_item(
+        "robot",
+        PyRobot {
+            inner: r.robot.clone(),
+        },
+    )?;
+    out.set_item("converged", r.converged)?;
+    out.set_item("stop", r.stop.clone())?;
+    let member = |e: &gough_robot::design::Evaluation| -> PyResult<Bound<'py, PyDict>> {
+        let m = PyDict::new(py);
+        m.set_item("design", design_dict(py, &design, &e.design)?)?;
+        m.set_item("objective", bracket(e.lo, e.hi)?)?;
+        m.set_item("converged", e.converged)?;
+        Ok(m)
+    };
+    out.set_item(
+        "nominal",
+        match &r.nominal {
+            Some(e) => Some(member(e)?),
+            None => None,
+        },
+    )?;
+    let evaluated = PyList::empty(py);
+    for e in &r.evaluated {
+        evaluated.append(member(e)?)?;
+    }
+    out.set_item("evaluated", evaluated)?;
+    out.set_item("nodes", r.nodes)?;
+    out.set_item("elapsed_s", r.elapsed_s)?;
+    Ok(out)
+}
+
+/// The certified objective of the design file at ``path`` on a grid of one or two of its free
+/// parameters (``vary``, ``steps`` values each, ends included), the others at their nominal
+/// values, as ``gough design map`` computes it. Returns a dict: ``vary``, ``axes`` (the grid
+/// values per parameter), ``points`` (row-major, the first parameter fastest: ``{"values",
+/// "lo", "hi", "converged"}``, ``lo``/``hi`` ``None`` where the design constraints fail),
+/// ``best`` (index of the largest ``lo``), ``others`` (the fixed parameters' values).
+#[pyfunction]
+#[pyo3(signature = (path, vary, steps, tol = 1e-3, threads = 0))]
+fn design_map<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    vary: Vec<String>,
+    steps: Vec<usize>,
+    tol: f64,
+    threads: i64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use gough_robot::design::{map, MapOptions};
+    let design = design_arg(&path)?;
+    let threads = threads_arg(threads)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let opts = MapOptions {
+        vary,
+        steps,
+        tol,
+        cancel: Some(Arc::clone(&stop)),
+        exchange: None,
+    };
+    let r = run_worker(py, &stop, true, || {
+        on_pool(threads, || map(&design, &opts, &|_, _| {}))
+    })??
+    .map_err(|e| value_error(&e))?;
+    let out = PyDict::new(py);
+    out.set_item("vary", r.vary.clone())?;
+    out.set_item("axes", r.axes.clone())?;
+    let points = PyList::empty(py);
+    for p in &r.points {
+        let m = PyDict::new(py);
+        m.set_item("values", p.values.clone())?;
+        m.set_item("lo", p.bracket.map(|b| b[0]))?;
+        m.set_item("hi", p.bracket.map(|b| b[1]))?;
+        m.set_item("converged", p.converged)?;
+        points.append(m)?;
+    }
+    out.set_item("points", points)?;
+    out.set_item("best", r.best)?;
+    let others = PyDict::new(py);
+    for (k, v) in &r.others {
+        others.set_item(k, v)?;
+    }
+    out.set_item("others", others)?;
+    out.set_item("elapsed_s", r.elapsed_s)?;
+    Ok(out)
+}
+
 /// The default region of a robot at an orientation: a box proved to contain the upper
 /// workspace component, or the whole workspace when that component is empty,
 /// ``((x0, x1), (y0, y1), (z0, z1))`` in mm.
@@ -1241,6 +1409,8 @@ fn _gough(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(msfs, m)?)?;
     m.add_function(wrap_pyfunction!(default_region, m)?)?;
     m.add_function(wrap_pyfunction!(orientation_workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(design_optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(design_map, m)?)?;
     m.add("INNER", INNER)?;
     m.add("OUTER", OUTER)?;
     m.add("BOUNDARY", BOUNDARY)?;

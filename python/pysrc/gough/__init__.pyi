@@ -318,6 +318,29 @@ def orientation_workspace(
 ) -> Dict[str, Any]:
     """The certified orientation workspace at a point (the JSON of ``gough orientation``)."""
 
+def design_optimize(
+    path: str,
+    tol: float = 1e-3,
+    abs_tol: float = 0.0,
+    max_boxes: Optional[int] = None,
+    time_limit: Optional[float] = None,
+    threads: int = 0,
+) -> Dict[str, Any]:
+    """The certified best member of a design family (``gough design optimize``): ``objective``
+    ``{"lo", "hi"}``, ``design``, ``robot`` (a :class:`Robot`), ``converged``, ``stop``,
+    ``nominal``, ``evaluated``, ``nodes``, ``elapsed_s``."""
+
+def design_map(
+    path: str,
+    vary: List[str],
+    steps: List[int],
+    tol: float = 1e-3,
+    threads: int = 0,
+) -> Dict[str, Any]:
+    """The certified objective on a grid of one or two parameters (``gough design map``):
+    ``vary``, ``axes``, ``points`` (``{"values", "lo", "hi", "converged"}``), ``best``,
+    ``others``, ``elapsed_s``."""
+
 def default_region(
     robot: Optional[Robot] = None, orientation: Optional[Orientation] = None
 ) -> RegionTuple:
