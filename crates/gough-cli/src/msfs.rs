@@ -50,6 +50,11 @@ pub struct MsfsArgs {
     /// Certified method: time budget in seconds (then the bracket so far, exit code 3).
     #[arg(long)]
     pub time_limit: Option<f64>,
+    /// Certified method: budget of boxes over all the ball proofs (default 20,000,000; for a
+    /// family of robots 100,000, whose proofs near a member's singular surface are slow:
+    /// raise it when a family's run ends on its budget).
+    #[arg(long)]
+    pub max_proof_boxes: Option<u64>,
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -98,6 +103,12 @@ fn certified_options(a: &MsfsArgs) -> Result<MsfsOptions> {
         max_memory: Some(gough_robot::model::default_max_memory()),
         #[cfg(feature = "mpi")]
         exchange: crate::mpi::exchange(),
+        max_proof_boxes: a
+            .max_proof_boxes
+            .unwrap_or(MsfsOptions::default().max_proof_boxes),
+        family_max_proof_boxes: a
+            .max_proof_boxes
+            .unwrap_or(MsfsOptions::default().family_max_proof_boxes),
         ..MsfsOptions::default()
     })
 }
@@ -139,6 +150,7 @@ fn inputs(a: &MsfsArgs, m: &Model) -> Inputs {
         .set("--ball-in-region", a.ball_in_region)
         .set("--max-boxes", a.max_boxes)
         .set("--time-limit", a.time_limit)
+        .set("--max-proof-boxes", a.max_proof_boxes)
         .set("--output", &a.output);
     i
 }

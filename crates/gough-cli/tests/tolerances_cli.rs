@@ -254,3 +254,44 @@ fn orientation_sets_of_a_family() {
         "{j}"
     );
 }
+
+#[test]
+fn a_larger_proof_budget_closes_a_rotated_familys_bracket() {
+    // At (20°, 20°, 0°) the family's ball proofs are slow (a member's det J comes close to
+    // zero): the default budget ends the run (exit 3); `--max-proof-boxes` lets it converge,
+    // inside the first bracket.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let json = dir.path().join(name);
+        let mut args = vec![
+            "msfs",
+            "--quiet",
+            "--robot",
+            FAMILY,
+            "--euler",
+            "20,20,0",
+            "--tol",
+            "1e-2",
+            "--output",
+            json.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        let o = gough(&args);
+        let v = read_json(&json);
+        let r = |k: &str| v["radius"][k].as_f64().unwrap();
+        (
+            code(&o),
+            r("lo"),
+            r("hi"),
+            v["converged"].as_bool().unwrap(),
+        )
+    };
+    let (c0, lo0, hi0, conv0) = run(&[], "a.json");
+    assert_eq!((c0, conv0), (3, false), "[{lo0}, {hi0}]");
+    let (c1, lo1, hi1, conv1) = run(&["--max-proof-boxes", "2000000"], "b.json");
+    assert_eq!((c1, conv1), (0, true), "[{lo1}, {hi1}]");
+    assert!(
+        hi1 - lo1 <= 1e-2 && lo1 >= lo0 && hi1 <= hi0,
+        "[{lo1}, {hi1}] in [{lo0}, {hi0}]"
+    );
+}

@@ -35,8 +35,8 @@ pub(super) const PROOF_BUDGET: u32 = 200_000;
 /// Undecided boxes one ball proof of a family may meet: without the closest-zero exclusion
 /// (not valid over a family) a proof near the singular surface ends on its budget.
 pub(super) const FAMILY_PROOF_BUDGET: u32 = 5_000;
-/// Budget of boxes over all the ball proofs of a family (the smaller of it and
-/// [`MsfsOptions::max_proof_boxes`]): each box costs one enclosure per parameter.
+/// Default budget of boxes over all the ball proofs of a family
+/// ([`MsfsOptions::family_max_proof_boxes`]): each box costs one enclosure per parameter.
 pub const FAMILY_MAX_PROOF_BOXES: u64 = 100_000;
 /// Proof work counted for each centre a family's search examines where the singular set is
 /// relevant.
@@ -121,6 +121,10 @@ pub struct MsfsOptions {
     /// Budget of boxes over all ball proofs (each proof also has its own): near det J ≡ 0
     /// every proof fails at its budget, and this ends the search with the bracket so far.
     pub max_proof_boxes: u64,
+    /// The same budget for a family of robots (the smaller of the two applies): a family's
+    /// proofs cannot exclude the closest zeros, so near the singular surface of some member
+    /// they are slow; a larger budget lets them finish ([`FAMILY_MAX_PROOF_BOXES`] default).
+    pub family_max_proof_boxes: u64,
     /// Memory budget (bytes) of the singular-set cover; past it the cover keeps coarser
     /// (Pending) boxes, which the ball proofs then subdivide: slower, never less certain.
     pub max_memory: Option<u64>,
@@ -141,6 +145,7 @@ impl Default for MsfsOptions {
             time_limit: None,
             cancel: None,
             max_proof_boxes: DEFAULT_MAX_PROOF_BOXES,
+            family_max_proof_boxes: FAMILY_MAX_PROOF_BOXES,
             max_memory: None,
             exchange: None,
         }
@@ -964,7 +969,7 @@ pub fn certified_msfs_resumable(
     });
     let cancel = opts.cancel.clone();
     let max_work = if p.family.is_some() {
-        opts.max_proof_boxes.min(FAMILY_MAX_PROOF_BOXES)
+        opts.max_proof_boxes.min(opts.family_max_proof_boxes)
     } else {
         opts.max_proof_boxes
     };
