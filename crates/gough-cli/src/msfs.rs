@@ -93,7 +93,9 @@ fn certified_options(a: &MsfsArgs) -> Result<MsfsOptions> {
             a.tol
         )));
     }
-    Ok(MsfsOptions {
+    let defaults = MsfsOptions::default();
+    #[allow(unused_mut)]
+    let mut o = MsfsOptions {
         tol: a.tol,
         ball_in_region: a.ball_in_region,
         max_boxes: a.max_boxes,
@@ -101,16 +103,15 @@ fn certified_options(a: &MsfsArgs) -> Result<MsfsOptions> {
         time_limit: crate::paving::time_limit(a.time_limit)?,
         cancel: None,
         max_memory: Some(gough_robot::model::default_max_memory()),
-        #[cfg(feature = "mpi")]
-        exchange: crate::mpi::exchange(),
-        max_proof_boxes: a
-            .max_proof_boxes
-            .unwrap_or(MsfsOptions::default().max_proof_boxes),
-        family_max_proof_boxes: a
-            .max_proof_boxes
-            .unwrap_or(MsfsOptions::default().family_max_proof_boxes),
-        ..MsfsOptions::default()
-    })
+        max_proof_boxes: a.max_proof_boxes.unwrap_or(defaults.max_proof_boxes),
+        family_max_proof_boxes: a.max_proof_boxes.unwrap_or(defaults.family_max_proof_boxes),
+        ..defaults
+    };
+    #[cfg(feature = "mpi")]
+    {
+        o.exchange = crate::mpi::exchange();
+    }
+    Ok(o)
 }
 
 /// Checks the flags and runs the chosen method.
