@@ -51,11 +51,15 @@ pub(crate) fn limit_sin_cos(deg: f64) -> (Interval, Interval) {
     })
 }
 
+/// `k = cos α |axis|` of a limit `l·v ≥ k |l|`.
+fn limit_k(axis: [f64; 3], max_angle: f64) -> Interval {
+    let (_, c) = limit_sin_cos(max_angle);
+    c * kin::norm2(axis.map(point)).sqrt()
+}
+
 /// The cone separator of one limit `l·v ≥ cos α |v| |l|`, `l = p − centre`, `|v| = |axis0|`.
 fn cone(center: V3<Interval>, axis: V3<Interval>, axis0: [f64; 3], max_angle: f64) -> SepCone {
-    let (_, c) = limit_sin_cos(max_angle);
-    let norm = kin::norm2(axis0.map(point)).sqrt();
-    SepCone::new([0, 1, 2], center, axis, c * norm)
+    SepCone::new([0, 1, 2], center, axis, limit_k(axis0, max_angle))
 }
 
 /// The joint limits of a robot at an (interval) orientation: Inner when every limit holds on
@@ -177,8 +181,7 @@ impl JointsOverSet {
                     continue;
                 };
                 let w = axis.map(point);
-                let (_, c) = limit_sin_cos(max_angle);
-                let k = c * kin::norm2(w).sqrt();
+                let k = limit_k(axis, max_angle);
                 let (mid_axis, ax, dv) = if platform {
                     (
                         kin::rotate(q_mid, w),

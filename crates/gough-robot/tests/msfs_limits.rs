@@ -178,14 +178,7 @@ fn interference_limited_balls_match_the_reference_and_are_free_of_interference()
     let mut rng = Rng::new(5);
     for _ in 0..60 {
         let p = in_ball(b.center, b.lo, &mut rng);
-        let tops: Vec<[f64; 3]> = robot
-            .legs
-            .iter()
-            .map(|l| {
-                let u = rot(q, l.platform);
-                [p[0] + u[0], p[1] + u[1], p[2] + u[2]]
-            })
-            .collect();
+        let tops = tops(&robot, q, p);
         for i in 0..6 {
             let len = dot(
                 sub(tops[i], robot.legs[i].base),
@@ -223,17 +216,21 @@ fn member(r: &Robot, rng: &mut Rng) -> Robot {
     m
 }
 
-/// Every two legs of the exact robot `m` at `(q, p)` at least `reach` apart (grid segment
-/// distance).
-fn assert_legs_apart(m: &Robot, q: [[f64; 3]; 3], p: [f64; 3], reach: f64) {
-    let tops: Vec<[f64; 3]> = m
-        .legs
+/// The platform joints `p + Q b_i` of the exact robot `m`.
+fn tops(m: &Robot, q: [[f64; 3]; 3], p: [f64; 3]) -> Vec<[f64; 3]> {
+    m.legs
         .iter()
         .map(|l| {
             let u = rot(q, l.platform);
             [p[0] + u[0], p[1] + u[1], p[2] + u[2]]
         })
-        .collect();
+        .collect()
+}
+
+/// Every two legs of the exact robot `m` at `(q, p)` at least `reach` apart (grid segment
+/// distance).
+fn assert_legs_apart(m: &Robot, q: [[f64; 3]; 3], p: [f64; 3], reach: f64) {
+    let tops = tops(m, q, p);
     for i in 0..6 {
         for j in i + 1..6 {
             let d = segment_distance_grid(m.legs[i].base, tops[i], m.legs[j].base, tops[j], 20_000);

@@ -242,6 +242,8 @@ impl<'a> Bounder<'a> {
             let vm: [Interval; 3] = std::array::from_fn(|k| cp[k] - gm.a[i][k] + qbm[k]);
             let rm = (vm[0].sqr() + vm[1].sqr() + vm[2].sqr()).sqrt();
             let mut mv = slack(rm, &gm.rho[i]);
+            // The slack at the midpoint (for the Lagrangian bound), when its gradient is known.
+            let mut at_mid = None;
             let mut grads: Vec<Interval> = Vec::with_capacity(n);
             if r.inf() > 0.0 {
                 let u = v.map(|vk| vk / r);
@@ -261,7 +263,7 @@ impl<'a> Bounder<'a> {
                 }
                 // The binary64 members lie within `MEMBER_SLACK` of the exact ones.
                 mv += gough_core::iv(-MEMBER_SLACK, MEMBER_SLACK);
-                pieces.push((mv, grads.clone()));
+                at_mid = Some(mv);
                 for k in 0..n {
                     let w = gough_core::iv(x[k][0], x[k][1]) - point(m[k]);
                     mv += grads[k] * w;
@@ -280,6 +282,9 @@ impl<'a> Bounder<'a> {
                         s(a).total_cmp(&s(b))
                     })
                     .unwrap_or(split);
+            }
+            if let Some(v) = at_mid {
+                pieces.push((v, grads));
             }
         }
         if held.is_none() {
@@ -314,7 +319,7 @@ impl<'a> Bounder<'a> {
                 }
             }
         }
-        if pieces.len() >= 2 && pieces.iter().all(|p| p.1.len() == n) {
+        if pieces.len() >= 2 {
             if let Some((lub, lsplit)) = lagrangian_bound(&pieces, x, &m) {
                 if lub < ub {
                     ub = lub;

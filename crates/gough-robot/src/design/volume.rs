@@ -101,14 +101,10 @@ struct Cell {
 }
 type Node = Ranked<Cell>;
 
-/// A node made from a design box (none when no member meets the constraints), with the
-/// certified member at its midpoint.
-type Made = Option<(Node, Option<(Evaluation, PavingReport)>)>;
-
-/// What a process sends of a made node: its bound, whether it is final, and its midpoint
-/// member's certified volume.
+/// A design box's evaluation (none when no member meets the constraints): its bound, whether
+/// it is final, and its midpoint member's certified volume (what crosses between processes).
 #[derive(serde::Serialize, serde::Deserialize)]
-struct Wire {
+struct Made {
     ub: f64,
     final_: bool,
     ev: Option<(Evaluation, PavingReport)>,
@@ -146,13 +142,13 @@ pub(super) fn optimize_volume(
         take(ev, rep, &mut evaluated, &mut best);
     }
     let root = design.range_box();
-    let make = |d: Vec<Interval>, id: u64| -> Result<Made, DesignError> {
-        let held = design.constraints_hold(&design.geometry(&d, &[]));
+    let make = |d: &[Interval]| -> Result<Option<Made>, DesignError> {
+        let held = design.constraints_hold(&design.geometry(d, &[]));
         if held == Some(false) {
             return Ok(None);
         }
-        let ub = upper(design, &region, &d)?;
-        let m = mid_of(&d);
+        let ub = upper(design, &region, d)?;
+        let m = mid_of(d);
         let ev = if design.meets(&m) {
             Some(member(design, &region, &m)?)
         } else {
@@ -166,22 +162,23 @@ pub(super) fn optimize_volume(
             || ev
                 .as_ref()
                 .is_some_and(|(e, _)| held == Some(true) && ub - e.lo <= 1.5 * (e.hi - e.lo));
-        Ok(Some((
-            Node {
-                id,
-                ub,
-                item: Cell { d, final_ },
-            },
-            ev,
-        )))
+        Ok(Some(Made { ub, final_, ev }))
+    };
+    let node = |d: Vec<Interval>, m: &Made, id: u64| Node {
+        id,
+        ub: m.ub,
+        item: Cell {
+            d,
+            final_: m.final_,
+        },
     };
     let mut heap = BinaryHeap::new();
     let mut next_id = 1u64;
-    if let Some((n, ev)) = make(root, 0)? {
-        if let Some((e, r)) = ev {
+    if let Some(m) = make(&root)? {
+        heap.push(node(root, &m, 0));
+        if let Some((e, r)) = m.ev {
             take(e, r, &mut evaluated, &mut best);
         }
-        heap.push(n);
     }
     let mut nodes = 1u64;
     let mut stop = None;
@@ -244,53 +241,26 @@ pub(super) fn optimize_volume(
                 [l, r]
             })
             .collect();
-        let made: Vec<Made> = match opts.exchange.as_deref() {
+        let made: Vec<Option<Made>> = match opts.exchange.as_deref() {
             None => halves
-                .into_par_iter()
-                .map(|d| make(d, 0))
+                .par_iter()
+                .map(|d| make(d))
                 .collect::<Result<Vec<_>, _>>()?,
-            // Shared out: each process bounds its share of the boxes; what crosses is each
-            // node's bound and member (errors as their messages).
-            Some(x) => {
-                let wire = share_map(Some(x), &halves, |d| {
-                    make(d.clone(), 0)
-                        .map(|m| {
-                            m.map(|(n, ev)| Wire {
-                                ub: n.ub,
-                                final_: n.item.final_,
-                                ev,
-                            })
-                        })
-                        .map_err(|e| e.to_string())
-                });
-                halves
-                    .into_iter()
-                    .zip(wire)
-                    .map(|(d, w)| {
-                        let w = w.map_err(DesignError::Objective)?;
-                        Ok(w.map(|w| {
-                            let cell = Cell {
-                                d,
-                                final_: w.final_,
-                            };
-                            let node = Node {
-                                id: 0,
-                                ub: w.ub,
-                                item: cell,
-                            };
-                            (node, w.ev)
-                        }))
-                    })
-                    .collect::<Result<Vec<_>, DesignError>>()?
-            }
+            // Shared out: each process evaluates its share of the boxes (errors as their
+            // messages).
+            Some(x) => share_map(Some(x), &halves, |d| make(d).map_err(|e| e.to_string()))
+                .into_iter()
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(DesignError::Objective)?,
         };
         nodes += made.len() as u64;
-        for (mut n, ev) in made.into_iter().flatten() {
-            if let Some((e, r)) = ev {
+        for (d, m) in halves.into_iter().zip(made) {
+            let Some(m) = m else { continue };
+            let n = node(d, &m, next_id);
+            next_id += 1;
+            if let Some((e, r)) = m.ev {
                 take(e, r, &mut evaluated, &mut best);
             }
-            n.id = next_id;
-            next_id += 1;
             if n.ub > lo_of(&best) {
                 heap.push(n);
             }
