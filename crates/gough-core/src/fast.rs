@@ -15,7 +15,7 @@ pub(crate) struct Fi {
 /// `x + δ(x)` is at least the next float above `x` and the rounded `x − δ(x)` at most the
 /// next float below. `∞ − ∞` (x = ±∞) and NaN take the exact `next_up` / `next_down`.
 const TINY: f64 = f64::from_bits(1);
-#[inline]
+#[inline(always)]
 fn dn(x: f64) -> f64 {
     let r = x - (x.abs() * f64::EPSILON + TINY);
     if r.is_nan() {
@@ -24,7 +24,7 @@ fn dn(x: f64) -> f64 {
         r
     }
 }
-#[inline]
+#[inline(always)]
 fn up(x: f64) -> f64 {
     let r = x + (x.abs() * f64::EPSILON + TINY);
     if r.is_nan() {
@@ -45,7 +45,7 @@ impl Fi {
         hi: f64::INFINITY,
     };
 
-    #[inline]
+    #[inline(always)]
     pub fn from(i: Interval) -> Fi {
         if i.is_empty() {
             Fi::EMPTY
@@ -56,7 +56,7 @@ impl Fi {
             }
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn to(self) -> Interval {
         if self.is_empty() {
             Interval::EMPTY
@@ -64,11 +64,11 @@ impl Fi {
             Interval::try_from((self.lo, self.hi)).unwrap_or(Interval::EMPTY)
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn is_empty(self) -> bool {
         !(self.lo <= self.hi)
     }
-    #[inline]
+    #[inline(always)]
     pub fn add(self, o: Fi) -> Fi {
         Fi {
             lo: dn(self.lo + o.lo),
@@ -76,7 +76,7 @@ impl Fi {
         }
     }
     /// [`Fi::add`] of two intervals of non-negative numbers (the lower bound stays ≥ 0).
-    #[inline]
+    #[inline(always)]
     pub fn add_nonneg(self, o: Fi) -> Fi {
         let s = self.add(o);
         Fi {
@@ -84,7 +84,7 @@ impl Fi {
             hi: s.hi,
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn sub(self, o: Fi) -> Fi {
         Fi {
             lo: dn(self.lo - o.hi),
@@ -93,7 +93,7 @@ impl Fi {
     }
     /// `{u · w : u ∈ self, w ∈ o}` for finite bounds (a NaN product, from `0 · ∞`, gives the
     /// whole line).
-    #[inline]
+    #[inline(always)]
     pub fn mul(self, o: Fi) -> Fi {
         if self.is_empty() || o.is_empty() {
             return Fi::EMPTY;
@@ -113,7 +113,7 @@ impl Fi {
         }
     }
     /// `{u · c : u ∈ self}` for a finite scalar `c`.
-    #[inline]
+    #[inline(always)]
     pub fn scale(self, c: f64) -> Fi {
         if self.is_empty() {
             return Fi::EMPTY;
@@ -129,7 +129,7 @@ impl Fi {
         }
     }
     /// `{u / w : u ∈ self, w ∈ o}` for `0 ∉ o` (else the whole line).
-    #[inline]
+    #[inline(always)]
     pub fn div(self, o: Fi) -> Fi {
         if self.is_empty() || o.is_empty() {
             return Fi::EMPTY;
@@ -152,7 +152,7 @@ impl Fi {
         }
     }
     /// `{√u : u ∈ self, u ≥ 0}`.
-    #[inline]
+    #[inline(always)]
     pub fn sqrt(self) -> Fi {
         if self.is_empty() || self.hi < 0.0 {
             return Fi::EMPTY;
@@ -162,8 +162,23 @@ impl Fi {
             hi: up(self.hi.sqrt()),
         }
     }
+    /// Enclosure of the volume `Π (hi_k − lo_k)` of a box given by finite bounds
+    /// `lo_k ≤ hi_k`: each width and each product widened (`dn` / `up`); widths and products
+    /// are non-negative, so lower bounds below 0 are 0.
+    #[inline(always)]
+    pub fn volume(edges: impl Iterator<Item = (f64, f64)>) -> Fi {
+        let mut v = Fi { lo: 1.0, hi: 1.0 };
+        for (lo, hi) in edges {
+            let w = hi - lo;
+            v = Fi {
+                lo: dn(v.lo * dn(w).max(0.0)).max(0.0),
+                hi: up(v.hi * up(w)),
+            };
+        }
+        v
+    }
     /// `{u² : u ∈ self}`.
-    #[inline]
+    #[inline(always)]
     pub fn sqr(self) -> Fi {
         if self.lo >= 0.0 {
             Fi {
@@ -183,14 +198,14 @@ impl Fi {
             }
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn meet(self, o: Fi) -> Fi {
         Fi {
             lo: self.lo.max(o.lo),
             hi: self.hi.min(o.hi),
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn join(self, o: Fi) -> Fi {
         if self.is_empty() {
             o
@@ -203,12 +218,12 @@ impl Fi {
             }
         }
     }
-    #[inline]
+    #[inline(always)]
     pub fn subset(self, o: Fi) -> bool {
         o.lo <= self.lo && self.hi <= o.hi
     }
     /// Hull of `{u ∈ x : u² ∈ self}`.
-    #[inline]
+    #[inline(always)]
     pub fn sqr_rev(self, x: Fi) -> Fi {
         let s = self.meet(Fi {
             lo: 0.0,

@@ -99,6 +99,44 @@ impl IntervalBox {
         self.edges().iter().map(|e| (e.inf(), e.sup())).collect()
     }
 
+    /// Lower and upper corners of the first `n ≤ dim` edges as arrays (entries past `n` are 0;
+    /// an empty edge gives `+∞, −∞`).
+    #[inline(always)]
+    pub(crate) fn corners_n(&self, n: usize) -> ([f64; MAX_DIM], [f64; MAX_DIM]) {
+        let (mut l, mut h) = ([0.0; MAX_DIM], [0.0; MAX_DIM]);
+        for i in 0..n {
+            (l[i], h[i]) = (self.x[i].inf(), self.x[i].sup());
+        }
+        (l, h)
+    }
+
+    /// This box with its first `n` edges set to `[l_i, h_i]` (`l_i ≤ h_i`, as from
+    /// [`Self::corners_n`] of a non-empty box).
+    #[inline(always)]
+    pub(crate) fn with_corners(&self, n: usize, l: &[f64; MAX_DIM], h: &[f64; MAX_DIM]) -> Self {
+        let mut b = *self;
+        for i in 0..n {
+            b.x[i] = iv(l[i], h[i]);
+        }
+        b
+    }
+
+    /// [`Self::with_corners`] with edge `k` set to `[a, b]`.
+    #[inline(always)]
+    pub(crate) fn with_corners_edge(
+        &self,
+        n: usize,
+        l: &[f64; MAX_DIM],
+        h: &[f64; MAX_DIM],
+        k: usize,
+        a: f64,
+        b: f64,
+    ) -> Self {
+        let mut r = self.with_corners(n, l, h);
+        r.x[k] = iv(a, b);
+        r
+    }
+
     /// True when some edge is empty.
     #[must_use]
     pub fn is_empty(&self) -> bool {

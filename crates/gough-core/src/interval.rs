@@ -7,6 +7,7 @@ pub const ZERO: Interval = const_interval!(0.0, 0.0);
 
 /// `[lo, hi]`; panics only on a programming error (`lo > hi` or NaN).
 #[must_use]
+#[inline]
 pub fn iv(lo: f64, hi: f64) -> Interval {
     Interval::try_from((lo, hi)).expect("iv: lo <= hi and both not NaN")
 }

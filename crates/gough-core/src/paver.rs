@@ -338,54 +338,133 @@ pub struct Outcome {
 }
 
 fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, known: u32, eps: f64) -> Outcome {
+    let mut o = Outcome::default();
+    process_into(sep, x, known, eps, &mut o);
+    o
+}
+
+/// [`process`] written into `o` (its buffers reused).
+fn process_into<S: Separator + ?Sized>(
+    sep: &S,
+    x: &IntervalBox,
+    known: u32,
+    eps: f64,
+    o: &mut Outcome,
+) {
     let mut known = known;
     let (xin, xout) = sep.separate_known(x, &mut known);
-    let mut pieces = Pieces::new();
-    x.difference_each(&xin, |p| pieces.push((p, Status::Inner)));
-    x.difference_each(&xout, |p| pieces.push((p, Status::Outer)));
-    let rest = xin.intersection(&xout);
-    let mut children = None;
-    if !rest.is_empty() {
+    // The same code; with the dimension a constant, its loops unroll for 3-D boxes.
+    if x.dim() == 3 {
+        pieces_into(x, &xin, &xout, 3, eps, o);
+    } else {
+        pieces_into(x, &xin, &xout, x.dim(), eps, o);
+    }
+    o.known = known;
+}
+
+/// The pieces, halves and volumes of `process` from the separator's `x_in`, `x_out` of `x`
+/// (dimension `n`).
+#[inline(always)]
+fn pieces_into(
+    x: &IntervalBox,
+    xin: &IntervalBox,
+    xout: &IntervalBox,
+    n: usize,
+    eps: f64,
+    o: &mut Outcome,
+) {
+    let (xl, xh) = x.corners_n(n);
+    o.pieces.clear();
+    // [x] \ [x_in] (Inner), then [x] \ [x_out] (Outer), as `IntervalBox::difference_each`.
+    let (il, ih) = meet_corners(n, &xl, &xh, xin);
+    let inner = difference_pieces(x, n, &xl, &xh, &il, &ih, Status::Inner, o);
+    let vol_inner = o
+        .pieces
+        .iter()
+        .fold(Fi::ZERO, |v, (p, _)| v.add_nonneg(volume_fi(p)));
+    let (ol, oh) = meet_corners(n, &xl, &xh, xout);
+    let outer = difference_pieces(x, n, &xl, &xh, &ol, &oh, Status::Outer, o);
+    let mut vol_boundary = Fi::ZERO;
+    o.children = None;
+    if inner && outer && (0..n).all(|i| il[i].max(ol[i]) <= ih[i].min(oh[i])) {
+        // The rest [x_in] ∩ [x_out].
+        let (mut rl, mut rh) = (il, ih);
+        for i in 0..n {
+            rl[i] = rl[i].max(ol[i]);
+            rh[i] = rh[i].min(oh[i]);
+        }
+        let rest = x.with_corners(n, &rl, &rh);
         let k = rest.largest_edge();
         let e = rest.get(k);
         let m = e.mid();
         // Undecided at width ≤ eps, or one ulp wide (no float strictly inside: the halves
         // would be a point and a copy of the box).
         if e.wid() <= eps || !(e.inf() < m && m < e.sup()) {
-            pieces.push((rest, Status::Boundary));
+            vol_boundary = volume_fi(&rest);
+            o.pieces.push((rest, Status::Boundary));
         } else {
-            children = Some(rest.bisect_at(k));
+            o.children = Some(rest.bisect_at(k));
         }
     }
-    let (mut vol_inner, mut vol_boundary) = (Fi::ZERO, Fi::ZERO);
-    for (p, s) in &pieces {
-        match s {
-            Status::Inner => vol_inner = vol_inner.add_nonneg(volume_fi(p)),
-            Status::Boundary => vol_boundary = vol_boundary.add_nonneg(volume_fi(p)),
-            _ => {}
-        }
-    }
-    Outcome {
-        pieces,
-        children,
-        known,
-        vol_inner: vol_inner.to(),
-        vol_boundary: vol_boundary.to(),
-    }
+    o.vol_inner = vol_inner.to();
+    o.vol_boundary = vol_boundary.to();
 }
 
-/// Enclosure of the volume of a non-empty box: the product of the edge widths, each operation
-/// widened by one ulp (`Fi`); widths and products are non-negative, so bounds below 0 are 0.
-fn volume_fi(b: &IntervalBox) -> Fi {
-    let mut v = Fi { lo: 1.0, hi: 1.0 };
-    for e in b.edges() {
-        let w = e.sup() - e.inf();
-        v = Fi {
-            lo: (v.lo * w.next_down().max(0.0)).next_down().max(0.0),
-            hi: (v.hi * w.next_up()).next_up(),
-        };
+/// The corners of `[x] ∩ [b]` (`x` given by its corners `xl`, `xh`); an empty meet has some
+/// `lo > hi` (or NaN-free `+∞ > −∞` from an empty edge).
+#[inline(always)]
+fn meet_corners(
+    n: usize,
+    xl: &[f64; crate::MAX_DIM],
+    xh: &[f64; crate::MAX_DIM],
+    b: &IntervalBox,
+) -> ([f64; crate::MAX_DIM], [f64; crate::MAX_DIM]) {
+    let (bl, bh) = b.corners_n(n);
+    let (mut l, mut h) = (*xl, *xh);
+    for i in 0..n {
+        l[i] = l[i].max(bl[i]);
+        h[i] = h[i].min(bh[i]);
     }
-    v
+    (l, h)
+}
+
+/// Pushes the pieces of `[x] \ [o]` with `status` (`o` = `[x] ∩ [b]` by its corners `ol`,
+/// `oh`), in the order of `IntervalBox::difference_each`. When the meet is empty the piece is
+/// `[x]` itself and `None` is returned (nothing of `[x]` is left); else `Some(o)`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn difference_pieces(
+    x: &IntervalBox,
+    n: usize,
+    xl: &[f64; crate::MAX_DIM],
+    xh: &[f64; crate::MAX_DIM],
+    ol: &[f64; crate::MAX_DIM],
+    oh: &[f64; crate::MAX_DIM],
+    status: Status,
+    out: &mut Outcome,
+) -> bool {
+    if (0..n).any(|i| !(ol[i] <= oh[i])) {
+        out.pieces.push((*x, status));
+        return false;
+    }
+    let (mut rl, mut rh) = (*xl, *xh);
+    for i in 0..n {
+        if rl[i] < ol[i] {
+            out.pieces
+                .push((x.with_corners_edge(n, &rl, &rh, i, rl[i], ol[i]), status));
+        }
+        if oh[i] < rh[i] {
+            out.pieces
+                .push((x.with_corners_edge(n, &rl, &rh, i, oh[i], rh[i]), status));
+        }
+        (rl[i], rh[i]) = (ol[i], oh[i]);
+    }
+    true
+}
+
+/// Enclosure of the volume of a non-empty box (`Fi::volume` of its edges).
+fn volume_fi(b: &IntervalBox) -> Fi {
+    Fi::volume(b.edges().iter().map(|e| (e.inf(), e.sup())))
 }
 
 /// One box of a chunk, with the constraints known to hold on it (proved on its parent, see
@@ -520,6 +599,18 @@ fn status_of(w: u64) -> Result<Status, DecodeError> {
         3 => Status::Pending,
         _ => return Err(DecodeError("bad status")),
     })
+}
+
+impl Default for Outcome {
+    fn default() -> Self {
+        Self {
+            pieces: Pieces::new(),
+            children: None,
+            known: 0,
+            vol_inner: point(0.0),
+            vol_boundary: point(0.0),
+        }
+    }
 }
 
 impl Outcome {
@@ -790,6 +881,24 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     }
 }
 
+/// The outcomes of `chunk` on the pool, written into `out` (resized to the chunk; its
+/// outcomes' buffers are reused).
+fn separate_in_place<S: Separator + ?Sized>(
+    pool: &rayon::ThreadPool,
+    sep: &S,
+    eps: f64,
+    chunk: &[Item],
+    out: &mut Vec<Outcome>,
+) {
+    out.resize_with(chunk.len(), Outcome::default);
+    pool.install(|| {
+        chunk
+            .par_iter()
+            .zip(out.par_iter_mut())
+            .for_each(|(t, o)| process_into(sep, &t.0, t.2, eps, o));
+    });
+}
+
 /// The outcomes of a chunk's boxes from a [`ChunkRunner`], checked to be one per box.
 fn separate_chunk(
     r: &dyn ChunkRunner,
@@ -872,7 +981,6 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
         chunk.clear();
         let take = work.len().min(CHUNK);
         let eps = opts.eps;
-        let f = |t: &Item| process(sep, &t.0, t.2, eps);
         if have_next {
             // Separated during the last merge: the first `take` boxes of the work list.
             debug_assert_eq!(take, next.len());
@@ -889,7 +997,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 }
             }
             match opts.runner.as_deref() {
-                None => pool.install(|| chunk.par_iter().map(f).collect_into_vec(&mut outcomes)),
+                None => separate_in_place(pool, sep, eps, &chunk, &mut outcomes),
                 Some(r) => {
                     outcomes = separate_chunk(r, &chunk, pool, &|t: &ChunkItem| {
                         process(sep, &t.bounds, t.known, eps)
@@ -924,7 +1032,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             next.extend(work.iter().take(CHUNK).copied());
             let (next_ref, out) = (&next, &mut next_out);
             pool.in_place_scope(|s| {
-                s.spawn(|_| next_ref.par_iter().map(f).collect_into_vec(out));
+                s.spawn(|_| separate_in_place(pool, sep, eps, next_ref, out));
                 merge(&mut work);
             });
             have_next = true;

@@ -385,13 +385,13 @@ impl SepShells {
         Some(Self { dims, shells })
     }
 
-    /// Backward pass of one shell for `Σ s ∈ t` on the edges `e` (`None`: empty).
-    #[inline]
-    fn backward(sh: &ShellFi, e: &[Fi; 3], u: &[Fi; 3], s: &[Fi; 3], t: Fi) -> Edges3 {
+    /// Backward pass of one shell for `Σ s ∈ t` on the edges `e` (`None`: empty); `o[k]`
+    /// encloses the sum of the two other squares, `s[k+1] + s[k+2]`.
+    #[inline(always)]
+    fn backward(sh: &ShellFi, e: &[Fi; 3], u: &[Fi; 3], s: &[Fi; 3], o: &[Fi; 3], t: Fi) -> Edges3 {
         let mut b = *e;
         for k in 0..3 {
-            let others = s[(k + 1) % 3].add(s[(k + 2) % 3]);
-            let sk = t.sub(others).meet(s[k]);
+            let sk = t.sub(o[k]).meet(s[k]);
             let uk = sk.sqr_rev(u[k]);
             let v = e[k].meet(uk.add(sh.c[k]));
             if v.is_empty() {
@@ -403,10 +403,10 @@ impl SepShells {
     }
 
     /// Forward pass of one shell on the edges `e`: `u = e − c`, `s = u²`, `Σ s`.
-    #[inline]
+    #[inline(always)]
     fn forward(sh: &ShellFi, e: &[Fi; 3]) -> Fwd {
-        let u: [Fi; 3] = std::array::from_fn(|k| e[k].sub(sh.c[k]));
-        let s: [Fi; 3] = std::array::from_fn(|k| u[k].sqr());
+        let u = [e[0].sub(sh.c[0]), e[1].sub(sh.c[1]), e[2].sub(sh.c[2])];
+        let s = [u[0].sqr(), u[1].sqr(), u[2].sqr()];
         let total = s[0].add(s[1]).add(s[2]);
         Fwd { u, s, total }
     }
@@ -414,10 +414,12 @@ impl SepShells {
     /// Backward passes of one shell (not proved inner, `Σ s` meeting the outer range):
     /// `(x_in, x_out)`; `x_out = None` ends the intersection. Without `need_in`, `x_in` is
     /// not computed (`None`): the caller's hull already is `e`.
-    #[inline]
+    #[inline(always)]
     fn backward_all(sh: &ShellFi, e: &[Fi; 3], f: &Fwd, need_in: bool) -> (Edges3, Edges3) {
         let (u, s, total) = (&f.u, &f.s, f.total);
-        let xout = Self::backward(sh, e, u, s, total.meet(sh.outer));
+        let o = [s[1].add(s[2]), s[2].add(s[0]), s[0].add(s[1])];
+        let o = &o;
+        let xout = Self::backward(sh, e, u, s, o, total.meet(sh.outer));
         if !need_in || xout.is_none() {
             return (None, xout);
         }
@@ -434,10 +436,10 @@ impl SepShells {
         });
         let mut xin = None;
         if !below.is_empty() {
-            xin = hull3(xin, Self::backward(sh, e, u, s, below));
+            xin = hull3(xin, Self::backward(sh, e, u, s, o, below));
         }
         if !above.is_empty() {
-            xin = hull3(xin, Self::backward(sh, e, u, s, above));
+            xin = hull3(xin, Self::backward(sh, e, u, s, o, above));
         }
         (xin, xout)
     }
@@ -478,33 +480,42 @@ impl Separator for SepShells {
         let e: [Fi; 3] = self.dims.map(|d| Fi::from(x.get(d)));
         // Forward passes first: a shell missing the box decides it (`SepInter` returns
         // `([x], ∅)` for whichever shell shows it first, so the order does not matter).
-        let mut fwd: smallvec::SmallVec<[Option<Fwd>; 8]> = smallvec::SmallVec::new();
+        let mut undecided = false;
         for (i, sh) in self.shells.iter().enumerate() {
             let bit = if i < 31 { 1u32 << i } else { 0 };
             if *known & bit != 0 {
-                fwd.push(None);
                 continue;
             }
             let v = Self::forward(sh, &e);
             if !sh.inner.is_empty() && v.total.subset(sh.inner) {
                 // Proved inner: contributes (∅, e).
                 *known |= bit;
-                fwd.push(None);
                 continue;
             }
             if v.total.meet(sh.outer).is_empty() {
                 return (*x, empty);
             }
-            fwd.push(Some(v));
+            undecided = true;
+        }
+        if !undecided {
+            return (empty, *x);
         }
         let mut xin: Edges3 = None;
         // Meets of the x_out edges; an empty edge stays empty.
         let mut xout = e;
         // x_in only grows (by hulls of subsets of e): once it is e, it stays e.
         let mut full = false;
-        for (sh, f) in self.shells.iter().zip(&fwd) {
-            let Some(f) = f else { continue };
-            let (i, o) = Self::backward_all(sh, &e, f, !full);
+        // The undecided shells again (their forward pass recomputed: cheaper than keeping it).
+        for (i, sh) in self.shells.iter().enumerate() {
+            let bit = if i < 31 { 1u32 << i } else { 0 };
+            if *known & bit != 0 {
+                continue;
+            }
+            let f = Self::forward(sh, &e);
+            if !sh.inner.is_empty() && f.total.subset(sh.inner) {
+                continue;
+            }
+            let (i, o) = Self::backward_all(sh, &e, &f, !full);
             let Some(o) = o else {
                 return (*x, empty);
             };

@@ -331,7 +331,10 @@ proptest! {
                 for (b, st, _) in &out.boxes {
                     prop_assert!(b.subset(&x0), "{} not in {}", b, x0);
                     if *st == Status::Boundary {
-                        prop_assert!(b.max_width() <= eps);
+                        // No wider than eps, or too narrow to bisect (the convention).
+                        let e = b.get(b.largest_edge());
+                        let m = e.mid();
+                        prop_assert!(b.max_width() <= eps || !(e.inf() < m && m < e.sup()), "boundary {}", b);
                     }
                     let p = at(b, &t);
                     match (st, ball.classify(&p)) {
