@@ -806,6 +806,7 @@ fn run_paving(
         threads: threads_arg(threads)?,
         max_memory: Some(gough_robot::model::default_max_memory()),
         runner: None,
+        split_levels: None,
     };
     let stop = AtomicBool::new(false);
     let result = run_worker(py, &stop, true, || {

@@ -121,10 +121,12 @@ const BSEND_SLOTS: usize = IN_FLIGHT + 1;
 
 /// Bytes of the largest result message of a slice of `slice` boxes, with MPI's overhead:
 /// per box its count and known constraints, at most `4 · MAX_DIM + 1` pieces (the two
-/// differences and the rest), two halves and the volumes.
+/// differences and the rest), the pieces of the bisected rest (their count, then each with its
+/// bisections) and the volumes.
 fn result_bound(slice: usize) -> usize {
     let boxw = 1 + 2 * gough_core::MAX_DIM;
-    let per_box = 2 + (4 * gough_core::MAX_DIM + 1) * (1 + boxw) + 1 + 2 * boxw + 4;
+    let children = 1 + (1 << gough_core::MAX_SPLIT_LEVELS) * (1 + boxw);
+    let per_box = 2 + (4 * gough_core::MAX_DIM + 1) * (1 + boxw) + children + 4;
     (2 + slice * per_box) * 8 + 1024
 }
 

@@ -48,6 +48,10 @@ pub struct PaveArgs {
     /// Box budget: once reached, undecided boxes are returned as Pending (exit code 3).
     #[arg(long, default_value_t = gough_robot::model::DEFAULT_MAX_BOXES)]
     pub max_boxes: u64,
+    /// Bisections of an undecided box before its pieces are separated, 1 to 4 (1: the
+    /// paper's Alg. A). Default: 1 for `--method plain` and robots with joint limits, else 2.
+    #[arg(long, value_name = "N")]
+    pub split_levels: Option<u32>,
     /// Time budget in seconds (then Pending, exit code 3).
     #[arg(long)]
     pub time_limit: Option<f64>,
@@ -225,6 +229,14 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
     let m = crate::common::load_paving_model(&a.model, a.mode, kind == Kind::Workspace)?;
     check_eps("--eps", a.eps)?;
     let time_limit = time_limit(a.time_limit)?;
+    if let Some(l) = a.split_levels {
+        if !(1..=gough_core::MAX_SPLIT_LEVELS).contains(&l) {
+            return Err(bad(format!(
+                "--split-levels must be 1 to {}, got {l}",
+                gough_core::MAX_SPLIT_LEVELS
+            )));
+        }
+    }
     let opts = PavingOptions {
         target: target(kind, a.method.as_deref())?,
         eps: a.eps,
@@ -237,6 +249,7 @@ pub fn run(a: PaveArgs, kind: Kind) -> Result<u8> {
         threads: crate::common::threads(a.threads),
         max_memory: Some(crate::common::max_memory(a.max_memory)?),
         runner: None,
+        split_levels: a.split_levels,
     };
     #[cfg(feature = "mpi")]
     let opts = PavingOptions {
@@ -335,6 +348,7 @@ fn inputs(a: &PaveArgs, m: &Model, opts: &PavingOptions) -> Inputs {
         .set("--method", opts.target.method_name())
         .set("--order", opts.order)
         .set("--max-boxes", a.max_boxes)
+        .set("--split-levels", a.split_levels)
         .set("--time-limit", a.time_limit)
         .set("--max-memory", a.max_memory)
         .set("--output", &a.output)

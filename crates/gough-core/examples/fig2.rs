@@ -139,6 +139,7 @@ pub fn pave_fig2(eps: f64) -> Paving {
         time_budget: None,
         threads: 1,
         runner: None,
+        split_levels: 1,
     };
     let mut es = BoundarySink::default();
     let ellipse = pave(&domain, &SepFromTest(EllipseTest), &opts, &mut es).expect("paving");

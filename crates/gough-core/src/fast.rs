@@ -218,10 +218,6 @@ impl Fi {
             }
         }
     }
-    #[inline(always)]
-    pub fn subset(self, o: Fi) -> bool {
-        o.lo <= self.lo && self.hi <= o.hi
-    }
     /// Hull of `{u ∈ x : u² ∈ self}`.
     #[inline(always)]
     pub fn sqr_rev(self, x: Fi) -> Fi {
@@ -241,6 +237,125 @@ impl Fi {
             lo: -r.hi,
             hi: -r.lo,
         });
+        pos.join(neg)
+    }
+}
+
+/// [`Fi`] stored as `[−lo, hi]`: both bounds are then rounded the same way (up), so each
+/// operation is one pair of lane-wise f64 operations and one widening `up` of both lanes (the
+/// compiler keeps the pair in one SIMD register). `up(−x) = −dn(x)` exactly (negation is exact
+/// and round-to-nearest is symmetric), so every result is bit for bit the [`Fi`] result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Fn2 {
+    n: [f64; 2],
+}
+
+/// `up` of both lanes, branch-free but for NaN lanes (from `∞ − ∞`: `r = −∞`, or a NaN `r`).
+#[inline(always)]
+fn up2(r: [f64; 2]) -> [f64; 2] {
+    let w = [
+        r[0] + (r[0].abs() * f64::EPSILON + TINY),
+        r[1] + (r[1].abs() * f64::EPSILON + TINY),
+    ];
+    if w[0].is_nan() || w[1].is_nan() {
+        [up(r[0]), up(r[1])]
+    } else {
+        w
+    }
+}
+
+impl Fn2 {
+    #[inline(always)]
+    pub fn of(x: Fi) -> Self {
+        Self { n: [-x.lo, x.hi] }
+    }
+    #[inline(always)]
+    pub fn fi(self) -> Fi {
+        Fi {
+            lo: -self.n[0],
+            hi: self.n[1],
+        }
+    }
+    #[inline(always)]
+    pub fn lo(self) -> f64 {
+        -self.n[0]
+    }
+    #[inline(always)]
+    pub fn hi(self) -> f64 {
+        self.n[1]
+    }
+    #[inline(always)]
+    pub fn is_empty(self) -> bool {
+        !(-self.n[0] <= self.n[1])
+    }
+    #[inline(always)]
+    pub fn add(self, o: Self) -> Self {
+        Self {
+            n: up2([self.n[0] + o.n[0], self.n[1] + o.n[1]]),
+        }
+    }
+    #[inline(always)]
+    pub fn sub(self, o: Self) -> Self {
+        Self {
+            n: up2([self.n[0] + o.n[1], self.n[1] + o.n[0]]),
+        }
+    }
+    #[inline(always)]
+    pub fn meet(self, o: Self) -> Self {
+        Self {
+            n: [self.n[0].min(o.n[0]), self.n[1].min(o.n[1])],
+        }
+    }
+    /// Hull of two intervals (an empty one is ignored).
+    #[inline(always)]
+    pub fn join(self, o: Self) -> Self {
+        if self.is_empty() {
+            o
+        } else if o.is_empty() {
+            self
+        } else {
+            Self {
+                n: [self.n[0].max(o.n[0]), self.n[1].max(o.n[1])],
+            }
+        }
+    }
+    #[inline(always)]
+    pub fn subset(self, o: Self) -> bool {
+        self.n[0] <= o.n[0] && self.n[1] <= o.n[1]
+    }
+    /// Hull of two non-empty intervals.
+    #[inline(always)]
+    pub fn hull(self, o: Self) -> Self {
+        Self {
+            n: [self.n[0].max(o.n[0]), self.n[1].max(o.n[1])],
+        }
+    }
+    /// `{u² : u ∈ self}` for a non-empty `self`: `[a², b²]` with `a` the least and `b` the
+    /// largest `|u|` (`a = 0` when `0 ∈ self`), lower bound kept ≥ 0, as [`Fi::sqr`].
+    #[inline(always)]
+    pub fn sqr(self) -> Self {
+        let b = self.n[0].max(self.n[1]);
+        let a = (-self.n[0].min(self.n[1])).max(0.0);
+        let r = up2([-(a * a), b * b]);
+        Self {
+            n: [r[0].min(0.0), r[1]],
+        }
+    }
+    /// Hull of `{u ∈ x : u² ∈ self}`, as [`Fi::sqr_rev`].
+    #[inline(always)]
+    pub fn sqr_rev(self, x: Self) -> Self {
+        let s = [self.n[0].min(0.0), self.n[1]];
+        if !(-s[0] <= s[1]) || x.is_empty() {
+            return Self::of(Fi::EMPTY);
+        }
+        let q = up2([-(-s[0]).sqrt(), s[1].sqrt()]);
+        let r = [q[0].min(0.0), q[1]];
+        let pos = Self {
+            n: [x.n[0].min(r[0]), x.n[1].min(r[1])],
+        };
+        let neg = Self {
+            n: [x.n[0].min(r[1]), x.n[1].min(r[0])],
+        };
         pos.join(neg)
     }
 }
@@ -296,6 +411,27 @@ mod tests {
                 prop_assert!((x / y).subset(fx.div(fy).to()));
             }
             prop_assert!(sqr_rev(y.abs(), x).subset(Fi::from(y.abs()).sqr_rev(fx).to()));
+        }
+
+        /// The paired form gives the `Fi` results bit for bit.
+        #[test]
+        fn paired_ops_are_the_fi_ops(a in any_f64(), wa in any_f64(), b in any_f64(), wb in any_f64()) {
+            let mk = |p: f64, q: f64| if p.is_nan() || q.is_nan() { Fi::ZERO } else { Fi { lo: p.min(q), hi: p.max(q) } };
+            let (x, y) = (mk(a, wa), mk(b, wb));
+            let (px, py) = (Fn2::of(x), Fn2::of(y));
+            let same = |p: Fn2, f: Fi| {
+                let q = p.fi();
+                (q.lo.to_bits() == f.lo.to_bits() || (q.lo == 0.0 && f.lo == 0.0) || (q.lo.is_nan() && f.lo.is_nan()))
+                    && (q.hi.to_bits() == f.hi.to_bits() || (q.hi == 0.0 && f.hi == 0.0) || (q.hi.is_nan() && f.hi.is_nan()))
+            };
+            prop_assert!(same(px.add(py), x.add(y)), "add {x:?} {y:?}");
+            prop_assert!(same(px.sub(py), x.sub(y)), "sub {x:?} {y:?}");
+            prop_assert!(same(px.meet(py), x.meet(y)));
+            prop_assert!(same(px.join(py), x.join(y)));
+            prop_assert_eq!(px.subset(py), y.lo <= x.lo && x.hi <= y.hi);
+            prop_assert_eq!(px.is_empty(), x.is_empty());
+            prop_assert!(same(px.sqr(), x.sqr()), "sqr {x:?}: {:?} vs {:?}", px.sqr().fi(), x.sqr());
+            prop_assert!(same(py.sqr_rev(px), y.sqr_rev(x)), "sqr_rev {y:?} {x:?}: {:?} vs {:?}", py.sqr_rev(px).fi(), y.sqr_rev(x));
         }
     }
 }

@@ -186,7 +186,7 @@ pub use paver::{
     decode_items, decode_outcomes, encode_items, encode_outcomes, pave, pave_resumable,
     resolve_threads, ChunkItem, ChunkRunner, Collect, Counts, DecodeError, Discard, Flow, Order,
     Outcome, PaveError, PaveOptions, PaveRun, PaveState, PaveSummary, PoolRunner, Progress, SepFn,
-    Sink, Status, WorkItem, WORK_ITEM_BYTES,
+    Sink, Status, WorkItem, MAX_SPLIT_LEVELS, WORK_ITEM_BYTES,
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepCone, SepFromCtc, SepFromTest, SepInter,

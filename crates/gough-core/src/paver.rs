@@ -88,7 +88,15 @@ pub struct PaveOptions {
     pub threads: usize,
     /// Who separates the boxes of a chunk (`None`: this process's thread pool).
     pub runner: Option<Arc<dyn ChunkRunner>>,
+    /// Bisections of an undecided rest before its pieces are separated, 1 to
+    /// [`MAX_SPLIT_LEVELS`] (0 counts as 1, larger values as the maximum). 1 is Alg. A: the
+    /// rest is bisected and each half separated. With `L` levels each piece still wider than
+    /// eps is bisected again, up to `L` times, without being separated first.
+    pub split_levels: u32,
 }
+
+/// Most bisections of one rest before its pieces are separated ([`PaveOptions::split_levels`]).
+pub const MAX_SPLIT_LEVELS: u32 = 4;
 
 impl Default for PaveOptions {
     fn default() -> Self {
@@ -99,6 +107,7 @@ impl Default for PaveOptions {
             time_budget: None,
             threads: 0,
             runner: None,
+            split_levels: 1,
         }
     }
 }
@@ -322,6 +331,7 @@ impl PaveSummary {
 type Item = (IntervalBox, u32, u32);
 
 type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
+type Children = SmallVec<[(IntervalBox, u32); 4]>;
 
 /// What the separation of one box gave: its output pieces, its two halves when it is
 /// bisected, and the volume enclosures of its Inner and Boundary pieces. [`Outcome::encode`]
@@ -329,7 +339,8 @@ type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {
     pieces: Pieces,
-    children: Option<(IntervalBox, IntervalBox)>,
+    /// The pieces of the bisected rest, each with its number of bisections (1 or more).
+    children: Children,
     /// The constraints proved on the box (`Separator::separate_known`), for its children.
     known: u32,
     /// Volume enclosures of this box's Inner and Boundary pieces (summed in the workers).
@@ -337,9 +348,15 @@ pub struct Outcome {
     vol_boundary: Interval,
 }
 
-fn process<S: Separator + ?Sized>(sep: &S, x: &IntervalBox, known: u32, eps: f64) -> Outcome {
+fn process<S: Separator + ?Sized>(
+    sep: &S,
+    x: &IntervalBox,
+    known: u32,
+    eps: f64,
+    levels: u32,
+) -> Outcome {
     let mut o = Outcome::default();
-    process_into(sep, x, known, eps, &mut o);
+    process_into(sep, x, known, eps, levels, &mut o);
     o
 }
 
@@ -349,6 +366,7 @@ fn process_into<S: Separator + ?Sized>(
     x: &IntervalBox,
     known: u32,
     eps: f64,
+    levels: u32,
     o: &mut Outcome,
 ) {
     let mut known = known;
@@ -359,7 +377,41 @@ fn process_into<S: Separator + ?Sized>(
     } else {
         pieces_into(x, &xin, &xout, x.dim(), eps, o);
     }
+    if levels > 1 && !o.children.is_empty() {
+        split_further(&mut o.children, eps, levels);
+    }
     o.known = known;
+}
+
+/// Whether `b` is bisected: its largest edge wider than eps, with a float strictly inside.
+#[inline]
+fn splits(b: &IntervalBox, eps: f64) -> Option<usize> {
+    let k = b.largest_edge();
+    let e = b.get(k);
+    let m = e.mid();
+    (e.wid() > eps && e.inf() < m && m < e.sup()).then_some(k)
+}
+
+/// Bisects the halves in `children` that are still wider than eps, up to `levels` bisections
+/// in all, in place (each piece's halves take its place, in order).
+fn split_further(children: &mut Children, eps: f64, levels: u32) {
+    for _ in 1..levels.min(MAX_SPLIT_LEVELS) {
+        let mut next = Children::new();
+        for &(b, d) in children.iter() {
+            match splits(&b, eps) {
+                Some(k) => {
+                    let (l, h) = b.bisect_at(k);
+                    next.push((l, d + 1));
+                    next.push((h, d + 1));
+                }
+                None => next.push((b, d)),
+            }
+        }
+        if next.len() == children.len() {
+            return;
+        }
+        *children = next;
+    }
 }
 
 /// The pieces, halves and volumes of `process` from the separator's `x_in`, `x_out` of `x`
@@ -385,7 +437,7 @@ fn pieces_into(
     let (ol, oh) = meet_corners(n, &xl, &xh, xout);
     let outer = difference_pieces(x, n, &xl, &xh, &ol, &oh, Status::Outer, o);
     let mut vol_boundary = Fi::ZERO;
-    o.children = None;
+    o.children.clear();
     if inner && outer && (0..n).all(|i| il[i].max(ol[i]) <= ih[i].min(oh[i])) {
         // The rest [x_in] ∩ [x_out].
         let (mut rl, mut rh) = (il, ih);
@@ -394,16 +446,18 @@ fn pieces_into(
             rh[i] = rh[i].min(oh[i]);
         }
         let rest = x.with_corners(n, &rl, &rh);
-        let k = rest.largest_edge();
-        let e = rest.get(k);
-        let m = e.mid();
         // Undecided at width ≤ eps, or one ulp wide (no float strictly inside: the halves
         // would be a point and a copy of the box).
-        if e.wid() <= eps || !(e.inf() < m && m < e.sup()) {
-            vol_boundary = volume_fi(&rest);
-            o.pieces.push((rest, Status::Boundary));
-        } else {
-            o.children = Some(rest.bisect_at(k));
+        match splits(&rest, eps) {
+            None => {
+                vol_boundary = volume_fi(&rest);
+                o.pieces.push((rest, Status::Boundary));
+            }
+            Some(k) => {
+                let (l, h) = rest.bisect_at(k);
+                o.children.push((l, 1));
+                o.children.push((h, 1));
+            }
         }
     }
     o.vol_inner = vol_inner.to();
@@ -605,7 +659,7 @@ impl Default for Outcome {
     fn default() -> Self {
         Self {
             pieces: Pieces::new(),
-            children: None,
+            children: Children::new(),
             known: 0,
             vol_inner: point(0.0),
             vol_boundary: point(0.0),
@@ -622,13 +676,10 @@ impl Outcome {
             put_box(p, out);
         }
         out.push(u64::from(self.known));
-        match &self.children {
-            None => out.push(0),
-            Some((a, b)) => {
-                out.push(1);
-                put_box(a, out);
-                put_box(b, out);
-            }
+        out.push(self.children.len() as u64);
+        for (b, d) in &self.children {
+            out.push(u64::from(*d));
+            put_box(b, out);
         }
         put_interval(self.vol_inner, out);
         put_interval(self.vol_boundary, out);
@@ -642,11 +693,15 @@ impl Outcome {
             pieces.push((w.ibox()?, s));
         }
         let known = u32::try_from(w.word()?).map_err(|_| DecodeError("bad known"))?;
-        let children = match w.word()? {
-            0 => None,
-            1 => Some((w.ibox()?, w.ibox()?)),
-            _ => return Err(DecodeError("bad children flag")),
-        };
+        let nc = w.word()?;
+        if nc > 1 << MAX_SPLIT_LEVELS {
+            return Err(DecodeError("bad children count"));
+        }
+        let mut children = Children::new();
+        for _ in 0..nc {
+            let d = u32::try_from(w.word()?).map_err(|_| DecodeError("bad depth"))?;
+            children.push((w.ibox()?, d));
+        }
         Ok(Self {
             pieces,
             children,
@@ -866,10 +921,10 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     checkpoints: bool,
 ) -> Result<PaveRun, PaveError> {
     let pool = check(x0, opts)?;
-    let eps = opts.eps;
+    let (eps, levels) = (opts.eps, opts.split_levels);
     match opts.runner.as_deref() {
         Some(r) if r.serves() => {
-            pool.install(|| r.serve(&|t: &ChunkItem| process(sep, &t.bounds, t.known, eps)))
+            pool.install(|| r.serve(&|t: &ChunkItem| process(sep, &t.bounds, t.known, eps, levels)))
         }
         runner => {
             let result = lead(x0, resume, sep, opts, sink, checkpoints, &pool)?;
@@ -887,6 +942,7 @@ fn separate_in_place<S: Separator + ?Sized>(
     pool: &rayon::ThreadPool,
     sep: &S,
     eps: f64,
+    levels: u32,
     chunk: &[Item],
     out: &mut Vec<Outcome>,
 ) {
@@ -895,7 +951,7 @@ fn separate_in_place<S: Separator + ?Sized>(
         chunk
             .par_iter()
             .zip(out.par_iter_mut())
-            .for_each(|(t, o)| process_into(sep, &t.0, t.2, eps, o));
+            .for_each(|(t, o)| process_into(sep, &t.0, t.2, eps, levels, o));
     });
 }
 
@@ -980,7 +1036,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
         }
         chunk.clear();
         let take = work.len().min(CHUNK);
-        let eps = opts.eps;
+        let (eps, levels) = (opts.eps, opts.split_levels);
         if have_next {
             // Separated during the last merge: the first `take` boxes of the work list.
             debug_assert_eq!(take, next.len());
@@ -997,10 +1053,10 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 }
             }
             match opts.runner.as_deref() {
-                None => separate_in_place(pool, sep, eps, &chunk, &mut outcomes),
+                None => separate_in_place(pool, sep, eps, levels, &chunk, &mut outcomes),
                 Some(r) => {
                     outcomes = separate_chunk(r, &chunk, pool, &|t: &ChunkItem| {
-                        process(sep, &t.bounds, t.known, eps)
+                        process(sep, &t.bounds, t.known, eps, levels)
                     })?;
                 }
             }
@@ -1013,28 +1069,42 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 for (p, s) in &o.pieces {
                     emit(p, *s, d, sink, &mut counts);
                 }
-                if let Some((a, b)) = o.children {
-                    work.push_back((a, d + 1, o.known));
-                    work.push_back((b, d + 1, o.known));
+                for &(b, k) in &o.children {
+                    work.push_back((b, d + k, o.known));
                 }
             }
         };
         // Breadth first, children go behind the next CHUNK boxes: those are the next chunk
-        // whatever this one gives, so the pool separates them while this chunk is merged.
-        // (Discarded, and the work list untouched, if a budget stops the run first. With one
-        // thread the merge does not run beside it: one thread means one core.)
+        // whatever this one gives, so the pool (or the runner, from a pool thread) separates
+        // them while this chunk is merged. (Discarded, and the work list untouched, if a budget
+        // stops the run first. With one thread and no runner the merge does not run beside it:
+        // one thread means one core; a runner's boxes are mostly away on other processes.)
+        let runner = opts.runner.as_deref();
         if opts.order == Order::BreadthFirst
-            && opts.runner.is_none()
-            && pool.current_num_threads() > 1
+            && (runner.is_some() || pool.current_num_threads() > 1)
             && work.len() >= CHUNK
         {
             next.clear();
             next.extend(work.iter().take(CHUNK).copied());
             let (next_ref, out) = (&next, &mut next_out);
+            let mut failed = None;
+            let failed_ref = &mut failed;
             pool.in_place_scope(|s| {
-                s.spawn(|_| separate_in_place(pool, sep, eps, next_ref, out));
+                s.spawn(|_| match runner {
+                    None => separate_in_place(pool, sep, eps, levels, next_ref, out),
+                    Some(r) => {
+                        let f = |t: &ChunkItem| process(sep, &t.bounds, t.known, eps, levels);
+                        match separate_chunk(r, next_ref, pool, &f) {
+                            Ok(o) => *out = o,
+                            Err(e) => *failed_ref = Some(e),
+                        }
+                    }
+                });
                 merge(&mut work);
             });
+            if let Some(e) = failed {
+                return Err(e);
+            }
             have_next = true;
         } else {
             merge(&mut work);
@@ -1251,9 +1321,10 @@ mod tests {
             IntervalBox::from_bounds(&[(-0.0, 1e-300), (0.39, 0.41)]).unwrap(),
         ];
         boxes.push(boxes[0].bisect().0);
-        let mut outcomes: Vec<Outcome> = boxes.iter().map(|b| process(&sep, b, 0, 0.05)).collect();
-        outcomes.extend(boxes.iter().map(|b| process(&HalfPlane, b, 0, 0.05)));
-        assert!(outcomes.iter().any(|o| o.children.is_some()));
+        let mut outcomes: Vec<Outcome> =
+            boxes.iter().map(|b| process(&sep, b, 0, 0.05, 1)).collect();
+        outcomes.extend(boxes.iter().map(|b| process(&HalfPlane, b, 0, 0.05, 3)));
+        assert!(outcomes.iter().any(|o| !o.children.is_empty()));
         assert!(outcomes.iter().any(|o| o.pieces.len() > 1));
         for o in &outcomes {
             let w = words(o);

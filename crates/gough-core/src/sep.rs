@@ -6,7 +6,7 @@
 //! - a [`Separator`] returns `([x_in], [x_out])` with `[x] \ [x_in] ⊆ S` and
 //!   `([x] \ [x_out]) ∩ S = ∅` (IBEX/Codac convention).
 
-use crate::fast::Fi;
+use crate::fast::{Fi, Fn2};
 use crate::ibox::IntervalBox;
 use crate::interval::{add_rev, sqr_rev};
 use inari::Interval;
@@ -316,7 +316,7 @@ impl Separator for SepShell {
             return (empty, empty);
         }
         let sh = ShellFi::of(self);
-        let e: [Fi; 3] = self.dims.map(|d| Fi::from(x.get(d)));
+        let e: [Fn2; 3] = self.dims.map(|d| Fn2::of(Fi::from(x.get(d))));
         let f = SepShells::forward(&sh, &e);
         if !sh.inner.is_empty() && f.total.subset(sh.inner) {
             return (empty, *x);
@@ -335,10 +335,10 @@ impl Separator for SepShell {
 }
 
 /// `x` with the edges `dims` replaced by `v`.
-fn with_edges(x: &IntervalBox, dims: [usize; 3], v: [Fi; 3]) -> IntervalBox {
+fn with_edges(x: &IntervalBox, dims: [usize; 3], v: [Fn2; 3]) -> IntervalBox {
     let mut b = *x;
     for k in 0..3 {
-        b.edges_mut()[dims[k]] = v[k].to();
+        b.edges_mut()[dims[k]] = v[k].fi().to();
     }
     b
 }
@@ -354,23 +354,23 @@ pub struct SepShells {
 
 #[derive(Clone, Copy, Debug)]
 struct ShellFi {
-    c: [Fi; 3],
-    outer: Fi,
-    inner: Fi,
+    c: [Fn2; 3],
+    outer: Fn2,
+    inner: Fn2,
 }
 
 impl ShellFi {
     fn of(s: &SepShell) -> Self {
         Self {
-            c: s.center.map(Fi::from),
-            outer: Fi::from(s.outer),
-            inner: Fi::from(s.inner),
+            c: s.center.map(|c| Fn2::of(Fi::from(c))),
+            outer: Fn2::of(Fi::from(s.outer)),
+            inner: Fn2::of(Fi::from(s.inner)),
         }
     }
 }
 
 /// Three edges of a box; `None` is the empty box.
-type Edges3 = Option<[Fi; 3]>;
+type Edges3 = Option<[Fn2; 3]>;
 
 impl SepShells {
     /// The intersection of `shells`; `None` when they do not all use the same coordinates
@@ -388,7 +388,14 @@ impl SepShells {
     /// Backward pass of one shell for `Σ s ∈ t` on the edges `e` (`None`: empty); `o[k]`
     /// encloses the sum of the two other squares, `s[k+1] + s[k+2]`.
     #[inline(always)]
-    fn backward(sh: &ShellFi, e: &[Fi; 3], u: &[Fi; 3], s: &[Fi; 3], o: &[Fi; 3], t: Fi) -> Edges3 {
+    fn backward(
+        sh: &ShellFi,
+        e: &[Fn2; 3],
+        u: &[Fn2; 3],
+        s: &[Fn2; 3],
+        o: &[Fn2; 3],
+        t: Fn2,
+    ) -> Edges3 {
         let mut b = *e;
         for k in 0..3 {
             let sk = t.sub(o[k]).meet(s[k]);
@@ -404,7 +411,7 @@ impl SepShells {
 
     /// Forward pass of one shell on the edges `e`: `u = e − c`, `s = u²`, `Σ s`.
     #[inline(always)]
-    fn forward(sh: &ShellFi, e: &[Fi; 3]) -> Fwd {
+    fn forward(sh: &ShellFi, e: &[Fn2; 3]) -> Fwd {
         let u = [e[0].sub(sh.c[0]), e[1].sub(sh.c[1]), e[2].sub(sh.c[2])];
         let s = [u[0].sqr(), u[1].sqr(), u[2].sqr()];
         let total = s[0].add(s[1]).add(s[2]);
@@ -415,7 +422,7 @@ impl SepShells {
     /// `(x_in, x_out)`; `x_out = None` ends the intersection. Without `need_in`, `x_in` is
     /// not computed (`None`): the caller's hull already is `e`.
     #[inline(always)]
-    fn backward_all(sh: &ShellFi, e: &[Fi; 3], f: &Fwd, need_in: bool) -> (Edges3, Edges3) {
+    fn backward_all(sh: &ShellFi, e: &[Fn2; 3], f: &Fwd, need_in: bool) -> (Edges3, Edges3) {
         let (u, s, total) = (&f.u, &f.s, f.total);
         let o = [s[1].add(s[2]), s[2].add(s[0]), s[0].add(s[1])];
         let o = &o;
@@ -427,13 +434,13 @@ impl SepShells {
         let (lo, hi) = if yi.is_empty() {
             (f64::INFINITY, f64::INFINITY)
         } else {
-            (yi.lo, yi.hi)
+            (yi.lo(), yi.hi())
         };
-        let below = total.meet(Fi { lo: 0.0, hi: lo });
-        let above = total.meet(Fi {
+        let below = total.meet(Fn2::of(Fi { lo: 0.0, hi: lo }));
+        let above = total.meet(Fn2::of(Fi {
             lo: hi,
             hi: f64::INFINITY,
-        });
+        }));
         let mut xin = None;
         if !below.is_empty() {
             xin = hull3(xin, Self::backward(sh, e, u, s, o, below));
@@ -448,9 +455,9 @@ impl SepShells {
 /// Forward enclosures of one shell over a box.
 #[derive(Clone, Copy)]
 struct Fwd {
-    u: [Fi; 3],
-    s: [Fi; 3],
-    total: Fi,
+    u: [Fn2; 3],
+    s: [Fn2; 3],
+    total: Fn2,
 }
 
 #[inline]
@@ -458,10 +465,7 @@ fn hull3(a: Edges3, b: Edges3) -> Edges3 {
     match (a, b) {
         (None, b) => b,
         (a, None) => a,
-        (Some(a), Some(b)) => Some(std::array::from_fn(|k| Fi {
-            lo: a[k].lo.min(b[k].lo),
-            hi: a[k].hi.max(b[k].hi),
-        })),
+        (Some(a), Some(b)) => Some([a[0].hull(b[0]), a[1].hull(b[1]), a[2].hull(b[2])]),
     }
 }
 
@@ -477,7 +481,7 @@ impl Separator for SepShells {
         if x.is_empty() {
             return (empty, empty);
         }
-        let e: [Fi; 3] = self.dims.map(|d| Fi::from(x.get(d)));
+        let e: [Fn2; 3] = self.dims.map(|d| Fn2::of(Fi::from(x.get(d))));
         // Forward passes first: a shell missing the box decides it (`SepInter` returns
         // `([x], ∅)` for whichever shell shows it first, so the order does not matter).
         let mut undecided = false;

@@ -134,6 +134,7 @@ fn run<S: Separator + ?Sized>(
         time_budget: None,
         threads: 2,
         runner: None,
+        split_levels: 1,
     };
     let mut sink = Collect::default();
     let summary = pave(x0, sep, &opts, &mut sink).expect("paving runs");

@@ -280,6 +280,7 @@ proptest! {
         dfs in any::<bool>(),
         timed in any::<bool>(),
         t in proptest::collection::vec(0.0..=1.0f64, 3),
+        split_levels in 0u32..6,
     ) {
         let ball = Ball { c, r };
         let x0 = IntervalBox::from_bounds(&region).unwrap();
@@ -290,6 +291,7 @@ proptest! {
             time_budget: timed.then(|| Duration::from_millis(200)),
             threads: 1,
             runner: None,
+            split_levels,
         };
         // Without a box budget, keep the run short: at most 2^12 splits per edge.
         let width = x0.max_width();
@@ -445,6 +447,7 @@ fn pave_ulp_wide_box_converges() {
         threads: 1,
         order: Order::BreadthFirst,
         runner: None,
+        split_levels: 1,
     };
     let s = pave(&x0, &ball.sep(), &opts, &mut gough_core::Discard).unwrap();
     assert!(s.converged, "{:?} after {:?}", s.counts, s.elapsed);

@@ -48,6 +48,7 @@ fn opts(eps: f64, order: Order, threads: usize) -> PaveOptions {
         time_budget: None,
         threads,
         runner: None,
+        split_levels: 1,
     }
 }
 
@@ -70,9 +71,17 @@ fn big_case() -> (IntervalBox, SepFromCtc<CtcSqDist, CtcSqDist>, f64) {
 #[test]
 fn output_does_not_depend_on_thread_count() {
     let (x0, sep, eps) = big_case();
-    for order in [Order::BreadthFirst, Order::DepthFirst] {
-        let (s1, c1) = run(&x0, &sep, &opts(eps, order, 1));
-        let (s2, c2) = run(&x0, &sep, &opts(eps, order, 2));
+    for (order, split_levels) in [
+        (Order::BreadthFirst, 1),
+        (Order::DepthFirst, 1),
+        (Order::BreadthFirst, 3),
+    ] {
+        let o = |threads| PaveOptions {
+            split_levels,
+            ..opts(eps, order, threads)
+        };
+        let (s1, c1) = run(&x0, &sep, &o(1));
+        let (s2, c2) = run(&x0, &sep, &o(2));
         assert!(
             c1.boxes.len() > 20_000,
             "{order:?}: only {} boxes",
@@ -89,9 +98,43 @@ fn output_does_not_depend_on_thread_count() {
             "{order:?}: outputs differ between 1 and 2 threads"
         );
         // And it is repeatable.
-        let (_, c3) = run(&x0, &sep, &opts(eps, order, 2));
+        let (_, c3) = run(&x0, &sep, &o(2));
         assert!(c2.boxes == c3.boxes);
     }
+}
+
+/// Any split levels keep the promise (the brackets hold the annulus's area, π(1.3² − 0.4²)),
+/// Boundary boxes are no wider than eps, and depths count bisections. (Whether more levels
+/// take fewer separations depends on the separator: here, in 2-D, they take more.)
+#[test]
+fn split_levels_keep_the_bracket_of_the_area() {
+    let (x0, sep, eps) = big_case();
+    let exact = std::f64::consts::PI * (1.3f64.powi(2) - 0.4f64.powi(2));
+    let mut processed = Vec::new();
+    for split_levels in 1..=gough_core::MAX_SPLIT_LEVELS + 1 {
+        let o = PaveOptions {
+            split_levels,
+            ..opts(eps, Order::BreadthFirst, 2)
+        };
+        let (s, c) = run(&x0, &sep, &o);
+        let (lo, hi) = s.volume_bracket();
+        assert!(lo <= exact && exact <= hi, "{split_levels}: [{lo}, {hi}]");
+        assert!(hi - lo < 0.02 * exact, "{split_levels}: [{lo}, {hi}]");
+        for (b, st, d) in &c.boxes {
+            if *st == Status::Boundary {
+                assert!(b.max_width() <= eps);
+            }
+            // A box of depth d has edges of at most 4 / 2^(d / 2) (two edges, bisected in turn).
+            assert!(b.max_width() <= 4.0 / 2f64.powi((*d / 2) as i32) * (1.0 + 1e-12));
+        }
+        processed.push(s.processed);
+    }
+    assert!(
+        processed[1] != processed[0] && processed[2] != processed[1],
+        "{processed:?}"
+    );
+    // Levels above the maximum are the maximum.
+    assert_eq!(processed[4], processed[3]);
 }
 
 fn key(b: &IntervalBox) -> Vec<(u64, u64)> {

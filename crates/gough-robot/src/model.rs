@@ -209,9 +209,25 @@ pub struct PavingOptions {
     /// Who separates the paver's chunks (`None`: this process's threads); see
     /// [`gough_core::ChunkRunner`].
     pub runner: Option<std::sync::Arc<dyn gough_core::ChunkRunner>>,
+    /// Bisections of an undecided rest before its pieces are separated
+    /// ([`gough_core::PaveOptions::split_levels`]); `None`: [`PavingOptions::default_split_levels`].
+    pub split_levels: Option<u32>,
 }
 
 impl PavingOptions {
+    /// The split levels used when [`PavingOptions::split_levels`] is `None`: 1 (Alg. A) for
+    /// the paper's plain method and for robots with joint limits, whose cone contractions
+    /// pay at every level; 2 otherwise (the last separation before eps is skipped: for the
+    /// shells and det J this takes fewer separations for as tight a bracket).
+    #[must_use]
+    pub fn default_split_levels(&self, robot: &Robot) -> u32 {
+        match self.target {
+            PavingTarget::Workspace(WorkspaceMethod::Plain) => 1,
+            PavingTarget::Workspace(_) if robot.has_joint_limits() => 1,
+            _ => 2,
+        }
+    }
+
     /// Defaults for `target`: eps 2 mm, breadth-first, 10⁷ boxes, no time limit, all cores.
     #[must_use]
     pub fn new(target: PavingTarget) -> Self {
@@ -224,6 +240,7 @@ impl PavingOptions {
             threads: 0,
             max_memory: None,
             runner: None,
+            split_levels: None,
         }
     }
 }
@@ -968,6 +985,9 @@ impl Model {
                 time_budget: opts.time_limit,
                 threads: opts.threads,
                 runner: opts.runner.clone(),
+                split_levels: opts
+                    .split_levels
+                    .unwrap_or_else(|| opts.default_split_levels(&self.robot)),
             };
             let mut guard = MemoryGuard {
                 inner: sink,

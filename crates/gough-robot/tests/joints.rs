@@ -37,6 +37,9 @@ fn pave_at(
     let mut opts = PavingOptions::new(PavingTarget::Workspace(m));
     opts.eps = eps;
     opts.threads = 2;
+    // One level for every robot (the default for robots with limits), so that robots with
+    // and without limits are paved alike.
+    opts.split_levels = Some(1);
     model.paving(&opts, true, &mut gough_core::Discard).unwrap()
 }
 

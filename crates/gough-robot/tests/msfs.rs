@@ -352,6 +352,7 @@ fn default_region_matches_reference_definition() {
                 time_budget: None,
                 threads: 1,
                 runner: None,
+                split_levels: 2,
             };
             pave(&piece, sep.as_ref(), &opts, &mut census).expect("paving runs");
             assert!(

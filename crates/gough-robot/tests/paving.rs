@@ -48,6 +48,7 @@ fn modest_box() -> IntervalBox {
     bx([(-150.0, 150.0), (-150.0, 150.0), (400.0, 560.0)])
 }
 
+/// The paver's options; the model's default split levels (2 but for the plain method).
 fn opts(eps: f64, threads: usize) -> PaveOptions {
     PaveOptions {
         eps,
@@ -56,6 +57,7 @@ fn opts(eps: f64, threads: usize) -> PaveOptions {
         time_budget: None,
         threads,
         runner: None,
+        split_levels: 2,
     }
 }
 
@@ -68,7 +70,11 @@ fn pave_ws(
 ) -> (PaveSummary, Collect) {
     let sep = ws.separator(m);
     let mut c = Collect::default();
-    let s = pave(x0, sep.as_ref(), &opts(eps, threads), &mut c).expect("paving runs");
+    let o = PaveOptions {
+        split_levels: if m == WorkspaceMethod::Plain { 1 } else { 2 },
+        ..opts(eps, threads)
+    };
+    let s = pave(x0, sep.as_ref(), &o, &mut c).expect("paving runs");
     assert!(s.converged);
     (s, c)
 }

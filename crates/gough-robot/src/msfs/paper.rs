@@ -72,6 +72,7 @@ pub fn paper_msfs(
         time_budget: None,
         threads,
         runner: None,
+        split_levels: 1,
     };
     let mut wsink = PaperSink {
         boundary: Vec::new(),

@@ -519,6 +519,7 @@ impl<'a> Problem<'a> {
             time_budget: opts.time_limit.filter(|_| alone),
             threads: opts.threads,
             runner: None,
+            split_levels: 1,
         };
         if let Some(d) = d {
             pave(&d, &SepFromTest(&test), &popts, &mut sink)
