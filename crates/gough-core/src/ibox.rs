@@ -20,6 +20,25 @@ pub enum BoxError {
     Edge { index: usize, lo: f64, hi: f64 },
 }
 
+/// A box by the f64 bounds of its edges, `[lo_i, hi_i]` for `i` below the box's dimension
+/// (entries past it are unused); some `!(lo_i <= hi_i)` means the empty box (an empty edge
+/// reads `+∞, −∞`, as `Interval::inf` / `sup` give it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Corners {
+    pub lo: [f64; MAX_DIM],
+    pub hi: [f64; MAX_DIM],
+}
+
+impl Corners {
+    /// The corners of `x`.
+    #[must_use]
+    #[inline]
+    pub fn of(x: &IntervalBox) -> Self {
+        let (lo, hi) = x.corners_n(x.dim());
+        Self { lo, hi }
+    }
+}
+
 /// A box `[x_0] × … × [x_{n-1}]`. Empty as soon as one edge is empty.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntervalBox {

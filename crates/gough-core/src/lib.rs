@@ -179,7 +179,7 @@ pub mod paver;
 pub mod sep;
 pub mod state;
 
-pub use ibox::{BoxError, IntervalBox, MAX_DIM};
+pub use ibox::{BoxError, Corners, IntervalBox, MAX_DIM};
 pub use inari::Interval;
 pub use interval::{iv, point};
 pub use paver::{

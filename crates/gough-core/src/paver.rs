@@ -9,7 +9,7 @@
 //! (same boxes in the same order, same counts and volume enclosures).
 
 use crate::fast::Fi;
-use crate::ibox::IntervalBox;
+use crate::ibox::{Corners, IntervalBox};
 use crate::interval::point;
 use crate::sep::Separator;
 use inari::Interval;
@@ -370,15 +370,13 @@ fn process_into<S: Separator + ?Sized>(
     o: &mut Outcome,
 ) {
     let mut known = known;
-    let (xin, xout) = sep.separate_known(x, &mut known);
+    let xc = Corners::of(x);
+    let (ic, oc) = sep.separate_corners(x, &xc, &mut known);
     // The same code; with the dimension a constant, its loops unroll for 3-D boxes.
     if x.dim() == 3 {
-        pieces_into(x, &xin, &xout, 3, eps, o);
+        pieces_into(x, &xc, &ic, &oc, 3, eps, levels, o);
     } else {
-        pieces_into(x, &xin, &xout, x.dim(), eps, o);
-    }
-    if levels > 1 && !o.children.is_empty() {
-        split_further(&mut o.children, eps, levels);
+        pieces_into(x, &xc, &ic, &oc, x.dim(), eps, levels, o);
     }
     o.known = known;
 }
@@ -392,50 +390,40 @@ fn splits(b: &IntervalBox, eps: f64) -> Option<usize> {
     (e.wid() > eps && e.inf() < m && m < e.sup()).then_some(k)
 }
 
-/// Bisects the halves in `children` that are still wider than eps, up to `levels` bisections
-/// in all, in place (each piece's halves take its place, in order).
-fn split_further(children: &mut Children, eps: f64, levels: u32) {
-    for _ in 1..levels.min(MAX_SPLIT_LEVELS) {
-        let mut next = Children::new();
-        for &(b, d) in children.iter() {
-            match splits(&b, eps) {
-                Some(k) => {
-                    let (l, h) = b.bisect_at(k);
-                    next.push((l, d + 1));
-                    next.push((h, d + 1));
-                }
-                None => next.push((b, d)),
-            }
+/// Pushes `b` (after `d` bisections) to `children`, or, while `left` bisections remain and
+/// it is wider than eps, its halves in its place (each half in turn the same way).
+fn push_split(children: &mut Children, b: IntervalBox, d: u32, left: u32, eps: f64) {
+    match (left > 0).then(|| splits(&b, eps)).flatten() {
+        Some(k) => {
+            let (l, h) = b.bisect_at(k);
+            push_split(children, l, d + 1, left - 1, eps);
+            push_split(children, h, d + 1, left - 1, eps);
         }
-        if next.len() == children.len() {
-            return;
-        }
-        *children = next;
+        None => children.push((b, d)),
     }
 }
 
-/// The pieces, halves and volumes of `process` from the separator's `x_in`, `x_out` of `x`
-/// (dimension `n`).
+/// The pieces, bisected rest and volumes of `process` from the corners `xc` of `x` and the
+/// separator's `x_in`, `x_out` (corners `ic`, `oc`), in dimension `n`.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn pieces_into(
     x: &IntervalBox,
-    xin: &IntervalBox,
-    xout: &IntervalBox,
+    xc: &Corners,
+    ic: &Corners,
+    oc: &Corners,
     n: usize,
     eps: f64,
+    levels: u32,
     o: &mut Outcome,
 ) {
-    let (xl, xh) = x.corners_n(n);
+    let (xl, xh) = (&xc.lo, &xc.hi);
     o.pieces.clear();
     // [x] \ [x_in] (Inner), then [x] \ [x_out] (Outer), as `IntervalBox::difference_each`.
-    let (il, ih) = meet_corners(n, &xl, &xh, xin);
-    let inner = difference_pieces(x, n, &xl, &xh, &il, &ih, Status::Inner, o);
-    let vol_inner = o
-        .pieces
-        .iter()
-        .fold(Fi::ZERO, |v, (p, _)| v.add_nonneg(volume_fi(p)));
-    let (ol, oh) = meet_corners(n, &xl, &xh, xout);
-    let outer = difference_pieces(x, n, &xl, &xh, &ol, &oh, Status::Outer, o);
+    let (il, ih) = meet_corners(n, xl, xh, ic);
+    let (inner, vol_inner) = difference_pieces(x, n, xl, xh, &il, &ih, Status::Inner, o);
+    let (ol, oh) = meet_corners(n, xl, xh, oc);
+    let (outer, _) = difference_pieces(x, n, xl, xh, &ol, &oh, Status::Outer, o);
     let mut vol_boundary = Fi::ZERO;
     o.children.clear();
     if inner && outer && (0..n).all(|i| il[i].max(ol[i]) <= ih[i].min(oh[i])) {
@@ -450,13 +438,14 @@ fn pieces_into(
         // would be a point and a copy of the box).
         match splits(&rest, eps) {
             None => {
-                vol_boundary = volume_fi(&rest);
+                vol_boundary = Fi::volume((0..n).map(|i| (rl[i], rh[i])));
                 o.pieces.push((rest, Status::Boundary));
             }
             Some(k) => {
                 let (l, h) = rest.bisect_at(k);
-                o.children.push((l, 1));
-                o.children.push((h, 1));
+                let left = levels.clamp(1, MAX_SPLIT_LEVELS) - 1;
+                push_split(&mut o.children, l, 1, left, eps);
+                push_split(&mut o.children, h, 1, left, eps);
             }
         }
     }
@@ -465,26 +454,26 @@ fn pieces_into(
 }
 
 /// The corners of `[x] ∩ [b]` (`x` given by its corners `xl`, `xh`); an empty meet has some
-/// `lo > hi` (or NaN-free `+∞ > −∞` from an empty edge).
+/// `!(lo <= hi)` (an empty edge of `b` reads `+∞, −∞`).
 #[inline(always)]
 fn meet_corners(
     n: usize,
     xl: &[f64; crate::MAX_DIM],
     xh: &[f64; crate::MAX_DIM],
-    b: &IntervalBox,
+    b: &Corners,
 ) -> ([f64; crate::MAX_DIM], [f64; crate::MAX_DIM]) {
-    let (bl, bh) = b.corners_n(n);
     let (mut l, mut h) = (*xl, *xh);
     for i in 0..n {
-        l[i] = l[i].max(bl[i]);
-        h[i] = h[i].min(bh[i]);
+        l[i] = l[i].max(b.lo[i]);
+        h[i] = h[i].min(b.hi[i]);
     }
     (l, h)
 }
 
 /// Pushes the pieces of `[x] \ [o]` with `status` (`o` = `[x] ∩ [b]` by its corners `ol`,
-/// `oh`), in the order of `IntervalBox::difference_each`. When the meet is empty the piece is
-/// `[x]` itself and `None` is returned (nothing of `[x]` is left); else `Some(o)`.
+/// `oh`), in the order of `IntervalBox::difference_each`, and encloses their total volume
+/// (Inner pieces only; 0 for the others); `false` when the meet is empty (the piece is then
+/// `[x]` itself).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn difference_pieces(
@@ -496,29 +485,43 @@ fn difference_pieces(
     oh: &[f64; crate::MAX_DIM],
     status: Status,
     out: &mut Outcome,
-) -> bool {
+) -> (bool, Fi) {
+    let with_vol = status == Status::Inner;
     if (0..n).any(|i| !(ol[i] <= oh[i])) {
         out.pieces.push((*x, status));
-        return false;
+        let vol = if with_vol {
+            Fi::volume((0..n).map(|i| (xl[i], xh[i])))
+        } else {
+            Fi::ZERO
+        };
+        return (false, vol);
     }
     let (mut rl, mut rh) = (*xl, *xh);
+    let mut vol = Fi::ZERO;
+    let mut piece =
+        |k: usize, a: f64, b: f64, rl: &[f64; crate::MAX_DIM], rh: &[f64; crate::MAX_DIM]| {
+            out.pieces
+                .push((x.with_corners_edge(n, rl, rh, k, a, b), status));
+            if with_vol {
+                vol = vol.add_nonneg(Fi::volume((0..n).map(|i| {
+                    if i == k {
+                        (a, b)
+                    } else {
+                        (rl[i], rh[i])
+                    }
+                })));
+            }
+        };
     for i in 0..n {
         if rl[i] < ol[i] {
-            out.pieces
-                .push((x.with_corners_edge(n, &rl, &rh, i, rl[i], ol[i]), status));
+            piece(i, rl[i], ol[i], &rl, &rh);
         }
         if oh[i] < rh[i] {
-            out.pieces
-                .push((x.with_corners_edge(n, &rl, &rh, i, oh[i], rh[i]), status));
+            piece(i, oh[i], rh[i], &rl, &rh);
         }
         (rl[i], rh[i]) = (ol[i], oh[i]);
     }
-    true
-}
-
-/// Enclosure of the volume of a non-empty box (`Fi::volume` of its edges).
-fn volume_fi(b: &IntervalBox) -> Fi {
-    Fi::volume(b.edges().iter().map(|e| (e.inf(), e.sup())))
+    (true, vol)
 }
 
 /// One box of a chunk, with the constraints known to hold on it (proved on its parent, see

@@ -7,7 +7,7 @@
 //!   `([x] \ [x_out]) ∩ S = ∅` (IBEX/Codac convention).
 
 use crate::fast::{Fi, Fn2};
-use crate::ibox::IntervalBox;
+use crate::ibox::{Corners, IntervalBox};
 use crate::interval::{add_rev, sqr_rev};
 use inari::Interval;
 
@@ -48,6 +48,19 @@ pub trait Separator: Sync {
         let _ = known;
         self.separate(x)
     }
+
+    /// [`Separator::separate_known`] with `x` also given by its corners `xc`, and `x_in`,
+    /// `x_out` returned as corners (the paver's form; the default converts).
+    fn separate_corners(
+        &self,
+        x: &IntervalBox,
+        xc: &Corners,
+        known: &mut u32,
+    ) -> (Corners, Corners) {
+        let _ = xc;
+        let (a, b) = self.separate_known(x, known);
+        (Corners::of(&a), Corners::of(&b))
+    }
 }
 
 /// The bit of [`Separator::separate_known`] that [`SepThenTest`] uses for its test (the
@@ -81,6 +94,14 @@ impl<S: Separator + ?Sized> Separator for &S {
     fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
         (**self).separate_known(x, known)
     }
+    fn separate_corners(
+        &self,
+        x: &IntervalBox,
+        xc: &Corners,
+        known: &mut u32,
+    ) -> (Corners, Corners) {
+        (**self).separate_corners(x, xc, known)
+    }
 }
 impl<S: Separator + ?Sized> Separator for Box<S> {
     fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
@@ -88,6 +109,14 @@ impl<S: Separator + ?Sized> Separator for Box<S> {
     }
     fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
         (**self).separate_known(x, known)
+    }
+    fn separate_corners(
+        &self,
+        x: &IntervalBox,
+        xc: &Corners,
+        known: &mut u32,
+    ) -> (Corners, Corners) {
+        (**self).separate_corners(x, xc, known)
     }
 }
 
@@ -469,19 +498,18 @@ fn hull3(a: Edges3, b: Edges3) -> Edges3 {
     }
 }
 
-impl Separator for SepShells {
-    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
-        self.separate_known(x, &mut 0)
-    }
-    /// Bit `i` (`i < 31`): shell `i` holds on the box. A shell proved inner contributes
-    /// `(∅, [x])` to the intersection and its enclosures are inclusion-monotone, so skipping it
-    /// gives what `separate` gives.
-    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
-        let empty = IntervalBox::empty(x.dim());
-        if x.is_empty() {
-            return (empty, empty);
-        }
-        let e: [Fn2; 3] = self.dims.map(|d| Fn2::of(Fi::from(x.get(d))));
+/// What [`SepShells`] gives on three edges `e`: the box is outside, inside, or `x_in` (`None`:
+/// empty) and `x_out` on those edges.
+enum ShellsOut {
+    Outside,
+    Inside,
+    Split(Edges3, [Fn2; 3]),
+}
+
+impl SepShells {
+    /// The separation of the box with edges `e` (in `dims`), skipping the shells in `known`.
+    #[inline(always)]
+    fn run(&self, e: [Fn2; 3], known: &mut u32) -> ShellsOut {
         // Forward passes first: a shell missing the box decides it (`SepInter` returns
         // `([x], ∅)` for whichever shell shows it first, so the order does not matter).
         let mut undecided = false;
@@ -497,12 +525,12 @@ impl Separator for SepShells {
                 continue;
             }
             if v.total.meet(sh.outer).is_empty() {
-                return (*x, empty);
+                return ShellsOut::Outside;
             }
             undecided = true;
         }
         if !undecided {
-            return (empty, *x);
+            return ShellsOut::Inside;
         }
         let mut xin: Edges3 = None;
         // Meets of the x_out edges; an empty edge stays empty.
@@ -521,7 +549,7 @@ impl Separator for SepShells {
             }
             let (i, o) = Self::backward_all(sh, &e, &f, !full);
             let Some(o) = o else {
-                return (*x, empty);
+                return ShellsOut::Outside;
             };
             if !full {
                 xin = hull3(xin, i);
@@ -531,8 +559,63 @@ impl Separator for SepShells {
                 xout[k] = xout[k].meet(o[k]);
             }
         }
-        let build = |v| with_edges(x, self.dims, v);
-        (xin.map_or(empty, build), build(xout))
+        ShellsOut::Split(xin, xout)
+    }
+}
+
+impl Separator for SepShells {
+    fn separate(&self, x: &IntervalBox) -> (IntervalBox, IntervalBox) {
+        self.separate_known(x, &mut 0)
+    }
+    /// Bit `i` (`i < 31`): shell `i` holds on the box. A shell proved inner contributes
+    /// `(∅, [x])` to the intersection and its enclosures are inclusion-monotone, so skipping it
+    /// gives what `separate` gives.
+    fn separate_known(&self, x: &IntervalBox, known: &mut u32) -> (IntervalBox, IntervalBox) {
+        let empty = IntervalBox::empty(x.dim());
+        if x.is_empty() {
+            return (empty, empty);
+        }
+        let e: [Fn2; 3] = self.dims.map(|d| Fn2::of(Fi::from(x.get(d))));
+        match self.run(e, known) {
+            ShellsOut::Outside => (*x, empty),
+            ShellsOut::Inside => (empty, *x),
+            ShellsOut::Split(xin, xout) => {
+                let build = |v| with_edges(x, self.dims, v);
+                (xin.map_or(empty, build), build(xout))
+            }
+        }
+    }
+    /// [`SepShells::separate_known`] on corners: the same boxes.
+    fn separate_corners(
+        &self,
+        x: &IntervalBox,
+        xc: &Corners,
+        known: &mut u32,
+    ) -> (Corners, Corners) {
+        let n = x.dim();
+        let mut empty = *xc;
+        (empty.lo[0], empty.hi[0]) = (f64::INFINITY, f64::NEG_INFINITY);
+        if (0..n).any(|i| !(xc.lo[i] <= xc.hi[i])) {
+            return (empty, empty);
+        }
+        let e: [Fn2; 3] = self.dims.map(|d| {
+            Fn2::of(Fi {
+                lo: xc.lo[d],
+                hi: xc.hi[d],
+            })
+        });
+        let build = |v: [Fn2; 3]| {
+            let mut c = *xc;
+            for k in 0..3 {
+                (c.lo[self.dims[k]], c.hi[self.dims[k]]) = (v[k].lo(), v[k].hi());
+            }
+            c
+        };
+        match self.run(e, known) {
+            ShellsOut::Outside => (*xc, empty),
+            ShellsOut::Inside => (empty, *xc),
+            ShellsOut::Split(xin, xout) => (xin.map_or(empty, build), build(xout)),
+        }
     }
 }
 
