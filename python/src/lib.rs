@@ -795,7 +795,20 @@ fn run_paving(
     time_limit: Option<f64>,
     threads: i64,
     include_outer: bool,
+    split_levels: Option<i64>,
 ) -> PyResult<PyPaving> {
+    let split_levels = split_levels
+        .map(|l| {
+            let max = i64::from(gough_core::MAX_SPLIT_LEVELS);
+            if (1..=max).contains(&l) {
+                Ok(l as u32)
+            } else {
+                Err(PyValueError::new_err(format!(
+                    "split_levels must be 1 to {max}, got {l}"
+                )))
+            }
+        })
+        .transpose()?;
     let model = set_model_arg(robot, orientation, set.0, set.1, region)?;
     let opts = PavingOptions {
         target,
@@ -806,7 +819,7 @@ fn run_paving(
         threads: threads_arg(threads)?,
         max_memory: Some(gough_robot::model::default_max_memory()),
         runner: None,
-        split_levels: None,
+        split_levels,
     };
     let stop = AtomicBool::new(false);
     let result = run_worker(py, &stop, true, || {
@@ -823,9 +836,11 @@ fn run_paving(
 /// ``method``: ``"contract"`` (default) or ``"plain"`` (the paper's). ``order``: ``"bfs"`` or
 /// ``"dfs"``. ``max_boxes`` (``None``: no limit) and ``time_limit`` (s) are budgets: when one
 /// runs out the undecided boxes are returned as pending. ``threads``: 0 = all cores.
+/// ``split_levels`` (1 to 4, ``None``: 2, or 1 for ``"plain"`` and robots with joint limits):
+/// bisections of an undecided box before its pieces are separated.
 /// Ctrl-C interrupts the run with ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "contract", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false, orientation_set = None, mode = None))]
+#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "contract", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false, orientation_set = None, mode = None, split_levels = None))]
 #[allow(clippy::too_many_arguments)]
 fn workspace(
     py: Python<'_>,
@@ -841,6 +856,7 @@ fn workspace(
     include_outer: bool,
     orientation_set: Option<&Bound<'_, PyOrientationSet>>,
     mode: Option<&str>,
+    split_levels: Option<i64>,
 ) -> PyResult<PyPaving> {
     let m = WorkspaceMethod::parse(method).ok_or_else(|| {
         PyValueError::new_err(format!(
@@ -860,6 +876,7 @@ fn workspace(
         time_limit,
         threads,
         include_outer,
+        split_levels,
     )
 }
 
@@ -871,7 +888,7 @@ fn workspace(
 /// naive 6x6 interval determinant). The other arguments are those of ``gough.workspace``.
 /// Ctrl-C interrupts the run with ``KeyboardInterrupt``.
 #[pyfunction]
-#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "bernstein", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false, orientation_set = None))]
+#[pyo3(signature = (robot = None, orientation = None, region = None, eps = gough_robot::model::DEFAULT_EPS, threads = 0, method = "bernstein", order = "bfs", max_boxes = Some(gough_robot::model::DEFAULT_MAX_BOXES as i64), time_limit = None, include_outer = false, orientation_set = None, split_levels = None))]
 #[allow(clippy::too_many_arguments)]
 fn singularity(
     py: Python<'_>,
@@ -886,6 +903,7 @@ fn singularity(
     time_limit: Option<f64>,
     include_outer: bool,
     orientation_set: Option<&Bound<'_, PyOrientationSet>>,
+    split_levels: Option<i64>,
 ) -> PyResult<PyPaving> {
     let m = DetMethod::parse(method).ok_or_else(|| {
         PyValueError::new_err(format!(
@@ -905,6 +923,7 @@ fn singularity(
         time_limit,
         threads,
         include_outer,
+        split_levels,
     )
 }
 

@@ -188,3 +188,20 @@ def test_region_default_names_the_default_used():
     assert p.region_is_default and p.region_default == "whole workspace"
     assert p.region == gough.default_region(robot)
     assert p.counts["inner"] > 0
+
+
+def test_split_levels():
+    """Every split level gives a valid paving: the default (2) and 1 differ in their boxes,
+    their volume brackets overlap, and levels outside 1 to 4 are refused."""
+    robot, o = gough.Robot.table4(), gough.Orientation.euler(10, 5, 0)
+    one = gough.workspace(robot, o, region=REGION, eps=4.0, split_levels=1)
+    two = gough.workspace(robot, o, region=REGION, eps=4.0)
+    assert two.depths.max() >= one.depths.max()
+    assert len(one) != len(two)
+    (a, b), (c, d) = one.volume, two.volume
+    assert max(a, c) <= min(b, d)
+    s = gough.singularity(robot, o, region=REGION, eps=8.0, split_levels=3)
+    assert s.converged
+    for bad in (0, 5):
+        with pytest.raises(ValueError, match="split_levels"):
+            gough.workspace(split_levels=bad)

@@ -631,8 +631,14 @@ fn bad_numbers_and_options_exit_2() {
     assert_bad(&["workspace", "--eps", "abc"], &["eps"]);
     assert_bad(&["workspace", "--eps", "1e-30"], &["too small"]);
     assert_bad(&["singularity", "--eps", "1e-30"], &["too small"]);
-    assert_bad(&["workspace", "--split-levels", "0"], &["--split-levels", "1 to 4"]);
-    assert_bad(&["singularity", "--split-levels", "5"], &["--split-levels", "1 to 4"]);
+    assert_bad(
+        &["workspace", "--split-levels", "0"],
+        &["--split-levels", "1 to 4"],
+    );
+    assert_bad(
+        &["singularity", "--split-levels", "5"],
+        &["--split-levels", "1 to 4"],
+    );
     assert_bad(
         &["workspace", "--region", "1:0,0:1,0:1"],
         &["region", "inverted"],

@@ -266,10 +266,12 @@ def workspace(
     include_outer: bool = False,
     orientation_set: Optional[OrientationSet] = None,
     mode: Optional[str] = None,
+    split_levels: Optional[int] = None,
 ) -> Paving:
     """Paves the constant-orientation workspace over a region, or with ``orientation_set``
     the total (``mode="total"``, default) or inclusive orientation workspace (Ctrl-C
-    interrupts)."""
+    interrupts). ``split_levels`` (1 to 4): bisections of an undecided box before its pieces
+    are separated (default: 2, or 1 for ``method="plain"`` and robots with joint limits)."""
 
 def singularity(
     robot: Optional[Robot] = None,
@@ -283,9 +285,11 @@ def singularity(
     time_limit: Optional[float] = None,
     include_outer: bool = False,
     orientation_set: Optional[OrientationSet] = None,
+    split_levels: Optional[int] = None,
 ) -> Paving:
     """Paves the sign of det J over a region (over box × set with ``orientation_set``);
-    boundary boxes cover det J = 0 (Ctrl-C interrupts)."""
+    boundary boxes cover det J = 0 (Ctrl-C interrupts). ``split_levels`` as in
+    ``workspace`` (default 2)."""
 
 def msfs(
     robot: Optional[Robot] = None,
