@@ -187,8 +187,8 @@ fn row<T: Ring>(ui: [T; 3], a: [T; 3]) -> [[T; 4]; 6] {
 pub struct DetCubic {
     c: Poly,
     mid: [f64; 64],
-    absmid: [f64; 64],
-    rad: [f64; 64],
+    /// `γ |mid| + rad`, rounded up: A of it bounds γ A(|mid|) + A(rad) (A is linear).
+    err: [f64; 64],
     /// For a family of robots: the first-order terms and the remainder (the coefficients
     /// above are then those of the nominal robot).
     family: Option<Box<Family>>,
@@ -378,19 +378,27 @@ impl DetCubic {
 
     fn from_coeffs(c: Poly) -> Self {
         let mid = c.map(|v| v.mid());
-        let absmid = mid.map(f64::abs);
         // Radius rounded up: the larger distance from mid to a bound, with intervals.
-        let rad = std::array::from_fn(|i| {
+        let rad: [f64; 64] = std::array::from_fn(|i| {
             let m = point(mid[i]);
             (point(c[i].sup()) - m)
                 .sup()
                 .max((m - point(c[i].inf())).sup())
         });
+        // Two roundings of non-negative terms: within 2u below the exact sum; 4u covers them,
+        // and the smallest subnormal an underflow of γ |mid| (0 stays 0: its fibres are
+        // skipped).
+        let err = std::array::from_fn(|i| {
+            if mid[i] == 0.0 && rad[i] == 0.0 {
+                0.0
+            } else {
+                (GAMMA * mid[i].abs() + rad[i]) * (1.0 + 4.0 * f64::EPSILON) + f64::from_bits(1)
+            }
+        });
         Self {
             c,
             mid,
-            absmid,
-            rad,
+            err,
             family: None,
         }
     }
@@ -780,21 +788,26 @@ impl DetCubic {
             w[k] = (point(e.sup()) - point(e.inf())).sup();
         }
         let v = bernstein_f64(&self.mid, lo, w);
-        let a1 = bernstein_f64(&self.absmid, alo, w);
-        let a2 = bernstein_f64(&self.rad, alo, w);
+        // A(γ |mid| + rad) = γ A(|mid|) + A(rad) in exact arithmetic; its f64 run (27
+        // roundings of non-negative terms) is within 28u of the exact one.
+        let a = bernstein_f64(&self.err, alo, w);
         let (mut mn, mut mx) = (f64::INFINITY, f64::NEG_INFINITY);
+        // NaN (0·∞ after an overflow) or ∞ in some bound makes this sum non-finite.
+        let mut check = 0.0;
         for i in 0..64 {
-            // Round the error bound up generously: (γ a1 + a2)/(1 − γ) + tiny, times 1 + 4u.
-            let err = ((GAMMA * a1[i] + a2[i]) * (1.0 + 4.0 * GAMMA) + 1e-300) * (1.0 + 1e-15);
-            let l = (v[i] - err).next_down();
-            let h = (v[i] + err).next_up();
-            // NaN (0·∞ after an overflow) or ∞: no f64 bound, use intervals.
-            if !(l.is_finite() && h.is_finite()) {
-                return self.bernstein_interval_poly(b);
-            }
+            // Round the error bound up generously: a (1 + 4γ) + tiny, times 1 + 4u.
+            let err = (a[i] * (1.0 + 4.0 * GAMMA) + 1e-300) * (1.0 + 1e-15);
+            let (l, h) = (v[i] - err, v[i] + err);
+            check += l + h;
             mn = mn.min(l);
             mx = mx.max(h);
         }
+        // No f64 bound: use intervals.
+        if !check.is_finite() {
+            return self.bernstein_interval_poly(b);
+        }
+        // One step out after the least and the largest (next_down, next_up are monotone).
+        let (mn, mx) = (mn.next_down(), mx.next_up());
         gough_core::iv(mn, mx)
     }
 
