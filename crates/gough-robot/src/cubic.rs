@@ -114,28 +114,58 @@ fn along(p: &mut Poly, axis: usize, f: impl Fn([Interval; 4]) -> [Interval; 4]) 
     }
 }
 
-/// f64 counterparts for the fast Bernstein bound (see [`DetCubic::bernstein_range`]).
-#[inline]
-fn shift_scale_f64(a: [f64; 4], s: f64, w: f64) -> [f64; 4] {
-    let b2 = a[2] + (a[3] * 3.0) * s;
-    let b1 = a[1] + s * (a[2] * 2.0 + (a[3] * 3.0) * s);
-    let b0 = a[0] + s * (a[1] + s * (a[2] + s * a[3]));
-    [b0, b1 * w, (b2 * w) * w, ((a[3] * w) * w) * w]
+/// f64 counterparts for the fast Bernstein bound (see [`DetCubic::bernstein_range`]), on
+/// pairs: lane 0 the midpoint polynomial, lane 1 the error polynomial A runs on (the same
+/// operations in each lane, so the compiler keeps a pair in one SIMD register).
+type P2 = [f64; 2];
+
+#[inline(always)]
+fn add2(a: P2, b: P2) -> P2 {
+    [a[0] + b[0], a[1] + b[1]]
 }
 
-#[inline]
-fn to_bernstein_f64(b: [f64; 4]) -> [f64; 4] {
-    let b1 = b[1] / 3.0;
-    let b2 = b[2] / 3.0;
+#[inline(always)]
+fn mul2(a: P2, b: P2) -> P2 {
+    [a[0] * b[0], a[1] * b[1]]
+}
+
+#[inline(always)]
+fn scale2(a: P2, c: f64) -> P2 {
+    [a[0] * c, a[1] * c]
+}
+
+/// `p(s + w t)` in powers of `t` for `p = a₀ + a₁ x + a₂ x² + a₃ x³`.
+#[inline(always)]
+fn shift_scale_f64(a: [P2; 4], s: P2, w: f64) -> [P2; 4] {
+    let a3x3 = scale2(a[3], 3.0);
+    let b2 = add2(a[2], mul2(a3x3, s));
+    let b1 = add2(a[1], mul2(s, add2(scale2(a[2], 2.0), mul2(a3x3, s))));
+    let b0 = add2(
+        a[0],
+        mul2(s, add2(a[1], mul2(s, add2(a[2], mul2(s, a[3]))))),
+    );
     [
-        b[0],
-        b[0] + b1,
-        b[0] + b1 * 2.0 + b2,
-        b[0] + b[1] + b[2] + b[3],
+        b0,
+        scale2(b1, w),
+        scale2(scale2(b2, w), w),
+        scale2(scale2(scale2(a[3], w), w), w),
     ]
 }
 
-fn bernstein_f64(c: &[f64; 64], lo: [f64; 3], w: [f64; 3]) -> [f64; 64] {
+/// Power to Bernstein coefficients of a cubic on [0, 1].
+#[inline(always)]
+fn to_bernstein_f64(b: [P2; 4]) -> [P2; 4] {
+    let b1 = [b[1][0] / 3.0, b[1][1] / 3.0];
+    let b2 = [b[2][0] / 3.0, b[2][1] / 3.0];
+    [
+        b[0],
+        add2(b[0], b1),
+        add2(add2(b[0], scale2(b1, 2.0)), b2),
+        add2(add2(add2(b[0], b[1]), b[2]), b[3]),
+    ]
+}
+
+fn bernstein_f64(c: &[P2; 64], lo: [P2; 3], w: [f64; 3]) -> [P2; 64] {
     let mut p = *c;
     for axis in 0..3 {
         let stride = [16, 4, 1][axis];
@@ -144,7 +174,7 @@ fn bernstein_f64(c: &[f64; 64], lo: [f64; 3], w: [f64; 3]) -> [f64; 64] {
             for v in 0..4 {
                 let base = u * others[0] + v * others[1];
                 let fib = [0, 1, 2, 3].map(|t| p[base + t * stride]);
-                if fib == [0.0; 4] {
+                if fib == [[0.0; 2]; 4] {
                     continue;
                 }
                 let out = to_bernstein_f64(shift_scale_f64(fib, lo[axis], w[axis]));
@@ -186,9 +216,9 @@ fn row<T: Ring>(ui: [T; 3], a: [T; 3]) -> [[T; 4]; 6] {
 #[derive(Clone, Debug)]
 pub struct DetCubic {
     c: Poly,
-    mid: [f64; 64],
-    /// `γ |mid| + rad`, rounded up: A of it bounds γ A(|mid|) + A(rad) (A is linear).
-    err: [f64; 64],
+    /// Pairs `(mid, γ |mid| + rad)`, the second rounded up: A of it bounds
+    /// γ A(|mid|) + A(rad) (A is linear).
+    pairs: [[f64; 2]; 64],
     /// For a family of robots: the first-order terms and the remainder (the coefficients
     /// above are then those of the nominal robot).
     family: Option<Box<Family>>,
@@ -388,17 +418,17 @@ impl DetCubic {
         // Two roundings of non-negative terms: within 2u below the exact sum; 4u covers them,
         // and the smallest subnormal an underflow of γ |mid| (0 stays 0: its fibres are
         // skipped).
-        let err = std::array::from_fn(|i| {
+        let pairs = std::array::from_fn(|i| {
             if mid[i] == 0.0 && rad[i] == 0.0 {
-                0.0
+                [0.0, 0.0]
             } else {
-                (GAMMA * mid[i].abs() + rad[i]) * (1.0 + 4.0 * f64::EPSILON) + f64::from_bits(1)
+                let e = (GAMMA * mid[i].abs() + rad[i]) * (1.0 + 4.0 * f64::EPSILON);
+                [mid[i], e + f64::from_bits(1)]
             }
         });
         Self {
             c,
-            mid,
-            err,
+            pairs,
             family: None,
         }
     }
@@ -787,17 +817,18 @@ impl DetCubic {
             alo[k] = lo[k].abs();
             w[k] = (point(e.sup()) - point(e.inf())).sup();
         }
-        let v = bernstein_f64(&self.mid, lo, w);
-        // A(γ |mid| + rad) = γ A(|mid|) + A(rad) in exact arithmetic; its f64 run (27
-        // roundings of non-negative terms) is within 28u of the exact one.
-        let a = bernstein_f64(&self.err, alo, w);
+        // Lane 0: the midpoint's coefficients; lane 1: A(γ |mid| + rad) = γ A(|mid|) + A(rad)
+        // in exact arithmetic, whose f64 run (27 roundings of non-negative terms) is within
+        // 28u of the exact one.
+        let lanes = [0, 1, 2].map(|k| [lo[k], alo[k]]);
+        let va = bernstein_f64(&self.pairs, lanes, w);
         let (mut mn, mut mx) = (f64::INFINITY, f64::NEG_INFINITY);
         // NaN (0·∞ after an overflow) or ∞ in some bound makes this sum non-finite.
         let mut check = 0.0;
-        for i in 0..64 {
+        for [v, a] in va {
             // Round the error bound up generously: a (1 + 4γ) + tiny, times 1 + 4u.
-            let err = (a[i] * (1.0 + 4.0 * GAMMA) + 1e-300) * (1.0 + 1e-15);
-            let (l, h) = (v[i] - err, v[i] + err);
+            let err = (a * (1.0 + 4.0 * GAMMA) + 1e-300) * (1.0 + 1e-15);
+            let (l, h) = (v - err, v + err);
             check += l + h;
             mn = mn.min(l);
             mx = mx.max(h);
