@@ -333,8 +333,8 @@ type Item = (IntervalBox, u32, u32);
 type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 type Children = SmallVec<[(IntervalBox, u32); 4]>;
 
-/// What the separation of one box gave: its output pieces, its two halves when it is
-/// bisected, and the volume enclosures of its Inner and Boundary pieces. [`Outcome::encode`]
+/// What the separation of one box gave: its output pieces, the pieces of its rest when that
+/// is bisected (two, or more with split levels), and the volume enclosures of its Inner and Boundary pieces. [`Outcome::encode`]
 /// and [`Outcome::decode`] carry it between processes bit for bit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {

@@ -1024,6 +1024,7 @@ mod tests {
             let big: Vec<(f64, f64)> = b.iter().map(|&(l, h)| (l - 0.5, h + 0.5)).collect();
             let _ = fused.separate_known(&IntervalBox::from_bounds(&big).unwrap(), &mut known);
             let (a, o) = SepInter(shells).separate(&x);
+            let known_before = known;
             let (fa, fo) = fused.separate_known(&x, &mut known);
             for (p, q) in [(a, fa), (o, fo)] {
                 prop_assert_eq!(p.is_empty(), q.is_empty());
@@ -1031,6 +1032,20 @@ mod tests {
                     for k in 0..x.dim() {
                         prop_assert_eq!(p.get(k).inf().to_bits(), q.get(k).inf().to_bits());
                         prop_assert_eq!(p.get(k).sup().to_bits(), q.get(k).sup().to_bits());
+                    }
+                }
+            }
+            // The corner form gives the same boxes (zeros of either sign) and proves the same.
+            let mut known_c = known_before;
+            let (ca, co) = fused.separate_corners(&x, &Corners::of(&x), &mut known_c);
+            prop_assert_eq!(known_c, known);
+            for (p, c) in [(fa, ca), (fo, co)] {
+                let n = x.dim();
+                let empty = (0..n).any(|k| !(c.lo[k] <= c.hi[k]));
+                prop_assert_eq!(p.is_empty(), empty);
+                if !empty {
+                    for k in 0..n {
+                        prop_assert!(p.get(k).inf() == c.lo[k] && p.get(k).sup() == c.hi[k]);
                     }
                 }
             }
