@@ -344,6 +344,11 @@ fn threads_and_order_do_not_change_the_boxes() {
     let d = run("dfs.json", &["--order", "dfs"]);
     assert_eq!(d["order"], "dfs");
     assert_eq!(a["counts"], d["counts"]);
+    // The split levels are recorded: 2 by default, as given otherwise; they change the boxes.
+    assert_eq!(a["split_levels"], 2);
+    let one = run("one.json", &["--split-levels", "1"]);
+    assert_eq!(one["split_levels"], 1);
+    assert_ne!(one["processed"], a["processed"]);
     let key = |v: &Value| {
         let mut k: Vec<String> = v["boxes"]
             .as_array()

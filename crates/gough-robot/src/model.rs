@@ -341,6 +341,10 @@ pub struct PavingReport {
     pub eps: f64,
     pub method: String,
     pub order: Order,
+    /// Bisections of an undecided box before its pieces were separated (1 in files written
+    /// before this field existed).
+    #[serde(default = "one_split_level")]
+    pub split_levels: u32,
     /// Worker threads that ran.
     pub threads: usize,
     pub counts: Counts,
@@ -365,6 +369,10 @@ pub struct PavingReport {
     /// Singularity pavings: `volume` as the bracket of the volume of {det J > 0}.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub volume_named: Option<SingularVolume>,
+}
+
+fn one_split_level() -> u32 {
+    1
 }
 
 /// The counts of a singularity paving by what they count (the `counts` inner, outer, boundary,
@@ -957,6 +965,10 @@ impl Model {
             }
         }
         let degenerate = matches!(opts.target, PavingTarget::Singularity(_)) && self.det_zero;
+        let split_levels = opts
+            .split_levels
+            .unwrap_or_else(|| opts.default_split_levels(&self.robot))
+            .clamp(1, gough_core::MAX_SPLIT_LEVELS);
         let mut memory_stop = false;
         let s = if degenerate {
             // det J ≡ 0: the whole region is the singular set; one Boundary box says so.
@@ -985,9 +997,7 @@ impl Model {
                 time_budget: opts.time_limit,
                 threads: opts.threads,
                 runner: opts.runner.clone(),
-                split_levels: opts
-                    .split_levels
-                    .unwrap_or_else(|| opts.default_split_levels(&self.robot)),
+                split_levels,
             };
             let mut guard = MemoryGuard {
                 inner: sink,
@@ -1014,6 +1024,7 @@ impl Model {
             eps: opts.eps,
             method: opts.target.method_name().into(),
             order: opts.order,
+            split_levels,
             threads: s.threads,
             counts: s.counts,
             volume: VolumeBracket {
