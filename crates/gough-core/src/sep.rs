@@ -346,10 +346,9 @@ impl Separator for SepShell {
         }
         let sh = ShellFi::of(self);
         let e: [Fn2; 3] = self.dims.map(|d| Fn2::of(Fi::from(x.get(d))));
-        let f = SepShells::forward(&sh, &e);
-        if !sh.inner.is_empty() && f.total.subset(sh.inner) {
+        let Some(f) = SepShells::open_forward(&sh, &e) else {
             return (empty, *x);
-        }
+        };
         if f.total.meet(sh.outer).is_empty() {
             return (*x, empty);
         }
@@ -507,6 +506,24 @@ enum ShellsOut {
 }
 
 impl SepShells {
+    /// Shell `i`'s bit in `known` (none past 30: such shells are never skipped).
+    #[inline(always)]
+    fn bit(i: usize) -> u32 {
+        if i < 31 {
+            1u32 << i
+        } else {
+            0
+        }
+    }
+
+    /// The forward pass of shell `sh` on `e`, or `None` when it proves the shell holds on all
+    /// of `e` (it then contributes `(∅, e)`).
+    #[inline(always)]
+    fn open_forward(sh: &ShellFi, e: &[Fn2; 3]) -> Option<Fwd> {
+        let v = Self::forward(sh, e);
+        (sh.inner.is_empty() || !v.total.subset(sh.inner)).then_some(v)
+    }
+
     /// The separation of the box with edges `e` (in `dims`), skipping the shells in `known`.
     #[inline(always)]
     fn run(&self, e: [Fn2; 3], known: &mut u32) -> ShellsOut {
@@ -514,20 +531,14 @@ impl SepShells {
         // `([x], ∅)` for whichever shell shows it first, so the order does not matter).
         let mut undecided = false;
         for (i, sh) in self.shells.iter().enumerate() {
-            let bit = if i < 31 { 1u32 << i } else { 0 };
-            if *known & bit != 0 {
+            if *known & Self::bit(i) != 0 {
                 continue;
             }
-            let v = Self::forward(sh, &e);
-            if !sh.inner.is_empty() && v.total.subset(sh.inner) {
-                // Proved inner: contributes (∅, e).
-                *known |= bit;
-                continue;
+            match Self::open_forward(sh, &e) {
+                None => *known |= Self::bit(i),
+                Some(v) if v.total.meet(sh.outer).is_empty() => return ShellsOut::Outside,
+                Some(_) => undecided = true,
             }
-            if v.total.meet(sh.outer).is_empty() {
-                return ShellsOut::Outside;
-            }
-            undecided = true;
         }
         if !undecided {
             return ShellsOut::Inside;
@@ -537,16 +548,15 @@ impl SepShells {
         let mut xout = e;
         // x_in only grows (by hulls of subsets of e): once it is e, it stays e.
         let mut full = false;
-        // The undecided shells again (their forward pass recomputed: cheaper than keeping it).
+        // The undecided shells again (their forward pass recomputed: cheaper than keeping it;
+        // the shells proved inner above have their bits set, but for those past bit 30).
         for (i, sh) in self.shells.iter().enumerate() {
-            let bit = if i < 31 { 1u32 << i } else { 0 };
-            if *known & bit != 0 {
+            if *known & Self::bit(i) != 0 {
                 continue;
             }
-            let f = Self::forward(sh, &e);
-            if !sh.inner.is_empty() && f.total.subset(sh.inner) {
+            let Some(f) = Self::open_forward(sh, &e) else {
                 continue;
-            }
+            };
             let (i, o) = Self::backward_all(sh, &e, &f, !full);
             let Some(o) = o else {
                 return ShellsOut::Outside;
