@@ -8,7 +8,7 @@
 //! files. See ARCHITECTURE.md (Paver) for why the output is that of a single process.
 
 use gough_core::{
-    decode_items, decode_outcomes, encode_items, encode_outcomes, ChunkItem, ChunkRunner, Outcome,
+    decode_items, decode_outcomes_into, encode_items_into, ChunkItem, ChunkRunner, Outcome,
     PaveError, PaveRun, SepFn,
 };
 use mpi::request::WaitGuard;
@@ -29,8 +29,16 @@ const TAG_RESULT: i32 = 2;
 /// Lead → worker: the run's result ([`PaveRun::encode`]); the worker's serve loop ends.
 const TAG_END: i32 = 3;
 
-/// Slices a worker holds at a time.
-const IN_FLIGHT: usize = 2;
+/// Most slices a worker holds at a time.
+const IN_FLIGHT: usize = 32;
+
+/// Slices a worker should hold when `unsent` slices of the chunk are not yet handed out, with
+/// `ranks` ranks (guided self-scheduling): deep while much is left, so that a worker does not
+/// run dry while the lead is busy, and one or two at the end, so that the chunk ends at about
+/// the same time on every rank.
+fn depth(unsent: usize, ranks: usize) -> usize {
+    (unsent / (2 * ranks)).clamp(2, IN_FLIGHT)
+}
 
 /// Boxes per slice unless `GOUGH_MPI_SLICE` says otherwise. Small: a slice of 16 boxes is a
 /// message under 4 KB (Open MPI's eager limit over shared memory, so it goes out without a
@@ -119,15 +127,52 @@ fn slice_size() -> usize {
 /// slices, and gets a new one only for a result the lead has received.
 const BSEND_SLOTS: usize = IN_FLIGHT + 1;
 
-/// Bytes of the largest result message of a slice of `slice` boxes, with MPI's overhead:
-/// per box its count and known constraints, at most `4 · MAX_DIM + 1` pieces (the two
-/// differences and the rest), the pieces of the bisected rest (their count, then each with its
-/// bisections) and the volumes.
+/// Words of a result part, unless one outcome alone is longer: 3.5 KB, under the 4 KB up to
+/// which Open MPI sends over shared memory without a handshake. (A longer message would wait,
+/// on the lead, until the worker next calls MPI, i.e. until it has separated its next slice.)
+const PART_WORDS: usize = 448;
+
+/// Bytes a buffered send may take beyond its message (MPI's bookkeeping; generous).
+const PART_OVERHEAD: usize = 1024;
+
+/// Bytes of the largest result of a slice of `slice` boxes in the send buffer: per box its
+/// count and known constraints, at most `4 · MAX_DIM + 1` pieces (the two differences and the
+/// rest), the pieces of the bisected rest (their count, then each with its bisections) and the
+/// volumes; per part (at most one per box) its three header words and [`PART_OVERHEAD`].
 fn result_bound(slice: usize) -> usize {
     let boxw = 1 + 2 * gough_core::MAX_DIM;
     let children = 1 + (1 << gough_core::MAX_SPLIT_LEVELS) * (1 + boxw);
     let per_box = 2 + (4 * gough_core::MAX_DIM + 1) * (1 + boxw) + children + 4;
-    (2 + slice * per_box) * 8 + 1024
+    slice * (per_box * 8 + 3 * 8 + PART_OVERHEAD)
+}
+
+/// The result of slice `index` as messages of about [`PART_WORDS`] words, each
+/// `[index, separation seconds, outcomes…]` with its outcomes as [`gough_core::encode_outcomes`] writes
+/// them (at least one per part; the lead joins the parts in order).
+fn result_parts(index: u64, seconds: f64, outs: &[Outcome]) -> Vec<Vec<u64>> {
+    let mut parts = Vec::new();
+    let mut start = 0;
+    while start < outs.len() {
+        let mut end = start + 1;
+        let mut part = vec![index, seconds.to_bits()];
+        let mut body = Vec::new();
+        outs[start].encode(&mut body);
+        let mut one = Vec::new();
+        while end < outs.len() {
+            one.clear();
+            outs[end].encode(&mut one);
+            if part.len() + 1 + body.len() + one.len() > PART_WORDS {
+                break;
+            }
+            body.extend_from_slice(&one);
+            end += 1;
+        }
+        part.push((end - start) as u64);
+        part.extend(body);
+        parts.push(part);
+        start = end;
+    }
+    parts
 }
 
 /// This rank and the number of ranks (`(0, 1)` without MPI).
@@ -319,9 +364,17 @@ impl MpiRunner {
 }
 
 impl ChunkRunner for MpiRunner {
-    fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
+    fn separate(
+        &self,
+        boxes: &[ChunkItem],
+        f: &SepFn<'_>,
+        out: &mut [Outcome],
+    ) -> Result<(), PaveError> {
         let world = SimpleCommunicator::world();
         let slices: Vec<&[ChunkItem]> = boxes.chunks(self.slice).collect();
+        // Each slice's outcomes, and how many of them have come back.
+        let mut results: Vec<&mut [Outcome]> = out.chunks_mut(self.slice).collect();
+        let mut filled = vec![0usize; slices.len()];
         // Each slice's message, and the lead's time to encode it (for the trace).
         let (msgs, encode_s): (Vec<Vec<u64>>, Vec<f64>) = slices
             .iter()
@@ -329,11 +382,13 @@ impl ChunkRunner for MpiRunner {
             .map(|(i, b)| {
                 let t = Instant::now();
                 let mut m = vec![i as u64];
-                m.extend(encode_items(b));
+                encode_items_into(b, &mut m);
                 (m, t.elapsed().as_secs_f64())
             })
             .unzip();
-        let mut results: Vec<Option<Vec<Outcome>>> = vec![None; slices.len()];
+        // Per slice, the bytes of its result's parts and the lead's time to receive them.
+        let mut received = vec![0usize; slices.len()];
+        let mut decoded = vec![0.0f64; slices.len()];
         let mut trace: Vec<SliceTrace> = Vec::new();
         // Per worker, the slices it holds in the order sent (a worker answers in that order):
         // index and when sent.
@@ -358,16 +413,23 @@ impl ChunkRunner for MpiRunner {
             };
             let mut next = 0;
             let mut outstanding = 0;
-            // Each worker gets `IN_FLIGHT` slices, so that it finds the next one waiting when
-            // it sends a result; then one more per result (self-scheduling).
-            for _ in 0..IN_FLIGHT {
-                for w in 1..self.size {
-                    if next < slices.len() {
-                        send(w, next, &mut held);
-                        next += 1;
-                        outstanding += 1;
-                    }
+            let ranks = self.size as usize;
+            // Each worker is given slices up to its `depth`, so that it finds the next one
+            // waiting when it sends a result; then again after each result.
+            let mut fill = |w: Rank,
+                            next: &mut usize,
+                            outstanding: &mut usize,
+                            held: &mut Vec<VecDeque<(usize, Instant)>>| {
+                while *next < slices.len()
+                    && held[w as usize].len() < depth(slices.len() - *next, ranks)
+                {
+                    send(w, *next, held);
+                    *next += 1;
+                    *outstanding += 1;
                 }
+            };
+            for w in 1..self.size {
+                fill(w, &mut next, &mut outstanding, &mut held);
             }
             while outstanding > 0 || next < slices.len() {
                 // A result that has come back, without waiting while slices are left to do here.
@@ -384,7 +446,10 @@ impl ChunkRunner for MpiRunner {
                 let Some(w) = from else {
                     // Nothing back yet: the lead separates a slice itself.
                     let t = Instant::now();
-                    results[next] = Some(slices[next].par_iter().map(f).collect());
+                    slices[next]
+                        .par_iter()
+                        .zip(results[next].par_iter_mut())
+                        .for_each(|(t, o)| f(t, o));
                     if self.trace.is_some() {
                         let seconds = t.elapsed().as_secs_f64();
                         trace.push(SliceTrace {
@@ -407,18 +472,23 @@ impl ChunkRunner for MpiRunner {
                 let (msg, _) = world
                     .process_at_rank(w)
                     .receive_vec_with_tag::<u64>(TAG_RESULT);
-                let Some((index, sent)) = held.get_mut(w as usize).and_then(VecDeque::pop_front)
-                else {
+                // A part of the result of the oldest slice this worker holds.
+                let Some(&(index, sent)) = held.get(w as usize).and_then(VecDeque::front) else {
                     fatal(&format!("unexpected result from rank {w}"));
                 };
-                let outs = match (msg.len() >= 2 && msg[0] == index as u64)
-                    .then(|| decode_outcomes(&msg[2..]))
+                let rest = &mut results[index][filled[index]..];
+                match (msg.len() >= 2 && msg[0] == index as u64)
+                    .then(|| decode_outcomes_into(&msg[2..], rest))
                 {
-                    Some(Ok(o)) if o.len() == slices[index].len() => o,
+                    Some(Ok(n)) if n > 0 => filled[index] += n,
                     _ => fatal(&format!("rank {w} did not return slice {index}")),
-                };
-                results[index] = Some(outs);
-                let decode_seconds = t_receive.elapsed().as_secs_f64();
+                }
+                received[index] += msg.len() * 8;
+                decoded[index] += t_receive.elapsed().as_secs_f64();
+                if filled[index] < slices[index].len() {
+                    continue;
+                }
+                held[w as usize].pop_front();
                 outstanding -= 1;
                 if self.trace.is_some() {
                     trace.push(SliceTrace {
@@ -427,25 +497,21 @@ impl ChunkRunner for MpiRunner {
                         boxes: slices[index].len(),
                         seconds: sent.elapsed().as_secs_f64(),
                         bytes_sent: msgs[index].len() * 8,
-                        bytes_received: msg.len() * 8,
+                        bytes_received: received[index],
                         compute_seconds: f64::from_bits(msg[1]),
                         t_sent: sent.duration_since(self.start).as_secs_f64(),
                         encode_seconds: encode_s[index] + send_s[index].get(),
-                        decode_seconds,
+                        decode_seconds: decoded[index],
                     });
                 }
-                if next < slices.len() {
-                    send(w, next, &mut held);
-                    next += 1;
-                    outstanding += 1;
-                }
+                fill(w, &mut next, &mut outstanding, &mut held);
             }
             // Every send has completed (each slice came back); the guards only check.
             drop(sends);
         });
         let chunk = self.chunks.fetch_add(1, Ordering::Relaxed);
         self.write_trace(chunk, &trace);
-        Ok(results.into_iter().flatten().flatten().collect())
+        Ok(())
     }
 
     fn serves(&self) -> bool {
@@ -456,6 +522,8 @@ impl ChunkRunner for MpiRunner {
         ARMED.store(true, Ordering::SeqCst);
         let world = SimpleCommunicator::world();
         let lead = world.process_at_rank(0);
+        // Outcome buffers, reused slice after slice.
+        let mut outs: Vec<Outcome> = Vec::new();
         loop {
             let tag = wait_lead(&world);
             let (msg, _) = lead.receive_vec_with_tag::<u64>(tag);
@@ -466,20 +534,26 @@ impl ChunkRunner for MpiRunner {
                         .ok_or_else(|| PaveError::Runner("empty slice message".into()))?;
                     let boxes = decode_items(rest)?;
                     let t = Instant::now();
-                    let outs: Vec<Outcome> = boxes.par_iter().map(f).collect();
+                    outs.resize_with(boxes.len(), Outcome::default);
+                    boxes
+                        .par_iter()
+                        .zip(outs.par_iter_mut())
+                        .for_each(|(t, o)| f(t, o));
                     let compute = t.elapsed().as_secs_f64();
                     let served = self.served.fetch_add(1, Ordering::Relaxed) + 1;
                     if self.die_after.is_some_and(|k| served > k) {
                         // Test hook: this rank dies in the middle of a run.
                         std::process::abort();
                     }
-                    // The slice's index, its separation time (for the lead's trace), the outcomes.
-                    let mut out = vec![index, compute.to_bits()];
-                    out.extend(encode_outcomes(&outs));
-                    if out.len() * 8 + 1024 <= result_bound(self.slice) {
-                        lead.buffered_send_with_tag(&out[..], TAG_RESULT);
-                    } else {
-                        lead.send_with_tag(&out[..], TAG_RESULT);
+                    let parts = result_parts(index, compute, &outs);
+                    let bytes: usize = parts.iter().map(|p| p.len() * 8 + PART_OVERHEAD).sum();
+                    let buffered = bytes <= result_bound(self.slice);
+                    for p in &parts {
+                        if buffered {
+                            lead.buffered_send_with_tag(&p[..], TAG_RESULT);
+                        } else {
+                            lead.send_with_tag(&p[..], TAG_RESULT);
+                        }
                     }
                 }
                 TAG_END => return Ok(PaveRun::decode(&msg)?),
@@ -615,4 +689,68 @@ pub fn exchange() -> Option<Arc<dyn gough_core::ball::Exchange>> {
         trace,
         last: Mutex::new(Instant::now()),
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An outcome with `pieces` Inner pieces and two children of a 3-D box, as words.
+    fn outcome(pieces: usize, seed: f64) -> Outcome {
+        let mut w = vec![pieces as u64];
+        let put = |w: &mut Vec<u64>, k: f64| {
+            w.push(3);
+            for i in 0..3 {
+                let lo = seed + k + i as f64;
+                w.extend([lo.to_bits(), (lo + 0.5).to_bits()]);
+            }
+        };
+        for k in 0..pieces {
+            w.push(0);
+            put(&mut w, k as f64);
+        }
+        w.extend([5, 2, 1]);
+        put(&mut w, 10.0);
+        w.push(1);
+        put(&mut w, 11.0);
+        w.extend([
+            0.0f64.to_bits(),
+            1.0f64.to_bits(),
+            0.0f64.to_bits(),
+            2.0f64.to_bits(),
+        ]);
+        let (o, used) = Outcome::decode(&w).expect("outcome");
+        assert_eq!(used, w.len());
+        o
+    }
+
+    /// A slice's result cut into parts: each part stays under the eager size unless one
+    /// outcome alone is longer, and the parts, decoded one after the other into buffers that
+    /// held other outcomes, give the slice's outcomes.
+    #[test]
+    fn result_parts_join_to_the_slice() {
+        let outs: Vec<Outcome> = (0..40)
+            .map(|i: u32| outcome(if i == 17 { 25 } else { i as usize % 6 }, f64::from(i)))
+            .collect();
+        let parts = result_parts(9, 0.25, &outs);
+        assert!(parts.len() > 3, "{} parts", parts.len());
+        let mut back = vec![outcome(2, -1.0); outs.len()];
+        let mut filled = 0;
+        for p in &parts {
+            assert_eq!((p[0], p[1]), (9, 0.25f64.to_bits()));
+            let n = decode_outcomes_into(&p[2..], &mut back[filled..]).expect("part");
+            assert!(n >= 1);
+            assert!(
+                p.len() <= PART_WORDS || n == 1,
+                "{} words, {n} outcomes",
+                p.len()
+            );
+            filled += n;
+        }
+        assert_eq!(filled, outs.len());
+        assert_eq!(back, outs);
+        assert!(result_parts(1, 0.0, &[]).is_empty());
+        let words: usize = parts.iter().map(Vec::len).sum();
+        assert!(words * 8 + parts.len() * PART_OVERHEAD <= result_bound(outs.len()));
+    }
 }

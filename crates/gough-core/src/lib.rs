@@ -183,10 +183,11 @@ pub use ibox::{BoxError, Corners, IntervalBox, MAX_DIM};
 pub use inari::Interval;
 pub use interval::{iv, point};
 pub use paver::{
-    decode_items, decode_outcomes, encode_items, encode_outcomes, pave, pave_resumable,
-    resolve_threads, ChunkItem, ChunkRunner, Collect, Counts, DecodeError, Discard, Flow, Order,
-    Outcome, PaveError, PaveOptions, PaveRun, PaveState, PaveSummary, PoolRunner, Progress, SepFn,
-    Sink, Status, WorkItem, MAX_SPLIT_LEVELS, WORK_ITEM_BYTES,
+    decode_items, decode_outcomes, decode_outcomes_into, encode_items, encode_items_into,
+    encode_outcomes, pave, pave_resumable, resolve_threads, ChunkItem, ChunkRunner, Collect,
+    Counts, DecodeError, Discard, Flow, Order, Outcome, PaveError, PaveOptions, PaveRun, PaveState,
+    PaveSummary, PoolRunner, Progress, SepFn, Sink, Status, WorkItem, MAX_SPLIT_LEVELS,
+    WORK_ITEM_BYTES,
 };
 pub use sep::{
     sq_ranges, Contractor, CtcInter, CtcSqDist, SepCone, SepFromCtc, SepFromTest, SepInter,

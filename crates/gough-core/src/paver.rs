@@ -18,6 +18,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 use std::collections::VecDeque;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use thiserror::Error;
@@ -127,6 +129,9 @@ pub fn resolve_threads(threads: usize) -> usize {
 /// parallel and merges the results in order. Fixed (not derived from the thread count), so the
 /// output does not depend on the thread count; large enough to keep the workers busy.
 const CHUNK: usize = 2048;
+
+/// Chunks separated ahead of the merge, breadth first ([`lead`]).
+const AHEAD: usize = 2;
 /// Most bisections of one edge that `eps` may ask for: `eps` must be at least `2^-MAX_DEPTH`
 /// of the largest edge of the initial box (the eps floor, here `2⁻⁶⁰`); smaller values are
 /// refused with [`PaveError::EpsTooSmall`].
@@ -348,6 +353,7 @@ pub struct Outcome {
     vol_boundary: Interval,
 }
 
+#[cfg(test)]
 fn process<S: Separator + ?Sized>(
     sep: &S,
     x: &IntervalBox,
@@ -532,18 +538,25 @@ pub struct ChunkItem {
     pub known: u32,
 }
 
-/// A closure separating one box (`process` with the run's separator and eps): pure, so any
-/// process that holds the same separator computes the same [`Outcome`] for the same item.
-pub type SepFn<'a> = dyn Fn(&ChunkItem) -> Outcome + Sync + 'a;
+/// A closure separating one box into an [`Outcome`] (its buffers reused), with the run's
+/// separator and eps: pure, so any process that holds the same separator writes the same
+/// outcome for the same item.
+pub type SepFn<'a> = dyn Fn(&ChunkItem, &mut Outcome) + Sync + 'a;
 
 /// Separates the boxes of one chunk: the hook through which a paving runs across processes
 /// ([`PaveOptions::runner`]). The paver's loop (work list, budgets, merge in chunk order, sink,
 /// checkpoints) stays in one process, the lead; a runner only decides where the boxes of a
 /// chunk are separated. Since `f` is pure and the merge is unchanged, every runner that
-/// returns `f`'s outcomes in chunk order gives the paving of the thread pool, bit for bit.
+/// writes `f`'s outcomes in chunk order gives the paving of the thread pool, bit for bit.
 pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
-    /// `f` applied to every item of `boxes`, outcomes in the order of `boxes`.
-    fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError>;
+    /// `f` applied to every item of `boxes`, written into `out` (one outcome per box, in the
+    /// order of `boxes`; their buffers may be reused).
+    fn separate(
+        &self,
+        boxes: &[ChunkItem],
+        f: &SepFn<'_>,
+        out: &mut [Outcome],
+    ) -> Result<(), PaveError>;
     /// Whether this process is a worker: it serves the lead's chunks (with [`ChunkRunner::serve`])
     /// instead of running the paver's loop.
     fn serves(&self) -> bool {
@@ -566,8 +579,17 @@ pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
 pub struct PoolRunner;
 
 impl ChunkRunner for PoolRunner {
-    fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
-        Ok(boxes.par_iter().map(f).collect())
+    fn separate(
+        &self,
+        boxes: &[ChunkItem],
+        f: &SepFn<'_>,
+        out: &mut [Outcome],
+    ) -> Result<(), PaveError> {
+        boxes
+            .par_iter()
+            .zip(out.par_iter_mut())
+            .for_each(|(t, o)| f(t, o));
+        Ok(())
     }
 }
 
@@ -612,11 +634,14 @@ impl Words<'_> {
     }
     fn ibox(&mut self) -> Result<IntervalBox, DecodeError> {
         let n = self.len()?;
-        let mut edges = SmallVec::<[Interval; crate::MAX_DIM]>::new();
-        for _ in 0..n {
-            edges.push(self.interval()?);
+        if !(1..=crate::MAX_DIM).contains(&n) {
+            return Err(DecodeError("bad box"));
         }
-        IntervalBox::new(&edges).map_err(|_| DecodeError("bad box"))
+        let mut b = IntervalBox::empty(n);
+        for e in b.edges_mut() {
+            *e = self.interval()?;
+        }
+        Ok(b)
     }
     fn done(&self) -> Result<(), DecodeError> {
         if self.0.is_empty() {
@@ -673,6 +698,10 @@ impl Default for Outcome {
 impl Outcome {
     /// Appends this outcome to `out` as 64-bit words (f64 bounds as their bits).
     pub fn encode(&self, out: &mut Vec<u64>) {
+        let boxes = self.pieces.len() + self.children.len();
+        let dim = self.pieces.first().map_or(0, |p| p.0.dim());
+        let dim = self.children.first().map_or(dim, |c| c.0.dim());
+        out.reserve(7 + boxes * (2 + 2 * dim));
         out.push(self.pieces.len() as u64);
         for (p, s) in &self.pieces {
             out.push(status_code(*s));
@@ -688,36 +717,34 @@ impl Outcome {
         put_interval(self.vol_boundary, out);
     }
 
-    fn read(w: &mut Words<'_>) -> Result<Self, DecodeError> {
+    /// Reads one outcome into `self` (its buffers reused).
+    fn read_into(&mut self, w: &mut Words<'_>) -> Result<(), DecodeError> {
         let n = w.len()?;
-        let mut pieces = Pieces::new();
+        self.pieces.clear();
         for _ in 0..n {
             let s = status_of(w.word()?)?;
-            pieces.push((w.ibox()?, s));
+            self.pieces.push((w.ibox()?, s));
         }
-        let known = u32::try_from(w.word()?).map_err(|_| DecodeError("bad known"))?;
+        self.known = u32::try_from(w.word()?).map_err(|_| DecodeError("bad known"))?;
         let nc = w.word()?;
         if nc > 1 << MAX_SPLIT_LEVELS {
             return Err(DecodeError("bad children count"));
         }
-        let mut children = Children::new();
+        self.children.clear();
         for _ in 0..nc {
             let d = u32::try_from(w.word()?).map_err(|_| DecodeError("bad depth"))?;
-            children.push((w.ibox()?, d));
+            self.children.push((w.ibox()?, d));
         }
-        Ok(Self {
-            pieces,
-            children,
-            known,
-            vol_inner: w.interval()?,
-            vol_boundary: w.interval()?,
-        })
+        self.vol_inner = w.interval()?;
+        self.vol_boundary = w.interval()?;
+        Ok(())
     }
 
     /// One outcome written by [`Outcome::encode`], and the number of words it took.
     pub fn decode(buf: &[u64]) -> Result<(Self, usize), DecodeError> {
         let mut w = Words(buf);
-        let o = Self::read(&mut w)?;
+        let mut o = Self::default();
+        o.read_into(&mut w)?;
         Ok((o, buf.len() - w.0.len()))
     }
 }
@@ -734,25 +761,46 @@ pub fn encode_outcomes(outcomes: &[Outcome]) -> Vec<u64> {
 
 /// The outcomes of a message of [`encode_outcomes`].
 pub fn decode_outcomes(buf: &[u64]) -> Result<Vec<Outcome>, DecodeError> {
+    let n = usize::try_from(buf.first().copied().unwrap_or(0)).unwrap_or(0);
+    let mut v = vec![Outcome::default(); n.min(buf.len())];
+    let k = decode_outcomes_into(buf, &mut v)?;
+    v.truncate(k);
+    Ok(v)
+}
+
+/// The outcomes of a message of [`encode_outcomes`] written into the first of `out` (their
+/// buffers reused); returns how many. More outcomes than `out` holds is an error.
+pub fn decode_outcomes_into(buf: &[u64], out: &mut [Outcome]) -> Result<usize, DecodeError> {
     let mut w = Words(buf);
     let n = w.len()?;
-    let v = (0..n)
-        .map(|_| Outcome::read(&mut w))
-        .collect::<Result<_, _>>()?;
+    if n > out.len() {
+        return Err(DecodeError("more outcomes than boxes"));
+    }
+    for o in &mut out[..n] {
+        o.read_into(&mut w)?;
+    }
     w.done()?;
-    Ok(v)
+    Ok(n)
 }
 
 /// `items` as one message: their count, then each item (known constraints, dimension, then
 /// `[inf, sup]` bits).
 #[must_use]
 pub fn encode_items(items: &[ChunkItem]) -> Vec<u64> {
-    let mut out = vec![items.len() as u64];
+    let mut out = Vec::new();
+    encode_items_into(items, &mut out);
+    out
+}
+
+/// [`encode_items`] appended to `out`.
+pub fn encode_items_into(items: &[ChunkItem], out: &mut Vec<u64>) {
+    let words: usize = items.iter().map(|t| 2 + 2 * t.bounds.dim()).sum();
+    out.reserve(1 + words);
+    out.push(items.len() as u64);
     for t in items {
         out.push(u64::from(t.known));
-        put_box(&t.bounds, &mut out);
+        put_box(&t.bounds, out);
     }
-    out
 }
 
 /// The items of a message of [`encode_items`].
@@ -927,7 +975,10 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     let (eps, levels) = (opts.eps, opts.split_levels);
     match opts.runner.as_deref() {
         Some(r) if r.serves() => {
-            pool.install(|| r.serve(&|t: &ChunkItem| process(sep, &t.bounds, t.known, eps, levels)))
+            let f = |t: &ChunkItem, o: &mut Outcome| {
+                process_into(sep, &t.bounds, t.known, eps, levels, o);
+            };
+            pool.install(|| r.serve(&f))
         }
         runner => {
             let result = lead(x0, resume, sep, opts, sink, checkpoints, &pool)?;
@@ -958,26 +1009,21 @@ fn separate_in_place<S: Separator + ?Sized>(
     });
 }
 
-/// The outcomes of a chunk's boxes from a [`ChunkRunner`], checked to be one per box.
+/// The outcomes of a chunk's boxes from a [`ChunkRunner`], written into `out` (resized to
+/// the chunk).
 fn separate_chunk(
     r: &dyn ChunkRunner,
     chunk: &[Item],
     pool: &rayon::ThreadPool,
     f: &SepFn<'_>,
-) -> Result<Vec<Outcome>, PaveError> {
+    out: &mut Vec<Outcome>,
+) -> Result<(), PaveError> {
     let boxes: Vec<ChunkItem> = chunk
         .iter()
         .map(|&(bounds, _, known)| ChunkItem { bounds, known })
         .collect();
-    let outcomes = pool.install(|| r.separate(&boxes, f))?;
-    if outcomes.len() != boxes.len() {
-        return Err(PaveError::Runner(format!(
-            "{} outcomes for a chunk of {} boxes",
-            outcomes.len(),
-            boxes.len()
-        )));
-    }
-    Ok(outcomes)
+    out.resize_with(chunk.len(), Outcome::default);
+    pool.install(|| r.separate(&boxes, f, out))
 }
 
 fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
@@ -1015,142 +1061,174 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
         }
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
-    let mut chunk: Vec<Item> = Vec::with_capacity(CHUNK);
-    let mut outcomes: Vec<Outcome> = Vec::with_capacity(CHUNK);
-    let (mut next, mut next_out): (Vec<Item>, Vec<Outcome>) = (Vec::new(), Vec::new());
-    let mut have_next = false;
-    let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
-        counts.add(s);
-        sink.push(b, s, d);
+    let runner = opts.runner.as_deref();
+    let (eps, levels) = (opts.eps, opts.split_levels);
+    let separate = |chunk: &[Item], out: &mut Vec<Outcome>| -> Result<(), PaveError> {
+        match runner {
+            None => separate_in_place(pool, sep, eps, levels, chunk, out),
+            Some(r) => {
+                let f = |t: &ChunkItem, o: &mut Outcome| {
+                    process_into(sep, &t.bounds, t.known, eps, levels, o);
+                };
+                separate_chunk(r, chunk, pool, &f, out)?;
+            }
+        }
+        Ok(())
     };
-    let mut converged = true;
-    while !work.is_empty() {
-        let over_boxes = opts
-            .max_boxes
-            .is_some_and(|m| counts.total() + work.len() as u64 >= m);
-        let over_time = opts.time_budget.is_some_and(|t| elapsed(&start) >= t);
-        if over_boxes || over_time || sink.stop() {
-            converged = false;
-            for (b, d, _) in work.drain(..) {
-                vp += b.volume();
-                emit(&b, Status::Pending, d, sink, &mut counts);
-            }
-            break;
-        }
-        chunk.clear();
-        let take = work.len().min(CHUNK);
-        let (eps, levels) = (opts.eps, opts.split_levels);
-        if have_next {
-            // Separated during the last merge: the first `take` boxes of the work list.
-            debug_assert_eq!(take, next.len());
-            work.drain(..take);
-            std::mem::swap(&mut chunk, &mut next);
-            std::mem::swap(&mut outcomes, &mut next_out);
-            have_next = false;
+    // Breadth first, the chunks at the front of the work list are those of the next iterations
+    // whatever the merges give (they only append), so up to AHEAD whole chunks go ahead to a
+    // thread of their own, which separates them on the pool (or the runner) in order while this
+    // thread merges. Those boxes stay in the work list until their turn, so budgets, stops and
+    // checkpoints see what they see without it; outcomes not yet merged when the run stops are
+    // dropped. With one thread and no runner nothing goes ahead: one thread means one core (a
+    // runner's boxes are mostly away on other processes).
+    let pipelined =
+        opts.order == Order::BreadthFirst && (runner.is_some() || pool.current_num_threads() > 1);
+    let cancel = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let (job_tx, job_rx) = mpsc::sync_channel::<(Vec<Item>, Vec<Outcome>)>(AHEAD);
+        let (done_tx, done_rx) = mpsc::channel::<Result<(Vec<Item>, Vec<Outcome>), PaveError>>();
+        if pipelined {
+            let (separate, cancel) = (&separate, &cancel);
+            scope.spawn(move || {
+                for (chunk, mut out) in job_rx {
+                    if cancel.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    let r = separate(&chunk, &mut out).map(|()| (chunk, out));
+                    if done_tx.send(r).is_err() {
+                        break;
+                    }
+                }
+            });
         } else {
-            match opts.order {
-                Order::BreadthFirst => chunk.extend(work.drain(..take)),
-                Order::DepthFirst => {
-                    let at = work.len() - take;
-                    chunk.extend(work.drain(at..));
-                }
-            }
-            match opts.runner.as_deref() {
-                None => separate_in_place(pool, sep, eps, levels, &chunk, &mut outcomes),
-                Some(r) => {
-                    outcomes = separate_chunk(r, &chunk, pool, &|t: &ChunkItem| {
-                        process(sep, &t.bounds, t.known, eps, levels)
-                    })?;
-                }
-            }
+            drop((job_rx, done_tx));
         }
-        processed += chunk.len() as u64;
-        let mut merge = |work: &mut VecDeque<Item>| {
-            for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
-                vi = vi.add_nonneg(Fi::from(o.vol_inner));
-                vb = vb.add_nonneg(Fi::from(o.vol_boundary));
-                for (p, s) in &o.pieces {
-                    emit(p, *s, d, sink, &mut counts);
+        let result = (|| {
+            let mut chunk: Vec<Item> = Vec::with_capacity(CHUNK);
+            let mut outcomes: Vec<Outcome> = Vec::with_capacity(CHUNK);
+            // Boxes at the front of `work` sent ahead (whole chunks, in order), and buffers of
+            // merged chunks for the next ones.
+            let mut ahead = 0usize;
+            let mut spare: Vec<(Vec<Item>, Vec<Outcome>)> = Vec::new();
+            let send_ahead = |work: &VecDeque<Item>,
+                              ahead: &mut usize,
+                              spare: &mut Vec<(Vec<Item>, Vec<Outcome>)>|
+             -> Result<(), PaveError> {
+                while pipelined && *ahead < AHEAD * CHUNK && work.len() >= *ahead + CHUNK {
+                    let (mut c, o) = spare.pop().unwrap_or_default();
+                    c.clear();
+                    c.extend(work.range(*ahead..*ahead + CHUNK).copied());
+                    job_tx
+                        .send((c, o))
+                        .map_err(|_| PaveError::Runner("the separation thread ended".into()))?;
+                    *ahead += CHUNK;
                 }
-                for &(b, k) in &o.children {
-                    work.push_back((b, d + k, o.known));
+                Ok(())
+            };
+            let emit = |b: &IntervalBox, s: Status, d: u32, sink: &mut K, counts: &mut Counts| {
+                counts.add(s);
+                sink.push(b, s, d);
+            };
+            let mut converged = true;
+            while !work.is_empty() {
+                let over_boxes = opts
+                    .max_boxes
+                    .is_some_and(|m| counts.total() + work.len() as u64 >= m);
+                let over_time = opts.time_budget.is_some_and(|t| elapsed(&start) >= t);
+                if over_boxes || over_time || sink.stop() {
+                    converged = false;
+                    for (b, d, _) in work.drain(..) {
+                        vp += b.volume();
+                        emit(&b, Status::Pending, d, sink, &mut counts);
+                    }
+                    break;
                 }
-            }
-        };
-        // Breadth first, children go behind the next CHUNK boxes: those are the next chunk
-        // whatever this one gives, so the pool (or the runner, from a pool thread) separates
-        // them while this chunk is merged. (Discarded, and the work list untouched, if a budget
-        // stops the run first. With one thread and no runner the merge does not run beside it:
-        // one thread means one core; a runner's boxes are mostly away on other processes.)
-        let runner = opts.runner.as_deref();
-        if opts.order == Order::BreadthFirst
-            && (runner.is_some() || pool.current_num_threads() > 1)
-            && work.len() >= CHUNK
-        {
-            next.clear();
-            next.extend(work.iter().take(CHUNK).copied());
-            let (next_ref, out) = (&next, &mut next_out);
-            let mut failed = None;
-            let failed_ref = &mut failed;
-            pool.in_place_scope(|s| {
-                s.spawn(|_| match runner {
-                    None => separate_in_place(pool, sep, eps, levels, next_ref, out),
-                    Some(r) => {
-                        let f = |t: &ChunkItem| process(sep, &t.bounds, t.known, eps, levels);
-                        match separate_chunk(r, next_ref, pool, &f) {
-                            Ok(o) => *out = o,
-                            Err(e) => *failed_ref = Some(e),
+                if ahead > 0 {
+                    // The front chunk went ahead: its outcomes come back in order.
+                    let (c, o) = done_rx
+                        .recv()
+                        .map_err(|_| PaveError::Runner("the separation thread ended".into()))??;
+                    spare.push((
+                        std::mem::replace(&mut chunk, c),
+                        std::mem::replace(&mut outcomes, o),
+                    ));
+                    work.drain(..CHUNK);
+                    ahead -= CHUNK;
+                } else {
+                    chunk.clear();
+                    let take = work.len().min(CHUNK);
+                    match opts.order {
+                        Order::BreadthFirst => chunk.extend(work.drain(..take)),
+                        Order::DepthFirst => {
+                            let at = work.len() - take;
+                            chunk.extend(work.drain(at..));
                         }
                     }
+                    separate(&chunk, &mut outcomes)?;
+                }
+                send_ahead(&work, &mut ahead, &mut spare)?;
+                processed += chunk.len() as u64;
+                for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
+                    vi = vi.add_nonneg(Fi::from(o.vol_inner));
+                    vb = vb.add_nonneg(Fi::from(o.vol_boundary));
+                    for (p, s) in &o.pieces {
+                        emit(p, *s, d, sink, &mut counts);
+                    }
+                    for &(b, k) in &o.children {
+                        work.push_back((b, d + k, o.known));
+                    }
+                }
+                send_ahead(&work, &mut ahead, &mut spare)?;
+                peak = peak.max(work.len() as u64);
+                sink.progress(&Progress {
+                    processed,
+                    waiting: work.len() as u64,
+                    counts,
                 });
-                merge(&mut work);
-            });
-            if let Some(e) = failed {
-                return Err(e);
+                if checkpoints && !work.is_empty() {
+                    let state = || PaveState {
+                        work: work
+                            .iter()
+                            .map(|&(bounds, depth, known)| WorkItem {
+                                depth,
+                                bounds,
+                                known,
+                            })
+                            .collect(),
+                        counts,
+                        volume_inner: vi.to(),
+                        volume_boundary: vb.to(),
+                        processed,
+                        peak_waiting: peak,
+                        elapsed_s: elapsed(&start).as_secs_f64(),
+                    };
+                    if sink.checkpoint(&state) == Flow::Suspend {
+                        return Ok(Err(PaveRun::Suspended(state())));
+                    }
+                }
             }
-            have_next = true;
-        } else {
-            merge(&mut work);
-        }
-        peak = peak.max(work.len() as u64);
-        sink.progress(&Progress {
-            processed,
-            waiting: work.len() as u64,
+            Ok(Ok(converged))
+        })();
+        // Chunks still ahead are not separated any more; the thread ends with the channel.
+        cancel.store(true, Ordering::Relaxed);
+        drop(job_tx);
+        result
+    })
+    .map(|r| match r {
+        Ok(converged) => PaveRun::Finished(PaveSummary {
             counts,
-        });
-        if checkpoints && !work.is_empty() {
-            let state = || PaveState {
-                work: work
-                    .iter()
-                    .map(|&(bounds, depth, known)| WorkItem {
-                        depth,
-                        bounds,
-                        known,
-                    })
-                    .collect(),
-                counts,
-                volume_inner: vi.to(),
-                volume_boundary: vb.to(),
-                processed,
-                peak_waiting: peak,
-                elapsed_s: elapsed(&start).as_secs_f64(),
-            };
-            if sink.checkpoint(&state) == Flow::Suspend {
-                return Ok(PaveRun::Suspended(state()));
-            }
-        }
-    }
-    Ok(PaveRun::Finished(PaveSummary {
-        counts,
-        volume_inner: vi.to(),
-        volume_boundary: vb.to(),
-        volume_pending: vp,
-        processed,
-        peak_waiting: peak,
-        converged,
-        elapsed: elapsed(&start),
-        threads: pool.current_num_threads(),
-    }))
+            volume_inner: vi.to(),
+            volume_boundary: vb.to(),
+            volume_pending: vp,
+            processed,
+            peak_waiting: peak,
+            converged,
+            elapsed: elapsed(&start),
+            threads: pool.current_num_threads(),
+        }),
+        Err(suspended) => suspended,
+    })
 }
 
 #[cfg(test)]
@@ -1425,15 +1503,23 @@ mod tests {
     #[derive(Debug)]
     struct Sliced;
     impl ChunkRunner for Sliced {
-        fn separate(&self, boxes: &[ChunkItem], f: &SepFn<'_>) -> Result<Vec<Outcome>, PaveError> {
-            let slices: Vec<&[ChunkItem]> = boxes.chunks(7).collect();
-            let mut done: Vec<Vec<Outcome>> = vec![Vec::new(); slices.len()];
-            for (i, sl) in slices.iter().enumerate().rev() {
+        fn separate(
+            &self,
+            boxes: &[ChunkItem],
+            f: &SepFn<'_>,
+            out: &mut [Outcome],
+        ) -> Result<(), PaveError> {
+            for (sl, o) in boxes.chunks(7).zip(out.chunks_mut(7)).rev() {
                 let sent = decode_items(&encode_items(sl))?;
-                let outs: Vec<Outcome> = sent.par_iter().map(f).collect();
-                done[i] = decode_outcomes(&encode_outcomes(&outs))?;
+                let mut outs = vec![Outcome::default(); sent.len()];
+                sent.par_iter()
+                    .zip(outs.par_iter_mut())
+                    .for_each(|(t, x)| f(t, x));
+                // Into buffers that hold other outcomes (the lead reuses them).
+                let n = decode_outcomes_into(&encode_outcomes(&outs), o)?;
+                assert_eq!(n, o.len());
             }
-            Ok(done.into_iter().flatten().collect())
+            Ok(())
         }
     }
 
