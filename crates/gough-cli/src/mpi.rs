@@ -332,8 +332,7 @@ struct SliceTrace {
     compute_seconds: f64,
     /// When the slice was sent (or started on the lead), since the runner started.
     t_sent: f64,
-    /// The lead's time to encode the slice (all slices of a chunk are encoded first) and to
-    /// post its send.
+    /// The lead's time to encode the slice and to post its send (0 for its own slices).
     encode_seconds: f64,
     /// The lead's time to receive and decode the result.
     decode_seconds: f64,
@@ -375,17 +374,11 @@ impl ChunkRunner for MpiRunner {
         // Each slice's outcomes, and how many of them have come back.
         let mut results: Vec<&mut [Outcome]> = out.chunks_mut(self.slice).collect();
         let mut filled = vec![0usize; slices.len()];
-        // Each slice's message, and the lead's time to encode it (for the trace).
-        let (msgs, encode_s): (Vec<Vec<u64>>, Vec<f64>) = slices
-            .iter()
-            .enumerate()
-            .map(|(i, b)| {
-                let t = Instant::now();
-                let mut m = vec![i as u64];
-                encode_items_into(b, &mut m);
-                (m, t.elapsed().as_secs_f64())
-            })
-            .unzip();
+        // Each slice's message, encoded when it is first sent (the lead's own slices are not),
+        // and the lead's time to encode it and to post its send (for the trace).
+        let msgs: Vec<std::cell::OnceCell<Vec<u64>>> =
+            vec![std::cell::OnceCell::new(); slices.len()];
+        let encode_s: Vec<std::cell::Cell<f64>> = vec![std::cell::Cell::new(0.0); slices.len()];
         // Per slice, the bytes of its result's parts and the lead's time to receive them.
         let mut received = vec![0usize; slices.len()];
         let mut decoded = vec![0.0f64; slices.len()];
@@ -397,19 +390,20 @@ impl ChunkRunner for MpiRunner {
             // Sends do not wait for the worker (it may be sending a result at the same time);
             // each completes once the worker has the slice, at the latest when it answers.
             let mut sends = Vec::new();
-            // The lead's time to post each send (for the trace).
-            let send_s: Vec<std::cell::Cell<f64>> = vec![std::cell::Cell::new(0.0); slices.len()];
             let mut send = |w: Rank, i: usize, held: &mut Vec<VecDeque<(usize, Instant)>>| {
                 let t = Instant::now();
+                let msg = msgs[i].get_or_init(|| {
+                    let mut m = vec![i as u64];
+                    encode_items_into(slices[i], &mut m);
+                    m
+                });
                 sends.push(WaitGuard::from(
-                    world.process_at_rank(w).immediate_send_with_tag(
-                        scope,
-                        &msgs[i][..],
-                        TAG_SLICE,
-                    ),
+                    world
+                        .process_at_rank(w)
+                        .immediate_send_with_tag(scope, &msg[..], TAG_SLICE),
                 ));
                 held[w as usize].push_back((i, Instant::now()));
-                send_s[i].set(t.elapsed().as_secs_f64());
+                encode_s[i].set(t.elapsed().as_secs_f64());
             };
             let mut next = 0;
             let mut outstanding = 0;
@@ -461,7 +455,7 @@ impl ChunkRunner for MpiRunner {
                             bytes_received: 0,
                             compute_seconds: seconds,
                             t_sent: t.duration_since(self.start).as_secs_f64(),
-                            encode_seconds: encode_s[next],
+                            encode_seconds: 0.0,
                             decode_seconds: 0.0,
                         });
                     }
@@ -496,11 +490,11 @@ impl ChunkRunner for MpiRunner {
                         rank: w,
                         boxes: slices[index].len(),
                         seconds: sent.elapsed().as_secs_f64(),
-                        bytes_sent: msgs[index].len() * 8,
+                        bytes_sent: msgs[index].get().map_or(0, Vec::len) * 8,
                         bytes_received: received[index],
                         compute_seconds: f64::from_bits(msg[1]),
                         t_sent: sent.duration_since(self.start).as_secs_f64(),
-                        encode_seconds: encode_s[index] + send_s[index].get(),
+                        encode_seconds: encode_s[index].get(),
                         decode_seconds: decoded[index],
                     });
                 }
