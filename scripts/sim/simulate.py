@@ -8,10 +8,20 @@ slices' compute costs and sizes, and the lead's serial time between chunks (merg
 outcomes in order, the sink, the work list). It replays them for N = 1 ... 1024 ranks under
 two schemes:
 
-- `dynamic`: the implemented one. The lead hands each worker `in_flight` slices, then one per
-  result (self-scheduling); it separates a slice itself whenever no result is waiting; the
-  chunk ends when every slice is back; the lead then merges (serial) and starts the next chunk.
+- `dynamic`: the implemented one. The lead tops each worker up to a guided depth of slices
+  (`unsent / (2 ranks)`, 2 ... 32; 1 when fewer slices than ranks are left) after each
+  result, at the start in rounds of one per worker (self-scheduling); it separates a slice
+  itself whenever no result is waiting; the chunk ends when every slice is back.
 - `static`: each rank gets one contiguous share of the chunk's slices (one message each way).
+
+The chunks follow each other as in the paver: up to two chunks go ahead of the merge, which
+runs on the lead beside them. With `--merge-per-box S` (the lead's merge per box, e.g. from a
+one-thread run: `--one-thread SECONDS` derives it as (one-thread time − compute) / boxes) the
+merge is modelled: chunk k is merged once it is separated and chunk k − 1 is merged; chunk k
+goes out once chunk k − 2 has been taken for its merge; with `--lead-cores 1` the merge also
+takes the lead's core from its own slices (the 2-core machine: the lead's process is bound to
+one core). Without it, the lead's traced time between chunks (the merge that the separation
+did not hide) is replayed as it is, which is optimistic beyond the traced rank count.
 
 Messages cost `latency + bytes / bandwidth` (a link model fitted to the trace: the shortest
 round trips minus compute and decoding, against the bytes moved); the lead's time to encode
@@ -46,7 +56,7 @@ def load(path):
         chunks[int(r["chunk"])].append(r)
     order = sorted(chunks)
     out, gaps, links = [], [], []
-    start, done, enc = {}, {}, {}
+    start, done = {}, {}
     for k in order:
         items = []
         for r in sorted(chunks[k], key=lambda r: int(r["slice"])):
@@ -60,10 +70,8 @@ def load(path):
         out.append(items)
         start[k] = min(float(r["t_sent"]) for r in chunks[k])
         done[k] = max(float(r["t_sent"]) + float(r["seconds"]) for r in chunks[k])
-        enc[k] = sum(it["encode"] for it in items)
     for a, b in zip(order, order[1:]):
-        # The next chunk's slices are all encoded before the first is sent.
-        gaps.append(max(0.0, start[b] - done[a] - enc[b]))
+        gaps.append(max(0.0, start[b] - done[a]))
     gaps.append(0.0)
     return out, gaps, links
 
@@ -93,7 +101,7 @@ def fit_link(links):
     return lat, 2.0 / slope  # each byte crosses once, in one of the two messages
 
 
-def chunk_dynamic(items, n, lat, bw, in_flight):
+def chunk_dynamic(items, n, lat, bw, in_flight, lead_busy=0.0):
     """Time from the chunk's start until every slice is back (the lead, rank 0, included)."""
     if n == 1:
         return sum(it["cost"] for it in items)
@@ -112,14 +120,29 @@ def chunk_dynamic(items, n, lat, bw, in_flight):
         back = worker_free[w] + lat + items[i]["recv"] / bw
         heapq.heappush(events, (back, w, i))
 
-    # The lead encodes every slice of the chunk first, then posts the sends (both measured,
-    # charged at the start of the chunk).
-    t_lead = sum(it["encode"] for it in items)
-    for _ in range(in_flight):
+    held = [0] * n
+
+    def depth():
+        if m - nxt < n:
+            return 1
+        return min(max((m - nxt) // (2 * n), 2), in_flight)
+
+    def fill(w, t, cap):
+        # Encoding and posting each send (measured on the lead).
+        nonlocal nxt
+        while nxt < m and held[w] < min(cap, depth()):
+            t += items[nxt]["encode"]
+            send(w, nxt, t)
+            held[w] += 1
+            nxt += 1
+        return t
+
+    # At the start in rounds of one slice per worker, then up to the depth after each result.
+    for cap in range(1, in_flight + 1):
         for w in range(1, n):
-            if nxt < m:
-                send(w, nxt, t_lead)
-                nxt += 1
+            t_lead = fill(w, t_lead, cap)
+    # The lead's core is taken by the merge of earlier chunks for `lead_busy` seconds.
+    t_lead += lead_busy
     outstanding = len(events)
     while outstanding or nxt < m:
         if outstanding and (events[0][0] <= t_lead or nxt >= m):
@@ -127,22 +150,22 @@ def chunk_dynamic(items, n, lat, bw, in_flight):
             # Receiving and decoding a result (measured on the lead).
             t_lead = max(t_lead, back) + items[i]["decode"]
             outstanding -= 1
-            if nxt < m:
-                send(w, nxt, t_lead)
-                nxt += 1
-                outstanding += 1
+            held[w] -= 1
+            before = nxt
+            t_lead = fill(w, t_lead, in_flight)
+            outstanding += nxt - before
         else:
             t_lead += items[nxt]["cost"]
             nxt += 1
     return t_lead
 
 
-def chunk_static(items, n, lat, bw):
+def chunk_static(items, n, lat, bw, lead_busy=0.0):
     if n == 1:
         return sum(it["cost"] for it in items)
     m = len(items)
     share = [items[r * m // n:(r + 1) * m // n] for r in range(n)]
-    t_lead = 0.0
+    t_lead = lead_busy
     finish = []
     for r in range(1, n):
         t_lead += sum(it["encode"] for it in share[r])
@@ -155,15 +178,33 @@ def chunk_static(items, n, lat, bw):
     return t
 
 
-def simulate(chunks, gaps, n, scheme, lat, bw, in_flight):
-    total = 0.0
-    for items, gap in zip(chunks, gaps):
+AHEAD = 2
+
+
+def simulate(chunks, gaps, n, scheme, lat, bw, in_flight, merge_per_box=None, lead_cores=2):
+    def run(items, busy):
         if scheme == "dynamic":
-            total += chunk_dynamic(items, n, lat, bw, in_flight)
-        else:
-            total += chunk_static(items, n, lat, bw)
-        total += gap
-    return total
+            return chunk_dynamic(items, n, lat, bw, in_flight, busy)
+        return chunk_static(items, n, lat, bw, busy)
+
+    if merge_per_box is None:
+        # The traced time between chunks, as it was.
+        return sum(run(items, 0.0) + gap for items, gap in zip(chunks, gaps))
+    merges = [merge_per_box * sum(it["boxes"] for it in items) for items in chunks]
+    if n == 1:
+        # One process, one thread: no lookahead, each merge follows its chunk.
+        return sum(run(items, 0.0) for items in chunks) + sum(merges)
+    sep_done, merge_start, merge_done = 0.0, [], 0.0
+    for k, items in enumerate(chunks):
+        start = sep_done
+        if k >= AHEAD:
+            start = max(start, merge_start[k - AHEAD])
+        # The merge that runs beside this chunk takes the lead's core when it has one.
+        busy = merges[k - 1] if (lead_cores <= 1 and k >= 1) else 0.0
+        sep_done = start + run(items, busy)
+        merge_start.append(max(sep_done, merge_done))
+        merge_done = merge_start[-1] + merges[k]
+    return merge_done
 
 
 def main():
@@ -172,7 +213,14 @@ def main():
     ap.add_argument("--measured", type=float, help="wall time of the traced run (s)")
     ap.add_argument("--traced-ranks", type=int, default=2)
     ap.add_argument("--ranks", default="1,2,4,8,16,32,64,128,256,512,1024")
-    ap.add_argument("--in-flight", type=int, default=2)
+    ap.add_argument("--in-flight", type=int, default=32,
+                    help="most slices a worker holds (the guided depth's cap)")
+    ap.add_argument("--merge-per-box", type=float,
+                    help="the lead's merge per separated box (s); default: the traced gaps")
+    ap.add_argument("--one-thread", type=float,
+                    help="elapsed_s of a one-thread run of the same paving: gives --merge-per-box")
+    ap.add_argument("--lead-cores", type=int, default=2,
+                    help="1: the lead's merge shares the core of its own slices")
     ap.add_argument("--latency", type=float, help="one-way latency (s); default: fitted")
     ap.add_argument("--bandwidth", type=float, help="bytes/s; default: fitted")
     ap.add_argument("--json")
@@ -186,31 +234,43 @@ def main():
         bw = a.bandwidth
     ranks = [int(v) for v in a.ranks.split(",")]
     compute = sum(it["cost"] for c in chunks for it in c)
-    serial = sum(gaps)
-    t1 = simulate(chunks, gaps, 1, "dynamic", lat, bw, a.in_flight)
+    boxes = sum(it["boxes"] for c in chunks for it in c)
+    mpb = a.merge_per_box
+    if mpb is None and a.one_thread is not None:
+        mpb = max(a.one_thread - compute, 0.0) / boxes
+    serial = sum(gaps) if mpb is None else mpb * boxes
+
+    def sim(n, scheme):
+        return simulate(chunks, gaps, n, scheme, lat, bw, a.in_flight, mpb, a.lead_cores)
+
+    t1 = sim(1, "dynamic")
     res = {
         "trace": a.trace,
         "chunks": len(chunks),
         "slices": sum(len(c) for c in chunks),
         "compute_s": compute,
         "lead_serial_s": serial,
+        "merge_per_box_s": mpb,
+        "lead_cores": a.lead_cores,
         "latency_s": lat,
         "bandwidth_bytes_per_s": bw,
         "amdahl_bound": (compute + serial) / serial if serial > 0 else None,
         "rows": [],
     }
-    print(f"{res['chunks']} chunks, {res['slices']} slices; compute {compute:.3f} s, "
-          f"lead serial {serial:.3f} s; link: latency {lat * 1e6:.1f} us, "
+    print(f"{res['chunks']} chunks, {res['slices']} slices, {boxes} boxes; compute "
+          f"{compute:.3f} s, lead serial {serial:.3f} s"
+          + (f" ({mpb * 1e9:.0f} ns per box)" if mpb is not None else " (traced gaps)")
+          + f"; link: latency {lat * 1e6:.1f} us, "
           f"bandwidth {bw / 1e9:.2f} GB/s")
     print(f"{'ranks':>6} {'dynamic s':>10} {'speedup':>8} {'static s':>10} {'speedup':>8}")
     for n in ranks:
-        td = simulate(chunks, gaps, n, "dynamic", lat, bw, a.in_flight)
-        ts = simulate(chunks, gaps, n, "static", lat, bw, a.in_flight)
+        td = sim(n, "dynamic")
+        ts = sim(n, "static")
         res["rows"].append({"ranks": n, "dynamic_s": td, "static_s": ts,
                             "dynamic_speedup": t1 / td, "static_speedup": t1 / ts})
         print(f"{n:>6} {td:>10.4f} {t1 / td:>8.2f} {ts:>10.4f} {t1 / ts:>8.2f}")
     if a.measured:
-        pred = simulate(chunks, gaps, a.traced_ranks, "dynamic", lat, bw, a.in_flight)
+        pred = sim(a.traced_ranks, "dynamic")
         res["check"] = {"ranks": a.traced_ranks, "measured_s": a.measured, "predicted_s": pred,
                         "error": pred / a.measured - 1}
         print(f"check: {a.traced_ranks} ranks measured {a.measured:.3f} s, predicted "

@@ -34,10 +34,14 @@ const IN_FLIGHT: usize = 32;
 
 /// Slices a worker should hold when `unsent` slices of the chunk are not yet handed out, with
 /// `ranks` ranks (guided self-scheduling): deep while much is left, so that a worker does not
-/// run dry while the lead is busy, and one or two at the end, so that the chunk ends at about
-/// the same time on every rank.
+/// run dry while the lead is busy; two near the end, so that the chunk ends at about the same
+/// time on every rank; one when fewer slices are left than ranks (each worker gets one).
 fn depth(unsent: usize, ranks: usize) -> usize {
-    (unsent / (2 * ranks)).clamp(2, IN_FLIGHT)
+    if unsent < ranks {
+        1
+    } else {
+        (unsent / (2 * ranks)).clamp(2, IN_FLIGHT)
+    }
 }
 
 /// Boxes per slice unless `GOUGH_MPI_SLICE` says otherwise. Small: a slice of 16 boxes is a
@@ -408,22 +412,27 @@ impl ChunkRunner for MpiRunner {
             let mut next = 0;
             let mut outstanding = 0;
             let ranks = self.size as usize;
-            // Each worker is given slices up to its `depth`, so that it finds the next one
-            // waiting when it sends a result; then again after each result.
+            // A worker is given slices up to `cap` (at most its `depth`), so that it finds the
+            // next one waiting when it sends a result.
             let mut fill = |w: Rank,
+                            cap: usize,
                             next: &mut usize,
                             outstanding: &mut usize,
                             held: &mut Vec<VecDeque<(usize, Instant)>>| {
                 while *next < slices.len()
-                    && held[w as usize].len() < depth(slices.len() - *next, ranks)
+                    && held[w as usize].len() < cap.min(depth(slices.len() - *next, ranks))
                 {
                     send(w, *next, held);
                     *next += 1;
                     *outstanding += 1;
                 }
             };
-            for w in 1..self.size {
-                fill(w, &mut next, &mut outstanding, &mut held);
+            // At the start, in rounds of one slice per worker (with few slices for many
+            // workers, each gets one); then up to its depth after each of its results.
+            for cap in 1..=IN_FLIGHT {
+                for w in 1..self.size {
+                    fill(w, cap, &mut next, &mut outstanding, &mut held);
+                }
             }
             while outstanding > 0 || next < slices.len() {
                 // A result that has come back, without waiting while slices are left to do here.
@@ -498,7 +507,7 @@ impl ChunkRunner for MpiRunner {
                         decode_seconds: decoded[index],
                     });
                 }
-                fill(w, &mut next, &mut outstanding, &mut held);
+                fill(w, IN_FLIGHT, &mut next, &mut outstanding, &mut held);
             }
             // Every send has completed (each slice came back); the guards only check.
             drop(sends);

@@ -625,22 +625,21 @@ impl Words<'_> {
         Ok(n)
     }
     fn interval(&mut self) -> Result<Interval, DecodeError> {
-        let (lo, hi) = (self.f64()?, self.f64()?);
-        if lo > hi {
-            // `inf > sup` is how the empty interval reads.
-            return Ok(Interval::EMPTY);
-        }
-        Interval::try_from((lo, hi)).map_err(|_| DecodeError("bad interval"))
+        let (lo, hi) = (self.word()?, self.word()?);
+        interval_of(lo, hi)
     }
     fn ibox(&mut self) -> Result<IntervalBox, DecodeError> {
-        let n = self.len()?;
-        if !(1..=crate::MAX_DIM).contains(&n) {
+        let (&n, rest) = self.0.split_first().ok_or(DecodeError("truncated"))?;
+        let n = usize::try_from(n).map_err(|_| DecodeError("bad box"))?;
+        if !(1..=crate::MAX_DIM).contains(&n) || rest.len() < 2 * n {
             return Err(DecodeError("bad box"));
         }
+        let (words, rest) = rest.split_at(2 * n);
         let mut b = IntervalBox::empty(n);
-        for e in b.edges_mut() {
-            *e = self.interval()?;
+        for (e, w) in b.edges_mut().iter_mut().zip(words.chunks_exact(2)) {
+            *e = interval_of(w[0], w[1])?;
         }
+        self.0 = rest;
         Ok(b)
     }
     fn done(&self) -> Result<(), DecodeError> {
@@ -657,11 +656,25 @@ fn put_interval(x: Interval, out: &mut Vec<u64>) {
     out.push(x.sup().to_bits());
 }
 
-fn put_box(b: &IntervalBox, out: &mut Vec<u64>) {
-    out.push(b.dim() as u64);
-    for &e in b.edges() {
-        put_interval(e, out);
+/// The interval of the bits of its bounds (`inf > sup` is how the empty interval reads).
+#[inline]
+fn interval_of(lo: u64, hi: u64) -> Result<Interval, DecodeError> {
+    let (lo, hi) = (f64::from_bits(lo), f64::from_bits(hi));
+    if lo > hi {
+        return Ok(Interval::EMPTY);
     }
+    Interval::try_from((lo, hi)).map_err(|_| DecodeError("bad interval"))
+}
+
+fn put_box(b: &IntervalBox, out: &mut Vec<u64>) {
+    let n = b.dim();
+    let mut w = [0u64; 1 + 2 * crate::MAX_DIM];
+    w[0] = n as u64;
+    for (i, e) in b.edges().iter().enumerate() {
+        w[1 + 2 * i] = e.inf().to_bits();
+        w[2 + 2 * i] = e.sup().to_bits();
+    }
+    out.extend_from_slice(&w[..1 + 2 * n]);
 }
 
 fn status_code(s: Status) -> u64 {
