@@ -214,8 +214,10 @@ fn check_kill_points(base: &[&str], has_output: bool) {
 
 #[test]
 fn workspace_paving_resumes_exactly() {
+    // eps 1.5, not 2: a resumed run must last for two more checkpoints after rewriting the
+    // output so far (at eps 2 it ended about 20 ms after its second, a race on a loaded machine).
     check_kill_points(
-        &["workspace", "--quiet", "--threads", "1", "--eps", "2"],
+        &["workspace", "--quiet", "--threads", "1", "--eps", "1.5"],
         true,
     );
 }

@@ -1536,6 +1536,48 @@ mod tests {
         }
     }
 
+    /// A runner that fails on its third chunk.
+    #[derive(Debug)]
+    struct FailsAtThird(std::sync::atomic::AtomicUsize);
+    impl ChunkRunner for FailsAtThird {
+        fn separate(
+            &self,
+            boxes: &[ChunkItem],
+            f: &SepFn<'_>,
+            out: &mut [Outcome],
+        ) -> Result<(), PaveError> {
+            if self.0.fetch_add(1, Ordering::SeqCst) == 2 {
+                return Err(PaveError::Runner("lost a rank".into()));
+            }
+            PoolRunner.separate(boxes, f, out)
+        }
+    }
+
+    /// A runner's error ends the paving with that error, also when it comes from a chunk
+    /// separated ahead of the merge (bfs) and on one thread.
+    #[test]
+    fn a_runner_error_ends_the_paving() {
+        let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
+        for (order, threads) in [
+            (Order::BreadthFirst, 2),
+            (Order::BreadthFirst, 1),
+            (Order::DepthFirst, 2),
+        ] {
+            let opts = PaveOptions {
+                eps: 2e-3,
+                order,
+                threads,
+                runner: Some(Arc::new(FailsAtThird(Default::default()))),
+                ..PaveOptions::default()
+            };
+            let mut out = Collect::default();
+            match pave(&x0, &SepFromTest(Annulus), &opts, &mut out) {
+                Err(PaveError::Runner(m)) => assert_eq!(m, "lost a rank"),
+                other => panic!("{order:?}, {threads} threads: {other:?}"),
+            }
+        }
+    }
+
     /// With a runner (the pool's, or one that slices and encodes), bfs, dfs and a box budget
     /// give the paving of the plain paver, box for box and bit for bit.
     #[test]
