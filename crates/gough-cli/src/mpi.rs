@@ -276,7 +276,8 @@ fn spin() -> Duration {
 }
 
 /// Polls `probe` until it gives a value: busy for [`spin`] (a reply usually comes sooner, and a
-/// sleeping process wakes late on a loaded machine), then with sleeps up to 1 ms (a blocking
+/// sleeping process wakes late on a loaded machine), yielding the core to this process's other
+/// threads between polls (on the lead, its merge), then with sleeps up to 1 ms (a blocking
 /// receive would spin a core for as long as the lead merges and writes, in most MPI
 /// libraries).
 fn poll<T>(mut probe: impl FnMut() -> Option<T>) -> T {
@@ -287,7 +288,7 @@ fn poll<T>(mut probe: impl FnMut() -> Option<T>) -> T {
             return v;
         }
         if start.elapsed() < spin() {
-            std::hint::spin_loop();
+            std::thread::yield_now();
         } else {
             std::thread::sleep(pause);
             pause = (pause * 2).min(Duration::from_millis(1));
