@@ -1587,7 +1587,8 @@ mod tests {
         for (order, max_boxes, sep) in [
             (Order::BreadthFirst, None, &plain as &dyn Separator),
             (Order::DepthFirst, None, &plain),
-            (Order::DepthFirst, Some(20_000), &plain),
+            (Order::DepthFirst, Some(6_000), &plain),
+            (Order::BreadthFirst, Some(6_000), &plain),
             (Order::BreadthFirst, None, &Marked),
         ] {
             let opts = PaveOptions {
@@ -1597,8 +1598,19 @@ mod tests {
                 threads: 2,
                 ..PaveOptions::default()
             };
+            // The reference: one thread, no runner, so nothing separated ahead.
             let mut whole = Collect::default();
-            let a = pave(&x0, sep, &opts, &mut whole).unwrap();
+            let one = PaveOptions {
+                threads: 1,
+                ..opts.clone()
+            };
+            let a = pave(&x0, sep, &one, &mut whole).unwrap();
+            assert_eq!(
+                a.converged,
+                max_boxes.is_none(),
+                "{order:?}, {max_boxes:?}: {} boxes",
+                a.counts.total()
+            );
             for runner in [
                 Arc::new(PoolRunner) as Arc<dyn ChunkRunner>,
                 Arc::new(Sliced),
@@ -1617,6 +1629,7 @@ mod tests {
                 assert_eq!(
                     PaveRun::Finished(PaveSummary {
                         elapsed: Duration::ZERO,
+                        threads: b.threads,
                         ..a.clone()
                     })
                     .encode(),
