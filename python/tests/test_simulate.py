@@ -12,16 +12,18 @@ COLUMNS = ["chunk", "slice", "rank", "boxes", "seconds", "bytes_sent", "bytes_re
            "compute_seconds", "t_sent", "encode_seconds", "decode_seconds"]
 
 
-def trace(path, chunks, slices, cost):
+def trace(path, chunks, slices, cost, merge=None):
     """`chunks` chunks of `slices` slices of 16 boxes, each costing `cost` seconds, no
-    message costs, one chunk right after the other."""
+    message costs, one chunk right after the other; with `merge`, each chunk's traced merge
+    time (the column of newer traces)."""
     t = 0.0
     with open(path, "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(COLUMNS)
+        w.writerow(COLUMNS + (["merge_seconds"] if merge is not None else []))
         for c in range(chunks):
             for s in range(slices):
-                w.writerow([c, s, s % 2, 16, cost, 0, 0, cost, t, 0.0, 0.0])
+                row = [c, s, s % 2, 16, cost, 0, 0, cost, t, 0.0, 0.0]
+                w.writerow(row + ([merge] if merge is not None else []))
             t += slices * cost / 2
 
 
@@ -64,3 +66,14 @@ def test_the_merge_bounds_the_speedup(tmp_path):
     one_core = run(tmp_path, p, "--ranks", "2", "--merge-per-box", merge, "--lead-cores", 1)
     two = run(tmp_path, p, "--ranks", "2", "--merge-per-box", merge)
     assert one_core["rows"][0]["dynamic_s"] > two["rows"][0]["dynamic_s"]
+
+
+def test_traced_merges_are_the_lead_s_serial_part(tmp_path):
+    p = tmp_path / "t.csv"
+    trace(p, chunks=8, slices=64, cost=1e-3, merge=0.064)
+    r = run(tmp_path, p, "--ranks", "1,64")
+    rows = {x["ranks"]: x for x in r["rows"]}
+    # As the merge per box above, now from the trace: 64 ms per chunk.
+    assert abs(r["lead_serial_s"] - 8 * 0.064) < 1e-9
+    assert abs(rows[1]["dynamic_s"] - 2 * 8 * 64 * 1e-3) < 1e-9
+    assert 8 * 0.064 <= rows[64]["dynamic_s"] < 8 * 0.064 * 1.2

@@ -15,13 +15,14 @@ two schemes:
 - `static`: each rank gets one contiguous share of the chunk's slices (one message each way).
 
 The chunks follow each other as in the paver: up to two chunks go ahead of the merge, which
-runs on the lead beside them. With `--merge-per-box S` (the lead's merge per box, e.g. from a
-one-thread run: `--one-thread SECONDS` derives it as (one-thread time − compute) / boxes) the
-merge is modelled: chunk k is merged once it is separated and chunk k − 1 is merged; chunk k
-goes out once chunk k − 2 has been taken for its merge; with `--lead-cores 1` the merge also
-takes the lead's core from its own slices (the 2-core machine: the lead's process is bound to
-one core). Without it, the lead's traced time between chunks (the merge that the separation
-did not hide) is replayed as it is, which is optimistic beyond the traced rank count.
+runs on the lead beside them. The lead's merge of each chunk is the traced one (the column
+`merge_seconds`), or `--merge-per-box S` per box (`--one-thread SECONDS` derives it as
+(one-thread time − compute) / boxes). Chunk k is merged once it is separated and chunk k − 1
+is merged; chunk k goes out once chunk k − 2 has been taken for its merge; with `--lead-cores 1` the merge also takes the
+lead's core from its own slices (the 2-core machine: the lead's process is bound to one
+core). A trace without merge times and without those options is replayed with the lead's
+traced time between chunks (the merge that the separation did not hide), which is optimistic
+beyond the traced rank count.
 
 Messages cost `latency + bytes / bandwidth` (a link model fitted to the trace: the shortest
 round trips minus compute and decoding, against the bytes moved); the lead's time to encode
@@ -55,9 +56,13 @@ def load(path):
     for r in rows:
         chunks[int(r["chunk"])].append(r)
     order = sorted(chunks)
-    out, gaps, links = [], [], []
+    out, gaps, links, merges = [], [], [], []
     start, done = {}, {}
     for k in order:
+        # The lead's time to merge the chunk (traces since the column exists; empty for a
+        # chunk never merged).
+        m = chunks[k][0].get("merge_seconds")
+        merges.append(float(m) if m not in (None, "") else None)
         items = []
         for r in sorted(chunks[k], key=lambda r: int(r["slice"])):
             it = {"boxes": int(r["boxes"]), "cost": float(r["compute_seconds"]),
@@ -73,7 +78,9 @@ def load(path):
     for a, b in zip(order, order[1:]):
         gaps.append(max(0.0, start[b] - done[a]))
     gaps.append(0.0)
-    return out, gaps, links
+    if any(m is None for m in merges):
+        merges = None
+    return out, gaps, links, merges
 
 
 def fit_link(links):
@@ -181,16 +188,20 @@ def chunk_static(items, n, lat, bw, lead_busy=0.0):
 AHEAD = 2
 
 
-def simulate(chunks, gaps, n, scheme, lat, bw, in_flight, merge_per_box=None, lead_cores=2):
+def simulate(chunks, gaps, n, scheme, lat, bw, in_flight, merge_per_box=None, lead_cores=2,
+             traced_merges=None):
     def run(items, busy):
         if scheme == "dynamic":
             return chunk_dynamic(items, n, lat, bw, in_flight, busy)
         return chunk_static(items, n, lat, bw, busy)
 
-    if merge_per_box is None:
+    if merge_per_box is not None:
+        merges = [merge_per_box * sum(it["boxes"] for it in items) for items in chunks]
+    elif traced_merges is not None:
+        merges = traced_merges
+    else:
         # The traced time between chunks, as it was.
         return sum(run(items, 0.0) + gap for items, gap in zip(chunks, gaps))
-    merges = [merge_per_box * sum(it["boxes"] for it in items) for items in chunks]
     if n == 1:
         # One process, one thread: no lookahead, each merge follows its chunk.
         return sum(run(items, 0.0) for items in chunks) + sum(merges)
@@ -226,7 +237,7 @@ def main():
     ap.add_argument("--json")
     ap.add_argument("--plot")
     a = ap.parse_args()
-    chunks, gaps, links = load(a.trace)
+    chunks, gaps, links, traced_merges = load(a.trace)
     lat, bw = fit_link(links)
     if a.latency is not None:
         lat = a.latency
@@ -238,10 +249,16 @@ def main():
     mpb = a.merge_per_box
     if mpb is None and a.one_thread is not None:
         mpb = max(a.one_thread - compute, 0.0) / boxes
-    serial = sum(gaps) if mpb is None else mpb * boxes
+    if mpb is not None:
+        serial = mpb * boxes
+    elif traced_merges is not None:
+        serial = sum(traced_merges)
+    else:
+        serial = sum(gaps)
 
     def sim(n, scheme):
-        return simulate(chunks, gaps, n, scheme, lat, bw, a.in_flight, mpb, a.lead_cores)
+        return simulate(chunks, gaps, n, scheme, lat, bw, a.in_flight, mpb, a.lead_cores,
+                        traced_merges)
 
     t1 = sim(1, "dynamic")
     res = {
@@ -259,7 +276,9 @@ def main():
     }
     print(f"{res['chunks']} chunks, {res['slices']} slices, {boxes} boxes; compute "
           f"{compute:.3f} s, lead serial {serial:.3f} s"
-          + (f" ({mpb * 1e9:.0f} ns per box)" if mpb is not None else " (traced gaps)")
+          + (f" ({mpb * 1e9:.0f} ns per box)" if mpb is not None
+             else f" (traced merges, {serial / boxes * 1e9:.0f} ns per box)"
+             if traced_merges is not None else " (traced gaps)")
           + f"; link: latency {lat * 1e6:.1f} us, "
           f"bandwidth {bw / 1e9:.2f} GB/s")
     print(f"{'ranks':>6} {'dynamic s':>10} {'speedup':>8} {'static s':>10} {'speedup':>8}")

@@ -179,6 +179,11 @@ fn result_parts(index: u64, seconds: f64, outs: &[Outcome]) -> Vec<Vec<u64>> {
     parts
 }
 
+/// `m` locked, also after a panic elsewhere (the data are trace lines).
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// This rank and the number of ranks (`(0, 1)` without MPI).
 pub fn rank_size() -> (Rank, Rank) {
     ENV.get().copied().unwrap_or((0, 1))
@@ -205,7 +210,7 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
                 let mut w = std::io::BufWriter::new(f);
                 let _ = writeln!(
                     w,
-                    "chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received,compute_seconds,t_sent,encode_seconds,decode_seconds"
+                    "chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received,compute_seconds,t_sent,encode_seconds,decode_seconds,merge_seconds"
                 );
                 Some(w)
             }
@@ -227,6 +232,8 @@ pub fn runner() -> Option<Arc<dyn ChunkRunner>> {
         served: AtomicUsize::new(0),
         chunks: AtomicUsize::new(0),
         trace: trace.map(Mutex::new),
+        unmerged: Mutex::new(VecDeque::new()),
+        merged: Mutex::new(Vec::new()),
         start: Instant::now(),
     }))
 }
@@ -245,6 +252,10 @@ struct MpiRunner {
     chunks: AtomicUsize,
     /// `GOUGH_MPI_TRACE`: one line per slice on the lead.
     trace: Option<Mutex<std::io::BufWriter<std::fs::File>>>,
+    /// Trace lines of the chunks separated but not merged yet, and of those merged (with
+    /// their merge time) but not written yet: the runner's thread writes them, not the merge.
+    unmerged: Mutex<VecDeque<(usize, Vec<SliceTrace>)>>,
+    merged: Mutex<Vec<(usize, Vec<SliceTrace>, f64)>>,
     /// Origin of the trace's times.
     start: Instant,
 }
@@ -344,13 +355,24 @@ struct SliceTrace {
 }
 
 impl MpiRunner {
-    fn write_trace(&self, chunk: usize, lines: &[SliceTrace]) {
+    /// Writes the lines of the chunks merged so far.
+    fn write_merged(&self) {
+        let done = std::mem::take(&mut *lock(&self.merged));
+        for (chunk, lines, seconds) in done {
+            self.write_trace(chunk, &lines, Some(seconds));
+        }
+    }
+
+    /// The lines of `chunk`, with the lead's time to merge it (empty if it was not merged:
+    /// the run stopped first).
+    fn write_trace(&self, chunk: usize, lines: &[SliceTrace], merge: Option<f64>) {
         let Some(t) = &self.trace else { return };
         let Ok(mut w) = t.lock() else { return };
+        let merge = merge.map_or(String::new(), |m| format!("{m:.9}"));
         for l in lines {
             let _ = writeln!(
                 w,
-                "{chunk},{},{},{},{:.9},{},{},{:.9},{:.9},{:.9},{:.9}",
+                "{chunk},{},{},{},{:.9},{},{},{:.9},{:.9},{:.9},{:.9},{merge}",
                 l.slice,
                 l.rank,
                 l.boxes,
@@ -374,6 +396,9 @@ impl ChunkRunner for MpiRunner {
         f: &SepFn<'_>,
         out: &mut [Outcome],
     ) -> Result<(), PaveError> {
+        if self.trace.is_some() {
+            self.write_merged();
+        }
         let world = SimpleCommunicator::world();
         let slices: Vec<&[ChunkItem]> = boxes.chunks(self.slice).collect();
         // Each slice's outcomes, and how many of them have come back.
@@ -513,9 +538,19 @@ impl ChunkRunner for MpiRunner {
             // Every send has completed (each slice came back); the guards only check.
             drop(sends);
         });
-        let chunk = self.chunks.fetch_add(1, Ordering::Relaxed);
-        self.write_trace(chunk, &trace);
+        if self.trace.is_some() {
+            let chunk = self.chunks.fetch_add(1, Ordering::Relaxed);
+            lock(&self.unmerged).push_back((chunk, trace));
+        }
         Ok(())
+    }
+
+    fn merged(&self, seconds: f64) {
+        if self.trace.is_some() {
+            if let Some((chunk, lines)) = lock(&self.unmerged).pop_front() {
+                lock(&self.merged).push((chunk, lines, seconds));
+            }
+        }
     }
 
     fn serves(&self) -> bool {
@@ -567,6 +602,12 @@ impl ChunkRunner for MpiRunner {
     }
 
     fn finish(&self, result: &PaveRun) -> Result<(), PaveError> {
+        self.write_merged();
+        // Chunks separated ahead but never merged (a budget or a stop ended the run).
+        let unmerged: Vec<_> = lock(&self.unmerged).drain(..).collect();
+        for (chunk, lines) in unmerged {
+            self.write_trace(chunk, &lines, None);
+        }
         let world = SimpleCommunicator::world();
         let msg = result.encode();
         for w in 1..self.size {

@@ -172,13 +172,19 @@ fn the_trace_counts_every_box() {
         lines.next(),
         Some(
             "chunk,slice,rank,boxes,seconds,bytes_sent,bytes_received,compute_seconds,t_sent,\
-             encode_seconds,decode_seconds"
+             encode_seconds,decode_seconds,merge_seconds"
         )
     );
     let (mut boxes, mut remote) = (0u64, 0);
+    // Each chunk's merge time, the same on all its lines.
+    let mut merges: std::collections::BTreeMap<u64, String> = Default::default();
     for l in lines {
         let v: Vec<&str> = l.split(',').collect();
-        assert_eq!(v.len(), 11, "{l}");
+        assert_eq!(v.len(), 12, "{l}");
+        let merge = merges
+            .entry(v[0].parse().unwrap())
+            .or_insert_with(|| v[11].to_string());
+        assert_eq!(*merge, v[11], "{l}");
         boxes += v[3].parse::<u64>().unwrap();
         let (round_trip, compute) = (v[4].parse::<f64>().unwrap(), v[7].parse::<f64>().unwrap());
         assert!(
@@ -194,6 +200,12 @@ fn the_trace_counts_every_box() {
     }
     assert_eq!(boxes, paving["processed"].as_u64().unwrap());
     assert!(remote > 0);
+    // Every chunk was merged, in the order of the chunks.
+    assert_eq!(
+        merges.keys().copied().collect::<Vec<_>>(),
+        (0..merges.len() as u64).collect::<Vec<_>>()
+    );
+    assert!(merges.len() > 2, "{} chunks", merges.len());
 }
 
 /// A worker rank that dies in the middle of a run: the job fails, no output file appears.

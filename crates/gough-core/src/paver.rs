@@ -571,6 +571,9 @@ pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
     fn finish(&self, _result: &PaveRun) -> Result<(), PaveError> {
         Ok(())
     }
+    /// On the lead: the oldest chunk this runner separated and that was not merged yet has
+    /// been merged, in `seconds` (for traces; chunks are merged in the order separated).
+    fn merged(&self, _seconds: f64) {}
 }
 
 /// The default [`ChunkRunner`]: the boxes of a chunk separated on the current rayon pool (what
@@ -1181,6 +1184,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                     separate(&chunk, &mut outcomes)?;
                 }
                 send_ahead(&work, &mut ahead, &mut spare)?;
+                let merge_start = Instant::now();
                 processed += chunk.len() as u64;
                 for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
                     vi = vi.add_nonneg(Fi::from(o.vol_inner));
@@ -1191,6 +1195,9 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                     for &(b, k) in &o.children {
                         work.push_back((b, d + k, o.known));
                     }
+                }
+                if let Some(r) = runner {
+                    r.merged(merge_start.elapsed().as_secs_f64());
                 }
                 send_ahead(&work, &mut ahead, &mut spare)?;
                 peak = peak.max(work.len() as u64);
