@@ -9,13 +9,12 @@
 
 use gough_core::{
     decode_items, decode_outcomes_into, encode_items_into, ChunkItem, ChunkRunner, Outcome,
-    PaveError, PaveRun, SepFn,
+    PaveError, PaveRun, PoolRunner, SepFn,
 };
 use mpi::request::WaitGuard;
 use mpi::topology::{Rank, SimpleCommunicator};
 use mpi::traits::{Communicator, Destination, Source};
 use mpi::Threading;
-use rayon::prelude::*;
 use std::collections::VecDeque;
 use std::io::Write as _;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -475,10 +474,9 @@ impl ChunkRunner for MpiRunner {
                 let Some(w) = from else {
                     // Nothing back yet: the lead separates a slice itself.
                     let t = Instant::now();
-                    slices[next]
-                        .par_iter()
-                        .zip(results[next].par_iter_mut())
-                        .for_each(|(t, o)| f(t, o));
+                    if let Err(e) = PoolRunner.separate(slices[next], f, results[next]) {
+                        fatal(&e.to_string());
+                    }
                     if self.trace.is_some() {
                         let seconds = t.elapsed().as_secs_f64();
                         trace.push(SliceTrace {
@@ -574,10 +572,7 @@ impl ChunkRunner for MpiRunner {
                     let boxes = decode_items(rest)?;
                     let t = Instant::now();
                     outs.resize_with(boxes.len(), Outcome::default);
-                    boxes
-                        .par_iter()
-                        .zip(outs.par_iter_mut())
-                        .for_each(|(t, o)| f(t, o));
+                    PoolRunner.separate(&boxes, f, &mut outs)?;
                     let compute = t.elapsed().as_secs_f64();
                     let served = self.served.fetch_add(1, Ordering::Relaxed) + 1;
                     if self.die_after.is_some_and(|k| served > k) {

@@ -1532,9 +1532,7 @@ mod tests {
             for (sl, o) in boxes.chunks(7).zip(out.chunks_mut(7)).rev() {
                 let sent = decode_items(&encode_items(sl))?;
                 let mut outs = vec![Outcome::default(); sent.len()];
-                sent.par_iter()
-                    .zip(outs.par_iter_mut())
-                    .for_each(|(t, x)| f(t, x));
+                PoolRunner.separate(&sent, f, &mut outs)?;
                 // Into buffers that hold other outcomes (the lead reuses them).
                 let n = decode_outcomes_into(&encode_outcomes(&outs), o)?;
                 assert_eq!(n, o.len());
