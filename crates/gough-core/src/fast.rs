@@ -241,6 +241,26 @@ impl Fi {
     }
 }
 
+/// `a < b ? a : b`: one `minsd`/`minpd` (NaN gives the second operand; bounds here are
+/// numbers).
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+/// `a > b ? a : b`: one `maxsd`/`maxpd`.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// [`Fi`] stored as `[−lo, hi]`: both bounds are then rounded the same way (up), so each
 /// operation is one pair of lane-wise f64 operations and one widening `up` of both lanes (the
 /// compiler keeps the pair in one SIMD register). `up(−x) = −dn(x)` exactly (negation is exact
@@ -303,7 +323,7 @@ impl Fn2 {
     #[inline(always)]
     pub fn meet(self, o: Self) -> Self {
         Self {
-            n: [self.n[0].min(o.n[0]), self.n[1].min(o.n[1])],
+            n: [fmin(self.n[0], o.n[0]), fmin(self.n[1], o.n[1])],
         }
     }
     /// Hull of two intervals (an empty one is ignored).
@@ -315,7 +335,7 @@ impl Fn2 {
             self
         } else {
             Self {
-                n: [self.n[0].max(o.n[0]), self.n[1].max(o.n[1])],
+                n: [fmax(self.n[0], o.n[0]), fmax(self.n[1], o.n[1])],
             }
         }
     }
@@ -327,38 +347,43 @@ impl Fn2 {
     #[inline(always)]
     pub fn hull(self, o: Self) -> Self {
         Self {
-            n: [self.n[0].max(o.n[0]), self.n[1].max(o.n[1])],
+            n: [fmax(self.n[0], o.n[0]), fmax(self.n[1], o.n[1])],
         }
     }
     /// `{u² : u ∈ self}` for a non-empty `self`: `[a², b²]` with `a` the least and `b` the
     /// largest `|u|` (`a = 0` when `0 ∈ self`), lower bound kept ≥ 0, as [`Fi::sqr`].
     #[inline(always)]
     pub fn sqr(self) -> Self {
-        let b = self.n[0].max(self.n[1]);
-        let a = (-self.n[0].min(self.n[1])).max(0.0);
+        let b = fmax(self.n[0], self.n[1]);
+        let a = fmax(-fmin(self.n[0], self.n[1]), 0.0);
         let r = up2([-(a * a), b * b]);
         Self {
-            n: [r[0].min(0.0), r[1]],
+            n: [fmin(r[0], 0.0), r[1]],
         }
     }
     /// Hull of `{u ∈ x : u² ∈ self}`, as [`Fi::sqr_rev`].
     #[inline(always)]
     pub fn sqr_rev(self, x: Self) -> Self {
-        let s = [self.n[0].min(0.0), self.n[1]];
+        let s = [fmin(self.n[0], 0.0), self.n[1]];
         if !(-s[0] <= s[1]) || x.is_empty() {
             return Self::of(Fi::EMPTY);
         }
         let q = up2([-(-s[0]).sqrt(), s[1].sqrt()]);
-        let r = [q[0].min(0.0), q[1]];
+        let r = [fmin(q[0], 0.0), q[1]];
         let pos = Self {
-            n: [x.n[0].min(r[0]), x.n[1].min(r[1])],
+            n: [fmin(x.n[0], r[0]), fmin(x.n[1], r[1])],
         };
         let neg = Self {
-            n: [x.n[0].min(r[1]), x.n[1].min(r[0])],
+            n: [fmin(x.n[0], r[1]), fmin(x.n[1], r[0])],
         };
         pos.join(neg)
     }
 }
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+mod x4;
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+pub(crate) use x4::{Flag, Fn2x4, Lanes4};
 
 #[cfg(test)]
 mod tests {

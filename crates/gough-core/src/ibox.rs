@@ -1,6 +1,6 @@
 //! `IntervalBox`: a Cartesian product of 1 to [`MAX_DIM`] closed intervals.
 
-use crate::interval::{iv, point};
+use crate::interval::{iv, point, width};
 use inari::Interval;
 use smallvec::SmallVec;
 use thiserror::Error;
@@ -129,31 +129,31 @@ impl IntervalBox {
         (l, h)
     }
 
-    /// This box with its first `n` edges set to `[l_i, h_i]` (`l_i ≤ h_i`, as from
-    /// [`Self::corners_n`] of a non-empty box).
+    /// Sets edges `0..n` to `[l_i, h_i]`, in place (see [`Self::set_corners_edge`]).
     #[inline(always)]
-    pub(crate) fn with_corners(&self, n: usize, l: &[f64; MAX_DIM], h: &[f64; MAX_DIM]) -> Self {
-        let mut b = *self;
+    pub(crate) fn set_corners(&mut self, n: usize, l: &[f64; MAX_DIM], h: &[f64; MAX_DIM]) {
         for i in 0..n {
-            b.x[i] = iv(l[i], h[i]);
+            self.x[i] = iv(l[i], h[i]);
         }
-        b
     }
 
-    /// [`Self::with_corners`] with edge `k` set to `[a, b]`.
+    /// Sets edges `0..n` to `[l_i, h_i]` but edge `k` to `[a, b]`, in place. (Writing a box
+    /// where it is kept, rather than copying a box just written edge by edge, spares the
+    /// stall of a wide load that spans narrower pending stores.)
     #[inline(always)]
-    pub(crate) fn with_corners_edge(
-        &self,
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn set_corners_edge(
+        &mut self,
         n: usize,
         l: &[f64; MAX_DIM],
         h: &[f64; MAX_DIM],
         k: usize,
         a: f64,
         b: f64,
-    ) -> Self {
-        let mut r = self.with_corners(n, l, h);
-        r.x[k] = iv(a, b);
-        r
+    ) {
+        for i in 0..n {
+            self.x[i] = if i == k { iv(a, b) } else { iv(l[i], h[i]) };
+        }
     }
 
     /// True when some edge is empty.
@@ -168,7 +168,7 @@ impl IntervalBox {
         if self.is_empty() {
             return 0.0;
         }
-        self.edges().iter().map(|e| e.wid()).fold(0.0, f64::max)
+        self.edges().iter().map(|&e| width(e)).fold(0.0, f64::max)
     }
 
     /// Index of the largest edge (the first one on ties).
@@ -176,7 +176,7 @@ impl IntervalBox {
     pub fn largest_edge(&self) -> usize {
         let mut best = 0;
         for i in 1..self.dim() {
-            if self.x[i].wid() > self.x[best].wid() {
+            if width(self.x[i]) > width(self.x[best]) {
                 best = i;
             }
         }

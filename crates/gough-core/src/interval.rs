@@ -18,6 +18,33 @@ pub fn point(x: f64) -> Interval {
     iv(x, x)
 }
 
+/// `x.wid()` bit for bit (the width rounded up; NaN for the empty set) without switching the
+/// rounding mode, which costs more than the rest of a box's bisection: the round-to-nearest
+/// difference `s = sup − inf`, and its next float up when TwoSum shows `s` below the exact
+/// difference (TwoSum is exact for finite `s`; an `s` at or above the exact value is its
+/// rounding up, since `s` is the nearest float).
+#[must_use]
+#[inline]
+pub fn width(x: Interval) -> f64 {
+    if x.is_empty() {
+        return f64::NAN;
+    }
+    let (a, b) = (x.sup(), -x.inf());
+    let s = a + b;
+    if !s.is_finite() {
+        return s;
+    }
+    let a1 = s - b;
+    let err = (a - a1) + (b - (s - a1));
+    if err > 0.0 {
+        s.next_up()
+    } else if s == 0.0 {
+        0.0
+    } else {
+        s
+    }
+}
+
 /// `a · c` for a finite f64 `c`, rounded outward by one ulp on each side (cheaper than the
 /// general interval product; round-to-nearest is within half an ulp of the exact product).
 #[inline]
@@ -215,6 +242,20 @@ mod tests {
         assert!(s.contains(-0.5) && c.contains(3f64.sqrt() / 2.0));
         let (s, c) = sin_cos_deg(720.0);
         assert!(s == point(0.0) && c == point(1.0));
+    }
+
+    proptest! {
+        /// `width` is inari's `wid`, bit for bit.
+        #[test]
+        fn width_is_inari_wid(a in any::<f64>(), b in any::<f64>(), small in -1e-300f64..1e-300, scale in -1030i32..1024) {
+            let mk = |p: f64, q: f64| Interval::try_from((p.min(q), p.max(q))).ok();
+            let cases = [mk(a, b), mk(a, a + small), mk(small, small * 2f64.powi(scale.min(300))),
+                mk(a * 2f64.powi(-scale), b), Some(Interval::ENTIRE), Some(Interval::EMPTY)];
+            for x in cases.into_iter().flatten() {
+                let (w, v) = (width(x), x.wid());
+                prop_assert!(w.to_bits() == v.to_bits() || (w.is_nan() && v.is_nan()), "{x:?}: {w:e} vs {v:e}");
+            }
+        }
     }
 
     proptest! {

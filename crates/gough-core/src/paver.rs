@@ -10,7 +10,7 @@
 
 use crate::fast::Fi;
 use crate::ibox::{Corners, IntervalBox};
-use crate::interval::point;
+use crate::interval::{iv, point, width};
 use crate::sep::Separator;
 use inari::Interval;
 use rayon::prelude::*;
@@ -175,13 +175,12 @@ impl Counts {
     pub fn total(&self) -> u64 {
         self.inner + self.outer + self.boundary + self.pending
     }
+    /// Counts `s` (without a branch on it: the statuses of a paving come in no order).
     fn add(&mut self, s: Status) {
-        match s {
-            Status::Inner => self.inner += 1,
-            Status::Outer => self.outer += 1,
-            Status::Boundary => self.boundary += 1,
-            Status::Pending => self.pending += 1,
-        }
+        self.inner += u64::from(s == Status::Inner);
+        self.outer += u64::from(s == Status::Outer);
+        self.boundary += u64::from(s == Status::Boundary);
+        self.pending += u64::from(s == Status::Pending);
     }
 }
 
@@ -387,25 +386,58 @@ fn process_into<S: Separator + ?Sized>(
     o.known = known;
 }
 
-/// Whether `b` is bisected: its largest edge wider than eps, with a float strictly inside.
-#[inline]
-fn splits(b: &IntervalBox, eps: f64) -> Option<usize> {
-    let k = b.largest_edge();
-    let e = b.get(k);
+/// Whether the box with corners `l`, `h` (dimension `n`) is bisected: its largest edge (the
+/// first on ties) wider than eps, with a float strictly inside; `(k, [e_k], mid)`.
+#[inline(always)]
+fn splits(
+    n: usize,
+    l: &[f64; crate::MAX_DIM],
+    h: &[f64; crate::MAX_DIM],
+    eps: f64,
+) -> Option<(usize, Interval, f64)> {
+    let k = (1..n).fold(0, |b, i| {
+        if width(iv(l[i], h[i])) > width(iv(l[b], h[b])) {
+            i
+        } else {
+            b
+        }
+    });
+    let e = iv(l[k], h[k]);
     let m = e.mid();
-    (e.wid() > eps && e.inf() < m && m < e.sup()).then_some(k)
+    (width(e) > eps && e.inf() < m && m < e.sup()).then_some((k, e, m))
 }
 
-/// Pushes `b` (after `d` bisections) to `children`, or, while `left` bisections remain and
-/// it is wider than eps, its halves in its place (each half in turn the same way).
-fn push_split(children: &mut Children, b: IntervalBox, d: u32, left: u32, eps: f64) {
-    match (left > 0).then(|| splits(&b, eps)).flatten() {
-        Some(k) => {
-            let (l, h) = b.bisect_at(k);
-            push_split(children, l, d + 1, left - 1, eps);
-            push_split(children, h, d + 1, left - 1, eps);
+/// Pushes `x` with corners `l`, `h` (after `d` bisections) to `children`, or, while `left`
+/// bisections remain and it is wider than eps, its halves (`IntervalBox::bisect_at`) in its
+/// place (each half in turn the same way). Each box is written where it is kept (see
+/// `IntervalBox::set_corners_edge`).
+#[allow(clippy::too_many_arguments)]
+fn push_split(
+    children: &mut Children,
+    x: &IntervalBox,
+    n: usize,
+    l: &[f64; crate::MAX_DIM],
+    h: &[f64; crate::MAX_DIM],
+    d: u32,
+    left: u32,
+    eps: f64,
+) {
+    match (left > 0).then(|| splits(n, l, h, eps)).flatten() {
+        Some((k, e, m)) => {
+            let (mut h0, mut l1) = (*h, *l);
+            let mut l0 = *l;
+            let mut h1 = *h;
+            (l0[k], h0[k]) = (e.inf(), m);
+            (l1[k], h1[k]) = (m, e.sup());
+            push_split(children, x, n, &l0, &h0, d + 1, left - 1, eps);
+            push_split(children, x, n, &l1, &h1, d + 1, left - 1, eps);
         }
-        None => children.push((b, d)),
+        None => {
+            children.push((*x, d));
+            if let Some((c, _)) = children.last_mut() {
+                c.set_corners(n, l, h);
+            }
+        }
     }
 }
 
@@ -439,19 +471,16 @@ fn pieces_into(
             rl[i] = rl[i].max(ol[i]);
             rh[i] = rh[i].min(oh[i]);
         }
-        let rest = x.with_corners(n, &rl, &rh);
         // Undecided at width ≤ eps, or one ulp wide (no float strictly inside: the halves
         // would be a point and a copy of the box).
-        match splits(&rest, eps) {
-            None => {
-                vol_boundary = Fi::volume((0..n).map(|i| (rl[i], rh[i])));
-                o.pieces.push((rest, Status::Boundary));
-            }
-            Some(k) => {
-                let (l, h) = rest.bisect_at(k);
-                let left = levels.clamp(1, MAX_SPLIT_LEVELS) - 1;
-                push_split(&mut o.children, l, 1, left, eps);
-                push_split(&mut o.children, h, 1, left, eps);
+        let left = levels.clamp(1, MAX_SPLIT_LEVELS) - 1;
+        if splits(n, &rl, &rh, eps).is_some() {
+            push_split(&mut o.children, x, n, &rl, &rh, 0, left + 1, eps);
+        } else {
+            vol_boundary = Fi::volume((0..n).map(|i| (rl[i], rh[i])));
+            o.pieces.push((*x, Status::Boundary));
+            if let Some((p, _)) = o.pieces.last_mut() {
+                p.set_corners(n, &rl, &rh);
             }
         }
     }
@@ -506,8 +535,10 @@ fn difference_pieces(
     let mut vol = Fi::ZERO;
     let mut piece =
         |k: usize, a: f64, b: f64, rl: &[f64; crate::MAX_DIM], rh: &[f64; crate::MAX_DIM]| {
-            out.pieces
-                .push((x.with_corners_edge(n, rl, rh, k, a, b), status));
+            out.pieces.push((*x, status));
+            if let Some((p, _)) = out.pieces.last_mut() {
+                p.set_corners_edge(n, rl, rh, k, a, b);
+            }
             if with_vol {
                 vol = vol.add_nonneg(Fi::volume((0..n).map(|i| {
                     if i == k {

@@ -7,6 +7,8 @@
 //!   `([x] \ [x_out]) ∩ S = ∅` (IBEX/Codac convention).
 
 use crate::fast::{Fi, Fn2};
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+use crate::fast::{Flag, Fn2x4, Lanes4};
 use crate::ibox::{Corners, IntervalBox};
 use crate::interval::{add_rev, sqr_rev};
 use inari::Interval;
@@ -383,14 +385,20 @@ pub struct SepShells {
 #[derive(Clone, Copy, Debug)]
 struct ShellFi {
     c: [Fn2; 3],
+    /// `c` on axis lanes (lane 3 repeats z).
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    c4: Lanes4,
     outer: Fn2,
     inner: Fn2,
 }
 
 impl ShellFi {
     fn of(s: &SepShell) -> Self {
+        let c = s.center.map(|c| Fn2::of(Fi::from(c)));
         Self {
-            c: s.center.map(|c| Fn2::of(Fi::from(c))),
+            c,
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+            c4: Lanes4::of([c[0], c[1], c[2], c[2]]),
             outer: Fn2::of(Fi::from(s.outer)),
             inner: Fn2::of(Fi::from(s.inner)),
         }
@@ -458,17 +466,7 @@ impl SepShells {
         if !need_in || xout.is_none() {
             return (None, xout);
         }
-        let yi = sh.inner;
-        let (lo, hi) = if yi.is_empty() {
-            (f64::INFINITY, f64::INFINITY)
-        } else {
-            (yi.lo(), yi.hi())
-        };
-        let below = total.meet(Fn2::of(Fi { lo: 0.0, hi: lo }));
-        let above = total.meet(Fn2::of(Fi {
-            lo: hi,
-            hi: f64::INFINITY,
-        }));
+        let (below, above) = Self::complement(sh, total);
         let mut xin = None;
         if !below.is_empty() {
             xin = hull3(xin, Self::backward(sh, e, u, s, o, below));
@@ -480,12 +478,64 @@ impl SepShells {
     }
 }
 
+impl SepShells {
+    /// `Σ s` outside the inner range: its parts below and above.
+    #[inline(always)]
+    fn complement(sh: &ShellFi, total: Fn2) -> (Fn2, Fn2) {
+        let yi = sh.inner;
+        let (lo, hi) = if yi.is_empty() {
+            (f64::INFINITY, f64::INFINITY)
+        } else {
+            (yi.lo(), yi.hi())
+        };
+        let below = total.meet(Fn2::of(Fi { lo: 0.0, hi: lo }));
+        let above = total.meet(Fn2::of(Fi {
+            lo: hi,
+            hi: f64::INFINITY,
+        }));
+        (below, above)
+    }
+}
+
 /// Forward enclosures of one shell over a box.
 #[derive(Clone, Copy)]
 struct Fwd {
     u: [Fn2; 3],
     s: [Fn2; 3],
     total: Fn2,
+}
+
+/// [`Fwd`] on axis lanes (lane 3 repeats z).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[derive(Clone, Copy)]
+struct Fwd4 {
+    u: Fn2x4,
+    s: Fn2x4,
+    total: Fn2,
+}
+
+/// [`Edges3`] on axis lanes (lane 3 repeats z).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+type Edges4 = Option<Fn2x4>;
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn hull4(a: Edges4, b: Edges4) -> Edges4 {
+    match (a, b) {
+        (None, b) => b,
+        (a, None) => a,
+        (Some(a), Some(b)) => Some(a.hull(b)),
+    }
+}
+
+/// The x, y, z lanes.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn edges3(v: Fn2x4) -> [Fn2; 3] {
+    let l = v.lanes();
+    [l[0], l[1], l[2]]
 }
 
 #[inline]
@@ -521,12 +571,31 @@ impl SepShells {
     #[inline(always)]
     fn open_forward(sh: &ShellFi, e: &[Fn2; 3]) -> Option<Fwd> {
         let v = Self::forward(sh, e);
-        (sh.inner.is_empty() || !v.total.subset(sh.inner)).then_some(v)
+        (!Self::holds(sh, v.total)).then_some(v)
+    }
+
+    /// `Σ s ⊆` the inner range: the shell holds on the box.
+    #[inline(always)]
+    fn holds(sh: &ShellFi, total: Fn2) -> bool {
+        !sh.inner.is_empty() && total.subset(sh.inner)
     }
 
     /// The separation of the box with edges `e` (in `dims`), skipping the shells in `known`.
     #[inline(always)]
     fn run(&self, e: [Fn2; 3], known: &mut u32) -> ShellsOut {
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+        if self.shells.len() <= 64 {
+            // SAFETY: AVX2 is enabled for the whole build (the cfg above).
+            if let Some(out) = unsafe { self.run4(e, known) } {
+                return out;
+            }
+        }
+        self.run1(e, known)
+    }
+
+    /// [`SepShells::run`] one axis at a time.
+    #[inline(always)]
+    fn run1(&self, e: [Fn2; 3], known: &mut u32) -> ShellsOut {
         // Forward passes first: a shell missing the box decides it (`SepInter` returns
         // `([x], ∅)` for whichever shell shows it first, so the order does not matter).
         let mut undecided = false;
@@ -570,6 +639,124 @@ impl SepShells {
             }
         }
         ShellsOut::Split(xin, xout)
+    }
+}
+
+/// The passes of [`SepShells`] on axis lanes: bit for bit the one-axis passes, or a raised
+/// flag (the caller then takes the one-axis passes).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+impl SepShells {
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn forward4(sh: &ShellFi, e: Fn2x4, nan: &mut Flag) -> Fwd4 {
+        let u = e.sub(Fn2x4::load(&sh.c4), nan);
+        let s = u.sqr(nan);
+        let l = s.lanes();
+        let total = l[0].add(l[1]).add(l[2]);
+        Fwd4 { u, s, total }
+    }
+
+    /// [`SepShells::backward`]: `o` holds the sums of the two other squares.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn backward4(sh: &ShellFi, e: Fn2x4, f: &Fwd4, o: Fn2x4, t: Fn2, nan: &mut Flag) -> Edges4 {
+        let sk = Fn2x4::splat(t).sub(o, nan).meet(f.s);
+        let uk = sk.sqr_rev(f.u, nan);
+        // An empty lane makes that edge empty (the one-axis pass gets there through `up`).
+        if uk.empty_lanes() != 0 {
+            return None;
+        }
+        let v = e.meet(uk.add(Fn2x4::load(&sh.c4), nan));
+        (v.empty_lanes() == 0).then_some(v)
+    }
+
+    /// [`SepShells::backward_all`].
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn backward_all4(
+        sh: &ShellFi,
+        e: Fn2x4,
+        f: &Fwd4,
+        need_in: bool,
+        nan: &mut Flag,
+    ) -> (Edges4, Edges4) {
+        let (a, b) = f.s.rotations();
+        let o = a.add(b, nan);
+        let xout = Self::backward4(sh, e, f, o, f.total.meet(sh.outer), nan);
+        if !need_in || xout.is_none() {
+            return (None, xout);
+        }
+        let (below, above) = Self::complement(sh, f.total);
+        let mut xin = None;
+        if !below.is_empty() {
+            xin = hull4(xin, Self::backward4(sh, e, f, o, below, nan));
+        }
+        if !above.is_empty() {
+            xin = hull4(xin, Self::backward4(sh, e, f, o, above, nan));
+        }
+        (xin, xout)
+    }
+
+    /// [`SepShells::run`] on axis lanes (at most 64 shells), or `None` after a NaN widening
+    /// (`known` unchanged).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn run4(&self, e: [Fn2; 3], known: &mut u32) -> Option<ShellsOut> {
+        let e4 = Fn2x4::of([e[0], e[1], e[2], e[2]]);
+        let mut nan = Flag::new();
+        let mut k = *known;
+        // The shells neither proved inner nor outer.
+        let mut open = 0u64;
+        for (i, sh) in self.shells.iter().enumerate() {
+            if k & Self::bit(i) != 0 {
+                continue;
+            }
+            let f = Self::forward4(sh, e4, &mut nan);
+            if Self::holds(sh, f.total) {
+                k |= Self::bit(i);
+            } else if f.total.meet(sh.outer).is_empty() {
+                if nan.raised() {
+                    return None;
+                }
+                *known = k;
+                return Some(ShellsOut::Outside);
+            } else {
+                open |= 1 << i;
+            }
+        }
+        if nan.raised() {
+            return None;
+        }
+        if open == 0 {
+            *known = k;
+            return Some(ShellsOut::Inside);
+        }
+        let mut xin: Edges4 = None;
+        let mut xout = e4;
+        let mut full = false;
+        while open != 0 {
+            let sh = &self.shells[open.trailing_zeros() as usize];
+            open &= open - 1;
+            let f = Self::forward4(sh, e4, &mut nan);
+            let (i, o) = Self::backward_all4(sh, e4, &f, !full, &mut nan);
+            let Some(o) = o else {
+                if nan.raised() {
+                    return None;
+                }
+                *known = k;
+                return Some(ShellsOut::Outside);
+            };
+            if !full {
+                xin = hull4(xin, i);
+                full = xin.is_some_and(|x| x.same(e4));
+            }
+            xout = xout.meet(o);
+        }
+        if nan.raised() {
+            return None;
+        }
+        *known = k;
+        Some(ShellsOut::Split(xin.map(|x| edges3(x)), edges3(xout)))
     }
 }
 
@@ -1016,9 +1203,15 @@ mod tests {
         /// The fused shells separate exactly as `SepInter` of the shells (every bit).
         #[test]
         fn fused_shells_match_the_intersection(
-            cs in prop::collection::vec((prop::array::uniform3(-5.0f64..5.0), 0.0f64..3.0, 0.0f64..3.0, 0.0f64..0.01), 1..7),
+            // Up to 66 shells: the four-lane passes take at most 64 (and skip no shell past 30).
+            cs in prop_oneof![
+                prop::collection::vec((prop::array::uniform3(-5.0f64..5.0), 0.0f64..3.0, 0.0f64..3.0, 0.0f64..0.01), 1..7),
+                prop::collection::vec((prop::array::uniform3(-5.0f64..5.0), 0.0f64..9.0, 0.0f64..9.0, 0.0f64..0.01), 30..67),
+            ],
             lo in prop::array::uniform3(-8.0f64..8.0), w in prop::array::uniform3(0.0f64..6.0),
             extra in prop::option::of(-1.0f64..1.0),
+            // An edge whose squares overflow (the four-lane passes then meet `∞ − ∞`).
+            far in prop::option::of((0usize..3, any::<bool>())),
         ) {
             let shells: Vec<SepShell> = cs.iter().map(|&(c, r0, dr, wc)| {
                 SepShell::new([0, 1, 2], c.map(|v| iv(v, v + wc)), r0, r0 + dr)
@@ -1027,6 +1220,9 @@ mod tests {
             let mut b: Vec<(f64, f64)> = (0..3).map(|k| (lo[k], lo[k] + w[k])).collect();
             if let Some(v) = extra {
                 b.push((v, v + 1.0));
+            }
+            if let Some((k, up)) = far {
+                b[k] = if up { (1e200, 2e200) } else { (-2e200, b[k].1) };
             }
             let x = IntervalBox::from_bounds(&b).unwrap();
             // The constraints proved on a box around x change nothing on x.
