@@ -129,21 +129,14 @@ impl IntervalBox {
         (l, h)
     }
 
-    /// Sets edges `0..n` to `[l_i, h_i]`, in place (see [`Self::set_corners_edge`]).
-    #[inline(always)]
-    pub(crate) fn set_corners(&mut self, n: usize, l: &[f64; MAX_DIM], h: &[f64; MAX_DIM]) {
-        for i in 0..n {
-            self.x[i] = iv(l[i], h[i]);
-        }
-    }
-
-    /// Sets edges `0..n` to `[l_i, h_i]` but edge `k` to `[a, b]`, in place. (Writing a box
-    /// where it is kept, rather than copying a box just written edge by edge, spares the
-    /// stall of a wide load that spans narrower pending stores.)
+    /// Sets `self` to `x` with edges `0..n` set to `[l_i, h_i]` but edge `k` to `[a, b]`
+    /// (`k ≥ n`: no such edge), writing every field in place: a box built edge by edge and then
+    /// copied would stall the copy's wide loads on the narrow stores just made.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn set_corners_edge(
+    pub(crate) fn assign_corners_edge(
         &mut self,
+        x: &IntervalBox,
         n: usize,
         l: &[f64; MAX_DIM],
         h: &[f64; MAX_DIM],
@@ -151,8 +144,15 @@ impl IntervalBox {
         a: f64,
         b: f64,
     ) {
-        for i in 0..n {
-            self.x[i] = if i == k { iv(a, b) } else { iv(l[i], h[i]) };
+        self.n = x.n;
+        for i in 0..MAX_DIM {
+            self.x[i] = if i >= n {
+                x.x[i]
+            } else if i == k {
+                iv(a, b)
+            } else {
+                iv(l[i], h[i])
+            };
         }
     }
 

@@ -19,17 +19,23 @@ pub fn point(x: f64) -> Interval {
 }
 
 /// `x.wid()` bit for bit (the width rounded up; NaN for the empty set) without switching the
-/// rounding mode, which costs more than the rest of a box's bisection: the round-to-nearest
-/// difference `s = sup − inf`, and its next float up when TwoSum shows `s` below the exact
-/// difference (TwoSum is exact for finite `s`; an `s` at or above the exact value is its
-/// rounding up, since `s` is the nearest float).
+/// rounding mode, which costs more than the rest of a box's bisection: see [`width_of`].
 #[must_use]
 #[inline]
 pub fn width(x: Interval) -> f64 {
     if x.is_empty() {
         return f64::NAN;
     }
-    let (a, b) = (x.sup(), -x.inf());
+    width_of(x.inf(), x.sup())
+}
+
+/// `iv(lo, hi).wid()` for `lo ≤ hi` (not NaN): the round-to-nearest `s = hi − lo`, and its
+/// next float up when TwoSum shows `s` below the exact difference (TwoSum is exact for finite
+/// `s`; an `s` at or above the exact value is its rounding up, since `s` is the nearest float).
+#[must_use]
+#[inline]
+pub fn width_of(lo: f64, hi: f64) -> f64 {
+    let (a, b) = (hi, -lo);
     let s = a + b;
     if !s.is_finite() {
         return s;
@@ -254,6 +260,9 @@ mod tests {
             for x in cases.into_iter().flatten() {
                 let (w, v) = (width(x), x.wid());
                 prop_assert!(w.to_bits() == v.to_bits() || (w.is_nan() && v.is_nan()), "{x:?}: {w:e} vs {v:e}");
+                if !x.is_empty() {
+                    prop_assert_eq!(width_of(x.inf(), x.sup()).to_bits(), v.to_bits());
+                }
             }
         }
     }

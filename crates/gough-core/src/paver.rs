@@ -10,7 +10,7 @@
 
 use crate::fast::Fi;
 use crate::ibox::{Corners, IntervalBox};
-use crate::interval::{iv, point, width};
+use crate::interval::{iv, point, width_of};
 use crate::sep::Separator;
 use inari::Interval;
 use rayon::prelude::*;
@@ -334,6 +334,15 @@ impl PaveSummary {
 /// A box waiting: the box, its depth, the constraints known to hold on it.
 type Item = (IntervalBox, u32, u32);
 
+/// Appends `work[lo..hi]` to `out`, a slice at a time (an element at a time was a fifth of
+/// a merge).
+fn copy_range(work: &VecDeque<Item>, lo: usize, hi: usize, out: &mut Vec<Item>) {
+    let (front, back) = work.as_slices();
+    let f = front.len();
+    out.extend_from_slice(&front[lo.min(f)..hi.min(f)]);
+    out.extend_from_slice(&back[lo.max(f) - f..hi.max(f) - f]);
+}
+
 type Pieces = SmallVec<[(IntervalBox, Status); 4]>;
 type Children = SmallVec<[(IntervalBox, u32); 4]>;
 
@@ -386,34 +395,54 @@ fn process_into<S: Separator + ?Sized>(
     o.known = known;
 }
 
+/// A bisection: the edge, its interval and its midpoint.
+type Split = (usize, Interval, f64);
+
 /// Whether the box with corners `l`, `h` (dimension `n`) is bisected: its largest edge (the
-/// first on ties) wider than eps, with a float strictly inside; `(k, [e_k], mid)`.
+/// first on ties) wider than eps, with a float strictly inside.
 #[inline(always)]
 fn splits(
     n: usize,
     l: &[f64; crate::MAX_DIM],
     h: &[f64; crate::MAX_DIM],
     eps: f64,
-) -> Option<(usize, Interval, f64)> {
-    let k = (1..n).fold(0, |b, i| {
-        if width(iv(l[i], h[i])) > width(iv(l[b], h[b])) {
-            i
-        } else {
-            b
+) -> Option<Split> {
+    let (mut k, mut wk) = (0, width_of(l[0], h[0]));
+    for i in 1..n {
+        let w = width_of(l[i], h[i]);
+        if w > wk {
+            (k, wk) = (i, w);
         }
-    });
+    }
     let e = iv(l[k], h[k]);
     let m = e.mid();
-    (width(e) > eps && e.inf() < m && m < e.sup()).then_some((k, e, m))
+    (wk > eps && e.inf() < m && m < e.sup()).then_some((k, e, m))
 }
 
-/// Pushes `x` with corners `l`, `h` (after `d` bisections) to `children`, or, while `left`
-/// bisections remain and it is wider than eps, its halves (`IntervalBox::bisect_at`) in its
-/// place (each half in turn the same way). Each box is written where it is kept (see
-/// `IntervalBox::set_corners_edge`).
+/// Element `*len` of `v` (pushed when `v` has no more), which the caller then writes whole;
+/// `*len` counts it. Slots a previous box left are reused: no box is built to be copied.
+#[inline(always)]
+fn slot<'v, S: Copy>(
+    v: &'v mut SmallVec<[(IntervalBox, S); 4]>,
+    len: &mut usize,
+    x: &IntervalBox,
+    s: S,
+) -> &'v mut IntervalBox {
+    if *len >= v.len() {
+        v.push((*x, s));
+    }
+    let e = &mut v[*len];
+    e.1 = s;
+    *len += 1;
+    &mut e.0
+}
+
+/// Pushes `x` with corners `l`, `h` (after `d` bisections) to `children` (as [`slot`] `*nc`),
+/// or, while `left` bisections remain and it is wider than eps, its halves in its place.
 #[allow(clippy::too_many_arguments)]
 fn push_split(
     children: &mut Children,
+    nc: &mut usize,
     x: &IntervalBox,
     n: usize,
     l: &[f64; crate::MAX_DIM],
@@ -423,22 +452,31 @@ fn push_split(
     eps: f64,
 ) {
     match (left > 0).then(|| splits(n, l, h, eps)).flatten() {
-        Some((k, e, m)) => {
-            let (mut h0, mut l1) = (*h, *l);
-            let mut l0 = *l;
-            let mut h1 = *h;
-            (l0[k], h0[k]) = (e.inf(), m);
-            (l1[k], h1[k]) = (m, e.sup());
-            push_split(children, x, n, &l0, &h0, d + 1, left - 1, eps);
-            push_split(children, x, n, &l1, &h1, d + 1, left - 1, eps);
-        }
-        None => {
-            children.push((*x, d));
-            if let Some((c, _)) = children.last_mut() {
-                c.set_corners(n, l, h);
-            }
-        }
+        Some(s) => push_halves(children, nc, x, n, l, h, d, s, left - 1, eps),
+        None => slot(children, nc, x, d).assign_corners_edge(x, n, l, h, n, 0.0, 0.0),
     }
+}
+
+/// Pushes the halves of the box with corners `l`, `h` at split `s` (`IntervalBox::bisect_at`),
+/// each in turn as [`push_split`] with `left` bisections.
+#[allow(clippy::too_many_arguments)]
+fn push_halves(
+    children: &mut Children,
+    nc: &mut usize,
+    x: &IntervalBox,
+    n: usize,
+    l: &[f64; crate::MAX_DIM],
+    h: &[f64; crate::MAX_DIM],
+    d: u32,
+    (k, e, m): Split,
+    left: u32,
+    eps: f64,
+) {
+    let (mut l0, mut h0, mut l1, mut h1) = (*l, *h, *l, *h);
+    (l0[k], h0[k]) = (e.inf(), m);
+    (l1[k], h1[k]) = (m, e.sup());
+    push_split(children, nc, x, n, &l0, &h0, d + 1, left, eps);
+    push_split(children, nc, x, n, &l1, &h1, d + 1, left, eps);
 }
 
 /// The pieces, bisected rest and volumes of `process` from the corners `xc` of `x` and the
@@ -456,14 +494,34 @@ fn pieces_into(
     o: &mut Outcome,
 ) {
     let (xl, xh) = (&xc.lo, &xc.hi);
-    o.pieces.clear();
+    // The pieces and children written (in the slots of the previous box first).
+    let (mut np, mut nc) = (0, 0);
     // [x] \ [x_in] (Inner), then [x] \ [x_out] (Outer), as `IntervalBox::difference_each`.
     let (il, ih) = meet_corners(n, xl, xh, ic);
-    let (inner, vol_inner) = difference_pieces(x, n, xl, xh, &il, &ih, Status::Inner, o);
+    let (inner, vol_inner) = difference_pieces(
+        x,
+        n,
+        xl,
+        xh,
+        &il,
+        &ih,
+        Status::Inner,
+        &mut o.pieces,
+        &mut np,
+    );
     let (ol, oh) = meet_corners(n, xl, xh, oc);
-    let (outer, _) = difference_pieces(x, n, xl, xh, &ol, &oh, Status::Outer, o);
+    let (outer, _) = difference_pieces(
+        x,
+        n,
+        xl,
+        xh,
+        &ol,
+        &oh,
+        Status::Outer,
+        &mut o.pieces,
+        &mut np,
+    );
     let mut vol_boundary = Fi::ZERO;
-    o.children.clear();
     if inner && outer && (0..n).all(|i| il[i].max(ol[i]) <= ih[i].min(oh[i])) {
         // The rest [x_in] ∩ [x_out].
         let (mut rl, mut rh) = (il, ih);
@@ -474,16 +532,16 @@ fn pieces_into(
         // Undecided at width ≤ eps, or one ulp wide (no float strictly inside: the halves
         // would be a point and a copy of the box).
         let left = levels.clamp(1, MAX_SPLIT_LEVELS) - 1;
-        if splits(n, &rl, &rh, eps).is_some() {
-            push_split(&mut o.children, x, n, &rl, &rh, 0, left + 1, eps);
+        if let Some(s) = splits(n, &rl, &rh, eps) {
+            push_halves(&mut o.children, &mut nc, x, n, &rl, &rh, 0, s, left, eps);
         } else {
             vol_boundary = Fi::volume((0..n).map(|i| (rl[i], rh[i])));
-            o.pieces.push((*x, Status::Boundary));
-            if let Some((p, _)) = o.pieces.last_mut() {
-                p.set_corners(n, &rl, &rh);
-            }
+            slot(&mut o.pieces, &mut np, x, Status::Boundary)
+                .assign_corners_edge(x, n, &rl, &rh, n, 0.0, 0.0);
         }
     }
+    o.pieces.truncate(np);
+    o.children.truncate(nc);
     o.vol_inner = vol_inner.to();
     o.vol_boundary = vol_boundary.to();
 }
@@ -519,11 +577,12 @@ fn difference_pieces(
     ol: &[f64; crate::MAX_DIM],
     oh: &[f64; crate::MAX_DIM],
     status: Status,
-    out: &mut Outcome,
+    pieces: &mut Pieces,
+    np: &mut usize,
 ) -> (bool, Fi) {
     let with_vol = status == Status::Inner;
     if (0..n).any(|i| !(ol[i] <= oh[i])) {
-        out.pieces.push((*x, status));
+        *slot(pieces, np, x, status) = *x;
         let vol = if with_vol {
             Fi::volume((0..n).map(|i| (xl[i], xh[i])))
         } else {
@@ -535,10 +594,7 @@ fn difference_pieces(
     let mut vol = Fi::ZERO;
     let mut piece =
         |k: usize, a: f64, b: f64, rl: &[f64; crate::MAX_DIM], rh: &[f64; crate::MAX_DIM]| {
-            out.pieces.push((*x, status));
-            if let Some((p, _)) = out.pieces.last_mut() {
-                p.set_corners_edge(n, rl, rh, k, a, b);
-            }
+            slot(pieces, np, x, status).assign_corners_edge(x, n, rl, rh, k, a, b);
             if with_vol {
                 vol = vol.add_nonneg(Fi::volume((0..n).map(|i| {
                     if i == k {
@@ -1165,7 +1221,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 while pipelined && *ahead < AHEAD * CHUNK && work.len() >= *ahead + CHUNK {
                     let (mut c, o) = spare.pop().unwrap_or_default();
                     c.clear();
-                    c.extend(work.range(*ahead..*ahead + CHUNK).copied());
+                    copy_range(work, *ahead, *ahead + CHUNK, &mut c);
                     job_tx
                         .send((c, o))
                         .map_err(|_| PaveError::Runner("the separation thread ended".into()))?;
@@ -1205,13 +1261,12 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 } else {
                     chunk.clear();
                     let take = work.len().min(CHUNK);
-                    match opts.order {
-                        Order::BreadthFirst => chunk.extend(work.drain(..take)),
-                        Order::DepthFirst => {
-                            let at = work.len() - take;
-                            chunk.extend(work.drain(at..));
-                        }
-                    }
+                    let at = match opts.order {
+                        Order::BreadthFirst => 0,
+                        Order::DepthFirst => work.len() - take,
+                    };
+                    copy_range(&work, at, at + take, &mut chunk);
+                    work.drain(at..at + take);
                     separate(&chunk, &mut outcomes)?;
                 }
                 send_ahead(&work, &mut ahead, &mut spare)?;
@@ -1586,6 +1641,27 @@ mod tests {
                 return Err(PaveError::Runner("lost a rank".into()));
             }
             PoolRunner.separate(boxes, f, out)
+        }
+    }
+
+    /// `copy_range` copies the range of a work list whose storage wraps around.
+    #[test]
+    fn copy_range_is_the_range() {
+        let item = |i: u32| (IntervalBox::from_bounds(&[(0.0, 1.0)]).unwrap(), i, 0);
+        let mut work: VecDeque<Item> = (0..5).map(item).collect();
+        for i in 5..9 {
+            work.push_front(item(i));
+        }
+        let _ = work.pop_back();
+        for lo in 0..=work.len() {
+            for hi in lo..=work.len() {
+                let mut out = vec![item(99)];
+                copy_range(&work, lo, hi, &mut out);
+                let want: Vec<Item> = std::iter::once(item(99))
+                    .chain(work.range(lo..hi).copied())
+                    .collect();
+                assert_eq!(out, want);
+            }
         }
     }
 

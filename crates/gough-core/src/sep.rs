@@ -582,14 +582,20 @@ impl SepShells {
 
     /// The separation of the box with edges `e` (in `dims`), skipping the shells in `known`.
     #[inline(always)]
-    fn run(&self, e: [Fn2; 3], known: &mut u32) -> ShellsOut {
+    fn run(&self, c: &Corners, known: &mut u32) -> ShellsOut {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
         if self.shells.len() <= 64 {
             // SAFETY: AVX2 is enabled for the whole build (the cfg above).
-            if let Some(out) = unsafe { self.run4(e, known) } {
+            if let Some(out) = unsafe { self.run4(c, known) } {
                 return out;
             }
         }
+        let e = self.dims.map(|d| {
+            Fn2::of(Fi {
+                lo: c.lo[d],
+                hi: c.hi[d],
+            })
+        });
         self.run1(e, known)
     }
 
@@ -701,8 +707,10 @@ impl SepShells {
     /// (`known` unchanged).
     #[target_feature(enable = "avx2")]
     #[inline]
-    fn run4(&self, e: [Fn2; 3], known: &mut u32) -> Option<ShellsOut> {
-        let e4 = Fn2x4::of([e[0], e[1], e[2], e[2]]);
+    fn run4(&self, c: &Corners, known: &mut u32) -> Option<ShellsOut> {
+        // Loaded one bound at a time: `c` has just been written, and a wide load spanning
+        // narrower pending stores would wait for them.
+        let e4 = Fn2x4::from_corners(&c.lo, &c.hi, self.dims);
         let mut nan = Flag::new();
         let mut k = *known;
         // The shells neither proved inner nor outer.
@@ -772,8 +780,7 @@ impl Separator for SepShells {
         if x.is_empty() {
             return (empty, empty);
         }
-        let e: [Fn2; 3] = self.dims.map(|d| Fn2::of(Fi::from(x.get(d))));
-        match self.run(e, known) {
+        match self.run(&Corners::of(x), known) {
             ShellsOut::Outside => (*x, empty),
             ShellsOut::Inside => (empty, *x),
             ShellsOut::Split(xin, xout) => {
@@ -795,12 +802,6 @@ impl Separator for SepShells {
         if (0..n).any(|i| !(xc.lo[i] <= xc.hi[i])) {
             return (empty, empty);
         }
-        let e: [Fn2; 3] = self.dims.map(|d| {
-            Fn2::of(Fi {
-                lo: xc.lo[d],
-                hi: xc.hi[d],
-            })
-        });
         let build = |v: [Fn2; 3]| {
             let mut c = *xc;
             for k in 0..3 {
@@ -808,7 +809,7 @@ impl Separator for SepShells {
             }
             c
         };
-        match self.run(e, known) {
+        match self.run(xc, known) {
             ShellsOut::Outside => (*xc, empty),
             ShellsOut::Inside => (empty, *xc),
             ShellsOut::Split(xin, xout) => (xin.map_or(empty, build), build(xout)),

@@ -98,13 +98,13 @@ impl Fn2x4 {
             n1: _mm256_set_pd(b[3], b[2], b[1], b[0]),
         }
     }
-    /// Lanes `a[0] … a[3]`.
+    /// Lanes `[l_{d_k}, h_{d_k}]` for `k = 0, 1, 2, 2`.
     #[target_feature(enable = "avx2")]
     #[inline]
-    pub fn of(a: [Fn2; 4]) -> Self {
+    pub fn from_corners(l: &[f64], h: &[f64], d: [usize; 3]) -> Self {
         Self {
-            n0: _mm256_set_pd(a[3].n[0], a[2].n[0], a[1].n[0], a[0].n[0]),
-            n1: _mm256_set_pd(a[3].n[1], a[2].n[1], a[1].n[1], a[0].n[1]),
+            n0: neg(_mm256_set_pd(l[d[2]], l[d[2]], l[d[1]], l[d[0]])),
+            n1: _mm256_set_pd(h[d[2]], h[d[2]], h[d[1]], h[d[0]]),
         }
     }
     /// `x` in every lane.
