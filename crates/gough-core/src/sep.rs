@@ -657,9 +657,26 @@ impl SepShells {
     fn forward4(sh: &ShellFi, e: Fn2x4, nan: &mut Flag) -> Fwd4 {
         let u = e.sub(Fn2x4::load(&sh.c4), nan);
         let s = u.sqr(nan);
+        Fwd4 {
+            u,
+            s,
+            total: Self::sum3(s),
+        }
+    }
+
+    /// `Σ s` of [`SepShells::forward4`] alone (returned in registers).
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn total4(sh: &ShellFi, e: Fn2x4, nan: &mut Flag) -> Fn2 {
+        Self::sum3(e.sub(Fn2x4::load(&sh.c4), nan).sqr(nan))
+    }
+
+    /// `s₀ + s₁ + s₂`, in that order.
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn sum3(s: Fn2x4) -> Fn2 {
         let l = s.lanes();
-        let total = l[0].add(l[1]).add(l[2]);
-        Fwd4 { u, s, total }
+        l[0].add(l[1]).add(l[2])
     }
 
     /// [`SepShells::backward`]: `o` holds the sums of the two other squares.
@@ -719,10 +736,10 @@ impl SepShells {
             if k & Self::bit(i) != 0 {
                 continue;
             }
-            let f = Self::forward4(sh, e4, &mut nan);
-            if Self::holds(sh, f.total) {
+            let total = Self::total4(sh, e4, &mut nan);
+            if Self::holds(sh, total) {
                 k |= Self::bit(i);
-            } else if f.total.meet(sh.outer).is_empty() {
+            } else if total.meet(sh.outer).is_empty() {
                 if nan.raised() {
                     return None;
                 }
