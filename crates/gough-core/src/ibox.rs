@@ -156,6 +156,21 @@ impl IntervalBox {
         }
     }
 
+    /// Sets `self` to the box of dimension `n` (`1..=MAX_DIM`) with edges `e(0), …, e(n−1)`,
+    /// every field in place (see [`Self::assign_corners_edge`]); on an error `self` is left
+    /// partly written.
+    pub(crate) fn assign_edges<E>(
+        &mut self,
+        n: usize,
+        mut e: impl FnMut(usize) -> Result<Interval, E>,
+    ) -> Result<(), E> {
+        self.n = n as u8;
+        for i in 0..MAX_DIM {
+            self.x[i] = if i < n { e(i)? } else { Interval::EMPTY };
+        }
+        Ok(())
+    }
+
     /// True when some edge is empty.
     #[must_use]
     pub fn is_empty(&self) -> bool {

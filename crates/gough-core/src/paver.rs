@@ -719,18 +719,21 @@ impl Words<'_> {
         interval_of(lo, hi)
     }
     fn ibox(&mut self) -> Result<IntervalBox, DecodeError> {
+        let mut b = IntervalBox::empty(1);
+        self.ibox_into(&mut b)?;
+        Ok(b)
+    }
+    /// [`Words::ibox`] written into `b`.
+    fn ibox_into(&mut self, b: &mut IntervalBox) -> Result<(), DecodeError> {
         let (&n, rest) = self.0.split_first().ok_or(DecodeError("truncated"))?;
         let n = usize::try_from(n).map_err(|_| DecodeError("bad box"))?;
         if !(1..=crate::MAX_DIM).contains(&n) || rest.len() < 2 * n {
             return Err(DecodeError("bad box"));
         }
         let (words, rest) = rest.split_at(2 * n);
-        let mut b = IntervalBox::empty(n);
-        for (e, w) in b.edges_mut().iter_mut().zip(words.chunks_exact(2)) {
-            *e = interval_of(w[0], w[1])?;
-        }
+        b.assign_edges(n, |i| interval_of(words[2 * i], words[2 * i + 1]))?;
         self.0 = rest;
-        Ok(b)
+        Ok(())
     }
     fn done(&self) -> Result<(), DecodeError> {
         if self.0.is_empty() {
@@ -822,22 +825,25 @@ impl Outcome {
 
     /// Reads one outcome into `self` (its buffers reused).
     fn read_into(&mut self, w: &mut Words<'_>) -> Result<(), DecodeError> {
-        let n = w.len()?;
-        self.pieces.clear();
+        // Written in the slots of the previous outcome (see `slot`).
+        let blank = IntervalBox::empty(1);
+        let (n, mut np) = (w.len()?, 0);
         for _ in 0..n {
             let s = status_of(w.word()?)?;
-            self.pieces.push((w.ibox()?, s));
+            w.ibox_into(slot(&mut self.pieces, &mut np, &blank, s))?;
         }
+        self.pieces.truncate(np);
         self.known = u32::try_from(w.word()?).map_err(|_| DecodeError("bad known"))?;
         let nc = w.word()?;
         if nc > 1 << MAX_SPLIT_LEVELS {
             return Err(DecodeError("bad children count"));
         }
-        self.children.clear();
+        let mut nk = 0;
         for _ in 0..nc {
             let d = u32::try_from(w.word()?).map_err(|_| DecodeError("bad depth"))?;
-            self.children.push((w.ibox()?, d));
+            w.ibox_into(slot(&mut self.children, &mut nk, &blank, d))?;
         }
+        self.children.truncate(nk);
         self.vol_inner = w.interval()?;
         self.vol_boundary = w.interval()?;
         Ok(())
@@ -1523,6 +1529,13 @@ mod tests {
         let msg = encode_outcomes(&outcomes);
         let back = decode_outcomes(&msg).unwrap();
         assert_eq!(back, outcomes);
+        // Into outcomes that held others (more and fewer pieces and children).
+        let mut reused: Vec<Outcome> = outcomes.iter().rev().cloned().collect();
+        assert_eq!(
+            decode_outcomes_into(&msg, &mut reused).unwrap(),
+            outcomes.len()
+        );
+        assert_eq!(reused, outcomes);
         assert_eq!(encode_outcomes(&back), msg);
         let items: Vec<ChunkItem> = boxes
             .iter()
