@@ -156,6 +156,18 @@ impl IntervalBox {
         }
     }
 
+    /// [`Self::assign_corners_edge`] without the edge `k`.
+    #[inline(always)]
+    pub(crate) fn assign_corners(
+        &mut self,
+        x: &IntervalBox,
+        n: usize,
+        l: &[f64; MAX_DIM],
+        h: &[f64; MAX_DIM],
+    ) {
+        self.assign_corners_edge(x, n, l, h, n, 0.0, 0.0);
+    }
+
     /// Sets `self` to the box of dimension `n` (`1..=MAX_DIM`) with edges `e(0), …, e(n−1)`,
     /// every field in place (see [`Self::assign_corners_edge`]); on an error `self` is left
     /// partly written.

@@ -453,7 +453,7 @@ fn push_split(
 ) {
     match (left > 0).then(|| splits(n, l, h, eps)).flatten() {
         Some(s) => push_halves(children, nc, x, n, l, h, d, s, left - 1, eps),
-        None => slot(children, nc, x, d).assign_corners_edge(x, n, l, h, n, 0.0, 0.0),
+        None => slot(children, nc, x, d).assign_corners(x, n, l, h),
     }
 }
 
@@ -536,8 +536,7 @@ fn pieces_into(
             push_halves(&mut o.children, &mut nc, x, n, &rl, &rh, 0, s, left, eps);
         } else {
             vol_boundary = Fi::volume((0..n).map(|i| (rl[i], rh[i])));
-            slot(&mut o.pieces, &mut np, x, Status::Boundary)
-                .assign_corners_edge(x, n, &rl, &rh, n, 0.0, 0.0);
+            slot(&mut o.pieces, &mut np, x, Status::Boundary).assign_corners(x, n, &rl, &rh);
         }
     }
     o.pieces.truncate(np);

@@ -580,7 +580,8 @@ impl SepShells {
         !sh.inner.is_empty() && total.subset(sh.inner)
     }
 
-    /// The separation of the box with edges `e` (in `dims`), skipping the shells in `known`.
+    /// The separation of the box with corners `c` (edges `dims`), skipping the shells in
+    /// `known`.
     #[inline(always)]
     fn run(&self, c: &Corners, known: &mut u32) -> ShellsOut {
         #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
@@ -599,7 +600,7 @@ impl SepShells {
         self.run1(e, known)
     }
 
-    /// [`SepShells::run`] one axis at a time.
+    /// [`SepShells::run`] one axis at a time, on the edges `e`.
     #[inline(always)]
     fn run1(&self, e: [Fn2; 3], known: &mut u32) -> ShellsOut {
         // Forward passes first: a shell missing the box decides it (`SepInter` returns
