@@ -16,14 +16,6 @@ pub(crate) struct Fn2x4 {
     n1: __m256d,
 }
 
-impl std::fmt::Debug for Fn2x4 {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        // SAFETY: this module is compiled only with AVX2 enabled.
-        let l = unsafe { self.lanes() };
-        f.debug_list().entries(l).finish()
-    }
-}
-
 /// `x` with its sign flipped (exact).
 #[target_feature(enable = "avx2")]
 #[inline]
