@@ -172,6 +172,7 @@
 //! ```
 
 pub mod ball;
+mod crew;
 mod fast;
 pub mod ibox;
 pub mod interval;

@@ -8,6 +8,7 @@
 //! chunks and can start from such a state: the run then goes on exactly as it would have
 //! (same boxes in the same order, same counts and volume enclosures).
 
+use crate::crew;
 use crate::fast::Fi;
 use crate::ibox::{Corners, IntervalBox};
 use crate::interval::{iv, point, width_of};
@@ -1045,8 +1046,8 @@ pub fn pave_resumable<S: Separator + ?Sized, K: Sink + ?Sized>(
     run(x0, resume, sep, opts, sink, true)
 }
 
-/// The checks of `x0` and `opts` (the same on the lead and on the workers) and the pool.
-fn check(x0: &IntervalBox, opts: &PaveOptions) -> Result<rayon::ThreadPool, PaveError> {
+/// The checks of `x0` and `opts` (the same on the lead and on the workers).
+fn check(x0: &IntervalBox, opts: &PaveOptions) -> Result<(), PaveError> {
     if !(opts.eps.is_finite() && opts.eps > 0.0) {
         return Err(PaveError::Eps(opts.eps));
     }
@@ -1060,6 +1061,11 @@ fn check(x0: &IntervalBox, opts: &PaveOptions) -> Result<rayon::ThreadPool, Pave
             width,
         });
     }
+    Ok(())
+}
+
+/// The rayon pool a [`ChunkRunner`] separates on (`opts.threads` threads, 0: all cores).
+fn runner_pool(opts: &PaveOptions) -> Result<rayon::ThreadPool, PaveError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if opts.threads > 0 {
         builder = builder.num_threads(opts.threads);
@@ -1079,42 +1085,23 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     sink: &mut K,
     checkpoints: bool,
 ) -> Result<PaveRun, PaveError> {
-    let pool = check(x0, opts)?;
+    check(x0, opts)?;
     let (eps, levels) = (opts.eps, opts.split_levels);
     match opts.runner.as_deref() {
         Some(r) if r.serves() => {
             let f = |t: &ChunkItem, o: &mut Outcome| {
                 process_into(sep, &t.bounds, t.known, eps, levels, o);
             };
-            pool.install(|| r.serve(&f))
+            runner_pool(opts)?.install(|| r.serve(&f))
         }
         runner => {
-            let result = lead(x0, resume, sep, opts, sink, checkpoints, &pool)?;
+            let result = lead(x0, resume, sep, opts, sink, checkpoints)?;
             if let Some(r) = runner {
                 r.finish(&result)?;
             }
             Ok(result)
         }
     }
-}
-
-/// The outcomes of `chunk` on the pool, written into `out` (resized to the chunk; its
-/// outcomes' buffers are reused).
-fn separate_in_place<S: Separator + ?Sized>(
-    pool: &rayon::ThreadPool,
-    sep: &S,
-    eps: f64,
-    levels: u32,
-    chunk: &[Item],
-    out: &mut Vec<Outcome>,
-) {
-    out.resize_with(chunk.len(), Outcome::default);
-    pool.install(|| {
-        chunk
-            .par_iter()
-            .zip(out.par_iter_mut())
-            .for_each(|(t, o)| process_into(sep, &t.0, t.2, eps, levels, o));
-    });
 }
 
 /// The outcomes of a chunk's boxes from a [`ChunkRunner`], written into `out` (resized to
@@ -1134,6 +1121,102 @@ fn separate_chunk(
     pool.install(|| r.separate(&boxes, f, out))
 }
 
+/// A chunk and its outcomes.
+type Separated = (Vec<Item>, Vec<Outcome>);
+
+/// Where the chunks of the lead are separated, in the order they are posted, each chunk
+/// posted before it is waited for and read once waited for.
+enum Stage<'c> {
+    /// A crew of threads, with the lead taking the blocks left when it waits; `ahead`: one
+    /// chunk may be out while the lead merges the one before.
+    Crew {
+        lead: crew::Lead<'c, Item, Outcome>,
+        ahead: bool,
+    },
+    /// A [`ChunkRunner`] on a thread of its own; `ahead` chunks may be out.
+    Relay {
+        jobs: Option<mpsc::SyncSender<Separated>>,
+        done: mpsc::Receiver<Result<Separated, PaveError>>,
+        out: usize,
+        ahead: usize,
+        ready: Separated,
+        spare: Vec<Separated>,
+    },
+}
+
+impl Stage<'_> {
+    /// Chunks that may be out besides the one the lead waits for.
+    fn depth(&self) -> usize {
+        match self {
+            Stage::Crew { ahead, .. } => usize::from(*ahead),
+            Stage::Relay { ahead, .. } => *ahead,
+        }
+    }
+
+    /// Chunks out.
+    fn out(&self) -> usize {
+        match self {
+            Stage::Crew { lead, .. } => usize::from(lead.busy()),
+            Stage::Relay { out, .. } => *out,
+        }
+    }
+
+    /// Posts the chunk `work[lo..hi]`.
+    fn post(&mut self, work: &VecDeque<Item>, lo: usize, hi: usize) -> Result<(), PaveError> {
+        match self {
+            Stage::Crew { lead, .. } => {
+                lead.post(hi - lo, &mut |a, b, v| copy_range(work, lo + a, lo + b, v));
+                Ok(())
+            }
+            Stage::Relay {
+                jobs, out, spare, ..
+            } => {
+                let (mut c, o) = spare.pop().unwrap_or_default();
+                c.clear();
+                copy_range(work, lo, hi, &mut c);
+                jobs.as_ref()
+                    .and_then(|j| j.send((c, o)).ok())
+                    .ok_or_else(|| PaveError::Runner("the separation thread ended".into()))?;
+                *out += 1;
+                Ok(())
+            }
+        }
+    }
+
+    /// Waits for the oldest chunk out (the crew's lead separating with `f` the blocks no crew
+    /// thread took); its outcomes become the ones [`Stage::read`] gives.
+    fn wait(&mut self, f: &(dyn Fn(&Item, &mut Outcome) + Sync)) -> Result<(), PaveError> {
+        match self {
+            Stage::Crew { lead, .. } => lead
+                .wait(f)
+                .map_err(|crew::Failed| PaveError::Runner("a worker thread panicked".into())),
+            Stage::Relay {
+                done,
+                out,
+                ready,
+                spare,
+                ..
+            } => {
+                let r = done
+                    .recv()
+                    .map_err(|_| PaveError::Runner("the separation thread ended".into()))??;
+                *out -= 1;
+                spare.push(std::mem::replace(ready, r));
+                Ok(())
+            }
+        }
+    }
+
+    /// `g(boxes, outcomes)` over the chunk last waited for, in order.
+    fn read(&self, g: &mut dyn FnMut(&[Item], &[Outcome])) {
+        match self {
+            Stage::Crew { lead, .. } => lead.read(g),
+            Stage::Relay { ready, .. } => g(&ready.0, &ready.1),
+        }
+    }
+}
+
+#[allow(clippy::too_many_lines)]
 fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     x0: &IntervalBox,
     resume: Option<PaveState>,
@@ -1141,7 +1224,6 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     opts: &PaveOptions,
     sink: &mut K,
     checkpoints: bool,
-    pool: &rayon::ThreadPool,
 ) -> Result<PaveRun, PaveError> {
     let start = Instant::now();
     let mut work: VecDeque<Item> = VecDeque::new();
@@ -1170,67 +1252,71 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
     let runner = opts.runner.as_deref();
+    let pool = runner.map(|_| runner_pool(opts)).transpose()?;
+    let threads = pool.as_ref().map_or_else(
+        || resolve_threads(opts.threads),
+        |p| p.current_num_threads(),
+    );
     let (eps, levels) = (opts.eps, opts.split_levels);
-    let separate = |chunk: &[Item], out: &mut Vec<Outcome>| -> Result<(), PaveError> {
-        match runner {
-            None => separate_in_place(pool, sep, eps, levels, chunk, out),
-            Some(r) => {
-                let f = |t: &ChunkItem, o: &mut Outcome| {
-                    process_into(sep, &t.bounds, t.known, eps, levels, o);
-                };
-                separate_chunk(r, chunk, pool, &f, out)?;
-            }
-        }
-        Ok(())
-    };
+    let bfs = opts.order == Order::BreadthFirst;
+    let f = |t: &Item, o: &mut Outcome| process_into(sep, &t.0, t.2, eps, levels, o);
     // Breadth first, the chunks at the front of the work list are those of the next iterations
-    // whatever the merges give (they only append), so up to AHEAD whole chunks go ahead to a
-    // thread of their own, which separates them on the pool (or the runner) in order while this
-    // thread merges. Those boxes stay in the work list until their turn, so budgets, stops and
+    // whatever the merges give (they only append), so whole chunks go ahead: to the crew, which
+    // separates one while this thread merges the one before (and then helps), or to the
+    // runner's thread. Those boxes stay in the work list until their turn, so budgets, stops and
     // checkpoints see what they see without it; outcomes not yet merged when the run stops are
-    // dropped. With one thread and no runner nothing goes ahead: one thread means one core (a
-    // runner's boxes are mostly away on other processes).
-    let pipelined =
-        opts.order == Order::BreadthFirst && (runner.is_some() || pool.current_num_threads() > 1);
+    // dropped. With one thread and no runner this thread separates every box itself.
+    let crew = crew::Crew::<Item, Outcome>::new(CHUNK);
     let cancel = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let (job_tx, job_rx) = mpsc::sync_channel::<(Vec<Item>, Vec<Outcome>)>(AHEAD);
-        let (done_tx, done_rx) = mpsc::channel::<Result<(Vec<Item>, Vec<Outcome>), PaveError>>();
-        if pipelined {
-            let (separate, cancel) = (&separate, &cancel);
-            scope.spawn(move || {
-                for (chunk, mut out) in job_rx {
-                    if cancel.load(Ordering::Relaxed) {
-                        break;
+        let mut stage = match (runner, pool.as_ref()) {
+            (Some(r), Some(pool)) => {
+                let (job_tx, job_rx) = mpsc::sync_channel::<Separated>(AHEAD);
+                let (done_tx, done_rx) = mpsc::channel::<Result<Separated, PaveError>>();
+                let cancel = &cancel;
+                scope.spawn(move || {
+                    let f = |t: &ChunkItem, o: &mut Outcome| {
+                        process_into(sep, &t.bounds, t.known, eps, levels, o);
+                    };
+                    for (chunk, mut out) in job_rx {
+                        if cancel.load(Ordering::Relaxed) {
+                            break;
+                        }
+                        let r =
+                            separate_chunk(r, &chunk, pool, &f, &mut out).map(|()| (chunk, out));
+                        if done_tx.send(r).is_err() {
+                            break;
+                        }
                     }
-                    let r = separate(&chunk, &mut out).map(|()| (chunk, out));
-                    if done_tx.send(r).is_err() {
-                        break;
-                    }
+                });
+                Stage::Relay {
+                    jobs: Some(job_tx),
+                    done: done_rx,
+                    out: 0,
+                    ahead: if bfs { AHEAD } else { 0 },
+                    ready: Separated::default(),
+                    spare: Vec::new(),
                 }
-            });
-        } else {
-            drop((job_rx, done_tx));
-        }
+            }
+            _ => {
+                let lead = crew::Lead::new(&crew);
+                for _ in 1..threads {
+                    let (crew, f) = (&crew, &f);
+                    std::thread::Builder::new()
+                        .spawn_scoped(scope, move || crew.serve(f))
+                        .map_err(|_| PaveError::Threads(threads))?;
+                }
+                Stage::Crew {
+                    lead,
+                    ahead: bfs && threads > 1,
+                }
+            }
+        };
         let result = (|| {
-            let mut chunk: Vec<Item> = Vec::with_capacity(CHUNK);
-            let mut outcomes: Vec<Outcome> = Vec::with_capacity(CHUNK);
-            // Boxes at the front of `work` sent ahead (whole chunks, in order), and buffers of
-            // merged chunks for the next ones.
-            let mut ahead = 0usize;
-            let mut spare: Vec<(Vec<Item>, Vec<Outcome>)> = Vec::new();
-            let send_ahead = |work: &VecDeque<Item>,
-                              ahead: &mut usize,
-                              spare: &mut Vec<(Vec<Item>, Vec<Outcome>)>|
-             -> Result<(), PaveError> {
-                while pipelined && *ahead < AHEAD * CHUNK && work.len() >= *ahead + CHUNK {
-                    let (mut c, o) = spare.pop().unwrap_or_default();
-                    c.clear();
-                    copy_range(work, *ahead, *ahead + CHUNK, &mut c);
-                    job_tx
-                        .send((c, o))
-                        .map_err(|_| PaveError::Runner("the separation thread ended".into()))?;
-                    *ahead += CHUNK;
+            let send_ahead = |work: &VecDeque<Item>, stage: &mut Stage| -> Result<(), PaveError> {
+                while stage.out() < stage.depth() && work.len() >= (stage.out() + 1) * CHUNK {
+                    let lo = stage.out() * CHUNK;
+                    stage.post(work, lo, lo + CHUNK)?;
                 }
                 Ok(())
             };
@@ -1252,45 +1338,36 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                     }
                     break;
                 }
-                if ahead > 0 {
+                if stage.out() > 0 {
                     // The front chunk went ahead: its outcomes come back in order.
-                    let (c, o) = done_rx
-                        .recv()
-                        .map_err(|_| PaveError::Runner("the separation thread ended".into()))??;
-                    spare.push((
-                        std::mem::replace(&mut chunk, c),
-                        std::mem::replace(&mut outcomes, o),
-                    ));
+                    stage.wait(&f)?;
                     work.drain(..CHUNK);
-                    ahead -= CHUNK;
                 } else {
-                    chunk.clear();
                     let take = work.len().min(CHUNK);
-                    let at = match opts.order {
-                        Order::BreadthFirst => 0,
-                        Order::DepthFirst => work.len() - take,
-                    };
-                    copy_range(&work, at, at + take, &mut chunk);
+                    let at = if bfs { 0 } else { work.len() - take };
+                    stage.post(&work, at, at + take)?;
                     work.drain(at..at + take);
-                    separate(&chunk, &mut outcomes)?;
+                    stage.wait(&f)?;
                 }
-                send_ahead(&work, &mut ahead, &mut spare)?;
+                send_ahead(&work, &mut stage)?;
                 let merge_start = Instant::now();
-                processed += chunk.len() as u64;
-                for (&(_, d, _), o) in chunk.iter().zip(&outcomes) {
-                    vi = vi.add_nonneg(Fi::from(o.vol_inner));
-                    vb = vb.add_nonneg(Fi::from(o.vol_boundary));
-                    for (p, s) in &o.pieces {
-                        emit(p, *s, d, sink, &mut counts);
+                stage.read(&mut |chunk, outcomes| {
+                    processed += chunk.len() as u64;
+                    for (&(_, d, _), o) in chunk.iter().zip(outcomes) {
+                        vi = vi.add_nonneg(Fi::from(o.vol_inner));
+                        vb = vb.add_nonneg(Fi::from(o.vol_boundary));
+                        for (p, s) in &o.pieces {
+                            emit(p, *s, d, sink, &mut counts);
+                        }
+                        for &(b, k) in &o.children {
+                            work.push_back((b, d + k, o.known));
+                        }
                     }
-                    for &(b, k) in &o.children {
-                        work.push_back((b, d + k, o.known));
-                    }
-                }
+                });
                 if let Some(r) = runner {
                     r.merged(merge_start.elapsed().as_secs_f64());
                 }
-                send_ahead(&work, &mut ahead, &mut spare)?;
+                send_ahead(&work, &mut stage)?;
                 peak = peak.max(work.len() as u64);
                 sink.progress(&Progress {
                     processed,
@@ -1321,9 +1398,10 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             }
             Ok(Ok(converged))
         })();
-        // Chunks still ahead are not separated any more; the thread ends with the channel.
+        // Chunks still out are not separated any more: the runner's thread ends with its
+        // channel, the crew threads when the crew's lead is dropped.
         cancel.store(true, Ordering::Relaxed);
-        drop(job_tx);
+        drop(stage);
         result
     })
     .map(|r| match r {
@@ -1336,7 +1414,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             peak_waiting: peak,
             converged,
             elapsed: elapsed(&start),
-            threads: pool.current_num_threads(),
+            threads,
         }),
         Err(suspended) => suspended,
     })
