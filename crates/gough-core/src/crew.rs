@@ -1,14 +1,19 @@
-//! A crew of threads mapping the items of a job to outputs, a block of items at a time, while
-//! the thread that handed out the job (the lead) does other work; the lead then takes the
-//! blocks left. Two slots: the lead reads the outputs of one job while the crew maps the next.
+//! A crew of threads mapping the items of a job to outputs, a block of items at a time (one
+//! output per block), while the thread that handed out the job (the lead) does other work; the
+//! lead then takes the blocks left. Two slots: the lead reads the outputs of one job while the
+//! crew maps the next.
 //!
 //! Which thread maps a block never changes an output (the map is pure), so the outputs are those
-//! of the lead mapping every item itself. With no crew thread the lead does just that, on its
+//! of the lead mapping every block itself. With no crew thread the lead does just that, on its
 //! own thread: no hand-off to another thread per job.
 
+use std::collections::VecDeque;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Condvar, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
+
+/// The map of a block's items to its output (written into the previous output of the slot).
+pub(crate) type Map<'f, T, O> = dyn Fn(&[T], &mut O) + Sync + 'f;
 
 /// Items per block: the unit a thread takes.
 pub(crate) const BLOCK: usize = 64;
@@ -16,14 +21,23 @@ pub(crate) const BLOCK: usize = 64;
 /// How long an idle crew thread polls for the next job before it sleeps.
 const POLL: Duration = Duration::from_micros(50);
 
-/// A block of a job: its items and their outputs (`out[i]` for `items[i]`).
+/// Jobs that may be out at once: a crew thread done with one goes on with the next while the
+/// lead hands out a third.
+pub(crate) const DEPTH: usize = 2;
+
+/// Slots: the jobs out and the one being read.
+const SLOTS: usize = DEPTH + 1;
+
+/// A block of a job: its items and their output. Aligned to two cache lines, so that the
+/// threads filling neighbouring blocks do not write to the same line.
 #[derive(Debug, Default)]
-pub(crate) struct Block<T, O> {
-    pub items: Vec<T>,
-    pub out: Vec<O>,
+#[repr(align(128))]
+struct Block<T, O> {
+    items: Vec<T>,
+    out: O,
 }
 
-/// The job being mapped: its slot, blocks, blocks taken and blocks mapped.
+/// A job out: its slot, blocks, blocks taken and blocks mapped.
 #[derive(Debug, Clone, Copy)]
 struct Job {
     slot: usize,
@@ -34,20 +48,31 @@ struct Job {
 
 #[derive(Debug, Default)]
 struct State {
-    job: Option<Job>,
+    /// The jobs out, oldest first.
+    jobs: VecDeque<Job>,
     quit: bool,
     /// A crew thread panicked while mapping a block.
     failed: bool,
 }
 
+impl State {
+    /// Whether the job in `slot` is mapped (or gone).
+    fn mapped(&self, slot: usize) -> bool {
+        self.jobs
+            .iter()
+            .find(|j| j.slot == slot)
+            .is_none_or(|j| j.mapped == j.blocks)
+    }
+}
+
 /// The state a crew shares with its lead.
 #[derive(Debug)]
 pub(crate) struct Crew<T, O> {
-    slots: [Vec<Mutex<Block<T, O>>>; 2],
+    slots: [Vec<Mutex<Block<T, O>>>; SLOTS],
     state: Mutex<State>,
     /// A job was handed out, or the crew is to quit.
     posted: Condvar,
-    /// The last block of the job was mapped, or a crew thread failed.
+    /// The last block of a job was mapped, or a crew thread failed.
     finished: Condvar,
     /// Jobs handed out so far (polled by idle crew threads).
     jobs: AtomicU64,
@@ -69,18 +94,18 @@ fn lock<X>(m: &Mutex<X>) -> MutexGuard<'_, X> {
 impl<T: Send, O: Send + Default> Crew<T, O> {
     /// A crew for jobs of at most `max_items` items.
     pub fn new(max_items: usize) -> Self {
-        let blocks = || {
+        let blocks = |_| {
             (0..max_items.div_ceil(BLOCK).max(1))
                 .map(|_| {
                     Mutex::new(Block {
                         items: Vec::new(),
-                        out: Vec::new(),
+                        out: O::default(),
                     })
                 })
                 .collect()
         };
         Self {
-            slots: [blocks(), blocks()],
+            slots: std::array::from_fn(blocks),
             state: Mutex::new(State::default()),
             posted: Condvar::new(),
             finished: Condvar::new(),
@@ -89,39 +114,42 @@ impl<T: Send, O: Send + Default> Crew<T, O> {
         }
     }
 
-    /// The next block to map, under the state lock; `mapped` marks a block finished first.
-    fn take(&self, st: &mut State, mapped: bool) -> Take {
-        if mapped {
-            if let Some(j) = st.job.as_mut() {
-                j.mapped += 1;
-                if j.mapped == j.blocks {
-                    self.ends.fetch_add(1, Ordering::Release);
-                    self.finished.notify_all();
-                }
+    /// The next block to map, under the state lock, from the oldest job with blocks left (or
+    /// from the job in slot `only`); `mapped` marks a block of the job in that slot finished
+    /// first.
+    fn take(&self, st: &mut State, mapped: Option<usize>, only: Option<usize>) -> Take {
+        if let Some(j) = mapped.and_then(|s| st.jobs.iter_mut().find(|j| j.slot == s)) {
+            j.mapped += 1;
+            if j.mapped == j.blocks {
+                self.ends.fetch_add(1, Ordering::Release);
+                self.finished.notify_all();
             }
         }
         if st.quit {
             return Take::Quit;
         }
-        match st.job.as_mut() {
-            Some(j) if j.taken < j.blocks => {
+        let open = st
+            .jobs
+            .iter_mut()
+            .filter(|j| only.is_none_or(|s| s == j.slot))
+            .find(|j| j.taken < j.blocks);
+        match open {
+            Some(j) => {
                 j.taken += 1;
                 Take::Block(j.slot, j.taken - 1)
             }
-            _ => Take::Wait,
+            None => Take::Wait,
         }
     }
 
-    fn map(&self, slot: usize, b: usize, f: &(dyn Fn(&T, &mut O) + Sync)) {
+    fn map(&self, slot: usize, b: usize, f: &Map<'_, T, O>) {
         let mut blk = lock(&self.slots[slot][b]);
         let Block { items, out } = &mut *blk;
-        for (t, o) in items.iter().zip(out.iter_mut()) {
-            f(t, o);
-        }
+        f(items, out);
     }
 
     /// A crew thread: maps the blocks of the jobs handed out until the lead quits.
-    pub fn serve(&self, f: &(dyn Fn(&T, &mut O) + Sync)) {
+    pub fn serve(&self, f: &Map<'_, T, O>) {
         // Marks the crew failed if `f` panics (the lead then stops waiting).
         struct Alarm<'c, T, O>(&'c Crew<T, O>);
         impl<T, O> Drop for Alarm<'_, T, O> {
@@ -133,18 +161,17 @@ impl<T: Send, O: Send + Default> Crew<T, O> {
             }
         }
         let _alarm = Alarm(self);
-        let mut mapped = false;
+        let mut mapped = None;
         loop {
             let mut st = lock(&self.state);
-            match self.take(&mut st, mapped) {
+            match self.take(&mut st, mapped.take(), None) {
                 Take::Block(slot, b) => {
                     drop(st);
                     self.map(slot, b, f);
-                    mapped = true;
+                    mapped = Some(slot);
                 }
                 Take::Quit => return,
                 Take::Wait => {
-                    mapped = false;
                     let seen = self.jobs.load(Ordering::Acquire);
                     drop(st);
                     let t = Instant::now();
@@ -166,8 +193,10 @@ impl<T: Send, O: Send + Default> Crew<T, O> {
 #[derive(Debug)]
 pub(crate) struct Lead<'c, T, O> {
     crew: &'c Crew<T, O>,
-    /// The slot of the job handed out and not yet waited for.
-    out: Option<usize>,
+    /// Jobs handed out so far.
+    posted: usize,
+    /// The slots of the jobs out, oldest first.
+    out: VecDeque<usize>,
     /// The slot and blocks of the last job waited for.
     ready: Option<(usize, usize)>,
 }
@@ -180,39 +209,36 @@ impl<'c, T: Send, O: Send + Default> Lead<'c, T, O> {
     pub fn new(crew: &'c Crew<T, O>) -> Self {
         Self {
             crew,
-            out: None,
+            posted: 0,
+            out: VecDeque::with_capacity(DEPTH),
             ready: None,
         }
     }
 
-    /// Whether a job is out (handed out, not yet waited for).
-    pub fn busy(&self) -> bool {
-        self.out.is_some()
+    /// Jobs out (handed out, not yet waited for).
+    pub fn out(&self) -> usize {
+        self.out.len()
     }
 
     /// Hands out a job of `len` items (at most the crew's `max_items`): `fill(lo, hi, v)`
-    /// appends items `lo..hi` to `v`. Panics if a job is out.
+    /// appends items `lo..hi` to `v`. Panics if [`DEPTH`] jobs are out.
     pub fn post(&mut self, len: usize, fill: &mut dyn FnMut(usize, usize, &mut Vec<T>)) {
-        assert!(self.out.is_none(), "a crew job is already out");
-        // Not the slot being read.
-        let slot = match self.ready {
-            Some((s, _)) => 1 - s,
-            None => 0,
-        };
+        assert!(self.out.len() < DEPTH, "{DEPTH} crew jobs are already out");
+        // Slots in turn: with at most DEPTH jobs out, not one out nor the one being read.
+        let slot = self.posted % SLOTS;
+        self.posted += 1;
         let blocks = len.div_ceil(BLOCK);
         for b in 0..blocks {
             let mut blk = lock(&self.crew.slots[slot][b]);
             let (lo, hi) = (b * BLOCK, ((b + 1) * BLOCK).min(len));
             blk.items.clear();
             fill(lo, hi, &mut blk.items);
-            let n = blk.items.len();
-            blk.out.resize_with(n, O::default);
         }
         {
             // Counted under the lock, so that a crew thread checking the count before it
             // sleeps cannot miss the notification.
             let mut st = lock(&self.crew.state);
-            st.job = Some(Job {
+            st.jobs.push_back(Job {
                 slot,
                 blocks,
                 taken: 0,
@@ -221,56 +247,56 @@ impl<'c, T: Send, O: Send + Default> Lead<'c, T, O> {
             self.crew.jobs.fetch_add(1, Ordering::Release);
         }
         self.crew.posted.notify_all();
-        self.out = Some(slot);
+        self.out.push_back(slot);
     }
 
-    /// Maps with `f` the blocks of the job out that no crew thread took, waits for the others,
-    /// and makes the job's outputs the ready ones. Panics if no job is out.
-    pub fn wait(&mut self, f: &(dyn Fn(&T, &mut O) + Sync)) -> Result<(), Failed> {
-        let slot = self.out.take().expect("no crew job is out");
+    /// Maps with `f` the blocks of the oldest job out that no crew thread took, waits for the
+    /// others, and makes the job's outputs the ready ones. Panics if no job is out.
+    pub fn wait(&mut self, f: &Map<'_, T, O>) -> Result<(), Failed> {
+        let slot = self.out.pop_front().expect("no crew job is out");
         let crew = self.crew;
-        let mut mapped = false;
-        loop {
+        let mut mapped = None;
+        let mut st = loop {
             let mut st = lock(&crew.state);
             if st.failed {
                 return Err(Failed);
             }
-            match crew.take(&mut st, mapped) {
+            match crew.take(&mut st, mapped.take(), Some(slot)) {
                 Take::Block(s, b) => {
                     drop(st);
                     crew.map(s, b, f);
-                    mapped = true;
+                    mapped = Some(s);
                 }
-                Take::Quit | Take::Wait => {
-                    // The blocks still being mapped are short: poll before sleeping.
-                    let end = crew.ends.load(Ordering::Acquire);
-                    if st.job.is_some_and(|j| j.mapped < j.blocks) {
-                        drop(st);
-                        let t = Instant::now();
-                        while crew.ends.load(Ordering::Acquire) == end && t.elapsed() < POLL {
-                            std::hint::spin_loop();
-                        }
-                        st = lock(&crew.state);
-                    }
-                    while !st.failed && st.job.is_some_and(|j| j.mapped < j.blocks) {
-                        st = crew
-                            .finished
-                            .wait(st)
-                            .unwrap_or_else(PoisonError::into_inner);
-                    }
-                    if st.failed {
-                        return Err(Failed);
-                    }
-                    let blocks = st.job.take().map_or(0, |j| j.blocks);
-                    self.ready = Some((slot, blocks));
-                    return Ok(());
-                }
+                Take::Quit | Take::Wait => break st,
+            }
+        };
+        // The blocks still being mapped are short: poll before sleeping.
+        while !st.failed && !st.mapped(slot) {
+            let end = crew.ends.load(Ordering::Acquire);
+            drop(st);
+            let t = Instant::now();
+            while crew.ends.load(Ordering::Acquire) == end && t.elapsed() < POLL {
+                std::hint::spin_loop();
+            }
+            st = lock(&crew.state);
+            if !st.failed && !st.mapped(slot) && crew.ends.load(Ordering::Acquire) == end {
+                st = crew
+                    .finished
+                    .wait(st)
+                    .unwrap_or_else(PoisonError::into_inner);
             }
         }
+        if st.failed {
+            return Err(Failed);
+        }
+        let at = st.jobs.iter().position(|j| j.slot == slot);
+        let blocks = at.and_then(|i| st.jobs.remove(i)).map_or(0, |j| j.blocks);
+        self.ready = Some((slot, blocks));
+        Ok(())
     }
 
-    /// `g(items, outputs)` for each block of the ready job, in order.
-    pub fn read(&self, g: &mut dyn FnMut(&[T], &[O])) {
+    /// `g(items, output)` for each block of the ready job, in order.
+    pub fn read(&self, g: &mut dyn FnMut(&[T], &O)) {
         if let Some((slot, blocks)) = self.ready {
             for blk in &self.crew.slots[slot][..blocks] {
                 let blk = lock(blk);
@@ -291,13 +317,17 @@ impl<T, O> Drop for Lead<'_, T, O> {
 mod tests {
     use super::*;
 
+    fn square(items: &[u64], out: &mut Vec<u64>) {
+        out.clear();
+        out.extend(items.iter().map(|t| t * t + 1));
+    }
+
     fn run(threads: usize, jobs: &[usize]) -> Vec<Vec<u64>> {
-        let crew = Crew::<u64, u64>::new(1000);
-        let f = |t: &u64, o: &mut u64| *o = t * t + 1;
+        let crew = Crew::<u64, Vec<u64>>::new(1000);
         let mut seen = Vec::new();
         std::thread::scope(|s| {
             for _ in 0..threads {
-                s.spawn(|| crew.serve(&f));
+                s.spawn(|| crew.serve(&square));
             }
             let mut lead = Lead::new(&crew);
             let mut base = 0u64;
@@ -305,7 +335,7 @@ mod tests {
                 lead.post(len, &mut |lo, hi, v| {
                     v.extend((lo..hi).map(|i| base + i as u64))
                 });
-                lead.wait(&f).unwrap();
+                lead.wait(&square).unwrap();
                 let mut got = Vec::new();
                 lead.read(&mut |items, out| {
                     assert_eq!(items.len(), out.len());
@@ -335,24 +365,26 @@ mod tests {
 
     #[test]
     fn the_ready_job_is_read_while_the_next_is_mapped() {
-        let crew = Crew::<u64, u64>::new(256);
-        let f = |t: &u64, o: &mut u64| *o = t + 1;
+        let crew = Crew::<u64, Vec<u64>>::new(256);
         std::thread::scope(|s| {
-            s.spawn(|| crew.serve(&f));
+            s.spawn(|| crew.serve(&square));
             let mut lead = Lead::new(&crew);
             lead.post(200, &mut |lo, hi, v| v.extend(lo as u64..hi as u64));
-            lead.wait(&f).unwrap();
+            lead.wait(&square).unwrap();
             lead.post(100, &mut |lo, hi, v| {
                 v.extend(1000 + lo as u64..1000 + hi as u64)
             });
             let mut n = 0;
             lead.read(&mut |items, out| {
                 n += items.len();
-                assert!(items.iter().zip(out).all(|(t, o)| *o == t + 1 && *t < 200));
+                assert!(items
+                    .iter()
+                    .zip(out)
+                    .all(|(t, o)| *o == t * t + 1 && *t < 200));
             });
             assert_eq!(n, 200);
-            assert!(lead.busy());
-            lead.wait(&f).unwrap();
+            assert_eq!(lead.out(), 1);
+            lead.wait(&square).unwrap();
             let mut m = 0;
             lead.read(&mut |items, _| m += items.iter().filter(|&&t| t >= 1000).count());
             assert_eq!(m, 100);
@@ -360,11 +392,44 @@ mod tests {
     }
 
     #[test]
+    fn jobs_out_together_come_back_in_order() {
+        let crew = Crew::<u64, Vec<u64>>::new(640);
+        std::thread::scope(|s| {
+            for _ in 0..2 {
+                s.spawn(|| crew.serve(&square));
+            }
+            let mut lead = Lead::new(&crew);
+            let fill = |k: u64| {
+                move |lo: usize, hi: usize, v: &mut Vec<u64>| {
+                    v.extend((lo as u64..hi as u64).map(|i| k * 1000 + i));
+                }
+            };
+            let lens = [640, 1, 300, 639, 64, 65, 200];
+            lead.post(lens[0], &mut fill(0));
+            lead.post(lens[1], &mut fill(1));
+            for k in 0..lens.len() {
+                assert_eq!(lead.out(), DEPTH.min(lens.len() - k));
+                lead.wait(&square).unwrap();
+                if k + DEPTH < lens.len() {
+                    lead.post(lens[k + DEPTH], &mut fill((k + DEPTH) as u64));
+                }
+                let mut got = Vec::new();
+                lead.read(&mut |items, out| {
+                    assert!(items.iter().zip(out).all(|(t, o)| *o == t * t + 1));
+                    got.extend_from_slice(items);
+                });
+                let want: Vec<u64> = (0..lens[k] as u64).map(|i| k as u64 * 1000 + i).collect();
+                assert_eq!(got, want, "job {k}");
+            }
+        });
+    }
+
+    #[test]
     fn a_panicking_map_fails_the_wait() {
-        let crew = Crew::<u64, u64>::new(4096);
-        let f = |t: &u64, o: &mut u64| {
-            assert!(*t != 4000, "boom");
-            *o = *t;
+        let crew = Crew::<u64, Vec<u64>>::new(4096);
+        let f = |items: &[u64], out: &mut Vec<u64>| {
+            assert!(!items.contains(&4000), "boom");
+            square(items, out);
         };
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             std::thread::scope(|s| {

@@ -1124,13 +1124,45 @@ fn separate_chunk(
 /// A chunk and its outcomes.
 type Separated = (Vec<Item>, Vec<Outcome>);
 
+/// The outcomes of a run of boxes in box order, flattened for the merge: each box's volume
+/// enclosures, the pieces with the depth of their box, and the children as work items.
+#[derive(Debug, Default)]
+struct Flat {
+    vols: Vec<(Interval, Interval)>,
+    pieces: Vec<(IntervalBox, Status, u32)>,
+    children: Vec<Item>,
+}
+
+impl Flat {
+    /// The outcomes of `items` (in order), in place of the previous ones.
+    fn separate<S: Separator + ?Sized>(&mut self, sep: &S, items: &[Item], eps: f64, levels: u32) {
+        self.vols.clear();
+        self.pieces.clear();
+        self.children.clear();
+        let mut o = Outcome::default();
+        for &(ref x, d, known) in items {
+            process_into(sep, x, known, eps, levels, &mut o);
+            self.vols.push((o.vol_inner, o.vol_boundary));
+            self.pieces.extend(o.pieces.iter().map(|&(p, s)| (p, s, d)));
+            self.children
+                .extend(o.children.iter().map(|&(b, k)| (b, d + k, o.known)));
+        }
+    }
+}
+
+/// What [`Stage::read`] gives: a crew block's outcomes, or a runner's chunk and outcomes.
+enum Part<'a> {
+    Flat(&'a Flat),
+    Outcomes(&'a [Item], &'a [Outcome]),
+}
+
 /// Where the chunks of the lead are separated, in the order they are posted, each chunk
 /// posted before it is waited for and read once waited for.
 enum Stage<'c> {
-    /// A crew of threads, with the lead taking the blocks left when it waits; `ahead`: one
-    /// chunk may be out while the lead merges the one before.
+    /// A crew of threads, with the lead taking the blocks left when it waits; `ahead`: chunks
+    /// may be out while the lead merges the one before.
     Crew {
-        lead: crew::Lead<'c, Item, Outcome>,
+        lead: crew::Lead<'c, Item, Flat>,
         ahead: bool,
     },
     /// A [`ChunkRunner`] on a thread of its own; `ahead` chunks may be out.
@@ -1148,7 +1180,13 @@ impl Stage<'_> {
     /// Chunks that may be out besides the one the lead waits for.
     fn depth(&self) -> usize {
         match self {
-            Stage::Crew { ahead, .. } => usize::from(*ahead),
+            Stage::Crew { ahead, .. } => {
+                if *ahead {
+                    crew::DEPTH
+                } else {
+                    0
+                }
+            }
             Stage::Relay { ahead, .. } => *ahead,
         }
     }
@@ -1156,7 +1194,7 @@ impl Stage<'_> {
     /// Chunks out.
     fn out(&self) -> usize {
         match self {
-            Stage::Crew { lead, .. } => usize::from(lead.busy()),
+            Stage::Crew { lead, .. } => lead.out(),
             Stage::Relay { out, .. } => *out,
         }
     }
@@ -1185,7 +1223,7 @@ impl Stage<'_> {
 
     /// Waits for the oldest chunk out (the crew's lead separating with `f` the blocks no crew
     /// thread took); its outcomes become the ones [`Stage::read`] gives.
-    fn wait(&mut self, f: &(dyn Fn(&Item, &mut Outcome) + Sync)) -> Result<(), PaveError> {
+    fn wait(&mut self, f: &crew::Map<'_, Item, Flat>) -> Result<(), PaveError> {
         match self {
             Stage::Crew { lead, .. } => lead
                 .wait(f)
@@ -1207,11 +1245,11 @@ impl Stage<'_> {
         }
     }
 
-    /// `g(boxes, outcomes)` over the chunk last waited for, in order.
-    fn read(&self, g: &mut dyn FnMut(&[Item], &[Outcome])) {
+    /// `g` over the outcomes of the chunk last waited for, in order.
+    fn read(&self, g: &mut dyn FnMut(Part<'_>)) {
         match self {
-            Stage::Crew { lead, .. } => lead.read(g),
-            Stage::Relay { ready, .. } => g(&ready.0, &ready.1),
+            Stage::Crew { lead, .. } => lead.read(&mut |_, flat| g(Part::Flat(flat))),
+            Stage::Relay { ready, .. } => g(Part::Outcomes(&ready.0, &ready.1)),
         }
     }
 }
@@ -1259,14 +1297,14 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     );
     let (eps, levels) = (opts.eps, opts.split_levels);
     let bfs = opts.order == Order::BreadthFirst;
-    let f = |t: &Item, o: &mut Outcome| process_into(sep, &t.0, t.2, eps, levels, o);
+    let f = |items: &[Item], flat: &mut Flat| flat.separate(sep, items, eps, levels);
     // Breadth first, the chunks at the front of the work list are those of the next iterations
     // whatever the merges give (they only append), so whole chunks go ahead: to the crew, which
     // separates one while this thread merges the one before (and then helps), or to the
     // runner's thread. Those boxes stay in the work list until their turn, so budgets, stops and
     // checkpoints see what they see without it; outcomes not yet merged when the run stops are
     // dropped. With one thread and no runner this thread separates every box itself.
-    let crew = crew::Crew::<Item, Outcome>::new(CHUNK);
+    let crew = crew::Crew::<Item, Flat>::new(CHUNK);
     let cancel = AtomicBool::new(false);
     std::thread::scope(|scope| {
         let mut stage = match (runner, pool.as_ref()) {
@@ -1351,16 +1389,31 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 }
                 send_ahead(&work, &mut stage)?;
                 let merge_start = Instant::now();
-                stage.read(&mut |chunk, outcomes| {
-                    processed += chunk.len() as u64;
-                    for (&(_, d, _), o) in chunk.iter().zip(outcomes) {
-                        vi = vi.add_nonneg(Fi::from(o.vol_inner));
-                        vb = vb.add_nonneg(Fi::from(o.vol_boundary));
-                        for (p, s) in &o.pieces {
-                            emit(p, *s, d, sink, &mut counts);
+                // The same volume sums, pieces (to the sink) and children (to the work list),
+                // each in box order, from either form.
+                stage.read(&mut |part| match part {
+                    Part::Flat(flat) => {
+                        processed += flat.vols.len() as u64;
+                        for &(i, b) in &flat.vols {
+                            vi = vi.add_nonneg(Fi::from(i));
+                            vb = vb.add_nonneg(Fi::from(b));
                         }
-                        for &(b, k) in &o.children {
-                            work.push_back((b, d + k, o.known));
+                        for (p, s, d) in &flat.pieces {
+                            emit(p, *s, *d, sink, &mut counts);
+                        }
+                        work.extend(flat.children.iter().copied());
+                    }
+                    Part::Outcomes(chunk, outcomes) => {
+                        processed += chunk.len() as u64;
+                        for (&(_, d, _), o) in chunk.iter().zip(outcomes) {
+                            vi = vi.add_nonneg(Fi::from(o.vol_inner));
+                            vb = vb.add_nonneg(Fi::from(o.vol_boundary));
+                            for (p, s) in &o.pieces {
+                                emit(p, *s, d, sink, &mut counts);
+                            }
+                            for &(b, k) in &o.children {
+                                work.push_back((b, d + k, o.known));
+                            }
                         }
                     }
                 });
