@@ -484,8 +484,8 @@ fn workers(a: &SweepArgs) -> usize {
 /// case order.
 ///
 /// The workers are plain threads taking the next case from a shared counter, not a rayon pool:
-/// a case's paver runs its own (one-thread) rayon pool, and a rayon worker waiting on another
-/// pool would run further cases nested inside the first one (wrong timings, more memory).
+/// a rayon worker waiting inside a case (the MSFS search's pool) would run further cases
+/// nested inside the first one (wrong timings, more memory).
 fn run_all<R: Send>(
     a: &SweepArgs,
     cases: &[Case],

@@ -89,7 +89,7 @@ pub struct PaveOptions {
     pub time_budget: Option<Duration>,
     /// Worker threads; 0 means all cores.
     pub threads: usize,
-    /// Who separates the boxes of a chunk (`None`: this process's thread pool).
+    /// Who separates the boxes of a chunk (`None`: this process's threads, a crew).
     pub runner: Option<Arc<dyn ChunkRunner>>,
     /// Bisections of an undecided rest before its pieces are separated, 1 to
     /// [`MAX_SPLIT_LEVELS`] (0 counts as 1, larger values as the maximum). 1 is Alg. A: the
@@ -153,7 +153,7 @@ pub enum PaveError {
         "eps {eps} is too small for a box of width {width}: more than {MAX_DEPTH} bisections per edge"
     )]
     EpsTooSmall { eps: f64, width: f64 },
-    /// The thread pool could not be built.
+    /// The worker threads could not be started.
     #[error("cannot start {0} worker threads")]
     Threads(usize),
     /// A [`ChunkRunner`] failed (a message between processes was lost or malformed).
@@ -634,7 +634,7 @@ pub type SepFn<'a> = dyn Fn(&ChunkItem, &mut Outcome) + Sync + 'a;
 /// ([`PaveOptions::runner`]). The paver's loop (work list, budgets, merge in chunk order, sink,
 /// checkpoints) stays in one process, the lead; a runner only decides where the boxes of a
 /// chunk are separated. Since `f` is pure and the merge is unchanged, every runner that
-/// writes `f`'s outcomes in chunk order gives the paving of the thread pool, bit for bit.
+/// writes `f`'s outcomes in chunk order gives the paving of the process's own threads, bit for bit.
 pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
     /// `f` applied to every item of `boxes`, written into `out` (one outcome per box, in the
     /// order of `boxes`; their buffers may be reused).
