@@ -183,6 +183,21 @@ impl IntervalBox {
         Ok(())
     }
 
+    /// Sets `self` to the box of dimension `n` (`1..=MAX_DIM`) whose edge `i` has the bounds
+    /// of bits `w[2i]`, `w[2i + 1]`, in place; the bits must be those of a non-empty
+    /// interval's `inf` and `sup` (panics otherwise).
+    #[inline(always)]
+    pub(crate) fn assign_bits(&mut self, n: usize, w: &[u64]) {
+        self.n = n as u8;
+        for i in 0..MAX_DIM {
+            self.x[i] = if i < n {
+                iv(f64::from_bits(w[2 * i]), f64::from_bits(w[2 * i + 1]))
+            } else {
+                Interval::EMPTY
+            };
+        }
+    }
+
     /// True when some edge is empty.
     #[must_use]
     pub fn is_empty(&self) -> bool {

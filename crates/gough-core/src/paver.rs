@@ -156,6 +156,9 @@ pub enum PaveError {
     /// The worker threads could not be started.
     #[error("cannot start {0} worker threads")]
     Threads(usize),
+    /// The state to resume from does not fit the run.
+    #[error("the saved paving state does not fit this run: {0}")]
+    State(String),
     /// A [`ChunkRunner`] failed (a message between processes was lost or malformed).
     #[error("distributed paving: {0}")]
     Runner(String),
@@ -332,12 +335,77 @@ impl PaveSummary {
     }
 }
 
-/// A box waiting: the box, its depth, the constraints known to hold on it.
-type Item = (IntervalBox, u32, u32);
+/// Waiting boxes of dimension `n` as words, `2n + 1` per box: the bits of `lo_0, hi_0, …,
+/// lo_{n−1}, hi_{n−1}`, then one word of data (the depth and known constraints, see
+/// [`work_data`]). The work list, the crew's blocks and the children of the flat outcomes hold
+/// boxes so: for 3-D boxes, 56 bytes instead of the 112 of an `IntervalBox` with its data. The
+/// bits are kept, so a box reads back bit for bit.
+#[derive(Clone, Copy, Debug)]
+struct Packing(usize);
+
+impl Packing {
+    /// Words per box.
+    fn stride(self) -> usize {
+        2 * self.0 + 1
+    }
+
+    /// The words of `b` (of dimension `self.0`) with `data`: the first [`Packing::stride`].
+    #[inline(always)]
+    fn words(self, b: &IntervalBox, data: u64) -> [u64; 2 * crate::MAX_DIM + 1] {
+        let mut w = [0u64; 2 * crate::MAX_DIM + 1];
+        let n = self.0;
+        for (i, e) in b.edges().iter().enumerate() {
+            (w[2 * i], w[2 * i + 1]) = (e.inf().to_bits(), e.sup().to_bits());
+        }
+        w[2 * n] = data;
+        w
+    }
+
+    /// Appends the words of `b` with `data` to `out`.
+    #[inline(always)]
+    fn put(self, b: &IntervalBox, data: u64, out: &mut Vec<u64>) {
+        out.extend_from_slice(&self.words(b, data)[..self.stride()]);
+    }
+
+    /// Appends the words of `b` with `data` to the work list `out`.
+    fn put_work(self, b: &IntervalBox, data: u64, out: &mut VecDeque<u64>) {
+        out.extend(self.words(b, data)[..self.stride()].iter().copied());
+    }
+
+    /// Writes the box of the words `w` (one box, written by [`Packing::put`]) into `b`; its
+    /// data.
+    #[inline(always)]
+    fn get(self, w: &[u64], b: &mut IntervalBox) -> u64 {
+        b.assign_bits(self.0, w);
+        w[2 * self.0]
+    }
+}
+
+/// The data word of a waiting box.
+fn work_data(depth: u32, known: u32) -> u64 {
+    u64::from(depth) | (u64::from(known) << 32)
+}
+
+/// The depth and known constraints of a waiting box's data word.
+fn work_of(data: u64) -> (u32, u32) {
+    (data as u32, (data >> 32) as u32)
+}
+
+/// Waiting box `i` of the work list `work` (words).
+fn item_at(p: Packing, work: &VecDeque<u64>, i: usize) -> (IntervalBox, u32, u32) {
+    let mut w = [0u64; 2 * crate::MAX_DIM + 1];
+    let s = p.stride();
+    for (k, &x) in work.range(i * s..(i + 1) * s).enumerate() {
+        w[k] = x;
+    }
+    let mut b = IntervalBox::empty(p.0);
+    let (d, known) = work_of(p.get(&w[..s], &mut b));
+    (b, d, known)
+}
 
 /// Appends `work[lo..hi]` to `out`, a slice at a time (an element at a time was a fifth of
 /// a merge).
-fn copy_range(work: &VecDeque<Item>, lo: usize, hi: usize, out: &mut Vec<Item>) {
+fn copy_range<T: Copy>(work: &VecDeque<T>, lo: usize, hi: usize, out: &mut Vec<T>) {
     let (front, back) = work.as_slices();
     let f = front.len();
     out.extend_from_slice(&front[lo.min(f)..hi.min(f)]);
@@ -1108,52 +1176,69 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
 /// the chunk).
 fn separate_chunk(
     r: &dyn ChunkRunner,
-    chunk: &[Item],
+    p: Packing,
+    chunk: &[u64],
     pool: &rayon::ThreadPool,
     f: &SepFn<'_>,
     out: &mut Vec<Outcome>,
 ) -> Result<(), PaveError> {
     let boxes: Vec<ChunkItem> = chunk
-        .iter()
-        .map(|&(bounds, _, known)| ChunkItem { bounds, known })
+        .chunks_exact(p.stride())
+        .map(|w| {
+            let mut bounds = IntervalBox::empty(p.0);
+            let (_, known) = work_of(p.get(w, &mut bounds));
+            ChunkItem { bounds, known }
+        })
         .collect();
-    out.resize_with(chunk.len(), Outcome::default);
+    out.resize_with(boxes.len(), Outcome::default);
     pool.install(|| r.separate(&boxes, f, out))
 }
 
-/// A chunk and its outcomes.
-type Separated = (Vec<Item>, Vec<Outcome>);
+/// A chunk (words) and its outcomes.
+type Separated = (Vec<u64>, Vec<Outcome>);
 
 /// The outcomes of a run of boxes in box order, flattened for the merge: each box's volume
-/// enclosures, the pieces with the depth of their box, and the children as work items.
+/// enclosures, the pieces with their class and the depth of their box, and the children as
+/// waiting boxes (words, see [`Packing`]; the pieces stay boxes, read once by the merge).
 #[derive(Debug, Default)]
 struct Flat {
     vols: Vec<(Interval, Interval)>,
     pieces: Vec<(IntervalBox, Status, u32)>,
-    children: Vec<Item>,
+    children: Vec<u64>,
 }
 
 impl Flat {
-    /// The outcomes of `items` (in order), in place of the previous ones.
-    fn separate<S: Separator + ?Sized>(&mut self, sep: &S, items: &[Item], eps: f64, levels: u32) {
+    /// The outcomes of the waiting boxes `items` (words, in order), in place of the previous ones.
+    fn separate<S: Separator + ?Sized>(
+        &mut self,
+        sep: &S,
+        p: Packing,
+        items: &[u64],
+        eps: f64,
+        levels: u32,
+    ) {
         self.vols.clear();
         self.pieces.clear();
         self.children.clear();
         let mut o = Outcome::default();
-        for &(ref x, d, known) in items {
-            process_into(sep, x, known, eps, levels, &mut o);
+        let mut x = IntervalBox::empty(p.0);
+        for w in items.chunks_exact(p.stride()) {
+            let (d, known) = work_of(p.get(w, &mut x));
+            process_into(sep, &x, known, eps, levels, &mut o);
             self.vols.push((o.vol_inner, o.vol_boundary));
-            self.pieces.extend(o.pieces.iter().map(|&(p, s)| (p, s, d)));
-            self.children
-                .extend(o.children.iter().map(|&(b, k)| (b, d + k, o.known)));
+            self.pieces.extend(o.pieces.iter().map(|&(b, s)| (b, s, d)));
+            for (b, k) in &o.children {
+                p.put(b, work_data(d + k, o.known), &mut self.children);
+            }
         }
     }
 }
 
-/// What [`Stage::read`] gives: a crew block's outcomes, or a runner's chunk and outcomes.
+/// What [`Stage::read`] gives: a crew block's outcomes, or a runner's chunk (words) and
+/// outcomes.
 enum Part<'a> {
     Flat(&'a Flat),
-    Outcomes(&'a [Item], &'a [Outcome]),
+    Outcomes(&'a [u64], &'a [Outcome]),
 }
 
 /// Where the chunks of the lead are separated, in the order they are posted, each chunk
@@ -1162,7 +1247,7 @@ enum Stage<'c> {
     /// A crew of threads, with the lead taking the blocks left when it waits; `ahead`: chunks
     /// may be out while the lead merges the one before.
     Crew {
-        lead: crew::Lead<'c, Item, Flat>,
+        lead: crew::Lead<'c, u64, Flat>,
         ahead: bool,
     },
     /// A [`ChunkRunner`] on a thread of its own; `ahead` chunks may be out.
@@ -1199,11 +1284,19 @@ impl Stage<'_> {
         }
     }
 
-    /// Posts the chunk `work[lo..hi]`.
-    fn post(&mut self, work: &VecDeque<Item>, lo: usize, hi: usize) -> Result<(), PaveError> {
+    /// Posts the chunk of waiting boxes `lo..hi` of `work` (words, `s` per box).
+    fn post(
+        &mut self,
+        work: &VecDeque<u64>,
+        s: usize,
+        lo: usize,
+        hi: usize,
+    ) -> Result<(), PaveError> {
         match self {
             Stage::Crew { lead, .. } => {
-                lead.post(hi - lo, &mut |a, b, v| copy_range(work, lo + a, lo + b, v));
+                lead.post(hi - lo, &mut |a, b, v| {
+                    copy_range(work, (lo + a) * s, (lo + b) * s, v);
+                });
                 Ok(())
             }
             Stage::Relay {
@@ -1211,7 +1304,7 @@ impl Stage<'_> {
             } => {
                 let (mut c, o) = spare.pop().unwrap_or_default();
                 c.clear();
-                copy_range(work, lo, hi, &mut c);
+                copy_range(work, lo * s, hi * s, &mut c);
                 jobs.as_ref()
                     .and_then(|j| j.send((c, o)).ok())
                     .ok_or_else(|| PaveError::Runner("the separation thread ended".into()))?;
@@ -1223,7 +1316,7 @@ impl Stage<'_> {
 
     /// Waits for the oldest chunk out (the crew's lead separating with `f` the blocks no crew
     /// thread took); its outcomes become the ones [`Stage::read`] gives.
-    fn wait(&mut self, f: &crew::Map<'_, Item, Flat>) -> Result<(), PaveError> {
+    fn wait(&mut self, f: &crew::Map<'_, u64, Flat>) -> Result<(), PaveError> {
         match self {
             Stage::Crew { lead, .. } => lead
                 .wait(f)
@@ -1264,7 +1357,10 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     checkpoints: bool,
 ) -> Result<PaveRun, PaveError> {
     let start = Instant::now();
-    let mut work: VecDeque<Item> = VecDeque::new();
+    // The waiting boxes, as words (`s` per box).
+    let p = Packing(x0.dim());
+    let s = p.stride();
+    let mut work: VecDeque<u64> = VecDeque::new();
     let mut counts = Counts::default();
     // Volume sums in `Fi` (non-negative terms; no change of the rounding mode per box).
     let (mut vi, mut vb, mut vp) = (Fi::ZERO, Fi::ZERO, point(0.0));
@@ -1272,9 +1368,18 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     let mut peak = 1u64;
     let mut before = Duration::ZERO;
     match resume {
-        None => work.push_back((*x0, 0, 0)),
+        None => p.put_work(x0, work_data(0, 0), &mut work),
         Some(st) => {
-            work.extend(st.work.iter().map(|w| (w.bounds, w.depth, w.known)));
+            for w in &st.work {
+                if w.bounds.dim() != p.0 {
+                    return Err(PaveError::State(format!(
+                        "a waiting box of dimension {}, the region's is {}",
+                        w.bounds.dim(),
+                        p.0
+                    )));
+                }
+                p.put_work(&w.bounds, work_data(w.depth, w.known), &mut work);
+            }
             counts = st.counts;
             (vi, vb) = (Fi::from(st.volume_inner), Fi::from(st.volume_boundary));
             processed = st.processed;
@@ -1283,7 +1388,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             // The sinks see the progress they saw just before the state was taken.
             sink.progress(&Progress {
                 processed,
-                waiting: work.len() as u64,
+                waiting: (work.len() / s) as u64,
                 counts,
             });
         }
@@ -1297,14 +1402,14 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     );
     let (eps, levels) = (opts.eps, opts.split_levels);
     let bfs = opts.order == Order::BreadthFirst;
-    let f = |items: &[Item], flat: &mut Flat| flat.separate(sep, items, eps, levels);
+    let f = |items: &[u64], flat: &mut Flat| flat.separate(sep, p, items, eps, levels);
     // Breadth first, the chunks at the front of the work list are those of the next iterations
     // whatever the merges give (they only append), so whole chunks go ahead: to the crew, which
     // separates one while this thread merges the one before (and then helps), or to the
     // runner's thread. Those boxes stay in the work list until their turn, so budgets, stops and
     // checkpoints see what they see without it; outcomes not yet merged when the run stops are
     // dropped. With one thread and no runner this thread separates every box itself.
-    let crew = crew::Crew::<Item, Flat>::new(CHUNK);
+    let crew = crew::Crew::<u64, Flat>::new(CHUNK);
     let cancel = AtomicBool::new(false);
     std::thread::scope(|scope| {
         let mut stage = match (runner, pool.as_ref()) {
@@ -1321,7 +1426,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                             break;
                         }
                         let r =
-                            separate_chunk(r, &chunk, pool, &f, &mut out).map(|()| (chunk, out));
+                            separate_chunk(r, p, &chunk, pool, &f, &mut out).map(|()| (chunk, out));
                         if done_tx.send(r).is_err() {
                             break;
                         }
@@ -1351,10 +1456,10 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             }
         };
         let result = (|| {
-            let send_ahead = |work: &VecDeque<Item>, stage: &mut Stage| -> Result<(), PaveError> {
-                while stage.out() < stage.depth() && work.len() >= (stage.out() + 1) * CHUNK {
+            let send_ahead = |work: &VecDeque<u64>, stage: &mut Stage| -> Result<(), PaveError> {
+                while stage.out() < stage.depth() && work.len() / s >= (stage.out() + 1) * CHUNK {
                     let lo = stage.out() * CHUNK;
-                    stage.post(work, lo, lo + CHUNK)?;
+                    stage.post(work, s, lo, lo + CHUNK)?;
                 }
                 Ok(())
             };
@@ -1366,25 +1471,28 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             while !work.is_empty() {
                 let over_boxes = opts
                     .max_boxes
-                    .is_some_and(|m| counts.total() + work.len() as u64 >= m);
+                    .is_some_and(|m| counts.total() + (work.len() / s) as u64 >= m);
                 let over_time = opts.time_budget.is_some_and(|t| elapsed(&start) >= t);
                 if over_boxes || over_time || sink.stop() {
                     converged = false;
-                    for (b, d, _) in work.drain(..) {
+                    for i in 0..work.len() / s {
+                        let (b, d, _) = item_at(p, &work, i);
                         vp += b.volume();
                         emit(&b, Status::Pending, d, sink, &mut counts);
                     }
+                    work.clear();
                     break;
                 }
                 if stage.out() > 0 {
                     // The front chunk went ahead: its outcomes come back in order.
                     stage.wait(&f)?;
-                    work.drain(..CHUNK);
+                    work.drain(..CHUNK * s);
                 } else {
-                    let take = work.len().min(CHUNK);
-                    let at = if bfs { 0 } else { work.len() - take };
-                    stage.post(&work, at, at + take)?;
-                    work.drain(at..at + take);
+                    let n = work.len() / s;
+                    let take = n.min(CHUNK);
+                    let at = if bfs { 0 } else { n - take };
+                    stage.post(&work, s, at, at + take)?;
+                    work.drain(at * s..(at + take) * s);
                     stage.wait(&f)?;
                 }
                 send_ahead(&work, &mut stage)?;
@@ -1394,25 +1502,26 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 stage.read(&mut |part| match part {
                     Part::Flat(flat) => {
                         processed += flat.vols.len() as u64;
-                        for &(i, b) in &flat.vols {
+                        for &(i, v) in &flat.vols {
                             vi = vi.add_nonneg(Fi::from(i));
-                            vb = vb.add_nonneg(Fi::from(b));
+                            vb = vb.add_nonneg(Fi::from(v));
                         }
-                        for (p, s, d) in &flat.pieces {
-                            emit(p, *s, *d, sink, &mut counts);
+                        for (pc, st, d) in &flat.pieces {
+                            emit(pc, *st, *d, sink, &mut counts);
                         }
                         work.extend(flat.children.iter().copied());
                     }
                     Part::Outcomes(chunk, outcomes) => {
-                        processed += chunk.len() as u64;
-                        for (&(_, d, _), o) in chunk.iter().zip(outcomes) {
+                        processed += outcomes.len() as u64;
+                        for (w, o) in chunk.chunks_exact(s).zip(outcomes) {
+                            let (d, _) = work_of(w[s - 1]);
                             vi = vi.add_nonneg(Fi::from(o.vol_inner));
                             vb = vb.add_nonneg(Fi::from(o.vol_boundary));
-                            for (p, s) in &o.pieces {
-                                emit(p, *s, d, sink, &mut counts);
+                            for (pc, st) in &o.pieces {
+                                emit(pc, *st, d, sink, &mut counts);
                             }
-                            for &(b, k) in &o.children {
-                                work.push_back((b, d + k, o.known));
+                            for (c, k) in &o.children {
+                                p.put_work(c, work_data(d + k, o.known), &mut work);
                             }
                         }
                     }
@@ -1421,20 +1530,22 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                     r.merged(merge_start.elapsed().as_secs_f64());
                 }
                 send_ahead(&work, &mut stage)?;
-                peak = peak.max(work.len() as u64);
+                peak = peak.max((work.len() / s) as u64);
                 sink.progress(&Progress {
                     processed,
-                    waiting: work.len() as u64,
+                    waiting: (work.len() / s) as u64,
                     counts,
                 });
                 if checkpoints && !work.is_empty() {
                     let state = || PaveState {
-                        work: work
-                            .iter()
-                            .map(|&(bounds, depth, known)| WorkItem {
-                                depth,
-                                bounds,
-                                known,
+                        work: (0..work.len() / s)
+                            .map(|i| {
+                                let (bounds, depth, known) = item_at(p, &work, i);
+                                WorkItem {
+                                    depth,
+                                    bounds,
+                                    known,
+                                }
                             })
                             .collect(),
                         counts,
@@ -1610,6 +1721,33 @@ mod tests {
                 assert_eq!((a.inf(), a.sup()), (b.inf(), b.sup()));
             }
         }
+    }
+
+    /// A saved state whose waiting boxes are not of the region's dimension is refused.
+    #[test]
+    fn a_state_of_another_dimension_is_refused() {
+        let x0 = IntervalBox::from_bounds(&[(-2.0, 2.0), (-1.5, 2.5)]).unwrap();
+        let st = PaveState {
+            work: vec![WorkItem {
+                depth: 1,
+                bounds: IntervalBox::from_bounds(&[(0.0, 1.0); 3]).unwrap(),
+                known: 0,
+            }],
+            counts: Counts::default(),
+            volume_inner: point(0.0),
+            volume_boundary: point(0.0),
+            processed: 1,
+            peak_waiting: 1,
+            elapsed_s: 0.0,
+        };
+        let r = pave_resumable(
+            &x0,
+            Some(st),
+            &SepFromTest(Annulus),
+            &PaveOptions::default(),
+            &mut Collect::default(),
+        );
+        assert!(matches!(r, Err(PaveError::State(_))), "{r:?}");
     }
 
     /// S = {x ≥ 0.3}: a separator that cuts boxes into an Inner and an Outer piece.
@@ -1790,21 +1928,54 @@ mod tests {
     /// `copy_range` copies the range of a work list whose storage wraps around.
     #[test]
     fn copy_range_is_the_range() {
-        let item = |i: u32| (IntervalBox::from_bounds(&[(0.0, 1.0)]).unwrap(), i, 0);
-        let mut work: VecDeque<Item> = (0..5).map(item).collect();
+        let mut work: VecDeque<u64> = (0..5).collect();
         for i in 5..9 {
-            work.push_front(item(i));
+            work.push_front(i);
         }
         let _ = work.pop_back();
         for lo in 0..=work.len() {
             for hi in lo..=work.len() {
-                let mut out = vec![item(99)];
+                let mut out = vec![99];
                 copy_range(&work, lo, hi, &mut out);
-                let want: Vec<Item> = std::iter::once(item(99))
+                let want: Vec<u64> = std::iter::once(99)
                     .chain(work.range(lo..hi).copied())
                     .collect();
                 assert_eq!(out, want);
             }
+        }
+    }
+
+    /// Packed boxes read back bit for bit (signed zeros, infinities, points), with their data,
+    /// also from a work list whose storage wraps around.
+    #[test]
+    fn packed_boxes_read_back_bit_for_bit() {
+        let bits = |b: &IntervalBox| -> Vec<(u64, u64)> {
+            b.edges()
+                .iter()
+                .map(|e| (e.inf().to_bits(), e.sup().to_bits()))
+                .collect()
+        };
+        let boxes = [
+            IntervalBox::from_bounds(&[(-0.0, 0.0), (1.0, 1.0), (-3.5, 1e300)]).unwrap(),
+            IntervalBox::new(&[
+                Interval::ENTIRE,
+                iv(f64::NEG_INFINITY, -1.0),
+                iv(0.0, f64::INFINITY),
+            ])
+            .unwrap(),
+            IntervalBox::new(&[iv(5e-324, f64::MIN_POSITIVE), iv(2.0, 3.0), point(-0.0)]).unwrap(),
+        ];
+        let p = Packing(3);
+        let mut work: VecDeque<u64> = VecDeque::new();
+        work.extend([7u64; 5]);
+        for (i, b) in boxes.iter().enumerate() {
+            p.put_work(b, work_data(i as u32 + 40, 0xdead_beef), &mut work);
+        }
+        work.drain(..5);
+        for (i, b) in boxes.iter().enumerate() {
+            let (c, d, known) = item_at(p, &work, i);
+            assert_eq!(bits(&c), bits(b));
+            assert_eq!((d, known), (i as u32 + 40, 0xdead_beef));
         }
     }
 
