@@ -395,6 +395,18 @@ impl ChunkRunner for MpiRunner {
         f: &SepFn<'_>,
         out: &mut [Outcome],
     ) -> Result<(), PaveError> {
+        self.separate_while(boxes, f, out, &mut || false)
+    }
+
+    fn separate_while(
+        &self,
+        boxes: &[ChunkItem],
+        f: &SepFn<'_>,
+        out: &mut [Outcome],
+        idle: &mut dyn FnMut() -> bool,
+    ) -> Result<(), PaveError> {
+        // Whether `idle` may still have work.
+        let mut idling = true;
         if self.trace.is_some() {
             self.write_merged();
         }
@@ -460,10 +472,11 @@ impl ChunkRunner for MpiRunner {
                 }
             }
             while outstanding > 0 || next < slices.len() {
-                // A result that has come back, without waiting while slices are left to do here.
+                // A result that has come back, without waiting while there is work here: the
+                // caller's (a step of its merge), else slices left.
                 let from = if outstanding == 0 {
                     None
-                } else if next < slices.len() {
+                } else if idling || next < slices.len() {
                     world
                         .any_process()
                         .immediate_probe_with_tag(TAG_RESULT)
@@ -472,10 +485,14 @@ impl ChunkRunner for MpiRunner {
                     Some(wait_result(&world))
                 };
                 let Some(w) = from else {
+                    if idling {
+                        idling = idle();
+                        continue;
+                    }
                     // Nothing back yet: the lead separates a slice itself.
                     let t = Instant::now();
-                    if let Err(e) = PoolRunner.separate(slices[next], f, results[next]) {
-                        fatal(&e.to_string());
+                    for (b, o) in slices[next].iter().zip(results[next].iter_mut()) {
+                        f(b, o);
                     }
                     if self.trace.is_some() {
                         let seconds = t.elapsed().as_secs_f64();

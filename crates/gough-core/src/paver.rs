@@ -19,8 +19,6 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use smallvec::SmallVec;
 use std::collections::VecDeque;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use thiserror::Error;
@@ -131,8 +129,6 @@ pub fn resolve_threads(threads: usize) -> usize {
 /// output does not depend on the thread count; large enough to keep the workers busy.
 const CHUNK: usize = 2048;
 
-/// Chunks separated ahead of the merge, breadth first ([`lead`]).
-const AHEAD: usize = 2;
 /// Most bisections of one edge that `eps` may ask for: `eps` must be at least `2^-MAX_DEPTH`
 /// of the largest edge of the initial box (the eps floor, here `2⁻⁶⁰`); smaller values are
 /// refused with [`PaveError::EpsTooSmall`].
@@ -712,6 +708,20 @@ pub trait ChunkRunner: Send + Sync + std::fmt::Debug {
         f: &SepFn<'_>,
         out: &mut [Outcome],
     ) -> Result<(), PaveError>;
+    /// [`ChunkRunner::separate`], calling `idle` whenever this process has nothing better to do
+    /// while the boxes are away, until it returns `false` (it has nothing left): the lead
+    /// merges the chunk before through it. The default separates, then calls `idle` until done.
+    fn separate_while(
+        &self,
+        boxes: &[ChunkItem],
+        f: &SepFn<'_>,
+        out: &mut [Outcome],
+        idle: &mut dyn FnMut() -> bool,
+    ) -> Result<(), PaveError> {
+        self.separate(boxes, f, out)?;
+        while idle() {}
+        Ok(())
+    }
     /// Whether this process is a worker: it serves the lead's chunks (with [`ChunkRunner::serve`])
     /// instead of running the paver's loop.
     fn serves(&self) -> bool {
@@ -1172,26 +1182,25 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     }
 }
 
-/// The outcomes of a chunk's boxes from a [`ChunkRunner`], written into `out` (resized to
-/// the chunk).
-fn separate_chunk(
+/// The outcomes of a chunk's boxes (words) from a [`ChunkRunner`], written into `out` (resized
+/// to the chunk), with `idle` as in [`ChunkRunner::separate_while`]; `items` is a buffer.
+fn separate_runner(
     r: &dyn ChunkRunner,
     p: Packing,
     chunk: &[u64],
-    pool: &rayon::ThreadPool,
+    items: &mut Vec<ChunkItem>,
     f: &SepFn<'_>,
     out: &mut Vec<Outcome>,
+    idle: &mut dyn FnMut() -> bool,
 ) -> Result<(), PaveError> {
-    let boxes: Vec<ChunkItem> = chunk
-        .chunks_exact(p.stride())
-        .map(|w| {
-            let mut bounds = IntervalBox::empty(p.0);
-            let (_, known) = work_of(p.get(w, &mut bounds));
-            ChunkItem { bounds, known }
-        })
-        .collect();
-    out.resize_with(boxes.len(), Outcome::default);
-    pool.install(|| r.separate(&boxes, f, out))
+    items.clear();
+    items.extend(chunk.chunks_exact(p.stride()).map(|w| {
+        let mut bounds = IntervalBox::empty(p.0);
+        let (_, known) = work_of(p.get(w, &mut bounds));
+        ChunkItem { bounds, known }
+    }));
+    out.resize_with(items.len(), Outcome::default);
+    r.separate_while(items, f, out, idle)
 }
 
 /// A chunk (words) and its outcomes.
@@ -1250,14 +1259,22 @@ enum Stage<'c> {
         lead: crew::Lead<'c, u64, Flat>,
         ahead: bool,
     },
-    /// A [`ChunkRunner`] on a thread of its own; `ahead` chunks may be out.
-    Relay {
-        jobs: Option<mpsc::SyncSender<Separated>>,
-        done: mpsc::Receiver<Result<Separated, PaveError>>,
-        out: usize,
-        ahead: usize,
+    /// A [`ChunkRunner`], called on this thread. Breadth first (`ahead`), a chunk posted is
+    /// separated while this thread merges the one before, in the runner's idle calls
+    /// ([`ChunkRunner::separate_while`]): one busy thread on this process besides the runner's.
+    Runner {
+        r: &'c dyn ChunkRunner,
+        f: &'c SepFn<'c>,
+        p: Packing,
+        ahead: bool,
+        /// The chunk posted and not separated yet.
+        posted: Option<Vec<u64>>,
+        /// The chunk separated during the last read.
+        next: Option<Separated>,
         ready: Separated,
-        spare: Vec<Separated>,
+        /// Buffers for the next chunk, its items and its outcomes.
+        spare: Separated,
+        items: Vec<ChunkItem>,
     },
 }
 
@@ -1272,7 +1289,7 @@ impl Stage<'_> {
                     0
                 }
             }
-            Stage::Relay { ahead, .. } => *ahead,
+            Stage::Runner { ahead, .. } => usize::from(*ahead),
         }
     }
 
@@ -1280,7 +1297,9 @@ impl Stage<'_> {
     fn out(&self) -> usize {
         match self {
             Stage::Crew { lead, .. } => lead.out(),
-            Stage::Relay { out, .. } => *out,
+            Stage::Runner { posted, next, .. } => {
+                usize::from(posted.is_some()) + usize::from(next.is_some())
+            }
         }
     }
 
@@ -1299,16 +1318,11 @@ impl Stage<'_> {
                 });
                 Ok(())
             }
-            Stage::Relay {
-                jobs, out, spare, ..
-            } => {
-                let (mut c, o) = spare.pop().unwrap_or_default();
+            Stage::Runner { posted, spare, .. } => {
+                let mut c = std::mem::take(&mut spare.0);
                 c.clear();
                 copy_range(work, lo * s, hi * s, &mut c);
-                jobs.as_ref()
-                    .and_then(|j| j.send((c, o)).ok())
-                    .ok_or_else(|| PaveError::Runner("the separation thread ended".into()))?;
-                *out += 1;
+                *posted = Some(c);
                 Ok(())
             }
         }
@@ -1321,28 +1335,72 @@ impl Stage<'_> {
             Stage::Crew { lead, .. } => lead
                 .wait(f)
                 .map_err(|crew::Failed| PaveError::Runner("a worker thread panicked".into())),
-            Stage::Relay {
-                done,
-                out,
+            Stage::Runner {
+                r,
+                f,
+                p,
+                posted,
+                next,
                 ready,
                 spare,
+                items,
                 ..
             } => {
-                let r = done
-                    .recv()
-                    .map_err(|_| PaveError::Runner("the separation thread ended".into()))??;
-                *out -= 1;
-                spare.push(std::mem::replace(ready, r));
+                let new = match (next.take(), posted.take()) {
+                    (Some(n), _) => n,
+                    (None, Some(c)) => {
+                        let mut o = std::mem::take(&mut spare.1);
+                        separate_runner(*r, *p, &c, items, f, &mut o, &mut || false)?;
+                        (c, o)
+                    }
+                    (None, None) => unreachable!("no chunk is out"),
+                };
+                *spare = std::mem::replace(ready, new);
                 Ok(())
             }
         }
     }
 
-    /// `g` over the outcomes of the chunk last waited for, in order.
-    fn read(&self, g: &mut dyn FnMut(Part<'_>)) {
+    /// `g` over the outcomes of the chunk last waited for, in order, in parts; with a runner,
+    /// a chunk posted is separated meanwhile.
+    fn read(&mut self, g: &mut dyn FnMut(Part<'_>)) -> Result<(), PaveError> {
         match self {
-            Stage::Crew { lead, .. } => lead.read(&mut |_, flat| g(Part::Flat(flat))),
-            Stage::Relay { ready, .. } => g(Part::Outcomes(&ready.0, &ready.1)),
+            Stage::Crew { lead, .. } => {
+                lead.read(&mut |_, flat| g(Part::Flat(flat)));
+                Ok(())
+            }
+            Stage::Runner {
+                r,
+                f,
+                p,
+                posted,
+                next,
+                ready,
+                spare,
+                items,
+                ..
+            } => {
+                let (chunk, outs) = (&ready.0, &ready.1);
+                let s = p.stride();
+                let mut at = 0;
+                // Merges the next block of the chunk; false once the chunk is merged.
+                let mut step = || {
+                    if at == outs.len() {
+                        return false;
+                    }
+                    let end = (at + crew::BLOCK).min(outs.len());
+                    g(Part::Outcomes(&chunk[at * s..end * s], &outs[at..end]));
+                    at = end;
+                    true
+                };
+                if let Some(c) = posted.take() {
+                    let mut o = std::mem::take(&mut spare.1);
+                    separate_runner(*r, *p, &c, items, f, &mut o, &mut step)?;
+                    *next = Some((c, o));
+                }
+                while step() {}
+                Ok(())
+            }
         }
     }
 }
@@ -1395,53 +1453,35 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
     }
     let elapsed = |start: &Instant| before.saturating_add(start.elapsed());
     let runner = opts.runner.as_deref();
-    let pool = runner.map(|_| runner_pool(opts)).transpose()?;
-    let threads = pool.as_ref().map_or_else(
-        || resolve_threads(opts.threads),
-        |p| p.current_num_threads(),
-    );
+    let threads = resolve_threads(opts.threads);
     let (eps, levels) = (opts.eps, opts.split_levels);
     let bfs = opts.order == Order::BreadthFirst;
     let f = |items: &[u64], flat: &mut Flat| flat.separate(sep, p, items, eps, levels);
+    let fr = |t: &ChunkItem, o: &mut Outcome| {
+        process_into(sep, &t.bounds, t.known, eps, levels, o);
+    };
     // Breadth first, the chunks at the front of the work list are those of the next iterations
     // whatever the merges give (they only append), so whole chunks go ahead: to the crew, which
-    // separates one while this thread merges the one before (and then helps), or to the
-    // runner's thread. Those boxes stay in the work list until their turn, so budgets, stops and
-    // checkpoints see what they see without it; outcomes not yet merged when the run stops are
-    // dropped. With one thread and no runner this thread separates every box itself.
+    // separates them while this thread merges the one before (and then helps), or to the
+    // runner, which separates the next one while this thread merges. Those boxes stay in the
+    // work list until their turn, so budgets, stops and checkpoints see what they see without
+    // it; outcomes not yet merged when the run stops are dropped. With one thread and no runner
+    // this thread separates every box itself.
     let crew = crew::Crew::<u64, Flat>::new(CHUNK);
-    let cancel = AtomicBool::new(false);
     std::thread::scope(|scope| {
-        let mut stage = match (runner, pool.as_ref()) {
-            (Some(r), Some(pool)) => {
-                let (job_tx, job_rx) = mpsc::sync_channel::<Separated>(AHEAD);
-                let (done_tx, done_rx) = mpsc::channel::<Result<Separated, PaveError>>();
-                let cancel = &cancel;
-                scope.spawn(move || {
-                    let f = |t: &ChunkItem, o: &mut Outcome| {
-                        process_into(sep, &t.bounds, t.known, eps, levels, o);
-                    };
-                    for (chunk, mut out) in job_rx {
-                        if cancel.load(Ordering::Relaxed) {
-                            break;
-                        }
-                        let r =
-                            separate_chunk(r, p, &chunk, pool, &f, &mut out).map(|()| (chunk, out));
-                        if done_tx.send(r).is_err() {
-                            break;
-                        }
-                    }
-                });
-                Stage::Relay {
-                    jobs: Some(job_tx),
-                    done: done_rx,
-                    out: 0,
-                    ahead: if bfs { AHEAD } else { 0 },
-                    ready: Separated::default(),
-                    spare: Vec::new(),
-                }
-            }
-            _ => {
+        let mut stage = match runner {
+            Some(r) => Stage::Runner {
+                r,
+                f: &fr,
+                p,
+                ahead: bfs,
+                posted: None,
+                next: None,
+                ready: Separated::default(),
+                spare: Separated::default(),
+                items: Vec::new(),
+            },
+            None => {
                 let lead = crew::Lead::new(&crew);
                 for _ in 1..threads {
                     let (crew, f) = (&crew, &f);
@@ -1496,38 +1536,42 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                     stage.wait(&f)?;
                 }
                 send_ahead(&work, &mut stage)?;
-                let merge_start = Instant::now();
+                let mut merge_s = 0.0;
                 // The same volume sums, pieces (to the sink) and children (to the work list),
                 // each in box order, from either form.
-                stage.read(&mut |part| match part {
-                    Part::Flat(flat) => {
-                        processed += flat.vols.len() as u64;
-                        for &(i, v) in &flat.vols {
-                            vi = vi.add_nonneg(Fi::from(i));
-                            vb = vb.add_nonneg(Fi::from(v));
-                        }
-                        for (pc, st, d) in &flat.pieces {
-                            emit(pc, *st, *d, sink, &mut counts);
-                        }
-                        work.extend(flat.children.iter().copied());
-                    }
-                    Part::Outcomes(chunk, outcomes) => {
-                        processed += outcomes.len() as u64;
-                        for (w, o) in chunk.chunks_exact(s).zip(outcomes) {
-                            let (d, _) = work_of(w[s - 1]);
-                            vi = vi.add_nonneg(Fi::from(o.vol_inner));
-                            vb = vb.add_nonneg(Fi::from(o.vol_boundary));
-                            for (pc, st) in &o.pieces {
-                                emit(pc, *st, d, sink, &mut counts);
+                stage.read(&mut |part| {
+                    let t = Instant::now();
+                    match part {
+                        Part::Flat(flat) => {
+                            processed += flat.vols.len() as u64;
+                            for &(i, v) in &flat.vols {
+                                vi = vi.add_nonneg(Fi::from(i));
+                                vb = vb.add_nonneg(Fi::from(v));
                             }
-                            for (c, k) in &o.children {
-                                p.put_work(c, work_data(d + k, o.known), &mut work);
+                            for (pc, st, d) in &flat.pieces {
+                                emit(pc, *st, *d, sink, &mut counts);
+                            }
+                            work.extend(flat.children.iter().copied());
+                        }
+                        Part::Outcomes(chunk, outcomes) => {
+                            processed += outcomes.len() as u64;
+                            for (w, o) in chunk.chunks_exact(s).zip(outcomes) {
+                                let (d, _) = work_of(w[s - 1]);
+                                vi = vi.add_nonneg(Fi::from(o.vol_inner));
+                                vb = vb.add_nonneg(Fi::from(o.vol_boundary));
+                                for (pc, st) in &o.pieces {
+                                    emit(pc, *st, d, sink, &mut counts);
+                                }
+                                for (c, k) in &o.children {
+                                    p.put_work(c, work_data(d + k, o.known), &mut work);
+                                }
                             }
                         }
                     }
-                });
+                    merge_s += t.elapsed().as_secs_f64();
+                })?;
                 if let Some(r) = runner {
-                    r.merged(merge_start.elapsed().as_secs_f64());
+                    r.merged(merge_s);
                 }
                 send_ahead(&work, &mut stage)?;
                 peak = peak.max((work.len() / s) as u64);
@@ -1562,9 +1606,8 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
             }
             Ok(Ok(converged))
         })();
-        // Chunks still out are not separated any more: the runner's thread ends with its
-        // channel, the crew threads when the crew's lead is dropped.
-        cancel.store(true, Ordering::Relaxed);
+        // Chunks still out are not separated any more: the crew threads end when the crew's
+        // lead is dropped.
         drop(stage);
         result
     })
@@ -1588,6 +1631,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
 mod tests {
     use super::*;
     use crate::sep::{SepFromTest, Separator, Test, Verdict};
+    use std::sync::atomic::Ordering;
 
     /// The annulus 0.4 ≤ |x| ≤ 1.3 (a Test: boxes are Inner, Outer or undecided).
     struct Annulus;
