@@ -14,11 +14,11 @@ two schemes:
   itself whenever no result is waiting; the chunk ends when every slice is back.
 - `static`: each rank gets one contiguous share of the chunk's slices (one message each way).
 
-The chunks follow each other as in the paver: up to two chunks go ahead of the merge, which
-runs on the lead beside them. The lead's merge of each chunk is the traced one (the column
+The chunks follow each other as in the paver: one chunk goes ahead of the merge, which runs
+on the lead beside it (between the lead's probes, before its own slices). The lead's merge of each chunk is the traced one (the column
 `merge_seconds`), or `--merge-per-box S` per box (`--one-thread SECONDS` derives it as
 (one-thread time − compute) / boxes). Chunk k is merged once it is separated and chunk k − 1
-is merged; chunk k goes out once chunk k − 2 has been taken for its merge; with `--lead-cores 1` the merge also takes the
+is merged; chunk k goes out once chunk k − 1 has been taken for its merge; with `--lead-cores 1` the merge also takes the
 lead's core from its own slices (the 2-core machine: the lead's process is bound to one
 core). A trace without merge times and without those options is replayed with the lead's
 traced time between chunks (the merge that the separation did not hide), which is optimistic
@@ -185,7 +185,7 @@ def chunk_static(items, n, lat, bw, lead_busy=0.0):
     return t
 
 
-AHEAD = 2
+AHEAD = 1
 
 
 def simulate(chunks, gaps, n, scheme, lat, bw, in_flight, merge_per_box=None, lead_cores=2,
