@@ -1,7 +1,7 @@
 //! A crew of threads mapping the items of a job to outputs, a block of items at a time (one
 //! output per block), while the thread that handed out the job (the lead) does other work; the
-//! lead then takes the blocks left. Two slots: the lead reads the outputs of one job while the
-//! crew maps the next.
+//! lead then takes the blocks left. Up to [`DEPTH`] jobs are out at once, and the lead reads
+//! the outputs of the last job it waited for meanwhile (one slot of buffers each).
 //!
 //! Which thread maps a block never changes an output (the map is pure), so the outputs are those
 //! of the lead mapping every block itself. With no crew thread the lead does just that, on its
@@ -221,7 +221,8 @@ impl<'c, T: Send, O: Send + Default> Lead<'c, T, O> {
     }
 
     /// Hands out a job of `len` items (at most the crew's `max_items`): `fill(lo, hi, v)`
-    /// appends items `lo..hi` to `v`. Panics if [`DEPTH`] jobs are out.
+    /// appends items `lo..hi` to `v` (an item may take several `T`s; a block is [`BLOCK`]
+    /// items). Panics if [`DEPTH`] jobs are out.
     pub fn post(&mut self, len: usize, fill: &mut dyn FnMut(usize, usize, &mut Vec<T>)) {
         assert!(self.out.len() < DEPTH, "{DEPTH} crew jobs are already out");
         // Slots in turn: with at most DEPTH jobs out, not one out nor the one being read.
