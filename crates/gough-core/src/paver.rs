@@ -1261,7 +1261,7 @@ enum Stage<'c> {
     },
     /// A [`ChunkRunner`], called on this thread. Breadth first (`ahead`), a chunk posted is
     /// separated while this thread merges the one before, in the runner's idle calls
-    /// ([`ChunkRunner::separate_while`]): one busy thread on this process besides the runner's.
+    /// ([`ChunkRunner::separate_while`]): one busy thread on this process.
     Runner {
         r: &'c dyn ChunkRunner,
         f: &'c SepFn<'c>,
