@@ -1182,25 +1182,31 @@ fn run<S: Separator + ?Sized, K: Sink + ?Sized>(
     }
 }
 
-/// The outcomes of a chunk's boxes (words) from a [`ChunkRunner`], written into `out` (resized
-/// to the chunk), with `idle` as in [`ChunkRunner::separate_while`]; `items` is a buffer.
-fn separate_runner(
+/// The chunk `posted` (words; taken) with its outcomes from a [`ChunkRunner`], written into
+/// the outcome buffers of `spare` (resized to the chunk), with `idle` as in
+/// [`ChunkRunner::separate_while`]; `None` when nothing was posted. `items` is a buffer.
+fn separate_posted(
     r: &dyn ChunkRunner,
-    p: Packing,
-    chunk: &[u64],
-    items: &mut Vec<ChunkItem>,
     f: &SepFn<'_>,
-    out: &mut Vec<Outcome>,
+    p: Packing,
+    posted: &mut Option<Vec<u64>>,
+    spare: &mut Separated,
+    items: &mut Vec<ChunkItem>,
     idle: &mut dyn FnMut() -> bool,
-) -> Result<(), PaveError> {
+) -> Result<Option<Separated>, PaveError> {
+    let Some(chunk) = posted.take() else {
+        return Ok(None);
+    };
     items.clear();
     items.extend(chunk.chunks_exact(p.stride()).map(|w| {
         let mut bounds = IntervalBox::empty(p.0);
         let (_, known) = work_of(p.get(w, &mut bounds));
         ChunkItem { bounds, known }
     }));
+    let mut out = std::mem::take(&mut spare.1);
     out.resize_with(items.len(), Outcome::default);
-    r.separate_while(items, f, out, idle)
+    r.separate_while(items, f, &mut out, idle)?;
+    Ok(Some((chunk, out)))
 }
 
 /// A chunk (words) and its outcomes.
@@ -1346,14 +1352,10 @@ impl Stage<'_> {
                 items,
                 ..
             } => {
-                let new = match (next.take(), posted.take()) {
-                    (Some(n), _) => n,
-                    (None, Some(c)) => {
-                        let mut o = std::mem::take(&mut spare.1);
-                        separate_runner(*r, *p, &c, items, f, &mut o, &mut || false)?;
-                        (c, o)
-                    }
-                    (None, None) => unreachable!("no chunk is out"),
+                let new = match next.take() {
+                    Some(n) => n,
+                    None => separate_posted(*r, f, *p, posted, spare, items, &mut || false)?
+                        .expect("a chunk is out"),
                 };
                 *spare = std::mem::replace(ready, new);
                 Ok(())
@@ -1393,11 +1395,7 @@ impl Stage<'_> {
                     at = end;
                     true
                 };
-                if let Some(c) = posted.take() {
-                    let mut o = std::mem::take(&mut spare.1);
-                    separate_runner(*r, *p, &c, items, f, &mut o, &mut step)?;
-                    *next = Some((c, o));
-                }
+                *next = separate_posted(*r, f, *p, posted, spare, items, &mut step)?;
                 while step() {}
                 Ok(())
             }
@@ -1540,7 +1538,8 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                 // The same volume sums, pieces (to the sink) and children (to the work list),
                 // each in box order, from either form.
                 stage.read(&mut |part| {
-                    let t = Instant::now();
+                    // Timed for a runner's trace only.
+                    let t = runner.map(|_| Instant::now());
                     match part {
                         Part::Flat(flat) => {
                             processed += flat.vols.len() as u64;
@@ -1568,7 +1567,7 @@ fn lead<S: Separator + ?Sized, K: Sink + ?Sized>(
                             }
                         }
                     }
-                    merge_s += t.elapsed().as_secs_f64();
+                    merge_s += t.map_or(0.0, |t| t.elapsed().as_secs_f64());
                 })?;
                 if let Some(r) = runner {
                     r.merged(merge_s);
